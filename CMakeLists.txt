@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(emadiag VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(EMADIAG_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(EMADIAG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(EMADIAG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+add_library(emadiag_warnings INTERFACE)
+target_compile_options(emadiag_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(EMADIAG_WERROR)
+  target_compile_options(emadiag_warnings INTERFACE -Werror)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Dependencies point one way: lib <- datasets, observers, estimation, classifier <- apps.
+add_subdirectory(lib)
+add_subdirectory(datasets)
+add_subdirectory(apps)
+
+if(EMADIAG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(EMADIAG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,18 @@
+# lib: what everything stands on — units, recordings and their CSV, the EMA model and its effects
+# catalog, model TOML, numerics.
+add_library(emadiag_lib
+  error.cpp
+  units.cpp
+  channels.cpp
+  recording.cpp
+  io/recording_csv.cpp
+  io/atomic_file.cpp
+  model/parameter.cpp
+  model/effects_catalog.cpp
+  model/ema_model.cpp
+  model/model_toml.cpp
+)
+target_include_directories(emadiag_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(emadiag_lib
+  PUBLIC Eigen3::Eigen fmt::fmt
+  PRIVATE tomlplusplus::tomlplusplus emadiag_warnings)

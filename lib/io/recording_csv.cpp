@@ -1,0 +1,349 @@
+#include "lib/io/recording_csv.h"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <system_error>
+
+#include "lib/channels.h"
+#include "lib/error.h"
+
+namespace emadiag {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// Splits on commas into views of `line` (no quoting: recordings are numeric).
+void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+}
+
+double snap_rate(double rate) {
+  const double whole = std::round(rate);
+  return std::abs(rate - whole) <= 1e-9 * rate ? whole : rate;
+}
+
+}  // namespace
+
+RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions options)
+    : path_(path), options_(options), in_(path) {
+  if (!in_) throw InputError(fmt::format("{}: cannot open the file for reading", path));
+  bool have_header = false;
+  while (std::getline(in_, line_)) {
+    ++line_number_;
+    const std::string_view text = trim(line_);
+    if (text.empty()) continue;
+    if (text.front() == '#') {
+      std::string_view body = trim(text.substr(1));
+      const std::size_t colon = body.find(':');
+      if (colon == std::string_view::npos)
+        metadata_.set(std::string(body), "");
+      else
+        metadata_.set(std::string(trim(body.substr(0, colon))), std::string(trim(body.substr(colon + 1))));
+      continue;
+    }
+    parse_header(std::string(text));
+    have_header = true;
+    break;
+  }
+  if (!have_header)
+    throw InputError(fmt::format("{}: no header row (expected a line starting with time_s)", path));
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> row;
+    if (!parse_next_row(row)) break;
+    pending_.push_back(std::move(row));
+  }
+  if (pending_.size() < 2)
+    throw InputError(fmt::format("{}: fewer than two data rows; a sample rate cannot be known", path));
+  sample_rate_hz_ = snap_rate(1.0 / first_step_);
+}
+
+void RecordingCsvReader::parse_header(const std::string& line) {
+  std::vector<std::string_view> fields;
+  split_fields(line, fields);
+  bool have_time = false;
+  for (std::string_view f : fields) {
+    const std::string column(f);
+    for (const std::string& seen : header_)
+      if (seen == column)
+        throw InputError(located(path_, line_number_, column, "duplicate column in the header"));
+    header_.push_back(column);
+    if (column == "time_s") {
+      have_time = true;
+      column_slot_.push_back(-2);
+      continue;
+    }
+    const auto parsed = parse_column_name(column);
+    const auto spec = find_canonical_channel(parsed ? parsed->quantity : column);
+    if (!parsed) {
+      // A canonical name with an unknown unit is an error; anything else is ignored.
+      const std::size_t split = column.rfind('_');
+      const auto base = find_canonical_channel(split == std::string::npos ? column : column.substr(0, split));
+      if (base || spec)
+        throw InputError(located(path_, line_number_, column,
+                                 fmt::format("unknown unit suffix; {} takes one of: {}",
+                                             (base ? base : spec)->name,
+                                             allowed_suffixes((base ? base : spec)->dimension))));
+      notices_.push_back(located(path_, line_number_, column,
+                                 "no known unit suffix (<quantity>_<unit>); column ignored"));
+      column_slot_.push_back(-1);
+      continue;
+    }
+    if (spec && spec->dimension != parsed->unit.dimension)
+      throw InputError(located(path_, line_number_, column,
+                               fmt::format("'{}' is a {} unit but {} is a {}; allowed: {}",
+                                           parsed->unit.suffix, dimension_name(parsed->unit.dimension),
+                                           spec->name, dimension_name(spec->dimension),
+                                           allowed_suffixes(spec->dimension))));
+    if (!spec) {
+      notices_.push_back(located(path_, line_number_, column,
+                                 "not a channel emadiag knows (interfaces.md §1); column ignored"));
+      column_slot_.push_back(-1);
+      continue;
+    }
+    for (const std::string& n : names_)
+      if (n == parsed->quantity)
+        throw InputError(located(path_, line_number_, column,
+                                 "channel '" + n + "' appears twice (in different units)"));
+    column_slot_.push_back(static_cast<int>(names_.size()));
+    names_.push_back(parsed->quantity);
+    si_units_.emplace_back(si_unit(parsed->unit.dimension).suffix);
+    file_units_.push_back(parsed->unit);
+  }
+  if (!have_time)
+    throw InputError(located(path_, line_number_, "time_s", "the required time column is missing"));
+}
+
+bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
+  static thread_local std::vector<std::string_view> fields;
+  for (;;) {
+    if (!std::getline(in_, line_)) return false;
+    ++line_number_;
+    if (!trim(line_).empty()) break;
+  }
+  split_fields(line_, fields);
+  if (fields.size() != header_.size())
+    throw InputError(located(path_, line_number_, "",
+                             fmt::format("ragged row: {} fields, the header has {}", fields.size(),
+                                         header_.size())));
+  values.assign(names_.size() + 1, 0.0);
+  for (std::size_t c = 0; c < fields.size(); ++c) {
+    const int slot = column_slot_[c];
+    if (slot == -1) continue;
+    const std::string_view f = fields[c];
+    if (f.empty()) throw InputError(located(path_, line_number_, header_[c], "empty cell"));
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+    if (ec != std::errc() || end != f.data() + f.size())
+      throw InputError(located(path_, line_number_, header_[c],
+                               fmt::format("'{}' is not a number", f)));
+    if (!std::isfinite(v))
+      throw InputError(located(path_, line_number_, header_[c],
+                               fmt::format("'{}': NaN and infinite values are not allowed", f)));
+    if (slot == -2) {
+      check_time(v);
+      values[0] = v;
+    } else {
+      values[static_cast<std::size_t>(slot) + 1] = to_si(file_units_[static_cast<std::size_t>(slot)], v);
+    }
+  }
+  ++rows_seen_;
+  return true;
+}
+
+void RecordingCsvReader::check_time(double t) {
+  if (rows_seen_ == 0) {
+    start_time_s_ = t;
+  } else {
+    const double step = t - last_time_;
+    if (step <= 0.0)
+      throw InputError(located(path_, line_number_, "time_s",
+                               fmt::format("time must increase strictly ({} after {})", t, last_time_)));
+    if (rows_seen_ == 1) {
+      first_step_ = step;
+    } else if (std::abs(step - first_step_) > options_.max_time_jitter * first_step_) {
+      throw InputError(located(
+          path_, line_number_, "time_s",
+          fmt::format("non-uniform sampling: step {:.9g} s differs from the first step {:.9g} s by "
+                      "more than {:g} of it",
+                      step, first_step_, options_.max_time_jitter)));
+    }
+  }
+  last_time_ = t;
+}
+
+std::size_t RecordingCsvReader::read(std::size_t max_rows, CsvChunk& chunk) {
+  chunk.time_s.clear();
+  chunk.columns.resize(names_.size());
+  for (auto& c : chunk.columns) c.clear();
+  std::vector<double> row;
+  std::size_t n = 0;
+  while (n < max_rows) {
+    if (!pending_.empty()) {
+      row = std::move(pending_.front());
+      pending_.erase(pending_.begin());
+    } else if (!parse_next_row(row)) {
+      break;
+    }
+    chunk.time_s.push_back(row[0]);
+    for (std::size_t k = 0; k < names_.size(); ++k) chunk.columns[k].push_back(row[k + 1]);
+    ++n;
+  }
+  return n;
+}
+
+RateGroup read_rate_group_csv(const std::string& path, Metadata* metadata,
+                              std::vector<std::string>* notices, CsvReadOptions options) {
+  RecordingCsvReader reader(path, options);
+  std::vector<std::vector<double>> columns(reader.channel_names().size());
+  double first = 0.0, last = 0.0;
+  std::size_t rows = 0;
+  CsvChunk chunk;
+  while (const std::size_t n = reader.read(65536, chunk)) {
+    if (rows == 0) first = chunk.time_s.front();
+    last = chunk.time_s.back();
+    rows += n;
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      columns[k].insert(columns[k].end(), chunk.columns[k].begin(), chunk.columns[k].end());
+  }
+  // The whole span gives the rate to far better than the first step does.
+  RateGroup group(snap_rate(static_cast<double>(rows - 1) / (last - first)), first);
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    group.add(Channel{reader.channel_names()[k], reader.channel_units()[k], std::move(columns[k])});
+  if (metadata)
+    for (const auto& [k, v] : reader.metadata().entries()) metadata->set(k, v);
+  if (notices) notices->insert(notices->end(), reader.notices().begin(), reader.notices().end());
+  return group;
+}
+
+Recording read_recording_csv(const std::vector<std::string>& paths, std::vector<std::string>* notices,
+                             CsvReadOptions options) {
+  Recording recording;
+  for (const std::string& path : paths) {
+    Metadata m;
+    recording.groups.push_back(read_rate_group_csv(path, &m, notices, options));
+    for (const auto& [k, v] : m.entries())
+      if (!recording.metadata.find(k)) recording.metadata.set(k, v);
+  }
+  return recording;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+RecordingCsvWriter::RecordingCsvWriter(const std::string& path, const Metadata& metadata,
+                                       const std::vector<std::string>& names,
+                                       const std::vector<Unit>& units, double sample_rate_hz,
+                                       double start_time_s, CsvWriteOptions options)
+    : path_(path),
+      temp_path_(path + ".part"),
+      units_(units),
+      sample_rate_hz_(sample_rate_hz),
+      start_time_s_(start_time_s),
+      options_(options) {
+  EMADIAG_CHECK(names.size() == units.size(), "one unit per channel");
+  EMADIAG_CHECK(sample_rate_hz > 0.0, "sample rate must be positive");
+  time_decimals_ = options.time_decimals >= 0
+                       ? options.time_decimals
+                       : static_cast<int>(std::ceil(std::log10(sample_rate_hz))) + 7;
+  file_ = std::fopen(temp_path_.c_str(), "wb");
+  if (!file_) throw InputError(fmt::format("{}: cannot open for writing", temp_path_));
+  for (const auto& [k, v] : metadata.entries())
+    buffer_ += v.empty() ? fmt::format("# {}\n", k) : fmt::format("# {}: {}\n", k, v);
+  buffer_ += "time_s";
+  for (std::size_t k = 0; k < names.size(); ++k)
+    buffer_ += fmt::format(",{}_{}", names[k], units[k].suffix);
+  buffer_ += '\n';
+}
+
+RecordingCsvWriter::~RecordingCsvWriter() {
+  if (file_) {
+    std::fclose(file_);
+    std::error_code ec;
+    std::filesystem::remove(temp_path_, ec);
+  }
+}
+
+void RecordingCsvWriter::write(const std::vector<std::span<const double>>& columns) {
+  EMADIAG_CHECK(columns.size() == units_.size(), "one column per channel");
+  const std::size_t n = columns.empty() ? 0 : columns.front().size();
+  for (const auto& c : columns) EMADIAG_CHECK(c.size() == n, "columns of one length");
+  char text[64];
+  for (std::size_t r = 0; r < n; ++r) {
+    const double t = start_time_s_ + static_cast<double>(rows_ + r) / sample_rate_hz_;
+    auto res = std::to_chars(text, text + sizeof text, t, std::chars_format::fixed, time_decimals_);
+    // Trailing zeros carry nothing.
+    char* end = res.ptr;
+    while (end > text + 1 && end[-1] == '0' && end[-2] != '.') --end;
+    buffer_.append(text, end);
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      const double v = units_[k].scale == 1.0 && units_[k].offset == 0.0
+                           ? columns[k][r]
+                           : from_si(units_[k], columns[k][r]);
+      buffer_ += ',';
+      res = options_.significant_digits > 0
+                ? std::to_chars(text, text + sizeof text, v, std::chars_format::general,
+                                options_.significant_digits)
+                : std::to_chars(text, text + sizeof text, v);
+      buffer_.append(text, res.ptr);
+    }
+    buffer_ += '\n';
+    if (buffer_.size() > (1u << 20)) flush_buffer();
+  }
+  rows_ += n;
+}
+
+void RecordingCsvWriter::flush_buffer() {
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
+    throw InputError(fmt::format("{}: write failed (disk full?)", temp_path_));
+  buffer_.clear();
+}
+
+void RecordingCsvWriter::commit() {
+  EMADIAG_CHECK(file_ != nullptr, "commit() once");
+  flush_buffer();
+  const bool ok = std::fflush(file_) == 0;
+  std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(temp_path_, ec);
+    throw InputError(fmt::format("{}: write failed (disk full?)", temp_path_));
+  }
+  std::filesystem::rename(temp_path_, path_, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot rename into place: {}", path_, ec.message()));
+}
+
+void write_rate_group_csv(const std::string& path, const RateGroup& group, const Metadata& metadata,
+                          const std::vector<Unit>& units, CsvWriteOptions options) {
+  std::vector<std::string> names;
+  std::vector<Unit> out_units = units;
+  std::vector<std::span<const double>> columns;
+  for (const Channel& c : group.channels()) {
+    names.push_back(c.name);
+    columns.emplace_back(c.samples);
+    if (units.empty()) {
+      const auto u = find_unit(c.unit);
+      EMADIAG_CHECK(u.has_value(), "channel " + c.name + " has unit " + c.unit);
+      out_units.push_back(*u);
+    }
+  }
+  RecordingCsvWriter writer(path, metadata, names, out_units, group.sample_rate_hz(),
+                            group.start_time_s(), options);
+  writer.write(columns);
+  writer.commit();
+}
+
+}  // namespace emadiag

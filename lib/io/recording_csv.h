@@ -1,0 +1,130 @@
+#pragma once
+// Recording CSV (interfaces.md §1): one file per rate group.
+//
+//   # scenario: sine-spring-low-ball_jam      <- metadata, `# key: value`, kept and passed through
+//   time_s,position_m,temp_nut_F,...           <- header; every channel `<quantity>_<unit>`
+//   0,0.001,80.2,...
+//
+// Reading converts every unit suffix to SI, checks that time is strictly increasing and uniform
+// (consecutive steps equal to within `max_time_jitter` of the first step), and rejects empty cells,
+// NaN/inf, text in a numeric column and ragged rows with an InputError naming file, row (the line
+// number in the file) and column. A column whose quantity emadiag does not know is ignored with one
+// notice; a canonical quantity with a unit of the wrong dimension is an error.
+//
+// RecordingCsvReader streams: memory is one chunk, however long the file. RecordingCsvWriter
+// streams too and writes to a temporary file renamed into place on commit(), so an interrupted or
+// failed write never leaves a half file under the final name.
+#include <cstddef>
+#include <cstdio>
+#include <fstream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "lib/recording.h"
+#include "lib/units.h"
+
+namespace emadiag {
+
+struct CsvReadOptions {
+  /// Largest allowed |dt_k - dt_1| / dt_1 between consecutive time stamps. Default 1e-6.
+  double max_time_jitter = 1e-6;
+};
+
+/// Rows of a chunk, column-major: time and one vector per channel, values in SI.
+struct CsvChunk {
+  std::vector<double> time_s;
+  std::vector<std::vector<double>> columns;
+};
+
+class RecordingCsvReader {
+ public:
+  /// Opens the file and reads metadata, header and the first two rows (to know the sample rate).
+  explicit RecordingCsvReader(const std::string& path, CsvReadOptions options = {});
+
+  const std::string& path() const { return path_; }
+  const Metadata& metadata() const { return metadata_; }
+  /// Channel names (no unit suffix) and their SI units, in file order, ignored columns left out.
+  const std::vector<std::string>& channel_names() const { return names_; }
+  const std::vector<std::string>& channel_units() const { return si_units_; }
+  /// The units as written in the file (before conversion).
+  const std::vector<Unit>& file_units() const { return file_units_; }
+  const std::vector<std::string>& notices() const { return notices_; }
+  /// 1 / (t_1 - t_0), snapped to a whole number of hertz when within 1e-9 of one.
+  double sample_rate_hz() const { return sample_rate_hz_; }
+  double start_time_s() const { return start_time_s_; }
+
+  /// Reads up to max_rows rows into chunk (cleared first). Returns the number read, 0 at the end.
+  std::size_t read(std::size_t max_rows, CsvChunk& chunk);
+
+ private:
+  bool parse_next_row(std::vector<double>& values);
+  void parse_header(const std::string& line);
+  void check_time(double t);
+
+  std::string path_;
+  CsvReadOptions options_;
+  std::ifstream in_;
+  long line_number_ = 0;
+  std::string line_;
+  Metadata metadata_;
+  std::vector<std::string> names_, si_units_, notices_;
+  std::vector<Unit> file_units_;
+  std::vector<int> column_slot_;  // per file column: -1 ignored, -2 time, else channel index
+  std::vector<std::string> header_;
+  std::vector<std::vector<double>> pending_;  // rows read ahead by the constructor
+  double sample_rate_hz_ = 0.0, start_time_s_ = 0.0;
+  double last_time_ = 0.0, first_step_ = 0.0;
+  long rows_seen_ = 0;
+};
+
+/// Reads a whole file into a RateGroup (metadata copied into *metadata when given).
+RateGroup read_rate_group_csv(const std::string& path, Metadata* metadata = nullptr,
+                              std::vector<std::string>* notices = nullptr,
+                              CsvReadOptions options = {});
+/// Reads one or more files of the same run into a Recording; metadata from all, first wins.
+Recording read_recording_csv(const std::vector<std::string>& paths,
+                             std::vector<std::string>* notices = nullptr,
+                             CsvReadOptions options = {});
+
+struct CsvWriteOptions {
+  /// Significant digits of channel values; 0 (default) writes the shortest text that reads back
+  /// to the identical double, so a round trip is exact.
+  int significant_digits = 0;
+  /// Decimals of time_s; -1 (default) picks enough for 1e-7 of a sample period.
+  int time_decimals = -1;
+};
+
+class RecordingCsvWriter {
+ public:
+  /// `units[k]` is the unit channel k is written in (values are given in SI and converted).
+  RecordingCsvWriter(const std::string& path, const Metadata& metadata,
+                     const std::vector<std::string>& names, const std::vector<Unit>& units,
+                     double sample_rate_hz, double start_time_s, CsvWriteOptions options = {});
+  ~RecordingCsvWriter();
+  RecordingCsvWriter(const RecordingCsvWriter&) = delete;
+  RecordingCsvWriter& operator=(const RecordingCsvWriter&) = delete;
+
+  /// Appends rows; columns[k] holds channel k's SI values, all of one length.
+  void write(const std::vector<std::span<const double>>& columns);
+  /// Flushes and renames the temporary file into place. Without it, nothing appears at `path`.
+  void commit();
+  std::size_t rows_written() const { return rows_; }
+
+ private:
+  void flush_buffer();
+  std::string path_, temp_path_;
+  std::FILE* file_ = nullptr;
+  std::vector<Unit> units_;
+  double sample_rate_hz_, start_time_s_;
+  CsvWriteOptions options_;
+  int time_decimals_;
+  std::size_t rows_ = 0;
+  std::string buffer_;
+};
+
+/// Writes a whole RateGroup; `units` per channel (empty = SI for all).
+void write_rate_group_csv(const std::string& path, const RateGroup& group, const Metadata& metadata,
+                          const std::vector<Unit>& units = {}, CsvWriteOptions options = {});
+
+}  // namespace emadiag

@@ -1,0 +1,83 @@
+#pragma once
+// A physical effect: a named, documented unit that adds terms and parameters to the base EMA model.
+//
+// The base model and every effect build an EmaTerms together at each instant: the base sets the
+// efficiencies, viscous friction and winding resistance; each effect, in catalog order, adds to or
+// modifies them (coulomb_friction adds a torque, efficiency_asymmetry replaces the back-driven
+// efficiency, ball_jam scales both efficiencies, ...). The dynamics (ema_model.h) then use only the
+// terms, so one catalog serves the simulator (the truth), identification (the fit) and the
+// workbench (the candidates). doc/model.md has every effect's equations.
+//
+// Effects are evaluated for double and for Dual (forward-mode automatic differentiation), so
+// identification gets exact derivatives through the same code the simulator runs.
+#include <span>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "lib/model/parameter.h"
+
+namespace emadiag {
+
+using Dual = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+
+/// What an effect may read at one instant (SI).
+template <class T>
+struct EmaOperatingPoint {
+  T theta;                ///< motor shaft angle [rad]
+  T omega;                ///< motor shaft speed [rad/s]
+  T current;              ///< torque-producing current [A]
+  T load_force;           ///< load on the rod, positive opposing extension [N]
+  T winding_temperature;  ///< [K]
+  T nut_temperature;      ///< [K]
+  T ambient_temperature;  ///< [K]
+};
+
+/// The terms the dynamics use, built by the base model and its effects.
+template <class T>
+struct EmaTerms {
+  T efficiency_drive;         ///< screw efficiency while the motor drives the load [-]
+  T efficiency_backdrive;     ///< while the load back-drives the motor [-]
+  T friction_torque;          ///< dissipative torque on the shaft, sign of omega [N m]; heats the nut
+  T conservative_torque;      ///< position-dependent torque that stores and returns energy [N m]
+  T winding_resistance;       ///< [ohm]
+  T winding_nut_conductance;  ///< heat path winding -> nut [W/K]
+  double backlash_gap = 0.0;  ///< dead zone between nut and rod [m] (a shape, not differentiated)
+};
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  virtual std::string_view name() const = 0;
+  /// One line: what the effect is, physically.
+  virtual std::string_view summary() const = 0;
+  /// What a recording must contain for the effect to show (speed reversals, a temperature swing).
+  virtual std::string_view excitation() const = 0;
+  virtual std::span<const ParameterSpec> parameters() const = 0;
+  /// Adds the effect's terms; p holds its own parameters in the order of parameters().
+  virtual void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
+                     EmaTerms<double>& terms) const = 0;
+  virtual void apply(std::span<const Dual> p, const EmaOperatingPoint<Dual>& x,
+                     EmaTerms<Dual>& terms) const = 0;
+};
+
+/// Implements both apply() overloads from one template `contribute<T>` of Derived.
+template <class Derived>
+class EffectImpl : public Effect {
+ public:
+  void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
+             EmaTerms<double>& terms) const override {
+    Derived::contribute(p, x, terms);
+  }
+  void apply(std::span<const Dual> p, const EmaOperatingPoint<Dual>& x,
+             EmaTerms<Dual>& terms) const override {
+    Derived::contribute(p, x, terms);
+  }
+};
+
+/// Friction sign functions are smoothed as tanh(omega / kFrictionSmoothingSpeed) so the dynamics
+/// stay differentiable through a speed reversal [rad/s].
+inline constexpr double kFrictionSmoothingSpeed = 0.5;
+
+}  // namespace emadiag

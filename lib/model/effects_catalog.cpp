@@ -1,0 +1,249 @@
+// The effects of the catalog. Each one: its parameters (name, unit, default, bounds, meaning), what
+// it adds to the terms, and what excitation reveals it. Equations and value reasoning: doc/model.md.
+#include "lib/model/effects_catalog.h"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <type_traits>
+
+#include "lib/error.h"
+
+namespace emadiag {
+namespace {
+
+template <class T>
+T smooth_sign(const T& omega) {
+  using std::tanh;
+  return tanh(omega / kFrictionSmoothingSpeed);
+}
+
+// tau = T_c tanh(omega / omega_eps)
+class CoulombFriction : public EffectImpl<CoulombFriction> {
+ public:
+  static constexpr std::array kParams{ParameterSpec{
+      "coulomb_friction_Nm", "N m", 0.05, 0.0, 5.0,
+      "Coulomb (dry) friction torque on the motor shaft, independent of speed"}};
+  std::string_view name() const override { return "coulomb_friction"; }
+  std::string_view summary() const override {
+    return "dry friction: a constant torque opposing motion that flips sign with the speed";
+  }
+  std::string_view excitation() const override { return "speed reversals"; }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
+    t.friction_torque += p[0] * smooth_sign(x.omega);
+  }
+};
+
+// tau = T_s exp(-(omega / omega_s)^2) tanh(omega / omega_eps): friction in excess of Coulomb at
+// low speed, falling off over the Stribeck speed.
+class StribeckFriction : public EffectImpl<StribeckFriction> {
+ public:
+  static constexpr std::array kParams{
+      ParameterSpec{"stribeck_friction_Nm", "N m", 0.05, 0.0, 5.0,
+                    "breakaway friction in excess of the Coulomb level, at zero speed"},
+      ParameterSpec{"stribeck_speed_rad_s", "rad/s", 5.0, 0.1, 100.0,
+                    "speed over which the excess friction falls off"}};
+  std::string_view name() const override { return "stribeck_friction"; }
+  std::string_view summary() const override {
+    return "Stribeck friction: extra friction at low speed that falls off as the speed grows";
+  }
+  std::string_view excitation() const override {
+    return "speed reversals and a range of speeds (slow and fast passes)";
+  }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
+    using std::exp;
+    const T r = x.omega / p[1];
+    t.friction_torque += p[0] * exp(-(r * r)) * smooth_sign(x.omega);
+  }
+};
+
+// The back-driven efficiency becomes a parameter of its own (the base uses one efficiency both ways).
+class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
+ public:
+  static constexpr std::array kParams{ParameterSpec{
+      "backdrive_efficiency", "-", 0.8, 0.2, 0.99,
+      "screw efficiency while the load back-drives the motor"}};
+  std::string_view name() const override { return "efficiency_asymmetry"; }
+  std::string_view summary() const override {
+    return "the screw's efficiency differs between driving and being back-driven";
+  }
+  std::string_view excitation() const override {
+    return "both power-flow directions: an aiding load (spring returning, load sign changes)";
+  }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
+    t.efficiency_backdrive = p[0];
+  }
+};
+
+// A dead zone between nut and rod: the rod (LVDT) lags the nut by up to half the gap either way.
+class Backlash : public EffectImpl<Backlash> {
+ public:
+  static constexpr std::array kParams{ParameterSpec{
+      "backlash_m", "m", 2e-5, 0.0, 1e-3, "total axial play between nut and rod"}};
+  std::string_view name() const override { return "backlash"; }
+  std::string_view summary() const override {
+    return "axial play between nut and rod: the rod stops while the nut crosses the gap";
+  }
+  std::string_view excitation() const override { return "position reversals"; }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
+    if constexpr (std::is_same_v<T, double>)
+      t.backlash_gap = p[0];
+    else
+      t.backlash_gap = p[0].value();
+  }
+};
+
+// tau = T_cog sin(N theta): the magnets' preference for some rotor positions; conservative.
+class CoggingTorque : public EffectImpl<CoggingTorque> {
+ public:
+  static constexpr std::array kParams{
+      ParameterSpec{"cogging_torque_Nm", "N m", 0.02, 0.0, 1.0, "cogging torque amplitude"},
+      ParameterSpec{"cogging_periods_per_rev", "1/rev", 36.0, 1.0, 200.0,
+                    "cogging periods per motor revolution (lcm of slots and poles)"}};
+  std::string_view name() const override { return "cogging_torque"; }
+  std::string_view summary() const override {
+    return "cogging: a torque ripple periodic in the rotor angle";
+  }
+  std::string_view excitation() const override { return "slow motion over many revolutions"; }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
+    using std::sin;
+    t.conservative_torque += p[0] * sin(p[1] * x.theta);
+  }
+};
+
+// R = R_0 (1 + alpha (T_w - T_amb)): copper's resistance grows with its temperature.
+class WindingResistanceTemperature : public EffectImpl<WindingResistanceTemperature> {
+ public:
+  static constexpr std::array kParams{ParameterSpec{
+      "winding_temperature_coefficient_1_K", "1/K", 0.00393, 0.0, 0.01,
+      "relative change of winding resistance per kelvin above ambient (copper: 0.00393)"}};
+  std::string_view name() const override { return "winding_resistance_temperature"; }
+  std::string_view summary() const override {
+    return "the winding resistance rises with winding temperature, so heating accelerates";
+  }
+  std::string_view excitation() const override { return "a winding temperature swing of 10 K or more"; }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
+    t.winding_resistance *= 1.0 + p[0] * (x.winding_temperature - x.ambient_temperature);
+  }
+};
+
+// A heat path between winding and nut (through shaft, bearings and housing).
+class ThermalCoupling : public EffectImpl<ThermalCoupling> {
+ public:
+  static constexpr std::array kParams{ParameterSpec{
+      "winding_nut_thermal_resistance_K_W", "K/W", 4.0, 0.05, 1e4,
+      "thermal resistance of the heat path from winding to nut"}};
+  std::string_view name() const override { return "thermal_coupling"; }
+  std::string_view summary() const override {
+    return "winding and nut exchange heat, so each temperature follows the other's losses";
+  }
+  std::string_view excitation() const override {
+    return "winding and nut temperatures that differ and change at different rates";
+  }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
+    t.winding_nut_conductance += 1.0 / p[0];
+  }
+};
+
+// A jammed ball return: balls stop recirculating in one circuit and slide, so the screw behaves
+// more like a less efficient (towards a jackscrew) one in both power-flow directions.
+class BallJam : public EffectImpl<BallJam> {
+ public:
+  static constexpr std::array kParams{ParameterSpec{
+      "jam_efficiency_factor", "-", 0.7, 0.1, 1.0,
+      "factor on the screw efficiency (both directions) with one ball return jammed"}};
+  std::string_view name() const override { return "ball_jam"; }
+  std::string_view summary() const override {
+    return "ball return jam: lower screw efficiency, more current and nut heat";
+  }
+  std::string_view excitation() const override { return "load (the loss scales with the load power)"; }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
+    t.efficiency_drive *= p[0];
+    t.efficiency_backdrive *= p[0];
+  }
+};
+
+// A spall on the screw: each time a ball rolls over the flaw it drags, a narrow friction pulse
+// periodic in the shaft angle: tau = A ((1 + cos(N theta)) / 2)^16 tanh(omega / omega_eps).
+class Spall : public EffectImpl<Spall> {
+ public:
+  static constexpr std::array kParams{
+      ParameterSpec{"spall_torque_Nm", "N m", 0.15, 0.0, 5.0,
+                    "peak drag torque while a ball crosses the spall"},
+      ParameterSpec{"spall_events_per_rev", "1/rev", 3.0, 0.1, 50.0,
+                    "ball crossings of the spall per screw revolution"}};
+  std::string_view name() const override { return "spall"; }
+  std::string_view summary() const override {
+    return "spall: friction pulses (and vibration impulses) each time a ball crosses the flaw";
+  }
+  std::string_view excitation() const override { return "motion across the spalled region"; }
+  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
+    using std::cos;
+    T bump = 0.5 * (1.0 + cos(p[1] * x.theta));
+    bump = bump * bump;  // ^2
+    bump = bump * bump;  // ^4
+    bump = bump * bump;  // ^8
+    bump = bump * bump;  // ^16
+    t.friction_torque += p[0] * bump * smooth_sign(x.omega);
+  }
+};
+
+const CoulombFriction kCoulomb;
+const StribeckFriction kStribeck;
+const EfficiencyAsymmetry kAsymmetry;
+const Backlash kBacklash;
+const CoggingTorque kCogging;
+const WindingResistanceTemperature kWindingRt;
+const ThermalCoupling kThermalCoupling;
+const BallJam kBallJam;
+const Spall kSpall;
+
+// Order matters where effects modify the same term: efficiency_asymmetry sets the back-driven
+// efficiency before ball_jam scales both.
+const std::array<const Effect*, 9> kCatalog{&kCoulomb,  &kStribeck,  &kAsymmetry,
+                                            &kBacklash, &kCogging,   &kWindingRt,
+                                            &kThermalCoupling, &kBallJam, &kSpall};
+
+}  // namespace
+
+std::span<const Effect* const> effects_catalog() { return kCatalog; }
+
+std::string effect_names() {
+  std::string out;
+  for (const Effect* e : kCatalog) out += (out.empty() ? "" : ", ") + std::string(e->name());
+  return out;
+}
+
+const Effect& find_effect(std::string_view name) {
+  for (const Effect* e : kCatalog)
+    if (e->name() == name) return *e;
+  throw InputError(fmt::format("unknown effect '{}'; the catalog has: {}", name, effect_names()));
+}
+
+std::size_t catalog_position(const Effect& effect) {
+  for (std::size_t k = 0; k < kCatalog.size(); ++k)
+    if (kCatalog[k] == &effect) return k;
+  EMADIAG_CHECK(false, "effect not in the catalog");
+  return 0;
+}
+
+}  // namespace emadiag

@@ -1,0 +1,164 @@
+#pragma once
+// The EMA physics model: the base model of interfaces.md §2 plus a list of catalog effects.
+//
+// States (SI): shaft angle theta [rad], shaft speed omega [rad/s], winding temperature T_w [K],
+// nut temperature T_n [K]. Inputs: torque-producing current i [A] and the load force F on the rod
+// [N, positive opposing extension]. Rod position x = l / (2 pi) theta.
+//
+//   theta' = omega
+//   J omega' = K_t i - tau_screw(F, omega) - tau_f - tau_c
+//   C_w T_w' = i^2 R - (T_w - T_amb) / R_w - G_wn (T_w - T_n)
+//   C_n T_n' = P_screw + P_f - (T_n - T_amb) / R_n + G_wn (T_w - T_n)
+//
+// tau_screw applies the efficiency by power flow: with tau_s = l F / (2 pi), the motor supplies
+// tau_s / eta_d while it drives the load (tau_s omega > 0) and receives tau_s eta_b while the load
+// back-drives it. The switch is a logistic blend w(tau_s omega) that is smooth and keeps the screw
+// loss P_screw = (tau_screw - tau_s) omega >= 0 at every instant (doc/model.md derives it).
+// tau_f is every dissipative torque (viscous b omega and the friction effects), its power
+// P_f = tau_f omega heats the nut; tau_c (cogging) is conservative.
+#include <cmath>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "lib/model/effect.h"
+#include "lib/model/effects_catalog.h"
+#include "lib/model/parameter.h"
+
+namespace emadiag {
+
+/// Indices of the base parameters in every model's ParameterSet (the base comes first).
+enum BaseParameter : std::size_t {
+  kScrewLead,
+  kTorqueConstant,
+  kInertia,
+  kEfficiency,
+  kViscousFriction,
+  kWindingResistance,
+  kWindingHeatCapacity,
+  kWindingThermalResistance,
+  kNutHeatCapacity,
+  kNutThermalResistance,
+  kAmbientTemperature,
+  kBaseParameterCount
+};
+
+std::span<const ParameterSpec> base_parameter_specs();
+
+/// Smoothing power of the driving/back-driven switch [W]: well below the test loads' power.
+inline constexpr double kPowerFlowSmoothing = 1.0;
+
+template <class T>
+struct EmaState {
+  T theta, omega, winding_temperature, nut_temperature;
+};
+
+template <class T>
+struct EmaInputs {
+  T current, load_force;
+};
+
+/// Where the power goes at one instant [W]. Balance: electrical = mechanical + copper + screw +
+/// friction + d(kinetic)/dt + conservative, exactly, by construction.
+template <class T>
+struct EmaPower {
+  T electrical;        ///< i^2 R + K_t i omega: into the motor's terminals
+  T mechanical;        ///< tau_s omega = F v: into the load
+  T copper_loss;       ///< i^2 R, heats the winding
+  T screw_loss;        ///< (tau_screw - tau_s) omega >= 0, heats the nut
+  T friction_loss;     ///< tau_f omega, heats the nut
+  T kinetic_rate;      ///< J omega omega'
+  T conservative;      ///< tau_c omega, into the cogging field
+  T winding_to_ambient, nut_to_ambient, winding_to_nut;
+};
+
+template <class T>
+struct EmaRates {
+  EmaState<T> derivative;
+  EmaPower<T> power;
+  double backlash_gap = 0.0;
+};
+
+class EmaModel {
+ public:
+  /// The base model at its defaults.
+  EmaModel();
+  /// Base plus these effects (at their defaults); InputError on an unknown or repeated effect.
+  explicit EmaModel(const std::vector<std::string>& effects);
+
+  /// Adds an effect at its defaults; InputError when unknown or already present.
+  void add_effect(const std::string& name);
+  bool has_effect(std::string_view name) const;
+  /// Effects in catalog order.
+  const std::vector<const Effect*>& effects() const { return effects_; }
+  std::vector<std::string> effect_names() const;
+
+  ParameterSet& parameters() { return parameters_; }
+  const ParameterSet& parameters() const { return parameters_; }
+  double parameter(std::string_view name) const { return parameters_.value(name); }
+
+  /// Screw lead over 2 pi: rod metres per shaft radian.
+  double rod_per_radian() const { return parameters_.all()[kScrewLead].value / (2.0 * M_PI); }
+
+  /// Rates and power flows with parameter vector p (in parameters() order).
+  template <class T>
+  EmaRates<T> rates(std::span<const T> p, const EmaState<T>& x, const EmaInputs<T>& u) const;
+  EmaRates<double> rates(const EmaState<double>& x, const EmaInputs<double>& u) const;
+
+ private:
+  void rebuild_parameters(const ParameterSet* previous);
+  std::vector<const Effect*> effects_;
+  std::vector<std::size_t> offsets_;  // first parameter of each effect
+  ParameterSet parameters_;
+};
+
+template <class T>
+EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
+                            const EmaInputs<T>& u) const {
+  using std::exp;
+  using std::log;
+  const EmaOperatingPoint<T> op{x.theta, x.omega, u.current, u.load_force,
+                                x.winding_temperature, x.nut_temperature, p[kAmbientTemperature]};
+  EmaTerms<T> terms{p[kEfficiency], p[kEfficiency], p[kViscousFriction] * x.omega, T(0.0),
+                    p[kWindingResistance], T(0.0)};
+  for (std::size_t k = 0; k < effects_.size(); ++k)
+    effects_[k]->apply(p.subspan(offsets_[k], effects_[k]->parameters().size()), op, terms);
+
+  const T tau_s = p[kScrewLead] / (2.0 * M_PI) * u.load_force;
+  // w* makes the loss vanish exactly where tau_s omega changes sign; the logistic blend keeps the
+  // sign of the loss equal to the sign of tau_s omega (so the loss is never negative).
+  const T eta_d = terms.efficiency_drive, eta_b = terms.efficiency_backdrive;
+  const T w_star = (1.0 - eta_b) / (1.0 / eta_d - eta_b);
+  const T logit = -log(1.0 / w_star - 1.0);
+  const T s = tau_s * x.omega / kPowerFlowSmoothing;
+  const T w = 1.0 / (1.0 + exp(-(s + logit)));
+  const T tau_screw = tau_s * (w / eta_d + (1.0 - w) * eta_b);
+
+  EmaRates<T> r;
+  r.backlash_gap = terms.backlash_gap;
+  const T i = u.current;
+  const T motor_torque = p[kTorqueConstant] * i;
+  const T omega_dot =
+      (motor_torque - tau_screw - terms.friction_torque - terms.conservative_torque) / p[kInertia];
+  EmaPower<T>& pw = r.power;
+  pw.copper_loss = i * i * terms.winding_resistance;
+  pw.electrical = pw.copper_loss + motor_torque * x.omega;
+  pw.mechanical = tau_s * x.omega;
+  pw.screw_loss = (tau_screw - tau_s) * x.omega;
+  pw.friction_loss = terms.friction_torque * x.omega;
+  pw.kinetic_rate = p[kInertia] * x.omega * omega_dot;
+  pw.conservative = terms.conservative_torque * x.omega;
+  pw.winding_to_ambient = (x.winding_temperature - p[kAmbientTemperature]) / p[kWindingThermalResistance];
+  pw.nut_to_ambient = (x.nut_temperature - p[kAmbientTemperature]) / p[kNutThermalResistance];
+  pw.winding_to_nut = terms.winding_nut_conductance * (x.winding_temperature - x.nut_temperature);
+
+  r.derivative.theta = x.omega;
+  r.derivative.omega = omega_dot;
+  r.derivative.winding_temperature =
+      (pw.copper_loss - pw.winding_to_ambient - pw.winding_to_nut) / p[kWindingHeatCapacity];
+  r.derivative.nut_temperature =
+      (pw.screw_loss + pw.friction_loss - pw.nut_to_ambient + pw.winding_to_nut) / p[kNutHeatCapacity];
+  return r;
+}
+
+}  // namespace emadiag

@@ -1,0 +1,62 @@
+#include "lib/model/parameter.h"
+
+#include <fmt/format.h>
+
+#include "lib/error.h"
+
+namespace emadiag {
+
+void ParameterSet::add(const ParameterSpec& spec) {
+  EMADIAG_CHECK(!has(spec.name), "duplicate parameter " + std::string(spec.name));
+  EMADIAG_CHECK(spec.min <= spec.default_value && spec.default_value <= spec.max,
+                "default outside bounds for " + std::string(spec.name));
+  parameters_.push_back(Parameter{std::string(spec.name), std::string(spec.unit), spec.default_value,
+                                  spec.min, spec.max, std::string(spec.description)});
+}
+
+const Parameter* ParameterSet::find(std::string_view name) const {
+  for (const Parameter& p : parameters_)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::size_t ParameterSet::index(std::string_view name) const {
+  for (std::size_t k = 0; k < parameters_.size(); ++k)
+    if (parameters_[k].name == name) return k;
+  throw InputError(fmt::format("unknown parameter '{}'; this model has: {}", name, names()));
+}
+
+void ParameterSet::set_value(std::string_view name, double value) {
+  Parameter& p = parameters_[index(name)];
+  if (!(value >= p.min && value <= p.max))
+    throw InputError(fmt::format("parameter '{}' = {} is outside its bounds [{}, {}]", name, value,
+                                 p.min, p.max));
+  p.value = value;
+}
+
+void ParameterSet::set(std::string_view name, double value, double min, double max) {
+  Parameter& p = parameters_[index(name)];
+  if (!(min <= max))
+    throw InputError(fmt::format("parameter '{}': min {} is greater than max {}", name, min, max));
+  if (!(value >= min && value <= max))
+    throw InputError(fmt::format("parameter '{}' = {} is outside its bounds [{}, {}]", name, value,
+                                 min, max));
+  p.value = value;
+  p.min = min;
+  p.max = max;
+}
+
+std::vector<double> ParameterSet::values() const {
+  std::vector<double> v;
+  v.reserve(parameters_.size());
+  for (const Parameter& p : parameters_) v.push_back(p.value);
+  return v;
+}
+
+std::string ParameterSet::names() const {
+  std::string out;
+  for (const Parameter& p : parameters_) out += (out.empty() ? "" : ", ") + p.name;
+  return out;
+}
+
+}  // namespace emadiag

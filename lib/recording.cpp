@@ -1,0 +1,77 @@
+#include "lib/recording.h"
+
+#include <fmt/format.h>
+
+#include "lib/error.h"
+
+namespace emadiag {
+
+void Metadata::set(const std::string& key, const std::string& value) {
+  for (auto& [k, v] : entries_) {
+    if (k == key) {
+      v = value;
+      return;
+    }
+  }
+  entries_.emplace_back(key, value);
+}
+
+const std::string* Metadata::find(const std::string& key) const {
+  for (const auto& [k, v] : entries_)
+    if (k == key) return &v;
+  return nullptr;
+}
+
+RateGroup::RateGroup(double sample_rate_hz, double start_time_s)
+    : sample_rate_hz_(sample_rate_hz), start_time_s_(start_time_s) {
+  EMADIAG_CHECK(sample_rate_hz > 0.0, "sample rate must be positive");
+}
+
+Channel& RateGroup::add(Channel channel) {
+  EMADIAG_CHECK(!has(channel.name), "duplicate channel " + channel.name);
+  EMADIAG_CHECK(channels_.empty() || channel.samples.size() == size(),
+                "channel " + channel.name + " has a different length");
+  channels_.push_back(std::move(channel));
+  return channels_.back();
+}
+
+bool RateGroup::has(const std::string& name) const {
+  for (const Channel& c : channels_)
+    if (c.name == name) return true;
+  return false;
+}
+
+namespace {
+std::string names_of(const std::vector<Channel>& channels) {
+  std::string out;
+  for (const Channel& c : channels) out += (out.empty() ? "" : ", ") + c.name;
+  return out.empty() ? "none" : out;
+}
+}  // namespace
+
+const Channel& RateGroup::channel(const std::string& name) const {
+  for (const Channel& c : channels_)
+    if (c.name == name) return c;
+  throw InputError(fmt::format("channel '{}' is required but absent (present: {})", name,
+                               names_of(channels_)));
+}
+
+Channel& RateGroup::channel(const std::string& name) {
+  return const_cast<Channel&>(static_cast<const RateGroup&>(*this).channel(name));
+}
+
+const RateGroup* Recording::group_of(const std::string& name) const {
+  for (const RateGroup& g : groups)
+    if (g.has(name)) return &g;
+  return nullptr;
+}
+
+const Channel& Recording::channel(const std::string& name) const {
+  if (const RateGroup* g = group_of(name)) return g->channel(name);
+  std::string present;
+  for (const RateGroup& g : groups) present += (present.empty() ? "" : ", ") + names_of(g.channels());
+  throw InputError(fmt::format("channel '{}' is required but absent from the recording (present: {})",
+                               name, present.empty() ? "none" : present));
+}
+
+}  // namespace emadiag
