@@ -7,6 +7,7 @@ add_library(emadiag_lib
   recording.cpp
   io/recording_csv.cpp
   io/atomic_file.cpp
+  io/recording_sink.cpp
   model/parameter.cpp
   model/effects_catalog.cpp
   model/ema_model.cpp

@@ -67,9 +67,9 @@ double to_si(const Unit& unit, double value) {
   return unit.scale * value + unit.offset;
 }
 
-double from_si(const Unit& unit, double si_value) {
-  if (unit.suffix == "F") return kelvin_to_fahrenheit(si_value);
-  return (si_value - unit.offset) / unit.scale;
+double from_si(const Unit& unit, double value_si) {
+  if (unit.suffix == "F") return kelvin_to_fahrenheit(value_si);
+  return (value_si - unit.offset) / unit.scale;
 }
 
 double fahrenheit_to_kelvin(double degF) { return (degF - 32.0) * 5.0 / 9.0 + 273.15; }

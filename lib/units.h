@@ -28,7 +28,7 @@ std::string allowed_suffixes(Dimension dimension);
 std::string_view dimension_name(Dimension dimension);
 
 double to_si(const Unit& unit, double value);
-double from_si(const Unit& unit, double si_value);
+double from_si(const Unit& unit, double value_si);
 
 /// Papers' units, at the boundary.
 double fahrenheit_to_kelvin(double degF);

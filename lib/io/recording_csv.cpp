@@ -31,9 +31,11 @@ void split_fields(std::string_view line, std::vector<std::string_view>& fields) 
   }
 }
 
-double snap_rate(double rate) {
+// Time stamps carry a few digits only, so a rate computed from them is off by up to the allowed
+// jitter; a whole number of hertz that close is what the recorder meant.
+double snap_rate(double rate, double tolerance) {
   const double whole = std::round(rate);
-  return std::abs(rate - whole) <= 1e-9 * rate ? whole : rate;
+  return std::abs(rate - whole) <= tolerance * rate ? whole : rate;
 }
 
 }  // namespace
@@ -68,7 +70,7 @@ RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions o
   }
   if (pending_.size() < 2)
     throw InputError(fmt::format("{}: fewer than two data rows; a sample rate cannot be known", path));
-  sample_rate_hz_ = snap_rate(1.0 / first_step_);
+  sample_rate_hz_ = snap_rate(1.0 / first_step_, options_.max_time_jitter);
 }
 
 void RecordingCsvReader::parse_header(const std::string& line) {
@@ -220,7 +222,7 @@ RateGroup read_rate_group_csv(const std::string& path, Metadata* metadata,
       columns[k].insert(columns[k].end(), chunk.columns[k].begin(), chunk.columns[k].end());
   }
   // The whole span gives the rate to far better than the first step does.
-  RateGroup group(snap_rate(static_cast<double>(rows - 1) / (last - first)), first);
+  RateGroup group(snap_rate(static_cast<double>(rows - 1) / (last - first), options.max_time_jitter), first);
   for (std::size_t k = 0; k < columns.size(); ++k)
     group.add(Channel{reader.channel_names()[k], reader.channel_units()[k], std::move(columns[k])});
   if (metadata)

@@ -50,7 +50,7 @@ class RecordingCsvReader {
   /// The units as written in the file (before conversion).
   const std::vector<Unit>& file_units() const { return file_units_; }
   const std::vector<std::string>& notices() const { return notices_; }
-  /// 1 / (t_1 - t_0), snapped to a whole number of hertz when within 1e-9 of one.
+  /// 1 / (t_1 - t_0), snapped to a whole number of hertz when within max_time_jitter of one.
   double sample_rate_hz() const { return sample_rate_hz_; }
   double start_time_s() const { return start_time_s_; }
 

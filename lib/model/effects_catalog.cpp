@@ -24,7 +24,7 @@ class CoulombFriction : public EffectImpl<CoulombFriction> {
  public:
   static constexpr std::array kParams{ParameterSpec{
       "coulomb_friction_Nm", "N m", 0.05, 0.0, 5.0,
-      "Coulomb (dry) friction torque on the motor shaft, independent of speed"}};
+      "Coulomb (dry) friction torque on the motor shaft, independent of speed", 0.0}};
   std::string_view name() const override { return "coulomb_friction"; }
   std::string_view summary() const override {
     return "dry friction: a constant torque opposing motion that flips sign with the speed";
@@ -43,7 +43,7 @@ class StribeckFriction : public EffectImpl<StribeckFriction> {
  public:
   static constexpr std::array kParams{
       ParameterSpec{"stribeck_friction_Nm", "N m", 0.05, 0.0, 5.0,
-                    "breakaway friction in excess of the Coulomb level, at zero speed"},
+                    "breakaway friction in excess of the Coulomb level, at zero speed", 0.0},
       ParameterSpec{"stribeck_speed_rad_s", "rad/s", 5.0, 0.1, 100.0,
                     "speed over which the excess friction falls off"}};
   std::string_view name() const override { return "stribeck_friction"; }
@@ -86,7 +86,7 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
 class Backlash : public EffectImpl<Backlash> {
  public:
   static constexpr std::array kParams{ParameterSpec{
-      "backlash_m", "m", 2e-5, 0.0, 1e-3, "total axial play between nut and rod"}};
+      "backlash_m", "m", 2e-5, 0.0, 1e-3, "total axial play between nut and rod", 0.0}};
   std::string_view name() const override { return "backlash"; }
   std::string_view summary() const override {
     return "axial play between nut and rod: the rod stops while the nut crosses the gap";
@@ -106,7 +106,7 @@ class Backlash : public EffectImpl<Backlash> {
 class CoggingTorque : public EffectImpl<CoggingTorque> {
  public:
   static constexpr std::array kParams{
-      ParameterSpec{"cogging_torque_Nm", "N m", 0.02, 0.0, 1.0, "cogging torque amplitude"},
+      ParameterSpec{"cogging_torque_Nm", "N m", 0.02, 0.0, 1.0, "cogging torque amplitude", 0.0},
       ParameterSpec{"cogging_periods_per_rev", "1/rev", 36.0, 1.0, 200.0,
                     "cogging periods per motor revolution (lcm of slots and poles)"}};
   std::string_view name() const override { return "cogging_torque"; }
@@ -127,7 +127,7 @@ class WindingResistanceTemperature : public EffectImpl<WindingResistanceTemperat
  public:
   static constexpr std::array kParams{ParameterSpec{
       "winding_temperature_coefficient_1_K", "1/K", 0.00393, 0.0, 0.01,
-      "relative change of winding resistance per kelvin above ambient (copper: 0.00393)"}};
+      "relative change of winding resistance per kelvin above ambient (copper: 0.00393)", 0.0}};
   std::string_view name() const override { return "winding_resistance_temperature"; }
   std::string_view summary() const override {
     return "the winding resistance rises with winding temperature, so heating accelerates";
@@ -145,7 +145,7 @@ class ThermalCoupling : public EffectImpl<ThermalCoupling> {
  public:
   static constexpr std::array kParams{ParameterSpec{
       "winding_nut_thermal_resistance_K_W", "K/W", 4.0, 0.05, 1e4,
-      "thermal resistance of the heat path from winding to nut"}};
+      "thermal resistance of the heat path from winding to nut", 1e4}};
   std::string_view name() const override { return "thermal_coupling"; }
   std::string_view summary() const override {
     return "winding and nut exchange heat, so each temperature follows the other's losses";
@@ -166,7 +166,7 @@ class BallJam : public EffectImpl<BallJam> {
  public:
   static constexpr std::array kParams{ParameterSpec{
       "jam_efficiency_factor", "-", 0.7, 0.1, 1.0,
-      "factor on the screw efficiency (both directions) with one ball return jammed"}};
+      "factor on the screw efficiency (both directions) with one ball return jammed", 1.0}};
   std::string_view name() const override { return "ball_jam"; }
   std::string_view summary() const override {
     return "ball return jam: lower screw efficiency, more current and nut heat";
@@ -186,7 +186,7 @@ class Spall : public EffectImpl<Spall> {
  public:
   static constexpr std::array kParams{
       ParameterSpec{"spall_torque_Nm", "N m", 0.15, 0.0, 5.0,
-                    "peak drag torque while a ball crosses the spall"},
+                    "peak drag torque while a ball crosses the spall", 0.0},
       ParameterSpec{"spall_events_per_rev", "1/rev", 3.0, 0.1, 50.0,
                     "ball crossings of the spall per screw revolution"}};
   std::string_view name() const override { return "spall"; }

@@ -23,14 +23,14 @@ constexpr std::array kBase{
                   "viscous friction on the shaft (bearings, seals, lubricant)"},
     ParameterSpec{"winding_resistance_ohm", "ohm", 0.3, 0.005, 50.0,
                   "winding resistance seen by the torque-producing current (i^2 R heats it)"},
-    ParameterSpec{"winding_heat_capacity_J_K", "J/K", 400.0, 1.0, 1e5, "winding and stator heat capacity"},
-    ParameterSpec{"winding_thermal_resistance_K_W", "K/W", 0.8, 0.01, 100.0,
+    ParameterSpec{"winding_heat_capacity_J_K", "J/K", 600.0, 1.0, 1e5, "winding and stator heat capacity"},
+    ParameterSpec{"winding_thermal_resistance_K_W", "K/W", 0.3, 0.01, 100.0,
                   "thermal resistance winding -> ambient"},
-    ParameterSpec{"nut_heat_capacity_J_K", "J/K", 300.0, 1.0, 1e5, "nut (and local screw) heat capacity"},
-    ParameterSpec{"nut_thermal_resistance_K_W", "K/W", 2.0, 0.01, 100.0,
+    ParameterSpec{"nut_heat_capacity_J_K", "J/K", 400.0, 1.0, 1e5, "nut (and local screw) heat capacity"},
+    ParameterSpec{"nut_thermal_resistance_K_W", "K/W", 0.25, 0.01, 100.0,
                   "thermal resistance nut -> ambient"},
-    ParameterSpec{"ambient_temperature_K", "K", (80.0 - 32.0) * 5.0 / 9.0 + 273.15, 200.0, 400.0,
-                  "ambient temperature (80 degF, the papers' baseline)"},
+    ParameterSpec{"ambient_temperature_K", "K", (70.0 - 32.0) * 5.0 / 9.0 + 273.15, 200.0, 400.0,
+                  "ambient temperature of the test cell (70 degF)"},
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 // and a default. A ParameterSet is the ordered list a model carries; identification moves values
 // inside the bounds, the TOML file stores them.
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,10 @@ struct ParameterSpec {
   double min;
   double max;
   std::string_view description;
+  /// The value at which the parameter's effect vanishes (a friction of 0, a jam factor of 1), or
+  /// NaN for a shape parameter (a Stribeck speed) that has none. Faults switch on from it; the
+  /// workbench tests candidate effects at it.
+  double absent_value = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Parameter {

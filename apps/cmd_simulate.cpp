@@ -1,0 +1,115 @@
+// emadiag scenarios | simulate --scenario NAME|all [--seconds S] [--seed N] --out DIR
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "apps/commands.h"
+#include "datasets/scenarios.h"
+#include "lib/error.h"
+#include "lib/model/effects_catalog.h"
+
+namespace emadiag::cli {
+
+void add_scenarios(CLI::App& app) {
+  app.add_subcommand("scenarios", "list the scenario names (<profile>-<load>-<level>-<fault>)")
+      ->callback([]() {
+        for (const Scenario& s : scenario_catalog()) fmt::print("{}\n", s.name());
+      });
+}
+
+namespace {
+
+struct SimulateOptions {
+  std::string scenario, out, units = "si";
+  double seconds = 0.0, onset = -1.0;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  std::vector<std::string> truth_effects;
+};
+
+std::vector<std::pair<std::string, Unit>> output_units(const std::string& units) {
+  if (units == "si") return {};
+  if (units == "paper")
+    return {{"temp_motor", *find_unit("F")}, {"temp_nut", *find_unit("F")},
+            {"load", *find_unit("lbf")},     {"position", *find_unit("in")},
+            {"position_cmd", *find_unit("in")}, {"accel_x", *find_unit("g")},
+            {"accel_y", *find_unit("g")},    {"accel_z", *find_unit("g")},
+            {"accel_nut", *find_unit("g")}};
+  throw InputError(fmt::format("--units '{}': expected si or paper", units));
+}
+
+void run_simulate(const SimulateOptions& o) {
+  std::vector<Scenario> chosen;
+  if (o.scenario == "all") chosen = scenario_catalog();
+  else chosen.push_back(parse_scenario(o.scenario));
+  for (Scenario& s : chosen) {
+    if (o.seconds > 0.0) {
+      s.duration_s = o.seconds;
+      s.onset_s = o.seconds / 2.0;
+    }
+    if (o.onset >= 0.0) s.onset_s = o.onset;
+    if (s.onset_s > s.duration_s)
+      throw InputError(fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
+  }
+  for (const std::string& e : o.truth_effects) find_effect(e);  // unknown names fail before any work
+  const auto units = output_units(o.units);
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
+
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  std::exception_ptr failure;
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t k = next++;
+      if (k >= chosen.size()) return;
+      try {
+        const auto start = std::chrono::steady_clock::now();
+        TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects);
+        // 7 significant digits: far finer than any sensor's resolution, and half the bytes.
+        CsvRecordingSink sink(o.out, chosen[k].name(), units, CsvWriteOptions{7, -1});
+        simulate_test_stand(config, sink);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::lock_guard lock(print);
+        fmt::print("[{}/{}] {} ({:.0f} s simulated in {:.1f} s): {}\n", k + 1, chosen.size(),
+                   chosen[k].name(), chosen[k].duration_s, wall, fmt::join(sink.paths(), ", "));
+        std::fflush(stdout);
+      } catch (...) {
+        std::lock_guard lock(print);
+        if (!failure) failure = std::current_exception();
+        next = chosen.size();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, o.threads); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  fmt::print("{} scenario(s) written to {}\n", chosen.size(), std::filesystem::absolute(o.out).string());
+}
+
+}  // namespace
+
+void add_simulate(CLI::App& app) {
+  static SimulateOptions o;
+  auto* cmd = app.add_subcommand("simulate", "simulate test-stand recordings (one CSV per rate group)");
+  cmd->add_option("--scenario", o.scenario, "scenario name (see `emadiag scenarios`) or 'all'")->required();
+  cmd->add_option("--out", o.out, "output directory (DIR/NAME.3k.csv, DIR/NAME.24k.csv)")->required();
+  cmd->add_option("--seconds", o.seconds, "run length [s] (default 180); the fault starts halfway")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--onset", o.onset, "fault onset [s] (default: halfway, 90 s of 180 s)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o.seed, "study seed (default 1); each scenario derives its own from it");
+  cmd->add_option("--threads", o.threads, "scenarios simulated at once (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--truth-effect", o.truth_effects,
+                  "catalog effect in the simulated truth (repeatable), e.g. coulomb_friction");
+  cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
+  cmd->callback([]() { run_simulate(o); });
+}
+
+}  // namespace emadiag::cli

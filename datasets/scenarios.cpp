@@ -1,0 +1,78 @@
+#include "datasets/scenarios.h"
+
+#include <fmt/format.h>
+
+#include "lib/error.h"
+
+namespace emadiag {
+
+std::string Scenario::name() const { return condition.name() + "-" + fault; }
+
+std::vector<Scenario> scenario_catalog() {
+  std::vector<Scenario> all;
+  for (MotionProfile p : {MotionProfile::kSine, MotionProfile::kTriangle})
+    for (LoadType l : {LoadType::kConstant, LoadType::kSpring})
+      for (LoadLevel v : {LoadLevel::kLow, LoadLevel::kHigh})
+        for (const char* f : kFaultClasses) all.push_back(Scenario{{p, l, v}, f});
+  return all;
+}
+
+Scenario parse_scenario(const std::string& name) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t dash = name.find('-', start);
+    if (dash == std::string::npos)
+      throw InputError(fmt::format("scenario '{}': expected <profile>-<load>-<level>-<fault>, e.g. "
+                                   "sine-spring-low-ball_jam (see `emadiag scenarios`)",
+                                   name));
+    parts.push_back(name.substr(start, dash - start));
+    start = dash + 1;
+  }
+  parts.push_back(name.substr(start));
+  Scenario s;
+  if (parts[0] == "sine") s.condition.profile = MotionProfile::kSine;
+  else if (parts[0] == "triangle") s.condition.profile = MotionProfile::kTriangle;
+  else throw InputError(fmt::format("scenario '{}': profile '{}' is not sine or triangle", name, parts[0]));
+  if (parts[1] == "constant") s.condition.load = LoadType::kConstant;
+  else if (parts[1] == "spring") s.condition.load = LoadType::kSpring;
+  else throw InputError(fmt::format("scenario '{}': load '{}' is not constant or spring", name, parts[1]));
+  if (parts[2] == "low") s.condition.level = LoadLevel::kLow;
+  else if (parts[2] == "high") s.condition.level = LoadLevel::kHigh;
+  else throw InputError(fmt::format("scenario '{}': level '{}' is not low or high", name, parts[2]));
+  bool known = false;
+  for (const char* f : kFaultClasses) known = known || parts[3] == f;
+  if (!known)
+    throw InputError(fmt::format("scenario '{}': fault '{}' is not one of nominal, ball_jam, spall, "
+                                 "tc_drift, tc_bias, accel_z_scaling, accel_x_dead",
+                                 name, parts[3]));
+  s.fault = parts[3];
+  return s;
+}
+
+TestStandConfig scenario_config(const Scenario& scenario, std::uint64_t seed,
+                                const std::vector<std::string>& extra_truth_effects) {
+  TestStandConfig c;
+  c.condition = scenario.condition;
+  c.duration_s = scenario.duration_s;
+  c.truth = EmaModel(extra_truth_effects);
+  const bool component = scenario.fault == "ball_jam" || scenario.fault == "spall";
+  if (component) {
+    if (!c.truth.has_effect(scenario.fault)) c.truth.add_effect(scenario.fault);
+    c.component_fault = ComponentFault{scenario.fault, scenario.onset_s};
+  } else if (scenario.fault != "nominal") {
+    c.sensor_faults.push_back(paper_sensor_fault(scenario.fault, scenario.onset_s));
+  }
+  const std::string name = scenario.name();
+  c.seed = Rng::derive(seed, name).next();
+  c.metadata.set("scenario", name);
+  c.metadata.set("class", scenario.fault);
+  c.metadata.set("fault_onset_s", scenario.fault == "nominal" ? "none" : fmt::format("{}", scenario.onset_s));
+  c.metadata.set("condition", scenario.condition.name());
+  c.metadata.set("peak_load_N", fmt::format("{}", scenario.condition.peak_load_N()));
+  c.metadata.set("duration_s", fmt::format("{}", scenario.duration_s));
+  c.metadata.set("study_seed", std::to_string(seed));
+  return c;
+}
+
+}  // namespace emadiag

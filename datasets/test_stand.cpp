@@ -1,0 +1,305 @@
+#include "datasets/test_stand.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "lib/error.h"
+#include "lib/numerics/runge_kutta.h"
+#include "lib/units.h"
+
+namespace emadiag {
+
+std::string TestCondition::name() const {
+  return fmt::format("{}-{}-{}", profile == MotionProfile::kSine ? "sine" : "triangle",
+                     load == LoadType::kConstant ? "constant" : "spring",
+                     level == LoadLevel::kLow ? "low" : "high");
+}
+
+double TestCondition::peak_load_N() const {
+  const double lbf = load == LoadType::kConstant ? (level == LoadLevel::kLow ? 900.0 : 1800.0)
+                                                 : (level == LoadLevel::kLow ? 860.0 : 1725.0);
+  return lbf * kNewtonPerPoundForce;
+}
+
+std::vector<RateGroupLayout> test_stand_layouts(const TestStandConfig& config) {
+  const double slow = config.fast_rate_hz / config.slow_decimation;
+  RateGroupLayout s{fmt::format("{}k", static_cast<int>(std::lround(slow / 1000.0))), slow,
+                    {"position_cmd", "position", "velocity", "current", "load", "temp_motor", "temp_nut"},
+                    {"m", "m", "rad_s", "A", "N", "K", "K"}};
+  RateGroupLayout f{fmt::format("{}k", static_cast<int>(std::lround(config.fast_rate_hz / 1000.0))),
+                    config.fast_rate_hz,
+                    {"accel_x", "accel_y", "accel_z", "accel_nut", "phase_a", "phase_b", "phase_c"},
+                    {"m_s2", "m_s2", "m_s2", "m_s2", "A", "A", "A"}};
+  return {s, f};
+}
+
+namespace {
+
+// Closed-loop state: plant, current, PI integrator, and the energy accumulators.
+enum Index { kTheta, kOmega, kTw, kTn, kCur, kZ, kEel, kEmech, kEcu, kEnut, kEcons, kEwamb, kEnamb, kDim };
+using StateVector = Eigen::Matrix<double, kDim, 1>;
+
+struct Command {
+  double x, v;
+};
+
+Command motion_command(const MotionCommand& m, MotionProfile profile, double t) {
+  const double phase = 2.0 * M_PI * m.frequency_hz * t;
+  if (profile == MotionProfile::kSine)
+    return {m.amplitude_m * std::sin(phase), 2.0 * M_PI * m.frequency_hz * m.amplitude_m * std::cos(phase)};
+  // Exact triangle through 0 at t = 0, rising: ramps of slope 4 A f.
+  const double c = std::cos(phase);
+  return {m.amplitude_m * (2.0 / M_PI) * std::asin(std::sin(phase)),
+          4.0 * m.amplitude_m * m.frequency_hz * (c > 0.0 ? 1.0 : (c < 0.0 ? -1.0 : 0.0))};
+}
+
+// What the loop computes besides the derivative, at the first RK stage (the sample instant).
+struct Outputs {
+  Command cmd;
+  double force = 0.0, dissipated = 0.0;
+};
+
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(const TestStandConfig& c)
+      : c_(c), model_(c.truth), rpr_(c.truth.rod_per_radian()) {
+    const double peak = c.condition.peak_load_N();
+    spring_rate_ = peak / c.motion.amplitude_m;
+    peak_ = peak;
+  }
+
+  double rod_per_radian() const { return rpr_; }
+
+  double load_force(double x_rod, double v_rod) const {
+    if (c_.condition.load == LoadType::kSpring) return spring_rate_ * x_rod;
+    return peak_ * std::tanh(v_rod / c_.control.constant_load_smoothing_m_s);
+  }
+
+  // rod_offset = nut - rod position (backlash play), frozen over a step.
+  StateVector derivative(double t, const StateVector& X, std::span<const double> p, double rod_offset,
+                         Outputs* out) const {
+    const ControllerGains& g = c_.control;
+    const Command cmd = motion_command(c_.motion, c_.condition.profile, t);
+    const double x_rod = rpr_ * X[kTheta] - rod_offset;
+    const double v_rod = rpr_ * X[kOmega];
+    const double e = (cmd.v + g.position_gain_1_s * (cmd.x - x_rod)) / rpr_ - X[kOmega];
+    const double raw = g.velocity_kp_A_s_rad * e + g.velocity_ki_A_rad * X[kZ];
+    const double i_cmd = std::clamp(raw, -g.current_limit_A, g.current_limit_A);
+    const bool winding_up = raw != i_cmd && (e > 0.0) == (raw > 0.0);
+    const double force = load_force(x_rod, v_rod);
+    const EmaRates<double> r = model_.rates<double>(
+        p, EmaState<double>{X[kTheta], X[kOmega], X[kTw], X[kTn]}, EmaInputs<double>{X[kCur], force});
+    StateVector d;
+    d[kTheta] = r.derivative.theta;
+    d[kOmega] = r.derivative.omega;
+    d[kTw] = r.derivative.winding_temperature;
+    d[kTn] = r.derivative.nut_temperature;
+    d[kCur] = (i_cmd - X[kCur]) * (2.0 * M_PI * g.current_bandwidth_hz);
+    d[kZ] = winding_up ? 0.0 : e;
+    const EmaPower<double>& pw = r.power;
+    d[kEel] = pw.electrical;
+    d[kEmech] = pw.mechanical;
+    d[kEcu] = pw.copper_loss;
+    d[kEnut] = pw.screw_loss + pw.friction_loss;
+    d[kEcons] = pw.conservative;
+    d[kEwamb] = pw.winding_to_ambient;
+    d[kEnamb] = pw.nut_to_ambient;
+    if (out) {
+      out->cmd = cmd;
+      out->force = force;
+      out->dissipated = pw.screw_loss + pw.friction_loss;
+    }
+    return d;
+  }
+
+  const EmaModel& model() const { return model_; }
+
+ private:
+  const TestStandConfig& c_;
+  EmaModel model_;
+  double rpr_, spring_rate_, peak_;
+};
+
+// Parameter vectors before and after a component fault's onset.
+std::pair<std::vector<double>, std::vector<double>> fault_parameters(const TestStandConfig& c) {
+  std::vector<double> after = c.truth.parameters().values();
+  std::vector<double> before = after;
+  if (!c.component_fault) return {before, after};
+  const Effect& e = find_effect(c.component_fault->effect);
+  if (!c.truth.has_effect(e.name()))
+    throw InputError(fmt::format("component fault '{}' is not an effect of the truth model (effects: {})",
+                                 e.name(), fmt::join(c.truth.effect_names(), ", ")));
+  for (const ParameterSpec& s : e.parameters())
+    if (!std::isnan(s.absent_value)) before[c.truth.parameters().index(s.name)] = s.absent_value;
+  return {before, after};
+}
+
+// Warm start: the steady temperatures of one command period's mean losses.
+void warm_start(const ClosedLoop& loop, const TestStandConfig& c, std::span<const double> p,
+                StateVector& X) {
+  const double h = 1.0 / c.fast_rate_hz;
+  const auto steps = static_cast<long>(std::lround(c.fast_rate_hz / c.motion.frequency_hz));
+  StateVector Y = X;
+  for (long k = 0; k < steps; ++k) {
+    const double t = k * h;
+    Y = rk4_step([&](double s, const StateVector& x) { return loop.derivative(s, x, p, 0.0, nullptr); },
+                 t, Y, h);
+  }
+  const double period = steps * h;
+  const double p_cu = (Y[kEcu] - X[kEcu]) / period, p_nut = (Y[kEnut] - X[kEnut]) / period;
+  const double rw = p[kWindingThermalResistance], rn = p[kNutThermalResistance];
+  const EmaRates<double> r = loop.model().rates<double>(
+      p, EmaState<double>{0.0, 0.0, p[kAmbientTemperature] + 1.0, p[kAmbientTemperature]},
+      EmaInputs<double>{0.0, 0.0});
+  const double g = r.power.winding_to_nut;  // conductance times the 1 K difference
+  // [1/rw + g, -g; -g, 1/rn + g] [dTw; dTn] = [p_cu; p_nut]
+  const double a = 1.0 / rw + g, b = -g, d = 1.0 / rn + g;
+  const double det = a * d - b * b;
+  X[kTw] = p[kAmbientTemperature] + (d * p_cu - b * p_nut) / det;
+  X[kTn] = p[kAmbientTemperature] + (a * p_nut - b * p_cu) / det;
+}
+
+struct Injector {
+  std::size_t group, column;
+  SensorFaultInjector fault;
+};
+
+}  // namespace
+
+TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& sink) {
+  EMADIAG_CHECK(c.fast_rate_hz > 0 && c.slow_decimation >= 1 && c.duration_s > 0, "stand rates");
+  const ClosedLoop loop(c);
+  const auto [p_before, p_after] = fault_parameters(c);
+  const double h = 1.0 / c.fast_rate_hz;
+  const auto n_steps = static_cast<std::size_t>(std::llround(c.duration_s * c.fast_rate_hz));
+  const auto dec = static_cast<std::size_t>(c.slow_decimation);
+  const std::size_t chunk = std::max<std::size_t>(
+      dec, static_cast<std::size_t>(std::llround(c.chunk_s * c.fast_rate_hz)) / dec * dec);
+  const double onset = c.component_fault ? c.component_fault->onset_s : INFINITY;
+  const double rpr = loop.rod_per_radian();
+  const double pa = c.truth.parameters().value("ambient_temperature_K");
+
+  const std::vector<RateGroupLayout> layouts = test_stand_layouts(c);
+  std::vector<Injector> injectors;
+  for (const SensorFaultSpec& s : c.sensor_faults) {
+    bool found = false;
+    for (std::size_t g = 0; g < layouts.size() && !found; ++g)
+      for (std::size_t k = 0; k < layouts[g].names.size(); ++k)
+        if (layouts[g].names[k] == s.channel) {
+          injectors.push_back({g, k, SensorFaultInjector(s, layouts[g].sample_rate_hz, c.duration_s,
+                                                         Rng::derive(c.seed, "fault:" + s.channel))});
+          found = true;
+          break;
+        }
+    if (!found) throw InputError(fmt::format("sensor fault on unknown channel '{}'", s.channel));
+  }
+
+  Rng noise = Rng::derive(c.seed, "sensor-noise");
+  VibrationSynthesizer vibration(c.vibration, c.fast_rate_hz, Rng::derive(c.seed, "vibration"));
+  const SensorNoise& sn = c.noise;
+
+  StateVector X = StateVector::Zero();
+  X[kTw] = X[kTn] = pa;
+  if (c.warm_start) warm_start(loop, c, p_before, X);
+  TestStandSummary summary;
+  summary.initial_winding_temperature_K = X[kTw];
+  summary.initial_nut_temperature_K = X[kTn];
+  const StateVector X0 = X;
+
+  Metadata meta = c.metadata;
+  if (!meta.find("seed")) meta.set("seed", std::to_string(c.seed));
+  meta.set("truth_effects", fmt::format("{}", fmt::join(c.truth.effect_names(), " ")));
+  sink.begin(meta, layouts);
+
+  std::vector<std::vector<double>> slow(7), fast(7);
+  for (auto& v : slow) v.reserve(chunk / dec);
+  for (auto& v : fast) v.reserve(chunk);
+  std::size_t slow_written = 0, fast_written = 0;
+  auto flush = [&]() {
+    for (Injector& inj : injectors) {
+      auto& col = inj.group == 0 ? slow[inj.column] : fast[inj.column];
+      inj.fault.apply(col, inj.group == 0 ? slow_written : fast_written);
+    }
+    std::vector<std::span<const double>> s(slow.begin(), slow.end()), f(fast.begin(), fast.end());
+    sink.write(0, s);
+    sink.write(1, f);
+    slow_written += slow[0].size();
+    fast_written += fast[0].size();
+    for (auto& v : slow) v.clear();
+    for (auto& v : fast) v.clear();
+  };
+
+  const bool spall_in_truth = c.truth.has_effect("spall");
+  const std::size_t spall_index =
+      spall_in_truth ? c.truth.parameters().index("spall_events_per_rev") : 0;
+  const std::size_t spall_torque = spall_in_truth ? c.truth.parameters().index("spall_torque_Nm") : 0;
+  const int pole_pairs = c.vibration.pole_pairs;
+  double rod_offset = 0.0, spall_crossings = 0.0;
+  const double gap = c.truth.has_effect("backlash") ? c.truth.parameter("backlash_m") : 0.0;
+
+  for (std::size_t k = 0; k < n_steps; ++k) {
+    const double t = static_cast<double>(k) * h;
+    const std::vector<double>& p = t >= onset ? p_after : p_before;
+    Outputs out;
+    int stage = 0;
+    const StateVector next = rk4_step(
+        [&](double s, const StateVector& x) {
+          return loop.derivative(s, x, p, rod_offset, stage++ == 0 ? &out : nullptr);
+        },
+        t, X, h);
+
+    const double theta = X[kTheta], omega = X[kOmega], current = X[kCur];
+    const auto a = vibration.step({theta, omega, current, out.force, out.dissipated, spall_crossings});
+    for (int axis = 0; axis < 4; ++axis) fast[static_cast<std::size_t>(axis)].push_back(a[static_cast<std::size_t>(axis)]);
+    const double theta_e = pole_pairs * theta;
+    fast[4].push_back(-current * std::sin(theta_e) + sn.phase_current_A * noise.normal());
+    fast[5].push_back(-current * std::sin(theta_e - 2.0 * M_PI / 3.0) + sn.phase_current_A * noise.normal());
+    fast[6].push_back(-current * std::sin(theta_e + 2.0 * M_PI / 3.0) + sn.phase_current_A * noise.normal());
+    if (k % dec == 0) {
+      slow[0].push_back(out.cmd.x);
+      slow[1].push_back(rpr * theta - rod_offset + sn.position_m * noise.normal());
+      slow[2].push_back(omega + sn.velocity_rad_s * noise.normal());
+      slow[3].push_back(current + sn.current_A * noise.normal());
+      slow[4].push_back(out.force + sn.load_N * noise.normal());
+      slow[5].push_back(X[kTw] + sn.temp_motor_K * noise.normal());
+      slow[6].push_back(X[kTn] + sn.temp_nut_K * noise.normal());
+    }
+
+    // Backlash as a play operator: the nut's travel goes into the offset until the play is taken
+    // up on one side; from then on the rod follows.
+    if (gap > 0.0)
+      rod_offset = std::clamp(rod_offset + rpr * (next[kTheta] - theta), -0.5 * gap, 0.5 * gap);
+    spall_crossings = 0.0;
+    if (spall_in_truth && p[spall_torque] > 0.0) {
+      const double n = p[spall_index] / (2.0 * M_PI);
+      spall_crossings = std::floor(n * next[kTheta]) - std::floor(n * theta);
+    }
+    X = next;
+    if (fast[0].size() >= chunk) flush();
+  }
+  if (!fast[0].empty()) flush();
+  sink.end();
+
+  summary.simulated_s = static_cast<double>(n_steps) * h;
+  summary.fast_samples = fast_written;
+  summary.slow_samples = slow_written;
+  EnergyLedger& e = summary.energy;
+  e.electrical = X[kEel];
+  e.mechanical = X[kEmech];
+  e.copper_loss = X[kEcu];
+  e.nut_heat = X[kEnut];
+  e.conservative = X[kEcons];
+  e.winding_to_ambient = X[kEwamb];
+  e.nut_to_ambient = X[kEnamb];
+  const double J = p_after[kInertia];
+  e.kinetic_change = 0.5 * J * (X[kOmega] * X[kOmega] - X0[kOmega] * X0[kOmega]);
+  e.winding_heat_stored = p_after[kWindingHeatCapacity] * (X[kTw] - X0[kTw]);
+  e.nut_heat_stored = p_after[kNutHeatCapacity] * (X[kTn] - X0[kTn]);
+  return summary;
+}
+
+}  // namespace emadiag

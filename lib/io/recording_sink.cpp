@@ -1,0 +1,64 @@
+#include "lib/io/recording_sink.h"
+
+#include <fmt/format.h>
+
+#include "lib/error.h"
+
+namespace emadiag {
+
+void MemoryRecordingSink::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
+  recording_ = Recording();
+  recording_.metadata = metadata;
+  for (const RateGroupLayout& layout : groups) {
+    RateGroup group(layout.sample_rate_hz, 0.0);
+    for (std::size_t k = 0; k < layout.names.size(); ++k)
+      group.add(Channel{layout.names[k], layout.si_units[k], {}});
+    recording_.groups.push_back(std::move(group));
+  }
+}
+
+void MemoryRecordingSink::write(std::size_t g, const std::vector<std::span<const double>>& columns) {
+  auto& channels = recording_.groups.at(g).channels();
+  EMADIAG_CHECK(columns.size() == channels.size(), "one column per channel");
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    channels[k].samples.insert(channels[k].samples.end(), columns[k].begin(), columns[k].end());
+}
+
+CsvRecordingSink::CsvRecordingSink(std::string directory, std::string stem,
+                                   std::vector<std::pair<std::string, Unit>> units,
+                                   CsvWriteOptions options)
+    : directory_(std::move(directory)), stem_(std::move(stem)), units_(std::move(units)),
+      options_(options) {}
+
+void CsvRecordingSink::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
+  writers_.clear();
+  paths_.clear();
+  for (const RateGroupLayout& layout : groups) {
+    std::vector<Unit> units;
+    for (std::size_t k = 0; k < layout.names.size(); ++k) {
+      const auto si = find_unit(layout.si_units[k]);
+      EMADIAG_CHECK(si.has_value(), "SI unit " + layout.si_units[k]);
+      Unit u = *si;
+      for (const auto& [name, unit] : units_)
+        if (name == layout.names[k]) u = unit;
+      units.push_back(u);
+    }
+    paths_.push_back(fmt::format("{}/{}.{}.csv", directory_, stem_, layout.label));
+    writers_.push_back(std::make_unique<RecordingCsvWriter>(paths_.back(), metadata, layout.names,
+                                                            units, layout.sample_rate_hz, 0.0,
+                                                            options_));
+  }
+}
+
+void CsvRecordingSink::write(std::size_t g, const std::vector<std::span<const double>>& columns) {
+  writers_.at(g)->write(columns);
+}
+
+void CsvRecordingSink::end() {
+  for (auto& w : writers_) w->commit();
+  writers_.clear();
+}
+
+std::vector<std::string> CsvRecordingSink::paths() const { return paths_; }
+
+}  // namespace emadiag

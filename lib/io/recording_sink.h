@@ -1,0 +1,65 @@
+#pragma once
+// Where a streaming producer (the test-stand simulator, a converter) puts a recording, chunk by
+// chunk: to CSV files (one per rate group) or to memory. Memory use is the producer's chunk, not
+// the recording's length, unless the sink is the in-memory one.
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "lib/io/recording_csv.h"
+#include "lib/recording.h"
+#include "lib/units.h"
+
+namespace emadiag {
+
+struct RateGroupLayout {
+  std::string label;  ///< file tag, e.g. "3k"
+  double sample_rate_hz;
+  std::vector<std::string> names;
+  std::vector<std::string> si_units;
+};
+
+class RecordingSink {
+ public:
+  virtual ~RecordingSink() = default;
+  virtual void begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) = 0;
+  /// Next rows of group g; columns in layout order, SI.
+  virtual void write(std::size_t g, const std::vector<std::span<const double>>& columns) = 0;
+  /// Completes the recording (files appear only now).
+  virtual void end() = 0;
+};
+
+/// Collects everything into a Recording.
+class MemoryRecordingSink : public RecordingSink {
+ public:
+  void begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) override;
+  void write(std::size_t g, const std::vector<std::span<const double>>& columns) override;
+  void end() override {}
+  Recording& recording() { return recording_; }
+
+ private:
+  Recording recording_;
+};
+
+/// Writes DIR/STEM.<label>.csv per group. `units` maps a channel to the unit it is written in
+/// (e.g. temp_nut -> F); channels not listed are written in SI.
+class CsvRecordingSink : public RecordingSink {
+ public:
+  CsvRecordingSink(std::string directory, std::string stem,
+                   std::vector<std::pair<std::string, Unit>> units = {},
+                   CsvWriteOptions options = {});
+  void begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) override;
+  void write(std::size_t g, const std::vector<std::span<const double>>& columns) override;
+  void end() override;
+  std::vector<std::string> paths() const;
+
+ private:
+  std::string directory_, stem_;
+  std::vector<std::pair<std::string, Unit>> units_;
+  CsvWriteOptions options_;
+  std::vector<std::string> paths_;
+  std::vector<std::unique_ptr<RecordingCsvWriter>> writers_;
+};
+
+}  // namespace emadiag

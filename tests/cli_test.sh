@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# End-to-end tests of the emadiag command line: outputs and exit statuses (0 ok, 1 bad data or
+# model, 2 usage).
+set -u
+emadiag=$1
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+failures=0
+expect_status() {  # expected-status description command...
+  local want=$1 what=$2
+  shift 2
+  "$@" >"$dir/out" 2>"$dir/err"
+  local got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "FAIL: $what: exit $got, expected $want"; cat "$dir/out" "$dir/err"; failures=$((failures + 1))
+  else
+    echo "ok: $what"
+  fi
+}
+expect_in() {  # file text description
+  if grep -qF -- "$2" "$1"; then echo "ok: $3"; else echo "FAIL: $3: '$2' not in $1"; cat "$1"; failures=$((failures + 1)); fi
+}
+
+expect_status 0 "help" "$emadiag" --help
+expect_status 2 "no subcommand" "$emadiag"
+expect_status 2 "unknown option" "$emadiag" simulate --scenario all --out "$dir" --bogus
+expect_status 0 "model base" "$emadiag" model base
+cp "$dir/out" "$dir/base.toml"
+expect_in "$dir/base.toml" "torque_constant_Nm_A = { value = 0.5" "model base prints the base parameters"
+expect_status 0 "model check of what model base printed" "$emadiag" model check "$dir/base.toml"
+printf '[model]\neffects = ["warp"]\n' > "$dir/bad.toml"
+expect_status 1 "unknown effect" "$emadiag" model check "$dir/bad.toml"
+expect_in "$dir/err" "unknown effect 'warp'" "unknown effect is named"
+expect_status 0 "scenarios" "$emadiag" scenarios
+[ "$(wc -l < "$dir/out")" -eq 56 ] && echo "ok: 56 scenarios" || { echo "FAIL: scenario count"; failures=$((failures + 1)); }
+expect_status 1 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"
+expect_status 0 "simulate" "$emadiag" simulate --scenario sine-spring-low-tc_bias --seconds 1 --out "$dir/sim" --units paper
+expect_status 0 "inspect" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/inspect.json"
+expect_in "$dir/inspect.json" '"sample_rate_hz": 3000.0' "inspect JSON has the rate"
+expect_in "$dir/inspect.json" '"temp_nut"' "inspect JSON has the channels"
+expect_in "$dir/sim/sine-spring-low-tc_bias.3k.csv" "temp_nut_F" "paper units in the header"
+printf 'time_s,position_m\n0,1\n1,abc\n' > "$dir/badrec.csv"
+expect_status 1 "bad recording" "$emadiag" inspect --data "$dir/badrec.csv" --json "$dir/never.json"
+expect_in "$dir/err" "badrec.csv:3: column 'position_m'" "bad cell named by row and column"
+[ ! -e "$dir/never.json" ] && echo "ok: no JSON on failure" || { echo "FAIL: JSON written on failure"; failures=$((failures + 1)); }
+
+if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
+echo "all CLI checks passed"

@@ -1,0 +1,192 @@
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <cstring>
+
+#include "lib/error.h"
+#include "lib/io/recording_csv.h"
+#include "lib/random.h"
+#include "test_helpers.h"
+
+namespace emadiag {
+namespace {
+
+using testing::TempDir;
+using testing::write_text;
+
+// Runs f, expects an InputError, and returns its message.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
+}
+
+RateGroup random_group(std::size_t rows, double rate, std::uint64_t seed) {
+  Rng rng(seed);
+  RateGroup g(rate, 0.0);
+  for (const char* name : {"position", "load", "temp_nut"}) {
+    Channel c{name, name == std::string("position") ? "m" : (name == std::string("load") ? "N" : "K"), {}};
+    for (std::size_t k = 0; k < rows; ++k) c.samples.push_back(rng.normal() * std::pow(10.0, rng.uniform(-12, 12)));
+    g.add(std::move(c));
+  }
+  return g;
+}
+
+TEST(RecordingCsv, RoundTripIsBitExact) {
+  TempDir dir("roundtrip");
+  const RateGroup g = random_group(5000, 3000.0, 7);
+  Metadata m;
+  m.set("scenario", "sine-spring-low-ball_jam");
+  m.set("fault_onset_s", "90");
+  write_rate_group_csv(dir.file("a.csv"), g, m);
+  Metadata back_meta;
+  const RateGroup back = read_rate_group_csv(dir.file("a.csv"), &back_meta);
+  EXPECT_EQ(back.sample_rate_hz(), 3000.0);
+  EXPECT_EQ(back.start_time_s(), 0.0);
+  ASSERT_EQ(back.channels().size(), 3u);
+  for (std::size_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(back.channels()[c].name, g.channels()[c].name);
+    EXPECT_EQ(back.channels()[c].unit, g.channels()[c].unit);
+    ASSERT_EQ(back.channels()[c].samples.size(), 5000u);
+    EXPECT_EQ(0, std::memcmp(back.channels()[c].samples.data(), g.channels()[c].samples.data(),
+                             5000 * sizeof(double)));
+  }
+  EXPECT_EQ(back_meta.entries(), m.entries());
+  // And a second write of what was read gives the same bytes.
+  write_rate_group_csv(dir.file("b.csv"), back, back_meta);
+  EXPECT_EQ(testing::read_text(dir.file("a.csv")), testing::read_text(dir.file("b.csv")));
+}
+
+TEST(RecordingCsv, UnitSuffixesConvertToSi) {
+  TempDir dir("units");
+  write_text(dir.file("u.csv"),
+             "# note: paper units\ntime_s,position_in,load_lbf,temp_nut_F,velocity_rpm,accel_z_g\n"
+             "0,1,1,32,60,1\n0.001,2,1000,212,-60,-0.5\n");
+  std::vector<std::string> notices;
+  const RateGroup g = read_rate_group_csv(dir.file("u.csv"), nullptr, &notices);
+  EXPECT_EQ(g.sample_rate_hz(), 1000.0);
+  EXPECT_EQ(g.channel("position").samples[1], 0.0508);
+  EXPECT_EQ(g.channel("position").unit, "m");
+  EXPECT_EQ(g.channel("load").samples[0], 4.4482216152605);
+  EXPECT_EQ(g.channel("temp_nut").samples[0], 273.15);
+  EXPECT_DOUBLE_EQ(g.channel("temp_nut").samples[1], 373.15);
+  EXPECT_DOUBLE_EQ(g.channel("velocity").samples[1], -2.0 * M_PI);
+  EXPECT_EQ(g.channel("accel_z").samples[1], -0.5 * 9.80665);
+  EXPECT_TRUE(notices.empty());
+}
+
+TEST(RecordingCsv, StreamingReadEqualsWholeRead) {
+  TempDir dir("stream");
+  const RateGroup g = random_group(1001, 24000.0, 3);
+  write_rate_group_csv(dir.file("s.csv"), g, Metadata());
+  RecordingCsvReader reader(dir.file("s.csv"));
+  EXPECT_EQ(reader.sample_rate_hz(), 24000.0);
+  CsvChunk chunk;
+  std::vector<double> load;
+  std::size_t chunks = 0;
+  while (reader.read(7, chunk) > 0) {
+    load.insert(load.end(), chunk.columns[1].begin(), chunk.columns[1].end());
+    ++chunks;
+  }
+  EXPECT_EQ(chunks, 143u);  // ceil(1001 / 7)
+  EXPECT_EQ(load, g.channel("load").samples);
+}
+
+TEST(RecordingCsv, UnknownColumnIsIgnoredWithOneNotice) {
+  TempDir dir("unknown");
+  write_text(dir.file("x.csv"), "time_s,position_m,pressure_V,comment\n0,1,2,3\n0.5,1,2,3\n");
+  std::vector<std::string> notices;
+  const RateGroup g = read_rate_group_csv(dir.file("x.csv"), nullptr, &notices);
+  EXPECT_EQ(g.channels().size(), 1u);
+  ASSERT_EQ(notices.size(), 2u);
+  EXPECT_NE(notices[0].find("pressure_V"), std::string::npos);
+  EXPECT_NE(notices[1].find("comment"), std::string::npos);
+}
+
+struct BadCase {
+  const char* name;
+  const char* text;
+  std::vector<const char*> must_mention;
+  friend void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+};
+
+class RecordingCsvBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(RecordingCsvBadInput, ErrorNamesFileRowAndColumn) {
+  TempDir dir(std::string("bad-") + GetParam().name);
+  const std::string path = dir.file(std::string(GetParam().name) + ".csv");
+  write_text(path, GetParam().text);
+  const std::string message = error_of([&] { read_rate_group_csv(path); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  for (const char* word : GetParam().must_mention)
+    EXPECT_NE(message.find(word), std::string::npos) << "'" << word << "' not in: " << message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryCaseOfInterfaces1, RecordingCsvBadInput,
+    ::testing::Values(
+        BadCase{"no_time", "position_m,load_N\n1,2\n3,4\n", {":1", "time_s", "missing"}},
+        BadCase{"not_increasing", "time_s,position_m\n0,1\n1,1\n1,2\n", {":4", "time_s", "increase"}},
+        BadCase{"non_uniform", "time_s,position_m\n0,1\n1,1\n2,1\n3.01,1\n4,1\n",
+                {":5", "time_s", "non-uniform"}},
+        BadCase{"empty_cell", "# a: b\ntime_s,position_m,load_N\n0,1,2\n1,,2\n", {":4", "position_m", "empty"}},
+        BadCase{"nan", "time_s,position_m,load_N\n0,1,2\n1,1,nan\n", {":3", "load_N", "NaN"}},
+        BadCase{"text", "time_s,position_m,load_N\n0,1,2\n1,abc,2\n", {":3", "position_m", "not a number"}},
+        BadCase{"ragged", "time_s,position_m,load_N\n0,1,2\n1,1\n", {":3", "ragged", "2 fields"}},
+        BadCase{"duplicate", "time_s,position_m,position_m\n0,1,2\n1,1,2\n", {":1", "position_m", "duplicate"}},
+        BadCase{"same_channel_twice", "time_s,position_m,position_mm\n0,1,2\n1,1,2\n",
+                {":1", "position_mm", "twice"}},
+        BadCase{"bad_unit", "time_s,position_ft\n0,1\n1,1\n", {":1", "position_ft", "m, mm, in"}},
+        BadCase{"wrong_dimension", "time_s,load_m\n0,1\n1,1\n", {":1", "load_m", "N, kN, lbf"}},
+        BadCase{"one_row", "time_s,position_m\n0,1\n", {"two data rows"}},
+        BadCase{"no_header", "# only: metadata\n", {"no header"}}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(RecordingCsv, MissingFileAndMissingChannelAreNamed) {
+  EXPECT_NE(error_of([] { read_rate_group_csv("/nonexistent/rec.csv"); }).find("/nonexistent/rec.csv"),
+            std::string::npos);
+  TempDir dir("missing");
+  write_text(dir.file("m.csv"), "time_s,position_m\n0,1\n1,1\n");
+  const Recording r = read_recording_csv({dir.file("m.csv")});
+  const std::string message = error_of([&] { r.channel("current"); });
+  EXPECT_NE(message.find("'current'"), std::string::npos);
+  EXPECT_NE(message.find("position"), std::string::npos);  // what there is
+}
+
+TEST(RecordingCsv, JitterWithinTolerancePasses) {
+  TempDir dir("jitter");
+  // 3 kHz stamps rounded to 12 decimals: relative jitter ~1e-9, well inside 1e-6.
+  std::string text = "time_s,position_m\n";
+  for (int k = 0; k < 100; ++k) text += fmt::format("{:.12f},{}\n", k / 3000.0, k);
+  write_text(dir.file("j.csv"), text);
+  EXPECT_EQ(read_rate_group_csv(dir.file("j.csv")).sample_rate_hz(), 3000.0);
+}
+
+TEST(RecordingCsvWriter, UncommittedWriteLeavesNoFile) {
+  TempDir dir("atomic");
+  {
+    RecordingCsvWriter w(dir.file("w.csv"), Metadata(), {"position"}, {*find_unit("m")}, 10.0, 0.0);
+    const std::vector<double> v{1, 2, 3};
+    w.write({std::span<const double>(v)});
+  }  // destroyed without commit(): an interrupted producer
+  EXPECT_FALSE(std::filesystem::exists(dir.file("w.csv")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("w.csv.part")));
+}
+
+TEST(RecordingCsvWriter, WritesRequestedUnits) {
+  TempDir dir("wunits");
+  RateGroup g(2.0, 0.0);
+  g.add(Channel{"temp_nut", "K", {273.15, 373.15}});
+  write_rate_group_csv(dir.file("t.csv"), g, Metadata(), {*find_unit("F")}, CsvWriteOptions{10, -1});
+  const std::string text = testing::read_text(dir.file("t.csv"));
+  EXPECT_NE(text.find("time_s,temp_nut_F\n0.0,32\n0.5,212"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace emadiag
