@@ -31,21 +31,20 @@ struct SimulateOptions {
   std::vector<std::string> truth_effects;
 };
 
-std::vector<std::pair<std::string, Unit>> output_units(const std::string& units) {
-  if (units == "si") return {};
-  if (units == "paper")
-    return {{"temp_motor", *find_unit("F")}, {"temp_nut", *find_unit("F")},
-            {"load", *find_unit("lbf")},     {"position", *find_unit("in")},
-            {"position_cmd", *find_unit("in")}, {"accel_x", *find_unit("g")},
-            {"accel_y", *find_unit("g")},    {"accel_z", *find_unit("g")},
-            {"accel_nut", *find_unit("g")}};
+bool paper_units(const std::string& units) {
+  if (units == "si") return false;
+  if (units == "paper") return true;
   throw InputError(fmt::format("--units '{}': expected si or paper", units));
 }
 
 void run_simulate(const SimulateOptions& o) {
   std::vector<Scenario> chosen;
-  if (o.scenario == "all") chosen = scenario_catalog();
-  else chosen.push_back(parse_scenario(o.scenario));
+  if (o.scenario == "all" || o.scenario == "faults" || o.scenario == "nominal") {
+    for (const Scenario& s : scenario_catalog())
+      if (o.scenario == "all" || (s.fault == "nominal") == (o.scenario == "nominal")) chosen.push_back(s);
+  } else {
+    chosen.push_back(parse_scenario(o.scenario));
+  }
   for (Scenario& s : chosen) {
     if (o.seconds > 0.0) {
       s.duration_s = o.seconds;
@@ -56,7 +55,7 @@ void run_simulate(const SimulateOptions& o) {
       throw InputError(fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
   }
   for (const std::string& e : o.truth_effects) find_effect(e);  // unknown names fail before any work
-  const auto units = output_units(o.units);
+  const auto formats = test_stand_csv_formats(paper_units(o.units));
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
@@ -71,8 +70,7 @@ void run_simulate(const SimulateOptions& o) {
       try {
         const auto start = std::chrono::steady_clock::now();
         TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects);
-        // 7 significant digits: far finer than any sensor's resolution, and half the bytes.
-        CsvRecordingSink sink(o.out, chosen[k].name(), units, CsvWriteOptions{7, -1});
+        CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::lock_guard lock(print);
@@ -98,7 +96,7 @@ void run_simulate(const SimulateOptions& o) {
 void add_simulate(CLI::App& app) {
   static SimulateOptions o;
   auto* cmd = app.add_subcommand("simulate", "simulate test-stand recordings (one CSV per rate group)");
-  cmd->add_option("--scenario", o.scenario, "scenario name (see `emadiag scenarios`) or 'all'")->required();
+  cmd->add_option("--scenario", o.scenario, "scenario name (see `emadiag scenarios`), 'all' (56), 'faults' (the 48) or 'nominal' (8)")->required();
   cmd->add_option("--out", o.out, "output directory (DIR/NAME.3k.csv, DIR/NAME.24k.csv)")->required();
   cmd->add_option("--seconds", o.seconds, "run length [s] (default 180); the fault starts halfway")
       ->check(CLI::PositiveNumber);

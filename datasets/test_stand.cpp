@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 
@@ -35,6 +36,21 @@ std::vector<RateGroupLayout> test_stand_layouts(const TestStandConfig& config) {
                     {"accel_x", "accel_y", "accel_z", "accel_nut", "phase_a", "phase_b", "phase_c"},
                     {"m_s2", "m_s2", "m_s2", "m_s2", "A", "A", "A"}};
   return {s, f};
+}
+
+std::vector<CsvChannelFormat> test_stand_csv_formats(bool paper_units) {
+  auto unit = [&](const char* paper) -> std::optional<Unit> {
+    if (!paper_units) return std::nullopt;
+    return find_unit(paper);
+  };
+  const int accel_decimals = paper_units ? 5 : 4;
+  return {{"position_cmd", unit("in"), 8}, {"position", unit("in"), 8},
+          {"velocity", std::nullopt, 4},   {"current", std::nullopt, 4},
+          {"load", unit("lbf"), 2},        {"temp_motor", unit("F"), 4},
+          {"temp_nut", unit("F"), 4},      {"accel_x", unit("g"), accel_decimals},
+          {"accel_y", unit("g"), accel_decimals}, {"accel_z", unit("g"), accel_decimals},
+          {"accel_nut", unit("g"), accel_decimals}, {"phase_a", std::nullopt, 4},
+          {"phase_b", std::nullopt, 4},    {"phase_c", std::nullopt, 4}};
 }
 
 namespace {
@@ -83,7 +99,7 @@ class ClosedLoop {
   StateVector derivative(double t, const StateVector& X, std::span<const double> p, double rod_offset,
                          Outputs* out) const {
     const ControllerGains& g = c_.control;
-    const Command cmd = motion_command(c_.motion, c_.condition.profile, t);
+    const Command cmd = command(t);
     const double x_rod = rpr_ * X[kTheta] - rod_offset;
     const double v_rod = rpr_ * X[kOmega];
     const double e = (cmd.v + g.position_gain_1_s * (cmd.x - x_rod)) / rpr_ - X[kOmega];
@@ -119,6 +135,19 @@ class ClosedLoop {
   const EmaModel& model() const { return model_; }
 
  private:
+  // RK4 asks for the command at t, t + h/2 (twice) and t + h, and the next step starts at t + h:
+  // two remembered times halve the trigonometry.
+  Command command(double t) const {
+    for (const auto& [time, cmd] : cache_)
+      if (time == t) return cmd;
+    const Command cmd = motion_command(c_.motion, c_.condition.profile, t);
+    cache_[next_slot_] = {t, cmd};
+    next_slot_ ^= 1;
+    return cmd;
+  }
+  mutable std::array<std::pair<double, Command>, 2> cache_{{{-1.0, {}}, {-1.0, {}}}};
+  mutable int next_slot_ = 0;
+
   const TestStandConfig& c_;
   EmaModel model_;
   double rpr_, spring_rate_, peak_;
@@ -255,10 +284,12 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
     const double theta = X[kTheta], omega = X[kOmega], current = X[kCur];
     const auto a = vibration.step({theta, omega, current, out.force, out.dissipated, spall_crossings});
     for (int axis = 0; axis < 4; ++axis) fast[static_cast<std::size_t>(axis)].push_back(a[static_cast<std::size_t>(axis)]);
-    const double theta_e = pole_pairs * theta;
-    fast[4].push_back(-current * std::sin(theta_e) + sn.phase_current_A * noise.normal());
-    fast[5].push_back(-current * std::sin(theta_e - 2.0 * M_PI / 3.0) + sn.phase_current_A * noise.normal());
-    fast[6].push_back(-current * std::sin(theta_e + 2.0 * M_PI / 3.0) + sn.phase_current_A * noise.normal());
+    // Phase currents of a PMSM with i_d = 0 (amplitude-invariant Park): -i_q sin(theta_e - k 2pi/3).
+    const double se = std::sin(pole_pairs * theta), ce = std::cos(pole_pairs * theta);
+    const double s120 = std::sqrt(3.0) / 2.0;
+    fast[4].push_back(-current * se + sn.phase_current_A * noise.normal());
+    fast[5].push_back(-current * (-0.5 * se - s120 * ce) + sn.phase_current_A * noise.normal());
+    fast[6].push_back(-current * (-0.5 * se + s120 * ce) + sn.phase_current_A * noise.normal());
     if (k % dec == 0) {
       slow[0].push_back(out.cmd.x);
       slow[1].push_back(rpr * theta - rod_offset + sn.position_m * noise.normal());

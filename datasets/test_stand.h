@@ -107,6 +107,10 @@ struct TestStandSummary {
 /// The channel layouts the stand writes: group 0 is 3 kHz, group 1 is 24 kHz.
 std::vector<RateGroupLayout> test_stand_layouts(const TestStandConfig& config);
 
+/// CSV formats for the stand's channels: SI, or the papers' units (degF, lbf, in, g), with fixed
+/// decimals about 1/50 of each sensor's noise (finer than any sensor resolves, and compact).
+std::vector<CsvChannelFormat> test_stand_csv_formats(bool paper_units);
+
 /// Runs the stand, streaming both rate groups to sink in chunks of config.chunk_s.
 TestStandSummary simulate_test_stand(const TestStandConfig& config, RecordingSink& sink);
 

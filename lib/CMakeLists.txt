@@ -2,6 +2,7 @@
 # catalog, model TOML, numerics.
 add_library(emadiag_lib
   error.cpp
+  random.cpp
   units.cpp
   channels.cpp
   recording.cpp

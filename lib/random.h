@@ -32,20 +32,9 @@ class Rng {
   long uniform_int(long lo, long hi) {
     return lo + static_cast<long>(uniform() * static_cast<double>(hi - lo + 1));
   }
-  /// Standard normal (Box-Muller, both values used).
-  double normal() {
-    if (have_spare_) {
-      have_spare_ = false;
-      return spare_;
-    }
-    double u1 = uniform();
-    while (u1 <= 0.0) u1 = uniform();
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(6.283185307179586 * u2);
-    have_spare_ = true;
-    return r * std::cos(6.283185307179586 * u2);
-  }
+  /// Standard normal, by the ziggurat method (Marsaglia & Tsang 2000, 128 layers): one uniform
+  /// draw and a table look-up for 98.8 % of samples, no transcendental function on that path.
+  double normal();
 
   /// A child generator whose stream depends only on this seed and `label` (FNV-1a hashed), so that
   /// independent parts (a sensor, a scenario) draw the same numbers whatever else runs.
@@ -64,8 +53,6 @@ class Rng {
     return z ^ (z >> 31);
   }
   std::uint64_t s_[4];
-  double spare_ = 0.0;
-  bool have_spare_ = false;
 };
 
 }  // namespace emadiag

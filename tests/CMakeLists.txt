@@ -2,6 +2,7 @@
 include(GoogleTest)
 add_executable(emadiag_tests
   test_units.cpp
+  test_random.cpp
   test_recording_csv.cpp
   test_model.cpp
   test_physics.cpp

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 
 #include "datasets/scenarios.h"
 #include "datasets/test_stand.h"
@@ -62,10 +63,13 @@ class NullSink : public RecordingSink {
 void expect_power_balance(const std::string& scenario, const std::vector<std::string>& effects) {
   Scenario s = parse_scenario(scenario);
   s.duration_s = 2.0;  // one command period
+  s.onset_s = 1.0;     // a component fault switches on mid-cycle
   TestStandConfig c = scenario_config(s, 11, effects);
   NullSink sink;
   const EnergyLedger e = simulate_test_stand(c, sink).energy;
   const double out = e.mechanical + e.copper_loss + e.nut_heat + e.kinetic_change + e.conservative;
+  std::printf("%s: electrical %.6f J, out %.6f J, relative imbalance %.2e\n", scenario.c_str(),
+              e.electrical, out, (e.electrical - out) / e.electrical);
   EXPECT_GT(e.electrical, 10.0) << scenario;
   EXPECT_NEAR(e.electrical, out, 0.01 * e.electrical) << scenario;  // the 1 %
   EXPECT_NEAR(e.electrical, out, 1e-6 * e.electrical) << scenario;  // what the bookkeeping gives
@@ -149,6 +153,8 @@ TEST(Physics, BallJamRaisesCurrentAndNutHeatingAsTheEquationsPredict) {
   const double factor = find_effect("ball_jam").parameters()[0].default_value;
   const Prediction pn = predict(m, 1.0), pj = predict(m, factor);
 
+  std::printf("RMS current nominal %.4f A (predicted %.4f), jam %.4f A (predicted %.4f)\n",
+              nominal.rms_current, pn.rms_current, jam.rms_current, pj.rms_current);
   EXPECT_NEAR(nominal.rms_current, pn.rms_current, 0.03 * pn.rms_current);
   EXPECT_NEAR(jam.rms_current, pj.rms_current, 0.03 * pj.rms_current);
   EXPECT_NEAR(jam.rms_current / nominal.rms_current, pj.rms_current / pn.rms_current, 0.02);
@@ -164,6 +170,8 @@ TEST(Physics, BallJamRaisesCurrentAndNutHeatingAsTheEquationsPredict) {
     rise.push_back(dP * Rn * (1.0 - std::exp(-t.back() / tau)));
   }
   const double expected_slope = fitted_slope(t, rise);
+  std::printf("nut slope nominal %.5f K/s, jam %.5f K/s, predicted jam - nominal %.5f K/s\n",
+              nominal.nut_slope, jam.nut_slope, expected_slope);
   EXPECT_LT(std::abs(nominal.nut_slope), 0.05 * expected_slope);
   EXPECT_NEAR(jam.nut_slope - nominal.nut_slope, expected_slope, 0.03 * expected_slope);
 }
@@ -199,6 +207,7 @@ TEST(Integrator, SimulatorErrorFallsAtFourthOrderWhenTheStepIsHalved) {
   const double v1 = velocity_at(24000), v2 = velocity_at(48000), v3 = velocity_at(96000),
                v4 = velocity_at(192000);
   const double e1 = std::abs(v1 - v2), e2 = std::abs(v2 - v3), e3 = std::abs(v3 - v4);
+  std::printf("step-halving error ratios %.2f, %.2f (fourth order: 16)\n", e1 / e2, e2 / e3);
   EXPECT_GT(e1 / e2, 12.0);
   EXPECT_LT(e1 / e2, 20.0);
   EXPECT_GT(e2 / e3, 13.0);

@@ -183,9 +183,31 @@ TEST(RecordingCsvWriter, WritesRequestedUnits) {
   TempDir dir("wunits");
   RateGroup g(2.0, 0.0);
   g.add(Channel{"temp_nut", "K", {273.15, 373.15}});
-  write_rate_group_csv(dir.file("t.csv"), g, Metadata(), {*find_unit("F")}, CsvWriteOptions{10, -1});
+  write_rate_group_csv(dir.file("t.csv"), g, Metadata(), {*find_unit("F")}, CsvWriteOptions{10, -1, {}});
   const std::string text = testing::read_text(dir.file("t.csv"));
   EXPECT_NE(text.find("time_s,temp_nut_F\n0.0,32\n0.5,212"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace emadiag
+
+namespace emadiag {
+namespace {
+
+TEST(RecordingCsvWriter, FixedDecimalsRoundHalfAwayAndTrimZeros) {
+  TempDir dir("fixed");
+  RateGroup g(1.0, 0.0);
+  g.add(Channel{"load", "N", {0.0, -0.0004, 0.0005, 1.23456, -12.3, 123456.789, 1e13, -7.0}});
+  CsvWriteOptions options;
+  options.decimals = {3};
+  write_rate_group_csv(dir.file("f.csv"), g, Metadata(), {}, options);
+  EXPECT_EQ(testing::read_text(dir.file("f.csv")),
+            "time_s,load_N\n0.0,0.0\n1.0,0.0\n2.0,0.001\n3.0,1.235\n4.0,-12.3\n5.0,123456.789\n"
+            "6.0,10000000000000\n7.0,-7.0\n");
+  // What was written reads back to within half a unit of the last decimal.
+  const RateGroup back = read_rate_group_csv(dir.file("f.csv"));
+  for (std::size_t k = 0; k < 8; ++k)
+    EXPECT_NEAR(back.channel("load").samples[k], g.channel("load").samples[k], 0.0005 + 1e-12);
 }
 
 }  // namespace

@@ -67,7 +67,7 @@ std::string simulate_files(const std::string& name, std::uint64_t seed, const te
   s.duration_s = 1.0;
   s.onset_s = 0.5;
   TestStandConfig c = scenario_config(s, seed);
-  CsvRecordingSink sink(dir.file(""), tag, {}, CsvWriteOptions{7, -1});
+  CsvRecordingSink sink(dir.file(""), tag, test_stand_csv_formats(false));
   simulate_test_stand(c, sink);
   return testing::read_text(sink.paths()[0]) + testing::read_text(sink.paths()[1]);
 }
@@ -87,7 +87,7 @@ TEST(Scenarios, SimulatedFilesReadBackWithEveryChannelAtItsRate) {
   Scenario s = parse_scenario("sine-constant-high-accel_x_dead");
   s.duration_s = 1.0;
   s.onset_s = 0.5;
-  CsvRecordingSink sink(dir.file(""), "r", {}, CsvWriteOptions{7, -1});
+  CsvRecordingSink sink(dir.file(""), "r", test_stand_csv_formats(false));
   simulate_test_stand(scenario_config(s, 1), sink);
   const Recording r = read_recording_csv(sink.paths());
   ASSERT_EQ(r.groups.size(), 2u);

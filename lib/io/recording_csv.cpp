@@ -38,6 +38,47 @@ double snap_rate(double rate, double tolerance) {
   return std::abs(rate - whole) <= tolerance * rate ? whole : rate;
 }
 
+// Longest text one value can take (general format of a double, or a fixed one up to 1e9).
+constexpr std::size_t kMaxValueChars = 40;
+
+// Writes v with `decimals` fixed decimals at p, trailing zeros dropped (one kept after the point);
+// returns the end. Values under ~9e15 after scaling go through integer arithmetic: the fraction's
+// digits are written in place from the right, two at a time.
+char* write_fixed(char* p, double v, int decimals) {
+  static constexpr double kPow10[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12};
+  static constexpr char kPairs[] =
+      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+      "8081828384858687888990919293949596979899";
+  if (decimals < 0 || decimals > 12 || !(std::abs(v) * kPow10[decimals] < 9e15))
+    return std::to_chars(p, p + kMaxValueChars, v, std::chars_format::general, 17).ptr;
+  const double scaled = v * kPow10[decimals];
+  auto q = static_cast<long long>(scaled < 0 ? scaled - 0.5 : scaled + 0.5);
+  if (q < 0) {
+    *p++ = '-';
+    q = -q;
+  }
+  const auto scale = static_cast<unsigned long long>(kPow10[decimals]);
+  const auto uq = static_cast<unsigned long long>(q);
+  p = std::to_chars(p, p + kMaxValueChars, uq / scale).ptr;
+  if (decimals == 0) return p;
+  *p++ = '.';
+  unsigned long long fraction = uq % scale;
+  char* const end = p + decimals;
+  char* w = end;
+  for (int k = decimals; k >= 2; k -= 2) {
+    const auto pair = static_cast<std::size_t>(fraction % 100) * 2;
+    fraction /= 100;
+    w -= 2;
+    w[0] = kPairs[pair];
+    w[1] = kPairs[pair + 1];
+  }
+  if (w > p) *--w = static_cast<char>('0' + fraction);
+  char* last = end;
+  while (last > p + 1 && last[-1] == '0') --last;
+  return last;
+}
+
 }  // namespace
 
 RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions options)
@@ -259,7 +300,7 @@ RecordingCsvWriter::RecordingCsvWriter(const std::string& path, const Metadata& 
   EMADIAG_CHECK(sample_rate_hz > 0.0, "sample rate must be positive");
   time_decimals_ = options.time_decimals >= 0
                        ? options.time_decimals
-                       : static_cast<int>(std::ceil(std::log10(sample_rate_hz))) + 7;
+                       : static_cast<int>(std::ceil(std::log10(sample_rate_hz) + 6.5));
   file_ = std::fopen(temp_path_.c_str(), "wb");
   if (!file_) throw InputError(fmt::format("{}: cannot open for writing", temp_path_));
   for (const auto& [k, v] : metadata.entries())
@@ -282,26 +323,26 @@ void RecordingCsvWriter::write(const std::vector<std::span<const double>>& colum
   EMADIAG_CHECK(columns.size() == units_.size(), "one column per channel");
   const std::size_t n = columns.empty() ? 0 : columns.front().size();
   for (const auto& c : columns) EMADIAG_CHECK(c.size() == n, "columns of one length");
-  char text[64];
+  line_.resize((columns.size() + 1) * kMaxValueChars + 2);
   for (std::size_t r = 0; r < n; ++r) {
-    const double t = start_time_s_ + static_cast<double>(rows_ + r) / sample_rate_hz_;
-    auto res = std::to_chars(text, text + sizeof text, t, std::chars_format::fixed, time_decimals_);
-    // Trailing zeros carry nothing.
-    char* end = res.ptr;
-    while (end > text + 1 && end[-1] == '0' && end[-2] != '.') --end;
-    buffer_.append(text, end);
+    char* p = line_.data();
+    p = write_fixed(p, start_time_s_ + static_cast<double>(rows_ + r) / sample_rate_hz_, time_decimals_);
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const double v = units_[k].scale == 1.0 && units_[k].offset == 0.0
                            ? columns[k][r]
                            : from_si(units_[k], columns[k][r]);
-      buffer_ += ',';
-      res = options_.significant_digits > 0
-                ? std::to_chars(text, text + sizeof text, v, std::chars_format::general,
-                                options_.significant_digits)
-                : std::to_chars(text, text + sizeof text, v);
-      buffer_.append(text, res.ptr);
+      *p++ = ',';
+      const int decimals = k < options_.decimals.size() ? options_.decimals[k] : -1;
+      if (decimals >= 0)
+        p = write_fixed(p, v, decimals);
+      else if (options_.significant_digits > 0)
+        p = std::to_chars(p, p + kMaxValueChars, v, std::chars_format::general,
+                          options_.significant_digits).ptr;
+      else
+        p = std::to_chars(p, p + kMaxValueChars, v).ptr;
     }
-    buffer_ += '\n';
+    *p++ = '\n';
+    buffer_.append(line_.data(), p);
     if (buffer_.size() > (1u << 20)) flush_buffer();
   }
   rows_ += n;

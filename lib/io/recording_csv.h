@@ -91,8 +91,13 @@ struct CsvWriteOptions {
   /// Significant digits of channel values; 0 (default) writes the shortest text that reads back
   /// to the identical double, so a round trip is exact.
   int significant_digits = 0;
-  /// Decimals of time_s; -1 (default) picks enough for 1e-7 of a sample period.
+  /// Decimals of time_s; -1 (default) picks ceil(log10(rate) + 6.5): rounding then moves a step by
+  /// at most 3.2e-7 of the sample period, inside the reader's 1e-6.
   int time_decimals = -1;
+  /// Fixed decimals per channel (in the unit written), for producers that know their sensors'
+  /// resolution; -1 or a missing entry falls back to significant_digits. Fixed output of a value
+  /// under 1e9 is formatted by integer arithmetic, several times faster than general formatting.
+  std::vector<int> decimals;
 };
 
 class RecordingCsvWriter {
@@ -120,7 +125,7 @@ class RecordingCsvWriter {
   CsvWriteOptions options_;
   int time_decimals_;
   std::size_t rows_ = 0;
-  std::string buffer_;
+  std::string buffer_, line_;
 };
 
 /// Writes a whole RateGroup; `units` per channel (empty = SI for all).

@@ -25,28 +25,32 @@ void MemoryRecordingSink::write(std::size_t g, const std::vector<std::span<const
 }
 
 CsvRecordingSink::CsvRecordingSink(std::string directory, std::string stem,
-                                   std::vector<std::pair<std::string, Unit>> units,
-                                   CsvWriteOptions options)
-    : directory_(std::move(directory)), stem_(std::move(stem)), units_(std::move(units)),
-      options_(options) {}
+                                   std::vector<CsvChannelFormat> formats, CsvWriteOptions options)
+    : directory_(std::move(directory)), stem_(std::move(stem)), formats_(std::move(formats)),
+      options_(std::move(options)) {}
 
 void CsvRecordingSink::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
   writers_.clear();
   paths_.clear();
   for (const RateGroupLayout& layout : groups) {
     std::vector<Unit> units;
+    CsvWriteOptions options = options_;
+    options.decimals.assign(layout.names.size(), -1);
     for (std::size_t k = 0; k < layout.names.size(); ++k) {
       const auto si = find_unit(layout.si_units[k]);
       EMADIAG_CHECK(si.has_value(), "SI unit " + layout.si_units[k]);
       Unit u = *si;
-      for (const auto& [name, unit] : units_)
-        if (name == layout.names[k]) u = unit;
+      for (const CsvChannelFormat& f : formats_) {
+        if (f.channel != layout.names[k]) continue;
+        if (f.unit) u = *f.unit;
+        options.decimals[k] = f.decimals;
+      }
       units.push_back(u);
     }
     paths_.push_back(fmt::format("{}/{}.{}.csv", directory_, stem_, layout.label));
     writers_.push_back(std::make_unique<RecordingCsvWriter>(paths_.back(), metadata, layout.names,
                                                             units, layout.sample_rate_hz, 0.0,
-                                                            options_));
+                                                            options));
   }
 }
 

@@ -3,6 +3,7 @@
 // chunk: to CSV files (one per rate group) or to memory. Memory use is the producer's chunk, not
 // the recording's length, unless the sink is the in-memory one.
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -42,13 +43,20 @@ class MemoryRecordingSink : public RecordingSink {
   Recording recording_;
 };
 
-/// Writes DIR/STEM.<label>.csv per group. `units` maps a channel to the unit it is written in
-/// (e.g. temp_nut -> F); channels not listed are written in SI.
+/// How one channel is written: its unit (SI when absent) and fixed decimals (-1: the writer's
+/// significant digits).
+struct CsvChannelFormat {
+  std::string channel;
+  std::optional<Unit> unit;
+  int decimals = -1;
+};
+
+/// Writes DIR/STEM.<label>.csv per group; channels without a format are written in SI with the
+/// options' significant digits.
 class CsvRecordingSink : public RecordingSink {
  public:
   CsvRecordingSink(std::string directory, std::string stem,
-                   std::vector<std::pair<std::string, Unit>> units = {},
-                   CsvWriteOptions options = {});
+                   std::vector<CsvChannelFormat> formats = {}, CsvWriteOptions options = {});
   void begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) override;
   void write(std::size_t g, const std::vector<std::span<const double>>& columns) override;
   void end() override;
@@ -56,7 +64,7 @@ class CsvRecordingSink : public RecordingSink {
 
  private:
   std::string directory_, stem_;
-  std::vector<std::pair<std::string, Unit>> units_;
+  std::vector<CsvChannelFormat> formats_;
   CsvWriteOptions options_;
   std::vector<std::string> paths_;
   std::vector<std::unique_ptr<RecordingCsvWriter>> writers_;

@@ -71,9 +71,11 @@ std::vector<std::string> EmaModel::effect_names() const {
 void EmaModel::rebuild_parameters(const ParameterSet* previous) {
   parameters_ = ParameterSet();
   offsets_.clear();
+  counts_.clear();
   for (const ParameterSpec& s : kBase) parameters_.add(s);
   for (const Effect* e : effects_) {
     offsets_.push_back(parameters_.size());
+    counts_.push_back(e->parameters().size());
     for (const ParameterSpec& s : e->parameters()) parameters_.add(s);
   }
   if (!previous) return;

@@ -108,7 +108,7 @@ class EmaModel {
  private:
   void rebuild_parameters(const ParameterSet* previous);
   std::vector<const Effect*> effects_;
-  std::vector<std::size_t> offsets_;  // first parameter of each effect
+  std::vector<std::size_t> offsets_, counts_;  // first parameter and parameter count of each effect
   ParameterSet parameters_;
 };
 
@@ -116,22 +116,21 @@ template <class T>
 EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
                             const EmaInputs<T>& u) const {
   using std::exp;
-  using std::log;
   const EmaOperatingPoint<T> op{x.theta, x.omega, u.current, u.load_force,
                                 x.winding_temperature, x.nut_temperature, p[kAmbientTemperature]};
   EmaTerms<T> terms{p[kEfficiency], p[kEfficiency], p[kViscousFriction] * x.omega, T(0.0),
                     p[kWindingResistance], T(0.0)};
   for (std::size_t k = 0; k < effects_.size(); ++k)
-    effects_[k]->apply(p.subspan(offsets_[k], effects_[k]->parameters().size()), op, terms);
+    effects_[k]->apply(p.subspan(offsets_[k], counts_[k]), op, terms);
 
   const T tau_s = p[kScrewLead] / (2.0 * M_PI) * u.load_force;
   // w* makes the loss vanish exactly where tau_s omega changes sign; the logistic blend keeps the
   // sign of the loss equal to the sign of tau_s omega (so the loss is never negative).
   const T eta_d = terms.efficiency_drive, eta_b = terms.efficiency_backdrive;
+  // w = 1 / (1 + exp(-(s + logit(w*)))), with exp(-logit(w*)) = (1 - w*) / w* (no log needed).
   const T w_star = (1.0 - eta_b) / (1.0 / eta_d - eta_b);
-  const T logit = -log(1.0 / w_star - 1.0);
   const T s = tau_s * x.omega / kPowerFlowSmoothing;
-  const T w = 1.0 / (1.0 + exp(-(s + logit)));
+  const T w = 1.0 / (1.0 + exp(-s) * ((1.0 - w_star) / w_star));
   const T tau_screw = tau_s * (w / eta_d + (1.0 - w) * eta_b);
 
   EmaRates<T> r;
