@@ -8,7 +8,8 @@
 namespace emadiag::cli {
 
 void add_model(CLI::App& app) {
-  auto* cmd = app.add_subcommand("model", "print the base model, list the effects, check a model file");
+  auto* cmd =
+      app.add_subcommand("model", "print the base model, list the effects, check a model file");
   cmd->require_subcommand(1);
   cmd->add_subcommand("base", "print the starting model (the base, no effects) as TOML")
       ->callback([]() { fmt::print("{}", model_to_toml(EmaModel())); });
@@ -21,7 +22,8 @@ void add_model(CLI::App& app) {
                        p.min, p.max, p.description);
         }
       });
-  auto* check = cmd->add_subcommand("check", "read a model file and print it back as emadiag reads it");
+  auto* check =
+      cmd->add_subcommand("check", "read a model file and print it back as emadiag reads it");
   static std::string path;
   check->add_option("MODEL", path, "TOML model file or 'base'")->required();
   check->callback([]() { fmt::print("{}", model_to_toml(load_model(path))); });

@@ -41,7 +41,8 @@ void run_simulate(const SimulateOptions& o) {
   std::vector<Scenario> chosen;
   if (o.scenario == "all" || o.scenario == "faults" || o.scenario == "nominal") {
     for (const Scenario& s : scenario_catalog())
-      if (o.scenario == "all" || (s.fault == "nominal") == (o.scenario == "nominal")) chosen.push_back(s);
+      if (o.scenario == "all" || (s.fault == "nominal") == (o.scenario == "nominal"))
+        chosen.push_back(s);
   } else {
     chosen.push_back(parse_scenario(o.scenario));
   }
@@ -52,13 +53,16 @@ void run_simulate(const SimulateOptions& o) {
     }
     if (o.onset >= 0.0) s.onset_s = o.onset;
     if (s.onset_s > s.duration_s)
-      throw InputError(fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
+      throw InputError(
+          fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
   }
-  for (const std::string& e : o.truth_effects) find_effect(e);  // unknown names fail before any work
+  for (const std::string& e : o.truth_effects)
+    find_effect(e);  // unknown names fail before any work
   const auto formats = test_stand_csv_formats(paper_units(o.units));
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
-  if (ec) throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
+  if (ec)
+    throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
 
   std::atomic<std::size_t> next{0};
   std::mutex print;
@@ -72,7 +76,8 @@ void run_simulate(const SimulateOptions& o) {
         TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects);
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::lock_guard lock(print);
         fmt::print("[{}/{}] {} ({:.0f} s simulated in {:.1f} s): {}\n", k + 1, chosen.size(),
                    chosen[k].name(), chosen[k].duration_s, wall, fmt::join(sink.paths(), ", "));
@@ -88,22 +93,30 @@ void run_simulate(const SimulateOptions& o) {
   for (int t = 0; t < std::max(1, o.threads); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-  fmt::print("{} scenario(s) written to {}\n", chosen.size(), std::filesystem::absolute(o.out).string());
+  fmt::print("{} scenario(s) written to {}\n", chosen.size(),
+             std::filesystem::absolute(o.out).string());
 }
 
 }  // namespace
 
 void add_simulate(CLI::App& app) {
   static SimulateOptions o;
-  auto* cmd = app.add_subcommand("simulate", "simulate test-stand recordings (one CSV per rate group)");
-  cmd->add_option("--scenario", o.scenario, "scenario name (see `emadiag scenarios`), 'all' (56), 'faults' (the 48) or 'nominal' (8)")->required();
-  cmd->add_option("--out", o.out, "output directory (DIR/NAME.3k.csv, DIR/NAME.24k.csv)")->required();
+  auto* cmd =
+      app.add_subcommand("simulate", "simulate test-stand recordings (one CSV per rate group)");
+  cmd->add_option(
+         "--scenario", o.scenario,
+         "scenario name (see `emadiag scenarios`), 'all' (56), 'faults' (the 48) or 'nominal' (8)")
+      ->required();
+  cmd->add_option("--out", o.out, "output directory (DIR/NAME.3k.csv, DIR/NAME.24k.csv)")
+      ->required();
   cmd->add_option("--seconds", o.seconds, "run length [s] (default 180); the fault starts halfway")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--onset", o.onset, "fault onset [s] (default: halfway, 90 s of 180 s)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", o.seed, "study seed (default 1); each scenario derives its own from it");
-  cmd->add_option("--threads", o.threads, "scenarios simulated at once (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o.seed,
+                  "study seed (default 1); each scenario derives its own from it");
+  cmd->add_option("--threads", o.threads, "scenarios simulated at once (default 1)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--truth-effect", o.truth_effects,
                   "catalog effect in the simulated truth (repeatable), e.g. coulomb_friction");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");

@@ -6,7 +6,9 @@
 
 namespace emadiag {
 
-std::string Scenario::name() const { return condition.name() + "-" + fault; }
+std::string Scenario::name() const {
+  return condition.name() + "-" + fault;
+}
 
 std::vector<Scenario> scenario_catalog() {
   std::vector<Scenario> all;
@@ -23,29 +25,42 @@ Scenario parse_scenario(const std::string& name) {
   for (int k = 0; k < 3; ++k) {
     const std::size_t dash = name.find('-', start);
     if (dash == std::string::npos)
-      throw InputError(fmt::format("scenario '{}': expected <profile>-<load>-<level>-<fault>, e.g. "
-                                   "sine-spring-low-ball_jam (see `emadiag scenarios`)",
-                                   name));
+      throw InputError(
+          fmt::format("scenario '{}': expected <profile>-<load>-<level>-<fault>, e.g. "
+                      "sine-spring-low-ball_jam (see `emadiag scenarios`)",
+                      name));
     parts.push_back(name.substr(start, dash - start));
     start = dash + 1;
   }
   parts.push_back(name.substr(start));
   Scenario s;
-  if (parts[0] == "sine") s.condition.profile = MotionProfile::kSine;
-  else if (parts[0] == "triangle") s.condition.profile = MotionProfile::kTriangle;
-  else throw InputError(fmt::format("scenario '{}': profile '{}' is not sine or triangle", name, parts[0]));
-  if (parts[1] == "constant") s.condition.load = LoadType::kConstant;
-  else if (parts[1] == "spring") s.condition.load = LoadType::kSpring;
-  else throw InputError(fmt::format("scenario '{}': load '{}' is not constant or spring", name, parts[1]));
-  if (parts[2] == "low") s.condition.level = LoadLevel::kLow;
-  else if (parts[2] == "high") s.condition.level = LoadLevel::kHigh;
-  else throw InputError(fmt::format("scenario '{}': level '{}' is not low or high", name, parts[2]));
+  if (parts[0] == "sine")
+    s.condition.profile = MotionProfile::kSine;
+  else if (parts[0] == "triangle")
+    s.condition.profile = MotionProfile::kTriangle;
+  else
+    throw InputError(
+        fmt::format("scenario '{}': profile '{}' is not sine or triangle", name, parts[0]));
+  if (parts[1] == "constant")
+    s.condition.load = LoadType::kConstant;
+  else if (parts[1] == "spring")
+    s.condition.load = LoadType::kSpring;
+  else
+    throw InputError(
+        fmt::format("scenario '{}': load '{}' is not constant or spring", name, parts[1]));
+  if (parts[2] == "low")
+    s.condition.level = LoadLevel::kLow;
+  else if (parts[2] == "high")
+    s.condition.level = LoadLevel::kHigh;
+  else
+    throw InputError(fmt::format("scenario '{}': level '{}' is not low or high", name, parts[2]));
   bool known = false;
   for (const char* f : kFaultClasses) known = known || parts[3] == f;
   if (!known)
-    throw InputError(fmt::format("scenario '{}': fault '{}' is not one of nominal, ball_jam, spall, "
-                                 "tc_drift, tc_bias, accel_z_scaling, accel_x_dead",
-                                 name, parts[3]));
+    throw InputError(
+        fmt::format("scenario '{}': fault '{}' is not one of nominal, ball_jam, spall, "
+                    "tc_drift, tc_bias, accel_z_scaling, accel_x_dead",
+                    name, parts[3]));
   s.fault = parts[3];
   return s;
 }
@@ -67,7 +82,8 @@ TestStandConfig scenario_config(const Scenario& scenario, std::uint64_t seed,
   c.seed = Rng::derive(seed, name).next();
   c.metadata.set("scenario", name);
   c.metadata.set("class", scenario.fault);
-  c.metadata.set("fault_onset_s", scenario.fault == "nominal" ? "none" : fmt::format("{}", scenario.onset_s));
+  c.metadata.set("fault_onset_s",
+                 scenario.fault == "nominal" ? "none" : fmt::format("{}", scenario.onset_s));
   c.metadata.set("condition", scenario.condition.name());
   c.metadata.set("peak_load_N", fmt::format("{}", scenario.condition.peak_load_N()));
   c.metadata.set("duration_s", fmt::format("{}", scenario.duration_s));

@@ -11,8 +11,8 @@
 
 namespace emadiag {
 
-inline constexpr const char* kFaultClasses[] = {"nominal", "ball_jam", "spall", "tc_drift",
-                                                "tc_bias", "accel_z_scaling", "accel_x_dead"};
+inline constexpr const char* kFaultClasses[] = {
+    "nominal", "ball_jam", "spall", "tc_drift", "tc_bias", "accel_z_scaling", "accel_x_dead"};
 
 struct Scenario {
   TestCondition condition;

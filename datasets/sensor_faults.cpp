@@ -13,13 +13,20 @@ namespace emadiag {
 
 std::string_view sensor_fault_kind_name(SensorFaultKind kind) {
   switch (kind) {
-    case SensorFaultKind::kBias: return "bias";
-    case SensorFaultKind::kDrift: return "drift";
-    case SensorFaultKind::kScaling: return "scaling";
-    case SensorFaultKind::kNoise: return "noise";
-    case SensorFaultKind::kLossOfSignal: return "loss_of_signal";
-    case SensorFaultKind::kStuck: return "stuck";
-    case SensorFaultKind::kDropout: return "dropout";
+    case SensorFaultKind::kBias:
+      return "bias";
+    case SensorFaultKind::kDrift:
+      return "drift";
+    case SensorFaultKind::kScaling:
+      return "scaling";
+    case SensorFaultKind::kNoise:
+      return "noise";
+    case SensorFaultKind::kLossOfSignal:
+      return "loss_of_signal";
+    case SensorFaultKind::kStuck:
+      return "stuck";
+    case SensorFaultKind::kDropout:
+      return "dropout";
   }
   return "?";
 }
@@ -44,7 +51,8 @@ SensorFaultInjector::SensorFaultInjector(SensorFaultSpec spec, double sample_rat
   const double slot = window / static_cast<double>(drops);
   const double drop_len = fraction * window / static_cast<double>(drops);
   for (long k = 0; k < drops; ++k) {
-    const double start = static_cast<double>(onset_index_) + k * slot + rng_.uniform() * (slot - drop_len);
+    const double start =
+        static_cast<double>(onset_index_) + k * slot + rng_.uniform() * (slot - drop_len);
     const auto b = static_cast<std::size_t>(std::llround(start));
     dropouts_.emplace_back(b, b + static_cast<std::size_t>(std::llround(drop_len)));
   }
@@ -56,7 +64,8 @@ double SensorFaultInjector::fault_value(double x, std::size_t index) {
       return x + amount_ * (1.0 + rng_.normal() / spec_.snr);
     case SensorFaultKind::kDrift: {
       if (segment_left_ == 0) {
-        segment_left_ = static_cast<std::size_t>(rng_.uniform_int(1, static_cast<long>(spec_.max_segment_samples)));
+        segment_left_ = static_cast<std::size_t>(
+            rng_.uniform_int(1, static_cast<long>(spec_.max_segment_samples)));
         drift_rate_ = amount_ * (1.0 + rng_.normal() / spec_.snr);
       }
       --segment_left_;
@@ -141,12 +150,16 @@ constexpr std::array kRanges{
     LiteratureRange{SensorFaultKind::kScaling, 2.5, 3.28, 4.8, "scale factor (amplifying)"},
     LiteratureRange{SensorFaultKind::kDrift, 0.06, 0.29, 0.75,
                     "fraction of the nominal value reached at the end of the drift"},
-    LiteratureRange{SensorFaultKind::kNoise, 0.025, 0.20, 2.50, "noise sigma, fraction of peak-to-peak"},
-    LiteratureRange{SensorFaultKind::kDropout, 2, 8, 10, "drops over 20-29 % (median 23 %) of the data"},
+    LiteratureRange{SensorFaultKind::kNoise, 0.025, 0.20, 2.50,
+                    "noise sigma, fraction of peak-to-peak"},
+    LiteratureRange{SensorFaultKind::kDropout, 2, 8, 10,
+                    "drops over 20-29 % (median 23 %) of the data"},
 };
 }  // namespace
 
-std::span<const LiteratureRange> literature_ranges() { return kRanges; }
+std::span<const LiteratureRange> literature_ranges() {
+  return kRanges;
+}
 
 SensorFaultSpec literature_preset(SensorFaultKind kind, const std::string& level,
                                   const std::string& channel, double nominal_value,
@@ -158,29 +171,43 @@ SensorFaultSpec literature_preset(SensorFaultKind kind, const std::string& level
       break;
     }
   if (!range)
-    throw InputError(fmt::format("Table 1 gives no range for the fault '{}' (it has: bias, "
-                                 "scaling, drift, noise, dropout)",
-                                 sensor_fault_kind_name(kind)));
+    throw InputError(
+        fmt::format("Table 1 gives no range for the fault '{}' (it has: bias, "
+                    "scaling, drift, noise, dropout)",
+                    sensor_fault_kind_name(kind)));
   double v;
-  if (level == "min") v = range->min;
-  else if (level == "median") v = range->median;
-  else if (level == "max") v = range->max;
-  else throw InputError(fmt::format("preset level '{}': expected min, median or max", level));
+  if (level == "min")
+    v = range->min;
+  else if (level == "median")
+    v = range->median;
+  else if (level == "max")
+    v = range->max;
+  else
+    throw InputError(fmt::format("preset level '{}': expected min, median or max", level));
   SensorFaultSpec s;
   s.kind = kind;
   s.channel = channel;
   s.onset_s = onset_s;
   s.end_s = end_s;
   switch (kind) {
-    case SensorFaultKind::kBias: s.amount = v * nominal_value; break;
-    case SensorFaultKind::kScaling: s.amount = v; break;
-    case SensorFaultKind::kDrift: s.amount = v * nominal_value / (end_s - onset_s); break;
-    case SensorFaultKind::kNoise: s.amount = v * peak_to_peak; break;
+    case SensorFaultKind::kBias:
+      s.amount = v * nominal_value;
+      break;
+    case SensorFaultKind::kScaling:
+      s.amount = v;
+      break;
+    case SensorFaultKind::kDrift:
+      s.amount = v * nominal_value / (end_s - onset_s);
+      break;
+    case SensorFaultKind::kNoise:
+      s.amount = v * peak_to_peak;
+      break;
     case SensorFaultKind::kDropout:
       s.min_drops = s.max_drops = static_cast<int>(v);
       if (level == "median") s.min_span = s.max_span = 0.23;
       break;
-    default: break;
+    default:
+      break;
   }
   return s;
 }

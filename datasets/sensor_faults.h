@@ -1,6 +1,6 @@
 #pragma once
-// Sensor-fault injection: every fault model of seed 000 (section II), applied to one channel from an
-// onset time, streaming (chunk by chunk, with the fault's state carried between chunks).
+// Sensor-fault injection: every fault model of seed 000 (section II), applied to one channel from
+// an onset time, streaming (chunk by chunk, with the fault's state carried between chunks).
 //
 // With x the true (noisy) sensor output, y the faulty one, n ~ N(0, 1) per sample, SNR the
 // fault-parameter signal-to-noise ratio (amplitude; the papers' 5):
@@ -32,8 +32,8 @@ std::string_view sensor_fault_kind_name(SensorFaultKind kind);
 
 struct SensorFaultSpec {
   SensorFaultKind kind = SensorFaultKind::kBias;
-  std::string channel;         ///< canonical channel name, e.g. "temp_nut"
-  double onset_s = 90.0;       ///< fault active from here
+  std::string channel;    ///< canonical channel name, e.g. "temp_nut"
+  double onset_s = 90.0;  ///< fault active from here
   double end_s = std::numeric_limits<double>::infinity();  ///< and until here
   /// bias: offset [SI] (or fraction of pre-onset peak-to-peak, see below); drift: rate [SI/s];
   /// scaling: factor [-]; noise, loss of signal, stuck: extra noise sigma [SI] (0 = none).
@@ -42,8 +42,8 @@ struct SensorFaultSpec {
   double snr = 5.0;                                 ///< noise on the fault parameter (papers: 5)
   std::size_t max_segment_samples = 1000;           ///< drift: longest constant-rate segment
   double stuck_value = std::numeric_limits<double>::quiet_NaN();  ///< stuck: NaN = value at onset
-  int min_drops = 2, max_drops = 10;                ///< dropout count range (Table 1)
-  double min_span = 0.20, max_span = 0.29;          ///< dropout total span, fraction of the window
+  int min_drops = 2, max_drops = 10;                              ///< dropout count range (Table 1)
+  double min_span = 0.20, max_span = 0.29;  ///< dropout total span, fraction of the window
 };
 
 /// Applies one fault to one channel, chunk by chunk. Holds the fault's random state.

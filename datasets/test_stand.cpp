@@ -28,9 +28,11 @@ double TestCondition::peak_load_N() const {
 
 std::vector<RateGroupLayout> test_stand_layouts(const TestStandConfig& config) {
   const double slow = config.fast_rate_hz / config.slow_decimation;
-  RateGroupLayout s{fmt::format("{}k", static_cast<int>(std::lround(slow / 1000.0))), slow,
-                    {"position_cmd", "position", "velocity", "current", "load", "temp_motor", "temp_nut"},
-                    {"m", "m", "rad_s", "A", "N", "K", "K"}};
+  RateGroupLayout s{
+      fmt::format("{}k", static_cast<int>(std::lround(slow / 1000.0))),
+      slow,
+      {"position_cmd", "position", "velocity", "current", "load", "temp_motor", "temp_nut"},
+      {"m", "m", "rad_s", "A", "N", "K", "K"}};
   RateGroupLayout f{fmt::format("{}k", static_cast<int>(std::lround(config.fast_rate_hz / 1000.0))),
                     config.fast_rate_hz,
                     {"accel_x", "accel_y", "accel_z", "accel_nut", "phase_a", "phase_b", "phase_c"},
@@ -44,19 +46,41 @@ std::vector<CsvChannelFormat> test_stand_csv_formats(bool paper_units) {
     return find_unit(paper);
   };
   const int accel_decimals = paper_units ? 5 : 4;
-  return {{"position_cmd", unit("in"), 8}, {"position", unit("in"), 8},
-          {"velocity", std::nullopt, 4},   {"current", std::nullopt, 4},
-          {"load", unit("lbf"), 2},        {"temp_motor", unit("F"), 4},
-          {"temp_nut", unit("F"), 4},      {"accel_x", unit("g"), accel_decimals},
-          {"accel_y", unit("g"), accel_decimals}, {"accel_z", unit("g"), accel_decimals},
-          {"accel_nut", unit("g"), accel_decimals}, {"phase_a", std::nullopt, 4},
-          {"phase_b", std::nullopt, 4},    {"phase_c", std::nullopt, 4}};
+  return {{"position_cmd", unit("in"), 8},
+          {"position", unit("in"), 8},
+          {"velocity", std::nullopt, 4},
+          {"current", std::nullopt, 4},
+          {"load", unit("lbf"), 2},
+          {"temp_motor", unit("F"), 4},
+          {"temp_nut", unit("F"), 4},
+          {"accel_x", unit("g"), accel_decimals},
+          {"accel_y", unit("g"), accel_decimals},
+          {"accel_z", unit("g"), accel_decimals},
+          {"accel_nut", unit("g"), accel_decimals},
+          {"phase_a", std::nullopt, 4},
+          {"phase_b", std::nullopt, 4},
+          {"phase_c", std::nullopt, 4}};
 }
 
 namespace {
 
 // Closed-loop state: plant, current, PI integrator, and the energy accumulators.
-enum Index { kTheta, kOmega, kTw, kTn, kCur, kZ, kEel, kEmech, kEcu, kEnut, kEcons, kEwamb, kEnamb, kDim };
+enum Index {
+  kTheta,
+  kOmega,
+  kTw,
+  kTn,
+  kCur,
+  kZ,
+  kEel,
+  kEmech,
+  kEcu,
+  kEnut,
+  kEcons,
+  kEwamb,
+  kEnamb,
+  kDim
+};
 using StateVector = Eigen::Matrix<double, kDim, 1>;
 
 struct Command {
@@ -66,7 +90,8 @@ struct Command {
 Command motion_command(const MotionCommand& m, MotionProfile profile, double t) {
   const double phase = 2.0 * M_PI * m.frequency_hz * t;
   if (profile == MotionProfile::kSine)
-    return {m.amplitude_m * std::sin(phase), 2.0 * M_PI * m.frequency_hz * m.amplitude_m * std::cos(phase)};
+    return {m.amplitude_m * std::sin(phase),
+            2.0 * M_PI * m.frequency_hz * m.amplitude_m * std::cos(phase)};
   // Exact triangle through 0 at t = 0, rising: ramps of slope 4 A f.
   const double c = std::cos(phase);
   return {m.amplitude_m * (2.0 / M_PI) * std::asin(std::sin(phase)),
@@ -96,8 +121,8 @@ class ClosedLoop {
   }
 
   // rod_offset = nut - rod position (backlash play), frozen over a step.
-  StateVector derivative(double t, const StateVector& X, std::span<const double> p, double rod_offset,
-                         Outputs* out) const {
+  StateVector derivative(double t, const StateVector& X, std::span<const double> p,
+                         double rod_offset, Outputs* out) const {
     const ControllerGains& g = c_.control;
     const Command cmd = command(t);
     const double x_rod = rpr_ * X[kTheta] - rod_offset;
@@ -107,8 +132,9 @@ class ClosedLoop {
     const double i_cmd = std::clamp(raw, -g.current_limit_A, g.current_limit_A);
     const bool winding_up = raw != i_cmd && (e > 0.0) == (raw > 0.0);
     const double force = load_force(x_rod, v_rod);
-    const EmaRates<double> r = model_.rates<double>(
-        p, EmaState<double>{X[kTheta], X[kOmega], X[kTw], X[kTn]}, EmaInputs<double>{X[kCur], force});
+    const EmaRates<double> r =
+        model_.rates<double>(p, EmaState<double>{X[kTheta], X[kOmega], X[kTw], X[kTn]},
+                             EmaInputs<double>{X[kCur], force});
     StateVector d;
     d[kTheta] = r.derivative.theta;
     d[kOmega] = r.derivative.omega;
@@ -160,8 +186,9 @@ std::pair<std::vector<double>, std::vector<double>> fault_parameters(const TestS
   if (!c.component_fault) return {before, after};
   const Effect& e = find_effect(c.component_fault->effect);
   if (!c.truth.has_effect(e.name()))
-    throw InputError(fmt::format("component fault '{}' is not an effect of the truth model (effects: {})",
-                                 e.name(), fmt::join(c.truth.effect_names(), ", ")));
+    throw InputError(
+        fmt::format("component fault '{}' is not an effect of the truth model (effects: {})",
+                    e.name(), fmt::join(c.truth.effect_names(), ", ")));
   for (const ParameterSpec& s : e.parameters())
     if (!std::isnan(s.absent_value)) before[c.truth.parameters().index(s.name)] = s.absent_value;
   return {before, after};
@@ -175,8 +202,9 @@ void warm_start(const ClosedLoop& loop, const TestStandConfig& c, std::span<cons
   StateVector Y = X;
   for (long k = 0; k < steps; ++k) {
     const double t = k * h;
-    Y = rk4_step([&](double s, const StateVector& x) { return loop.derivative(s, x, p, 0.0, nullptr); },
-                 t, Y, h);
+    Y = rk4_step(
+        [&](double s, const StateVector& x) { return loop.derivative(s, x, p, 0.0, nullptr); }, t,
+        Y, h);
   }
   const double period = steps * h;
   const double p_cu = (Y[kEcu] - X[kEcu]) / period, p_nut = (Y[kEnut] - X[kEnut]) / period;
@@ -219,8 +247,9 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
     for (std::size_t g = 0; g < layouts.size() && !found; ++g)
       for (std::size_t k = 0; k < layouts[g].names.size(); ++k)
         if (layouts[g].names[k] == s.channel) {
-          injectors.push_back({g, k, SensorFaultInjector(s, layouts[g].sample_rate_hz, c.duration_s,
-                                                         Rng::derive(c.seed, "fault:" + s.channel))});
+          injectors.push_back({g, k,
+                               SensorFaultInjector(s, layouts[g].sample_rate_hz, c.duration_s,
+                                                   Rng::derive(c.seed, "fault:" + s.channel))});
           found = true;
           break;
         }
@@ -265,7 +294,8 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
   const bool spall_in_truth = c.truth.has_effect("spall");
   const std::size_t spall_index =
       spall_in_truth ? c.truth.parameters().index("spall_events_per_rev") : 0;
-  const std::size_t spall_torque = spall_in_truth ? c.truth.parameters().index("spall_torque_Nm") : 0;
+  const std::size_t spall_torque =
+      spall_in_truth ? c.truth.parameters().index("spall_torque_Nm") : 0;
   const int pole_pairs = c.vibration.pole_pairs;
   double rod_offset = 0.0, spall_crossings = 0.0;
   const double gap = c.truth.has_effect("backlash") ? c.truth.parameter("backlash_m") : 0.0;
@@ -282,9 +312,12 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
         t, X, h);
 
     const double theta = X[kTheta], omega = X[kOmega], current = X[kCur];
-    const auto a = vibration.step({theta, omega, current, out.force, out.dissipated, spall_crossings});
-    for (int axis = 0; axis < 4; ++axis) fast[static_cast<std::size_t>(axis)].push_back(a[static_cast<std::size_t>(axis)]);
-    // Phase currents of a PMSM with i_d = 0 (amplitude-invariant Park): -i_q sin(theta_e - k 2pi/3).
+    const auto a =
+        vibration.step({theta, omega, current, out.force, out.dissipated, spall_crossings});
+    for (int axis = 0; axis < 4; ++axis)
+      fast[static_cast<std::size_t>(axis)].push_back(a[static_cast<std::size_t>(axis)]);
+    // Phase currents of a PMSM with i_d = 0 (amplitude-invariant Park): -i_q sin(theta_e - k
+    // 2pi/3).
     const double se = std::sin(pole_pairs * theta), ce = std::cos(pole_pairs * theta);
     const double s120 = std::sqrt(3.0) / 2.0;
     fast[4].push_back(-current * se + sn.phase_current_A * noise.normal());

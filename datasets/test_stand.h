@@ -78,16 +78,16 @@ struct TestStandConfig {
   ControllerGains control;
   SensorNoise noise;
   VibrationParams vibration;
-  EmaModel truth;                            ///< the plant, with every effect in the truth
+  EmaModel truth;  ///< the plant, with every effect in the truth
   std::optional<ComponentFault> component_fault;
   std::vector<SensorFaultSpec> sensor_faults;
   double duration_s = 180.0;
   double fast_rate_hz = 24000.0;
-  int slow_decimation = 8;                   ///< 24 kHz / 8 = 3 kHz
-  double chunk_s = 0.5;                      ///< rows handed to the sink at a time
-  bool warm_start = true;                    ///< start temperatures at the mean-loss steady state
+  int slow_decimation = 8;  ///< 24 kHz / 8 = 3 kHz
+  double chunk_s = 0.5;     ///< rows handed to the sink at a time
+  bool warm_start = true;   ///< start temperatures at the mean-loss steady state
   std::uint64_t seed = 1;
-  Metadata metadata;                         ///< written into every file (labels, condition)
+  Metadata metadata;  ///< written into every file (labels, condition)
 };
 
 /// Energy ledger of a run [J], integrated with the states (so it is as exact as the integrator).

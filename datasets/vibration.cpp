@@ -23,8 +23,8 @@ VibrationSynthesizer::VibrationSynthesizer(const VibrationParams& params, double
 std::array<double, 4> VibrationSynthesizer::step(const VibrationInputs& in) {
   const double speed = std::abs(in.omega);
   const double load = std::abs(in.load_force) / p_.ball_pass_reference_force_N;
-  const double ball = p_.ball_pass_g * (speed / 100.0) * (1.0 + load) *
-                      std::sin(p_.ball_pass_per_rev * in.theta);
+  const double ball =
+      p_.ball_pass_g * (speed / 100.0) * (1.0 + load) * std::sin(p_.ball_pass_per_rev * in.theta);
   const double motor = p_.motor_ripple_g_per_A * std::abs(in.current) *
                        std::sin(p_.ripple_order * p_.pole_pairs * in.theta);
   const double excitation =

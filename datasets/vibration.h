@@ -4,8 +4,8 @@
 // Sources, each a physical consequence of the simulated state:
 //   ball pass   a tone at N_bp omega / 2 pi (balls rolling over the raceway), amplitude growing
 //               with speed and with the load carried by the balls;
-//   motor       torque ripple at 6 p omega / 2 pi (p pole pairs), amplitude proportional to current;
-//   friction    broadband excitation with variance proportional to the dissipated power
+//   motor       torque ripple at 6 p omega / 2 pi (p pole pairs), amplitude proportional to
+//   current; friction    broadband excitation with variance proportional to the dissipated power
 //               (screw loss + friction): a jam, which lowers the efficiency, raises it;
 //   spall       an impulse each time a ball crosses the spall (the shaft angle passes a multiple of
 //               2 pi / N_sp), scaled by the load, ringing the structure.
@@ -24,21 +24,19 @@ struct StructuralMode {
 };
 
 struct VibrationParams {
-  double ball_pass_per_rev = 10.4;           ///< ball-pass order of the screw
+  double ball_pass_per_rev = 10.4;  ///< ball-pass order of the screw
   int pole_pairs = 4;
-  double ripple_order = 6.0;                 ///< torque ripple per electrical revolution
-  double ball_pass_g = 0.02;                 ///< at 100 rad/s and no load [g]
-  double ball_pass_reference_force_N = 4000; ///< the tone doubles at this load
+  double ripple_order = 6.0;                  ///< torque ripple per electrical revolution
+  double ball_pass_g = 0.02;                  ///< at 100 rad/s and no load [g]
+  double ball_pass_reference_force_N = 4000;  ///< the tone doubles at this load
   double motor_ripple_g_per_A = 0.0015;
-  double friction_g_per_sqrt_W = 0.0063;     ///< broadband excitation sigma per sqrt(dissipated W)
-  double spall_impulse_g = 0.6;              ///< impulse at the reference load [g]
+  double friction_g_per_sqrt_W = 0.0063;  ///< broadband excitation sigma per sqrt(dissipated W)
+  double spall_impulse_g = 0.6;           ///< impulse at the reference load [g]
   double sensor_noise_g = 0.003;
   std::array<StructuralMode, 2> modes{{{1800.0, 0.04}, {4100.0, 0.03}}};
   /// Gains [axis][source] for axes (x, y, z, nut) and sources (ball pass, motor, mode 1, mode 2).
-  std::array<std::array<double, 4>, 4> gains{{{0.5, 1.0, 0.8, 0.4},
-                                              {0.4, 0.8, 0.6, 0.5},
-                                              {0.8, 0.6, 1.0, 0.6},
-                                              {1.5, 0.3, 1.2, 1.0}}};
+  std::array<std::array<double, 4>, 4> gains{
+      {{0.5, 1.0, 0.8, 0.4}, {0.4, 0.8, 0.6, 0.5}, {0.8, 0.6, 1.0, 0.6}, {1.5, 0.3, 1.2, 1.0}}};
 };
 
 struct VibrationInputs {

@@ -27,7 +27,9 @@ constexpr std::array kChannels{
 
 }  // namespace
 
-std::span<const ChannelSpec> canonical_channels() { return kChannels; }
+std::span<const ChannelSpec> canonical_channels() {
+  return kChannels;
+}
 
 std::optional<ChannelSpec> find_canonical_channel(std::string_view name) {
   for (const ChannelSpec& c : kChannels)

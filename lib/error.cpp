@@ -14,8 +14,8 @@ std::string located(const std::string& file, long row, const std::string& column
 
 void throw_logic_error(const char* condition, const char* file, int line,
                        const std::string& message) {
-  throw std::logic_error(fmt::format("{}:{}: precondition '{}' failed: {}", file, line, condition,
-                                     message));
+  throw std::logic_error(
+      fmt::format("{}:{}: precondition '{}' failed: {}", file, line, condition, message));
 }
 
 }  // namespace emadiag

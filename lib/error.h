@@ -23,7 +23,7 @@ std::string located(const std::string& file, long row, const std::string& column
 
 }  // namespace emadiag
 
-#define EMADIAG_CHECK(condition, message)                                       \
-  do {                                                                          \
+#define EMADIAG_CHECK(condition, message)                                                      \
+  do {                                                                                         \
     if (!(condition)) ::emadiag::throw_logic_error(#condition, __FILE__, __LINE__, (message)); \
   } while (false)

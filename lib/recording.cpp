@@ -52,8 +52,8 @@ std::string names_of(const std::vector<Channel>& channels) {
 const Channel& RateGroup::channel(const std::string& name) const {
   for (const Channel& c : channels_)
     if (c.name == name) return c;
-  throw InputError(fmt::format("channel '{}' is required but absent (present: {})", name,
-                               names_of(channels_)));
+  throw InputError(
+      fmt::format("channel '{}' is required but absent (present: {})", name, names_of(channels_)));
 }
 
 Channel& RateGroup::channel(const std::string& name) {
@@ -69,9 +69,11 @@ const RateGroup* Recording::group_of(const std::string& name) const {
 const Channel& Recording::channel(const std::string& name) const {
   if (const RateGroup* g = group_of(name)) return g->channel(name);
   std::string present;
-  for (const RateGroup& g : groups) present += (present.empty() ? "" : ", ") + names_of(g.channels());
-  throw InputError(fmt::format("channel '{}' is required but absent from the recording (present: {})",
-                               name, present.empty() ? "none" : present));
+  for (const RateGroup& g : groups)
+    present += (present.empty() ? "" : ", ") + names_of(g.channels());
+  throw InputError(
+      fmt::format("channel '{}' is required but absent from the recording (present: {})", name,
+                  present.empty() ? "none" : present));
 }
 
 }  // namespace emadiag

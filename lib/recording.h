@@ -1,9 +1,10 @@
 #pragma once
 // Recordings: named, unit-carrying, uniformly sampled channels, grouped by sample rate.
 //
-// A RateGroup is what one CSV file holds: channels sharing a sample rate, a start time and a length.
-// A Recording is one or more rate groups of the same run (3 kHz and 24 kHz on the test stand) with
-// the run's metadata (`# key: value` lines: scenario, class, onset, condition, ...). Values are SI.
+// A RateGroup is what one CSV file holds: channels sharing a sample rate, a start time and a
+// length. A Recording is one or more rate groups of the same run (3 kHz and 24 kHz on the test
+// stand) with the run's metadata (`# key: value` lines: scenario, class, onset, condition, ...).
+// Values are SI.
 #include <cstddef>
 #include <string>
 #include <utility>
@@ -37,7 +38,9 @@ class RateGroup {
   double sample_rate_hz() const { return sample_rate_hz_; }
   double start_time_s() const { return start_time_s_; }
   /// Time of sample k: start + k / rate.
-  double time(std::size_t k) const { return start_time_s_ + static_cast<double>(k) / sample_rate_hz_; }
+  double time(std::size_t k) const {
+    return start_time_s_ + static_cast<double>(k) / sample_rate_hz_;
+  }
   std::size_t size() const { return channels_.empty() ? 0 : channels_.front().samples.size(); }
   double duration_s() const { return static_cast<double>(size()) / sample_rate_hz_; }
 

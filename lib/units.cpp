@@ -49,13 +49,20 @@ std::string allowed_suffixes(Dimension dimension) {
 
 std::string_view dimension_name(Dimension dimension) {
   switch (dimension) {
-    case Dimension::kLength: return "length";
-    case Dimension::kForce: return "force";
-    case Dimension::kTemperature: return "temperature";
-    case Dimension::kAngularSpeed: return "angular speed";
-    case Dimension::kCurrent: return "current";
-    case Dimension::kAcceleration: return "acceleration";
-    case Dimension::kVoltage: return "voltage";
+    case Dimension::kLength:
+      return "length";
+    case Dimension::kForce:
+      return "force";
+    case Dimension::kTemperature:
+      return "temperature";
+    case Dimension::kAngularSpeed:
+      return "angular speed";
+    case Dimension::kCurrent:
+      return "current";
+    case Dimension::kAcceleration:
+      return "acceleration";
+    case Dimension::kVoltage:
+      return "voltage";
   }
   return "?";
 }
@@ -72,8 +79,12 @@ double from_si(const Unit& unit, double value_si) {
   return (value_si - unit.offset) / unit.scale;
 }
 
-double fahrenheit_to_kelvin(double degF) { return (degF - 32.0) * 5.0 / 9.0 + 273.15; }
-double kelvin_to_fahrenheit(double kelvin) { return (kelvin - 273.15) * 9.0 / 5.0 + 32.0; }
+double fahrenheit_to_kelvin(double degF) {
+  return (degF - 32.0) * 5.0 / 9.0 + 273.15;
+}
+double kelvin_to_fahrenheit(double kelvin) {
+  return (kelvin - 273.15) * 9.0 / 5.0 + 32.0;
+}
 
 std::optional<ColumnName> parse_column_name(std::string_view column) {
   std::optional<ColumnName> best;

@@ -10,13 +10,21 @@
 
 namespace emadiag {
 
-enum class Dimension { kLength, kForce, kTemperature, kAngularSpeed, kCurrent, kAcceleration, kVoltage };
+enum class Dimension {
+  kLength,
+  kForce,
+  kTemperature,
+  kAngularSpeed,
+  kCurrent,
+  kAcceleration,
+  kVoltage
+};
 
 struct Unit {
   std::string_view suffix;  ///< as written in a column name, e.g. "lbf", "rad_s"
   Dimension dimension;
-  double scale;             ///< SI per unit
-  double offset;            ///< SI at value 0 (temperatures only)
+  double scale;   ///< SI per unit
+  double offset;  ///< SI at value 0 (temperatures only)
 };
 
 /// The unit with this suffix, if emadiag knows it.

@@ -1,10 +1,15 @@
 #pragma once
 // Small helpers shared by the tests: temporary directories and file contents.
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include "lib/error.h"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace emadiag::testing {
 
@@ -34,6 +39,33 @@ inline std::string read_text(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// Runs f, expects an InputError (lib/error.h), and returns its message.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
+}
+
+/// One bad-input case of a table-driven test: a name, the input text, and words the error message
+/// must contain (file, row, field, what is allowed).
+struct BadInputCase {
+  const char* name;
+  const char* text;
+  std::vector<const char*> must_mention;
+  friend void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name; }
+};
+
+/// Expects every word of the case in the message.
+inline void expect_mentions(const std::string& message, const BadInputCase& c) {
+  for (const char* word : c.must_mention)
+    EXPECT_NE(message.find(word), std::string::npos) << "'" << word << "' not in: " << message;
 }
 
 }  // namespace emadiag::testing

@@ -3,30 +3,29 @@
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/model/model_toml.h"
+#include "test_helpers.h"
 
 namespace emadiag {
 namespace {
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
+using testing::error_of;
 
 TEST(EmaModel, BaseHasExactlyTheInterfaceParameters) {
   const EmaModel base;
-  const std::vector<std::string> expected{
-      "screw_lead_m", "torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
-      "viscous_friction_Nm_s_rad", "winding_resistance_ohm", "winding_heat_capacity_J_K",
-      "winding_thermal_resistance_K_W", "nut_heat_capacity_J_K", "nut_thermal_resistance_K_W",
-      "ambient_temperature_K"};
+  const std::vector<std::string> expected{"screw_lead_m",
+                                          "torque_constant_Nm_A",
+                                          "inertia_kg_m2",
+                                          "efficiency",
+                                          "viscous_friction_Nm_s_rad",
+                                          "winding_resistance_ohm",
+                                          "winding_heat_capacity_J_K",
+                                          "winding_thermal_resistance_K_W",
+                                          "nut_heat_capacity_J_K",
+                                          "nut_thermal_resistance_K_W",
+                                          "ambient_temperature_K"};
   ASSERT_EQ(base.parameters().size(), expected.size());
-  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(base.parameters().all()[k].name, expected[k]);
+  for (std::size_t k = 0; k < expected.size(); ++k)
+    EXPECT_EQ(base.parameters().all()[k].name, expected[k]);
   EXPECT_TRUE(base.effects().empty());
   // Bounds of interfaces.md §2.
   const Parameter& lead = *base.parameters().find("screw_lead_m");
@@ -38,9 +37,9 @@ TEST(EmaModel, BaseHasExactlyTheInterfaceParameters) {
 }
 
 TEST(EffectsCatalog, HoldsEveryInterfaceEffectWithDocumentedParameters) {
-  for (const char* name : {"coulomb_friction", "stribeck_friction", "efficiency_asymmetry", "backlash",
-                           "cogging_torque", "winding_resistance_temperature", "thermal_coupling",
-                           "ball_jam", "spall"}) {
+  for (const char* name : {"coulomb_friction", "stribeck_friction", "efficiency_asymmetry",
+                           "backlash", "cogging_torque", "winding_resistance_temperature",
+                           "thermal_coupling", "ball_jam", "spall"}) {
     const Effect& e = find_effect(name);
     EXPECT_FALSE(e.summary().empty()) << name;
     EXPECT_FALSE(e.excitation().empty()) << name;
@@ -60,7 +59,8 @@ TEST(EmaModel, EffectsKeepCatalogOrderAndValues) {
   EmaModel m({"spall", "coulomb_friction"});
   m.parameters().set_value("coulomb_friction_Nm", 0.3);
   m.add_effect("efficiency_asymmetry");
-  EXPECT_EQ(m.effect_names(), (std::vector<std::string>{"coulomb_friction", "efficiency_asymmetry", "spall"}));
+  EXPECT_EQ(m.effect_names(),
+            (std::vector<std::string>{"coulomb_friction", "efficiency_asymmetry", "spall"}));
   EXPECT_EQ(m.parameter("coulomb_friction_Nm"), 0.3);
   const std::string twice = error_of([&] { m.add_effect("spall"); });
   EXPECT_NE(twice.find("already"), std::string::npos);
@@ -93,40 +93,42 @@ TEST(ModelToml, InterfaceExampleAndBareNumbers) {
   EXPECT_TRUE(m.has_effect("coulomb_friction"));
 }
 
-struct BadModel {
-  const char* name;
-  const char* text;
-  std::vector<const char*> must_mention;
-  friend void PrintTo(const BadModel& c, std::ostream* os) { *os << c.name; }
-};
+using BadModel = testing::BadInputCase;
 class ModelTomlBadInput : public ::testing::TestWithParam<BadModel> {};
 
 TEST_P(ModelTomlBadInput, ErrorNamesTheFieldAndWhatIsAllowed) {
   const std::string message = error_of([&] { parse_model_toml(GetParam().text, "bad.toml"); });
   EXPECT_NE(message.find("bad.toml"), std::string::npos) << message;
-  for (const char* word : GetParam().must_mention)
-    EXPECT_NE(message.find(word), std::string::npos) << "'" << word << "' not in: " << message;
+  testing::expect_mentions(message, GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(
     EveryCaseOfInterfaces2, ModelTomlBadInput,
     ::testing::Values(
-        BadModel{"unknown_effect", "[model]\neffects = [\"warp_drive\"]\n",
+        BadModel{"unknown_effect",
+                 "[model]\neffects = [\"warp_drive\"]\n",
                  {"bad.toml:2", "warp_drive", "coulomb_friction, stribeck_friction"}},
-        BadModel{"unknown_parameter", "[parameters]\nflux_capacitance = 1.0\n",
+        BadModel{"unknown_parameter",
+                 "[parameters]\nflux_capacitance = 1.0\n",
                  {"bad.toml:2", "flux_capacitance", "screw_lead_m"}},
-        BadModel{"effect_parameter_without_effect", "[parameters]\ncoulomb_friction_Nm = 0.1\n",
+        BadModel{"effect_parameter_without_effect",
+                 "[parameters]\ncoulomb_friction_Nm = 0.1\n",
                  {"coulomb_friction_Nm", "effects []"}},
-        BadModel{"outside_bounds", "[parameters]\nefficiency = 1.5\n",
+        BadModel{"outside_bounds",
+                 "[parameters]\nefficiency = 1.5\n",
                  {"bad.toml:2", "efficiency", "[0.2, 0.99]"}},
-        BadModel{"min_above_max", "[parameters]\nefficiency = { value = 0.5, min = 0.9, max = 0.3 }\n",
+        BadModel{"min_above_max",
+                 "[parameters]\nefficiency = { value = 0.5, min = 0.9, max = 0.3 }\n",
                  {"efficiency", "min 0.9", "max 0.3"}},
-        BadModel{"unknown_field", "[parameters]\nefficiency = { value = 0.5, lower = 0.1 }\n",
+        BadModel{"unknown_field",
+                 "[parameters]\nefficiency = { value = 0.5, lower = 0.1 }\n",
                  {"efficiency.lower", "value, min, max"}},
         BadModel{"not_a_number", "[parameters]\nefficiency = \"high\"\n", {"efficiency", "number"}},
         BadModel{"unknown_table", "[solver]\nx = 1\n", {"solver", "model, parameters"}},
         BadModel{"unknown_model_key", "[model]\nname = \"x\"\n", {"model.name", "effects"}},
-        BadModel{"duplicate_effect", "[model]\neffects = [\"spall\", \"spall\"]\n", {"spall", "already"}},
+        BadModel{"duplicate_effect",
+                 "[model]\neffects = [\"spall\", \"spall\"]\n",
+                 {"spall", "already"}},
         BadModel{"syntax", "[model\neffects = []\n", {"bad.toml:1", "syntax"}}),
     [](const auto& info) { return std::string(info.param.name); });
 

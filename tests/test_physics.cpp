@@ -19,8 +19,8 @@ Eigen::Vector2d thermal_run(const EmaModel& m, double current, double seconds, d
   const double ta = p[kAmbientTemperature];
   Eigen::Vector2d T(ta, ta);
   auto f = [&](double, const Eigen::Vector2d& x) {
-    const auto r = m.rates<double>(p, EmaState<double>{0.0, 0.0, x[0], x[1]},
-                                   EmaInputs<double>{current, 0.0});
+    const auto r =
+        m.rates<double>(p, EmaState<double>{0.0, 0.0, x[0], x[1]}, EmaInputs<double>{current, 0.0});
     return Eigen::Vector2d(r.derivative.winding_temperature, r.derivative.nut_temperature);
   };
   for (double t = 0.0; t < seconds - 1e-9; t += h) T = rk4_step(f, t, T, h);
@@ -30,12 +30,13 @@ Eigen::Vector2d thermal_run(const EmaModel& m, double current, double seconds, d
 TEST(Physics, ConstantCurrentWindingSettlesAtAmbientPlusPowerTimesResistance) {
   const EmaModel m;
   const double i = 10.0, R = m.parameter("winding_resistance_ohm");
-  const double Rw = m.parameter("winding_thermal_resistance_K_W"), Cw = m.parameter("winding_heat_capacity_J_K");
+  const double Rw = m.parameter("winding_thermal_resistance_K_W"),
+               Cw = m.parameter("winding_heat_capacity_J_K");
   const double ta = m.parameter("ambient_temperature_K"), P = i * i * R;
   const Eigen::Vector2d steady = thermal_run(m, i, 30.0 * Rw * Cw, 0.5);
   EXPECT_NEAR(steady[0], ta + P * Rw, 0.005 * P * Rw);  // the 0.5 %
-  EXPECT_NEAR(steady[0], ta + P * Rw, 1e-6);             // what RK4 actually reaches
-  EXPECT_NEAR(steady[1], ta, 1e-12);                     // no path to the nut in the base model
+  EXPECT_NEAR(steady[0], ta + P * Rw, 1e-6);            // what RK4 actually reaches
+  EXPECT_NEAR(steady[1], ta, 1e-12);                    // no path to the nut in the base model
   // And the first-order transient T_amb + P R_w (1 - exp(-t / (R_w C_w))) along the way.
   const double tau = Rw * Cw;
   EXPECT_NEAR(thermal_run(m, i, tau, 0.5)[0], ta + P * Rw * (1.0 - std::exp(-1.0)), 1e-6 * P * Rw);
@@ -44,7 +45,8 @@ TEST(Physics, ConstantCurrentWindingSettlesAtAmbientPlusPowerTimesResistance) {
 TEST(Physics, TemperatureDependentResistanceSettlesWhereTheFixedPointSays) {
   const EmaModel m({"winding_resistance_temperature"});
   const double i = 10.0, R0 = m.parameter("winding_resistance_ohm");
-  const double Rw = m.parameter("winding_thermal_resistance_K_W"), Cw = m.parameter("winding_heat_capacity_J_K");
+  const double Rw = m.parameter("winding_thermal_resistance_K_W"),
+               Cw = m.parameter("winding_heat_capacity_J_K");
   const double alpha = m.parameter("winding_temperature_coefficient_1_K");
   // dT = i^2 R0 (1 + alpha dT) R_w  =>  dT = i^2 R0 R_w / (1 - alpha i^2 R0 R_w)
   const double expected = i * i * R0 * Rw / (1.0 - alpha * i * i * R0 * Rw);
@@ -99,7 +101,8 @@ double fitted_slope(const std::vector<double>& t, const std::vector<double>& y) 
   mt /= t.size();
   my /= t.size();
   double num = 0, den = 0;
-  for (std::size_t k = 0; k < t.size(); ++k) num += (t[k] - mt) * (y[k] - my), den += (t[k] - mt) * (t[k] - mt);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    num += (t[k] - mt) * (y[k] - my), den += (t[k] - mt) * (t[k] - mt);
   return num / den;
 }
 
@@ -134,9 +137,11 @@ Prediction predict(const EmaModel& m, double jam_factor) {
   const int n = 200000;
   for (int k = 0; k < n; ++k) {
     const double t = k / (n * motion.frequency_hz);
-    const double v = motion.amplitude_m * w * std::cos(w * t), a = -motion.amplitude_m * w * w * std::sin(w * t);
+    const double v = motion.amplitude_m * w * std::cos(w * t),
+                 a = -motion.amplitude_m * w * w * std::sin(w * t);
     const double force = cond.peak_load_N() * std::tanh(v / gains.constant_load_smoothing_m_s);
-    const auto r = m.rates<double>(p, EmaState<double>{0.0, v / rpr, 300.0, 300.0}, EmaInputs<double>{0.0, force});
+    const auto r = m.rates<double>(p, EmaState<double>{0.0, v / rpr, 300.0, 300.0},
+                                   EmaInputs<double>{0.0, force});
     // J omega' = K_t i - (load and friction torques) = K_t i + J omega'_0
     const double i = p[kInertia] * (a / rpr - r.derivative.omega) / p[kTorqueConstant];
     ss += i * i;
@@ -162,7 +167,8 @@ TEST(Physics, BallJamRaisesCurrentAndNutHeatingAsTheEquationsPredict) {
 
   // The warm start balances the nominal heat, so the nominal nut temperature is flat and the jam's
   // extra heat dP drives T_n = dP R_n (1 - exp(-t / tau)); its least-squares slope over the run:
-  const double Rn = m.parameter("nut_thermal_resistance_K_W"), Cn = m.parameter("nut_heat_capacity_J_K");
+  const double Rn = m.parameter("nut_thermal_resistance_K_W"),
+               Cn = m.parameter("nut_heat_capacity_J_K");
   const double dP = pj.mean_nut_heat - pn.mean_nut_heat, tau = Rn * Cn;
   std::vector<double> t, rise;
   for (int k = 0; k < 4000; ++k) {
@@ -177,7 +183,9 @@ TEST(Physics, BallJamRaisesCurrentAndNutHeatingAsTheEquationsPredict) {
 }
 
 TEST(Integrator, Rk4ErrorFallsSixteenfoldPerHalvingOnDecay) {
-  auto f = [](double, const Eigen::Matrix<double, 1, 1>& x) { return Eigen::Matrix<double, 1, 1>(-x); };
+  auto f = [](double, const Eigen::Matrix<double, 1, 1>& x) {
+    return Eigen::Matrix<double, 1, 1>(-x);
+  };
   double previous = 0.0;
   for (int n : {10, 20, 40, 80}) {
     Eigen::Matrix<double, 1, 1> x(1.0);
@@ -202,7 +210,10 @@ TEST(Integrator, SimulatorErrorFallsAtFourthOrderWhenTheStepIsHalved) {
     c.noise = SensorNoise{0, 0, 0, 0, 0, 0, 0};
     MemoryRecordingSink sink;
     simulate_test_stand(c, sink);
-    return sink.recording().groups[0].channel("velocity").samples[static_cast<std::size_t>(0.01 * rate)];
+    return sink.recording()
+        .groups[0]
+        .channel("velocity")
+        .samples[static_cast<std::size_t>(0.01 * rate)];
   };
   const double v1 = velocity_at(24000), v2 = velocity_at(48000), v3 = velocity_at(96000),
                v4 = velocity_at(192000);

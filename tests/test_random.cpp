@@ -27,7 +27,8 @@ TEST(Rng, ZigguratNormalHasTheMomentsAndTailsOfTheStandardNormal) {
   EXPECT_NEAR(m2, 1.0, 5.0 * std::sqrt(2.0 / n));
   EXPECT_NEAR(m4, 3.0, 5.0 * std::sqrt(96.0 / n));
   // Tail (past the ziggurat's base) and body probabilities against erfc.
-  const double p_r = std::erfc(3.442619855899 / std::sqrt(2.0)), p_1 = std::erfc(1.0 / std::sqrt(2.0));
+  const double p_r = std::erfc(3.442619855899 / std::sqrt(2.0)),
+               p_1 = std::erfc(1.0 / std::sqrt(2.0));
   EXPECT_NEAR(beyond_r / double(n), p_r, 5.0 * std::sqrt(p_r / n));
   EXPECT_NEAR(beyond_1 / double(n), p_1, 5.0 * std::sqrt(p_1 * (1 - p_1) / n));
 }

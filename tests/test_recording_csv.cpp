@@ -16,23 +16,17 @@ using testing::TempDir;
 using testing::write_text;
 
 // Runs f, expects an InputError, and returns its message.
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
+using testing::error_of;
 
 RateGroup random_group(std::size_t rows, double rate, std::uint64_t seed) {
   Rng rng(seed);
   RateGroup g(rate, 0.0);
   for (const char* name : {"position", "load", "temp_nut"}) {
-    Channel c{name, name == std::string("position") ? "m" : (name == std::string("load") ? "N" : "K"), {}};
-    for (std::size_t k = 0; k < rows; ++k) c.samples.push_back(rng.normal() * std::pow(10.0, rng.uniform(-12, 12)));
+    Channel c{name,
+              name == std::string("position") ? "m" : (name == std::string("load") ? "N" : "K"),
+              {}};
+    for (std::size_t k = 0; k < rows; ++k)
+      c.samples.push_back(rng.normal() * std::pow(10.0, rng.uniform(-12, 12)));
     g.add(std::move(c));
   }
   return g;
@@ -109,12 +103,7 @@ TEST(RecordingCsv, UnknownColumnIsIgnoredWithOneNotice) {
   EXPECT_NE(notices[1].find("comment"), std::string::npos);
 }
 
-struct BadCase {
-  const char* name;
-  const char* text;
-  std::vector<const char*> must_mention;
-  friend void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
-};
+using BadCase = testing::BadInputCase;
 
 class RecordingCsvBadInput : public ::testing::TestWithParam<BadCase> {};
 
@@ -124,23 +113,31 @@ TEST_P(RecordingCsvBadInput, ErrorNamesFileRowAndColumn) {
   write_text(path, GetParam().text);
   const std::string message = error_of([&] { read_rate_group_csv(path); });
   EXPECT_NE(message.find(path), std::string::npos) << message;
-  for (const char* word : GetParam().must_mention)
-    EXPECT_NE(message.find(word), std::string::npos) << "'" << word << "' not in: " << message;
+  testing::expect_mentions(message, GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(
     EveryCaseOfInterfaces1, RecordingCsvBadInput,
     ::testing::Values(
         BadCase{"no_time", "position_m,load_N\n1,2\n3,4\n", {":1", "time_s", "missing"}},
-        BadCase{"not_increasing", "time_s,position_m\n0,1\n1,1\n1,2\n", {":4", "time_s", "increase"}},
-        BadCase{"non_uniform", "time_s,position_m\n0,1\n1,1\n2,1\n3.01,1\n4,1\n",
+        BadCase{
+            "not_increasing", "time_s,position_m\n0,1\n1,1\n1,2\n", {":4", "time_s", "increase"}},
+        BadCase{"non_uniform",
+                "time_s,position_m\n0,1\n1,1\n2,1\n3.01,1\n4,1\n",
                 {":5", "time_s", "non-uniform"}},
-        BadCase{"empty_cell", "# a: b\ntime_s,position_m,load_N\n0,1,2\n1,,2\n", {":4", "position_m", "empty"}},
+        BadCase{"empty_cell",
+                "# a: b\ntime_s,position_m,load_N\n0,1,2\n1,,2\n",
+                {":4", "position_m", "empty"}},
         BadCase{"nan", "time_s,position_m,load_N\n0,1,2\n1,1,nan\n", {":3", "load_N", "NaN"}},
-        BadCase{"text", "time_s,position_m,load_N\n0,1,2\n1,abc,2\n", {":3", "position_m", "not a number"}},
+        BadCase{"text",
+                "time_s,position_m,load_N\n0,1,2\n1,abc,2\n",
+                {":3", "position_m", "not a number"}},
         BadCase{"ragged", "time_s,position_m,load_N\n0,1,2\n1,1\n", {":3", "ragged", "2 fields"}},
-        BadCase{"duplicate", "time_s,position_m,position_m\n0,1,2\n1,1,2\n", {":1", "position_m", "duplicate"}},
-        BadCase{"same_channel_twice", "time_s,position_m,position_mm\n0,1,2\n1,1,2\n",
+        BadCase{"duplicate",
+                "time_s,position_m,position_m\n0,1,2\n1,1,2\n",
+                {":1", "position_m", "duplicate"}},
+        BadCase{"same_channel_twice",
+                "time_s,position_m,position_mm\n0,1,2\n1,1,2\n",
                 {":1", "position_mm", "twice"}},
         BadCase{"bad_unit", "time_s,position_ft\n0,1\n1,1\n", {":1", "position_ft", "m, mm, in"}},
         BadCase{"wrong_dimension", "time_s,load_m\n0,1\n1,1\n", {":1", "load_m", "N, kN, lbf"}},
@@ -149,8 +146,9 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(RecordingCsv, MissingFileAndMissingChannelAreNamed) {
-  EXPECT_NE(error_of([] { read_rate_group_csv("/nonexistent/rec.csv"); }).find("/nonexistent/rec.csv"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([] { read_rate_group_csv("/nonexistent/rec.csv"); }).find("/nonexistent/rec.csv"),
+      std::string::npos);
   TempDir dir("missing");
   write_text(dir.file("m.csv"), "time_s,position_m\n0,1\n1,1\n");
   const Recording r = read_recording_csv({dir.file("m.csv")});
@@ -183,7 +181,8 @@ TEST(RecordingCsvWriter, WritesRequestedUnits) {
   TempDir dir("wunits");
   RateGroup g(2.0, 0.0);
   g.add(Channel{"temp_nut", "K", {273.15, 373.15}});
-  write_rate_group_csv(dir.file("t.csv"), g, Metadata(), {*find_unit("F")}, CsvWriteOptions{10, -1, {}});
+  write_rate_group_csv(dir.file("t.csv"), g, Metadata(), {*find_unit("F")},
+                       CsvWriteOptions{10, -1, {}});
   const std::string text = testing::read_text(dir.file("t.csv"));
   EXPECT_NE(text.find("time_s,temp_nut_F\n0.0,32\n0.5,212"), std::string::npos) << text;
 }

@@ -29,8 +29,10 @@ TEST(Scenarios, CatalogHas48FaultScenariosAnd8NominalRuns) {
 }
 
 TEST(Scenarios, PaperLoadLevels) {
-  EXPECT_NEAR(parse_scenario("sine-constant-low-nominal").condition.peak_load_N(), 900 * 4.4482216152605, 1e-9);
-  EXPECT_NEAR(parse_scenario("sine-spring-high-nominal").condition.peak_load_N(), 1725 * 4.4482216152605, 1e-9);
+  EXPECT_NEAR(parse_scenario("sine-constant-low-nominal").condition.peak_load_N(),
+              900 * 4.4482216152605, 1e-9);
+  EXPECT_NEAR(parse_scenario("sine-spring-high-nominal").condition.peak_load_N(),
+              1725 * 4.4482216152605, 1e-9);
 }
 
 TEST(Scenarios, BadNamesSayWhatIsWrong) {
@@ -95,8 +97,9 @@ TEST(Scenarios, SimulatedFilesReadBackWithEveryChannelAtItsRate) {
   EXPECT_EQ(r.groups[1].sample_rate_hz(), 24000.0);
   EXPECT_EQ(r.groups[0].size(), 3000u);
   EXPECT_EQ(r.groups[1].size(), 24000u);
-  for (const char* c : {"position_cmd", "position", "velocity", "current", "load", "temp_motor", "temp_nut",
-                        "accel_x", "accel_y", "accel_z", "accel_nut", "phase_a", "phase_b", "phase_c"})
+  for (const char* c :
+       {"position_cmd", "position", "velocity", "current", "load", "temp_motor", "temp_nut",
+        "accel_x", "accel_y", "accel_z", "accel_nut", "phase_a", "phase_b", "phase_c"})
     EXPECT_TRUE(r.has(c)) << c;
   EXPECT_EQ(*r.metadata.find("class"), "accel_x_dead");
   const auto& ax = r.channel("accel_x").samples;

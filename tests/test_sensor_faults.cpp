@@ -16,7 +16,9 @@ constexpr double kRate = 3000.0;
 constexpr std::size_t kN = 540000;  // 180 s at 3 kHz
 constexpr std::size_t kOnset = 270000;
 
-std::vector<double> constant_signal(double value) { return std::vector<double>(kN, value); }
+std::vector<double> constant_signal(double value) {
+  return std::vector<double>(kN, value);
+}
 
 // Applies in uneven chunks, as the simulator does.
 void inject(SensorFaultInjector& f, std::vector<double>& x) {
@@ -134,7 +136,8 @@ TEST(SensorFaults, StuckHoldsTheValueAtOnset) {
   for (std::size_t k = 0; k < kN; ++k) x[k] = 0.001 * k;
   SensorFaultInjector f(spec(SensorFaultKind::kStuck, 0.0), kRate, 180.0, Rng(7));
   inject(f, x);
-  EXPECT_TRUE(std::all_of(x.begin() + kOnset, x.end(), [](double v) { return v == 0.001 * kOnset; }));
+  EXPECT_TRUE(
+      std::all_of(x.begin() + kOnset, x.end(), [](double v) { return v == 0.001 * kOnset; }));
   EXPECT_EQ(x[kOnset - 1], 0.001 * (kOnset - 1));
 }
 
@@ -185,15 +188,23 @@ TEST(SensorFaults, PaperPresetsInSiFromPaperUnits) {
 TEST(SensorFaults, LiteraturePresetsFollowTable1) {
   // Bias median 20 % of an 80 degF reading, as an SI difference.
   const double nominal = 80.0 * kKelvinPerFahrenheitDegree;
-  EXPECT_NEAR(literature_preset(SensorFaultKind::kBias, "median", "temp_nut", nominal, 5.0, 90, 180).amount,
-              0.2 * nominal, 1e-12);
+  EXPECT_NEAR(
+      literature_preset(SensorFaultKind::kBias, "median", "temp_nut", nominal, 5.0, 90, 180).amount,
+      0.2 * nominal, 1e-12);
   // Drift: 29 % of nominal reached by the end.
-  EXPECT_NEAR(literature_preset(SensorFaultKind::kDrift, "median", "temp_nut", nominal, 5.0, 90, 180).amount * 90,
-              0.29 * nominal, 1e-12);
-  EXPECT_EQ(literature_preset(SensorFaultKind::kNoise, "max", "accel_x", 0.0, 2.0, 90, 180).amount, 5.0);
-  EXPECT_EQ(literature_preset(SensorFaultKind::kDropout, "median", "load", 0, 0, 90, 180).min_drops, 8);
-  EXPECT_THROW(literature_preset(SensorFaultKind::kStuck, "median", "load", 0, 0, 90, 180), InputError);
-  EXPECT_THROW(literature_preset(SensorFaultKind::kBias, "typical", "load", 0, 0, 90, 180), InputError);
+  EXPECT_NEAR(
+      literature_preset(SensorFaultKind::kDrift, "median", "temp_nut", nominal, 5.0, 90, 180)
+              .amount *
+          90,
+      0.29 * nominal, 1e-12);
+  EXPECT_EQ(literature_preset(SensorFaultKind::kNoise, "max", "accel_x", 0.0, 2.0, 90, 180).amount,
+            5.0);
+  EXPECT_EQ(literature_preset(SensorFaultKind::kDropout, "median", "load", 0, 0, 90, 180).min_drops,
+            8);
+  EXPECT_THROW(literature_preset(SensorFaultKind::kStuck, "median", "load", 0, 0, 90, 180),
+               InputError);
+  EXPECT_THROW(literature_preset(SensorFaultKind::kBias, "typical", "load", 0, 0, 90, 180),
+               InputError);
 }
 
 }  // namespace

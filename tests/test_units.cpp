@@ -23,7 +23,8 @@ TEST(Units, ExactDefinitionalConversions) {
 }
 
 TEST(Units, FromSiInvertsToSi) {
-  for (const char* suffix : {"m", "mm", "in", "N", "kN", "lbf", "K", "C", "F", "rad_s", "rpm", "g", "m_s2"}) {
+  for (const char* suffix :
+       {"m", "mm", "in", "N", "kN", "lbf", "K", "C", "F", "rad_s", "rpm", "g", "m_s2"}) {
     const Unit u = *find_unit(suffix);
     for (double v : {-123.456, 0.0, 1.0, 80.0, 98765.4321})
       EXPECT_NEAR(from_si(u, to_si(u, v)), v, 1e-12 * std::max(1.0, std::abs(v))) << suffix;

@@ -15,7 +15,8 @@ namespace {
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -25,7 +26,8 @@ void split_fields(std::string_view line, std::vector<std::string_view>& fields) 
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    fields.push_back(
+        trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -45,7 +47,8 @@ constexpr std::size_t kMaxValueChars = 40;
 // returns the end. Values under ~9e15 after scaling go through integer arithmetic: the fraction's
 // digits are written in place from the right, two at a time.
 char* write_fixed(char* p, double v, int decimals) {
-  static constexpr double kPow10[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12};
+  static constexpr double kPow10[] = {1,   1e1, 1e2, 1e3,  1e4,  1e5, 1e6,
+                                      1e7, 1e8, 1e9, 1e10, 1e11, 1e12};
   static constexpr char kPairs[] =
       "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
       "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
@@ -95,7 +98,8 @@ RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions o
       if (colon == std::string_view::npos)
         metadata_.set(std::string(body), "");
       else
-        metadata_.set(std::string(trim(body.substr(0, colon))), std::string(trim(body.substr(colon + 1))));
+        metadata_.set(std::string(trim(body.substr(0, colon))),
+                      std::string(trim(body.substr(colon + 1))));
       continue;
     }
     parse_header(std::string(text));
@@ -110,7 +114,8 @@ RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions o
     pending_.push_back(std::move(row));
   }
   if (pending_.size() < 2)
-    throw InputError(fmt::format("{}: fewer than two data rows; a sample rate cannot be known", path));
+    throw InputError(
+        fmt::format("{}: fewer than two data rows; a sample rate cannot be known", path));
   sample_rate_hz_ = snap_rate(1.0 / first_step_, options_.max_time_jitter);
 }
 
@@ -134,23 +139,24 @@ void RecordingCsvReader::parse_header(const std::string& line) {
     if (!parsed) {
       // A canonical name with an unknown unit is an error; anything else is ignored.
       const std::size_t split = column.rfind('_');
-      const auto base = find_canonical_channel(split == std::string::npos ? column : column.substr(0, split));
+      const auto base =
+          find_canonical_channel(split == std::string::npos ? column : column.substr(0, split));
       if (base || spec)
-        throw InputError(located(path_, line_number_, column,
-                                 fmt::format("unknown unit suffix; {} takes one of: {}",
-                                             (base ? base : spec)->name,
-                                             allowed_suffixes((base ? base : spec)->dimension))));
+        throw InputError(located(
+            path_, line_number_, column,
+            fmt::format("unknown unit suffix; {} takes one of: {}", (base ? base : spec)->name,
+                        allowed_suffixes((base ? base : spec)->dimension))));
       notices_.push_back(located(path_, line_number_, column,
                                  "no known unit suffix (<quantity>_<unit>); column ignored"));
       column_slot_.push_back(-1);
       continue;
     }
     if (spec && spec->dimension != parsed->unit.dimension)
-      throw InputError(located(path_, line_number_, column,
-                               fmt::format("'{}' is a {} unit but {} is a {}; allowed: {}",
-                                           parsed->unit.suffix, dimension_name(parsed->unit.dimension),
-                                           spec->name, dimension_name(spec->dimension),
-                                           allowed_suffixes(spec->dimension))));
+      throw InputError(
+          located(path_, line_number_, column,
+                  fmt::format("'{}' is a {} unit but {} is a {}; allowed: {}", parsed->unit.suffix,
+                              dimension_name(parsed->unit.dimension), spec->name,
+                              dimension_name(spec->dimension), allowed_suffixes(spec->dimension))));
     if (!spec) {
       notices_.push_back(located(path_, line_number_, column,
                                  "not a channel emadiag knows (interfaces.md §1); column ignored"));
@@ -179,9 +185,9 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
   }
   split_fields(line_, fields);
   if (fields.size() != header_.size())
-    throw InputError(located(path_, line_number_, "",
-                             fmt::format("ragged row: {} fields, the header has {}", fields.size(),
-                                         header_.size())));
+    throw InputError(located(
+        path_, line_number_, "",
+        fmt::format("ragged row: {} fields, the header has {}", fields.size(), header_.size())));
   values.assign(names_.size() + 1, 0.0);
   for (std::size_t c = 0; c < fields.size(); ++c) {
     const int slot = column_slot_[c];
@@ -191,8 +197,8 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
     double v = 0.0;
     const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
     if (ec != std::errc() || end != f.data() + f.size())
-      throw InputError(located(path_, line_number_, header_[c],
-                               fmt::format("'{}' is not a number", f)));
+      throw InputError(
+          located(path_, line_number_, header_[c], fmt::format("'{}' is not a number", f)));
     if (!std::isfinite(v))
       throw InputError(located(path_, line_number_, header_[c],
                                fmt::format("'{}': NaN and infinite values are not allowed", f)));
@@ -200,7 +206,8 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
       check_time(v);
       values[0] = v;
     } else {
-      values[static_cast<std::size_t>(slot) + 1] = to_si(file_units_[static_cast<std::size_t>(slot)], v);
+      values[static_cast<std::size_t>(slot) + 1] =
+          to_si(file_units_[static_cast<std::size_t>(slot)], v);
     }
   }
   ++rows_seen_;
@@ -213,8 +220,9 @@ void RecordingCsvReader::check_time(double t) {
   } else {
     const double step = t - last_time_;
     if (step <= 0.0)
-      throw InputError(located(path_, line_number_, "time_s",
-                               fmt::format("time must increase strictly ({} after {})", t, last_time_)));
+      throw InputError(
+          located(path_, line_number_, "time_s",
+                  fmt::format("time must increase strictly ({} after {})", t, last_time_)));
     if (rows_seen_ == 1) {
       first_step_ = step;
     } else if (std::abs(step - first_step_) > options_.max_time_jitter * first_step_) {
@@ -263,7 +271,8 @@ RateGroup read_rate_group_csv(const std::string& path, Metadata* metadata,
       columns[k].insert(columns[k].end(), chunk.columns[k].begin(), chunk.columns[k].end());
   }
   // The whole span gives the rate to far better than the first step does.
-  RateGroup group(snap_rate(static_cast<double>(rows - 1) / (last - first), options.max_time_jitter), first);
+  RateGroup group(
+      snap_rate(static_cast<double>(rows - 1) / (last - first), options.max_time_jitter), first);
   for (std::size_t k = 0; k < columns.size(); ++k)
     group.add(Channel{reader.channel_names()[k], reader.channel_units()[k], std::move(columns[k])});
   if (metadata)
@@ -272,8 +281,8 @@ RateGroup read_rate_group_csv(const std::string& path, Metadata* metadata,
   return group;
 }
 
-Recording read_recording_csv(const std::vector<std::string>& paths, std::vector<std::string>* notices,
-                             CsvReadOptions options) {
+Recording read_recording_csv(const std::vector<std::string>& paths,
+                             std::vector<std::string>* notices, CsvReadOptions options) {
   Recording recording;
   for (const std::string& path : paths) {
     Metadata m;
@@ -326,7 +335,8 @@ void RecordingCsvWriter::write(const std::vector<std::span<const double>>& colum
   line_.resize((columns.size() + 1) * kMaxValueChars + 2);
   for (std::size_t r = 0; r < n; ++r) {
     char* p = line_.data();
-    p = write_fixed(p, start_time_s_ + static_cast<double>(rows_ + r) / sample_rate_hz_, time_decimals_);
+    p = write_fixed(p, start_time_s_ + static_cast<double>(rows_ + r) / sample_rate_hz_,
+                    time_decimals_);
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const double v = units_[k].scale == 1.0 && units_[k].offset == 0.0
                            ? columns[k][r]
@@ -337,7 +347,8 @@ void RecordingCsvWriter::write(const std::vector<std::span<const double>>& colum
         p = write_fixed(p, v, decimals);
       else if (options_.significant_digits > 0)
         p = std::to_chars(p, p + kMaxValueChars, v, std::chars_format::general,
-                          options_.significant_digits).ptr;
+                          options_.significant_digits)
+                .ptr;
       else
         p = std::to_chars(p, p + kMaxValueChars, v).ptr;
     }

@@ -6,7 +6,8 @@
 
 namespace emadiag {
 
-void MemoryRecordingSink::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
+void MemoryRecordingSink::begin(const Metadata& metadata,
+                                const std::vector<RateGroupLayout>& groups) {
   recording_ = Recording();
   recording_.metadata = metadata;
   for (const RateGroupLayout& layout : groups) {
@@ -17,7 +18,8 @@ void MemoryRecordingSink::begin(const Metadata& metadata, const std::vector<Rate
   }
 }
 
-void MemoryRecordingSink::write(std::size_t g, const std::vector<std::span<const double>>& columns) {
+void MemoryRecordingSink::write(std::size_t g,
+                                const std::vector<std::span<const double>>& columns) {
   auto& channels = recording_.groups.at(g).channels();
   EMADIAG_CHECK(columns.size() == channels.size(), "one column per channel");
   for (std::size_t k = 0; k < columns.size(); ++k)
@@ -26,7 +28,9 @@ void MemoryRecordingSink::write(std::size_t g, const std::vector<std::span<const
 
 CsvRecordingSink::CsvRecordingSink(std::string directory, std::string stem,
                                    std::vector<CsvChannelFormat> formats, CsvWriteOptions options)
-    : directory_(std::move(directory)), stem_(std::move(stem)), formats_(std::move(formats)),
+    : directory_(std::move(directory)),
+      stem_(std::move(stem)),
+      formats_(std::move(formats)),
       options_(std::move(options)) {}
 
 void CsvRecordingSink::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
@@ -48,9 +52,8 @@ void CsvRecordingSink::begin(const Metadata& metadata, const std::vector<RateGro
       units.push_back(u);
     }
     paths_.push_back(fmt::format("{}/{}.{}.csv", directory_, stem_, layout.label));
-    writers_.push_back(std::make_unique<RecordingCsvWriter>(paths_.back(), metadata, layout.names,
-                                                            units, layout.sample_rate_hz, 0.0,
-                                                            options));
+    writers_.push_back(std::make_unique<RecordingCsvWriter>(
+        paths_.back(), metadata, layout.names, units, layout.sample_rate_hz, 0.0, options));
   }
 }
 
@@ -63,6 +66,8 @@ void CsvRecordingSink::end() {
   writers_.clear();
 }
 
-std::vector<std::string> CsvRecordingSink::paths() const { return paths_; }
+std::vector<std::string> CsvRecordingSink::paths() const {
+  return paths_;
+}
 
 }  // namespace emadiag

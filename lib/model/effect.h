@@ -37,11 +37,11 @@ struct EmaOperatingPoint {
 /// The terms the dynamics use, built by the base model and its effects.
 template <class T>
 struct EmaTerms {
-  T efficiency_drive;         ///< screw efficiency while the motor drives the load [-]
-  T efficiency_backdrive;     ///< while the load back-drives the motor [-]
-  T friction_torque;          ///< dissipative torque on the shaft, sign of omega [N m]; heats the nut
-  T conservative_torque;      ///< position-dependent torque that stores and returns energy [N m]
-  T winding_resistance;       ///< [ohm]
+  T efficiency_drive;      ///< screw efficiency while the motor drives the load [-]
+  T efficiency_backdrive;  ///< while the load back-drives the motor [-]
+  T friction_torque;       ///< dissipative torque on the shaft, sign of omega [N m]; heats the nut
+  T conservative_torque;   ///< position-dependent torque that stores and returns energy [N m]
+  T winding_resistance;    ///< [ohm]
   T winding_nut_conductance;  ///< heat path winding -> nut [W/K]
   double backlash_gap = 0.0;  ///< dead zone between nut and rod [m] (a shape, not differentiated)
 };
@@ -62,10 +62,15 @@ class Effect {
                      EmaTerms<Dual>& terms) const = 0;
 };
 
-/// Implements both apply() overloads from one template `contribute<T>` of Derived.
+/// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams)
+/// and one template `contribute<T>` that serves both apply() overloads.
 template <class Derived>
 class EffectImpl : public Effect {
  public:
+  std::string_view name() const override { return Derived::kName; }
+  std::string_view summary() const override { return Derived::kSummary; }
+  std::string_view excitation() const override { return Derived::kExcitation; }
+  std::span<const ParameterSpec> parameters() const override { return Derived::kParams; }
   void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
              EmaTerms<double>& terms) const override {
     Derived::contribute(p, x, terms);

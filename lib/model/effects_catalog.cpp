@@ -1,5 +1,6 @@
 // The effects of the catalog. Each one: its parameters (name, unit, default, bounds, meaning), what
-// it adds to the terms, and what excitation reveals it. Equations and value reasoning: doc/model.md.
+// it adds to the terms, and what excitation reveals it. Equations and value reasoning:
+// doc/model.md.
 #include "lib/model/effects_catalog.h"
 
 #include <fmt/format.h>
@@ -22,15 +23,13 @@ T smooth_sign(const T& omega) {
 // tau = T_c tanh(omega / omega_eps)
 class CoulombFriction : public EffectImpl<CoulombFriction> {
  public:
-  static constexpr std::array kParams{ParameterSpec{
-      "coulomb_friction_Nm", "N m", 0.05, 0.0, 5.0,
-      "Coulomb (dry) friction torque on the motor shaft, independent of speed", 0.0}};
-  std::string_view name() const override { return "coulomb_friction"; }
-  std::string_view summary() const override {
-    return "dry friction: a constant torque opposing motion that flips sign with the speed";
-  }
-  std::string_view excitation() const override { return "speed reversals"; }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::array kParams{
+      ParameterSpec{"coulomb_friction_Nm", "N m", 0.05, 0.0, 5.0,
+                    "Coulomb (dry) friction torque on the motor shaft, independent of speed", 0.0}};
+  static constexpr std::string_view kName = "coulomb_friction";
+  static constexpr std::string_view kSummary =
+      "dry friction: a constant torque opposing motion that flips sign with the speed";
+  static constexpr std::string_view kExcitation = "speed reversals";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.friction_torque += p[0] * smooth_sign(x.omega);
@@ -46,14 +45,11 @@ class StribeckFriction : public EffectImpl<StribeckFriction> {
                     "breakaway friction in excess of the Coulomb level, at zero speed", 0.0},
       ParameterSpec{"stribeck_speed_rad_s", "rad/s", 5.0, 0.1, 100.0,
                     "speed over which the excess friction falls off"}};
-  std::string_view name() const override { return "stribeck_friction"; }
-  std::string_view summary() const override {
-    return "Stribeck friction: extra friction at low speed that falls off as the speed grows";
-  }
-  std::string_view excitation() const override {
-    return "speed reversals and a range of speeds (slow and fast passes)";
-  }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::string_view kName = "stribeck_friction";
+  static constexpr std::string_view kSummary =
+      "Stribeck friction: extra friction at low speed that falls off as the speed grows";
+  static constexpr std::string_view kExcitation =
+      "speed reversals and a range of speeds (slow and fast passes)";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::exp;
@@ -62,20 +58,18 @@ class StribeckFriction : public EffectImpl<StribeckFriction> {
   }
 };
 
-// The back-driven efficiency becomes a parameter of its own (the base uses one efficiency both ways).
+// The back-driven efficiency becomes a parameter of its own (the base uses one efficiency both
+// ways).
 class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
  public:
-  static constexpr std::array kParams{ParameterSpec{
-      "backdrive_efficiency", "-", 0.8, 0.2, 0.99,
-      "screw efficiency while the load back-drives the motor"}};
-  std::string_view name() const override { return "efficiency_asymmetry"; }
-  std::string_view summary() const override {
-    return "the screw's efficiency differs between driving and being back-driven";
-  }
-  std::string_view excitation() const override {
-    return "both power-flow directions: an aiding load (spring returning, load sign changes)";
-  }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::array kParams{
+      ParameterSpec{"backdrive_efficiency", "-", 0.8, 0.2, 0.99,
+                    "screw efficiency while the load back-drives the motor"}};
+  static constexpr std::string_view kName = "efficiency_asymmetry";
+  static constexpr std::string_view kSummary =
+      "the screw's efficiency differs between driving and being back-driven";
+  static constexpr std::string_view kExcitation =
+      "both power-flow directions: an aiding load (spring returning, load sign changes)";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_backdrive = p[0];
@@ -85,14 +79,12 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
 // A dead zone between nut and rod: the rod (LVDT) lags the nut by up to half the gap either way.
 class Backlash : public EffectImpl<Backlash> {
  public:
-  static constexpr std::array kParams{ParameterSpec{
-      "backlash_m", "m", 2e-5, 0.0, 1e-3, "total axial play between nut and rod", 0.0}};
-  std::string_view name() const override { return "backlash"; }
-  std::string_view summary() const override {
-    return "axial play between nut and rod: the rod stops while the nut crosses the gap";
-  }
-  std::string_view excitation() const override { return "position reversals"; }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::array kParams{ParameterSpec{"backlash_m", "m", 2e-5, 0.0, 1e-3,
+                                                    "total axial play between nut and rod", 0.0}};
+  static constexpr std::string_view kName = "backlash";
+  static constexpr std::string_view kSummary =
+      "axial play between nut and rod: the rod stops while the nut crosses the gap";
+  static constexpr std::string_view kExcitation = "position reversals";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     if constexpr (std::is_same_v<T, double>)
@@ -109,12 +101,10 @@ class CoggingTorque : public EffectImpl<CoggingTorque> {
       ParameterSpec{"cogging_torque_Nm", "N m", 0.02, 0.0, 1.0, "cogging torque amplitude", 0.0},
       ParameterSpec{"cogging_periods_per_rev", "1/rev", 36.0, 1.0, 200.0,
                     "cogging periods per motor revolution (lcm of slots and poles)"}};
-  std::string_view name() const override { return "cogging_torque"; }
-  std::string_view summary() const override {
-    return "cogging: a torque ripple periodic in the rotor angle";
-  }
-  std::string_view excitation() const override { return "slow motion over many revolutions"; }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::string_view kName = "cogging_torque";
+  static constexpr std::string_view kSummary =
+      "cogging: a torque ripple periodic in the rotor angle";
+  static constexpr std::string_view kExcitation = "slow motion over many revolutions";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::sin;
@@ -128,12 +118,10 @@ class WindingResistanceTemperature : public EffectImpl<WindingResistanceTemperat
   static constexpr std::array kParams{ParameterSpec{
       "winding_temperature_coefficient_1_K", "1/K", 0.00393, 0.0, 0.01,
       "relative change of winding resistance per kelvin above ambient (copper: 0.00393)", 0.0}};
-  std::string_view name() const override { return "winding_resistance_temperature"; }
-  std::string_view summary() const override {
-    return "the winding resistance rises with winding temperature, so heating accelerates";
-  }
-  std::string_view excitation() const override { return "a winding temperature swing of 10 K or more"; }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::string_view kName = "winding_resistance_temperature";
+  static constexpr std::string_view kSummary =
+      "the winding resistance rises with winding temperature, so heating accelerates";
+  static constexpr std::string_view kExcitation = "a winding temperature swing of 10 K or more";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.winding_resistance *= 1.0 + p[0] * (x.winding_temperature - x.ambient_temperature);
@@ -143,17 +131,14 @@ class WindingResistanceTemperature : public EffectImpl<WindingResistanceTemperat
 // A heat path between winding and nut (through shaft, bearings and housing).
 class ThermalCoupling : public EffectImpl<ThermalCoupling> {
  public:
-  static constexpr std::array kParams{ParameterSpec{
-      "winding_nut_thermal_resistance_K_W", "K/W", 4.0, 0.05, 1e4,
-      "thermal resistance of the heat path from winding to nut", 1e4}};
-  std::string_view name() const override { return "thermal_coupling"; }
-  std::string_view summary() const override {
-    return "winding and nut exchange heat, so each temperature follows the other's losses";
-  }
-  std::string_view excitation() const override {
-    return "winding and nut temperatures that differ and change at different rates";
-  }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::array kParams{
+      ParameterSpec{"winding_nut_thermal_resistance_K_W", "K/W", 4.0, 0.05, 1e4,
+                    "thermal resistance of the heat path from winding to nut", 1e4}};
+  static constexpr std::string_view kName = "thermal_coupling";
+  static constexpr std::string_view kSummary =
+      "winding and nut exchange heat, so each temperature follows the other's losses";
+  static constexpr std::string_view kExcitation =
+      "winding and nut temperatures that differ and change at different rates";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.winding_nut_conductance += 1.0 / p[0];
@@ -167,12 +152,10 @@ class BallJam : public EffectImpl<BallJam> {
   static constexpr std::array kParams{ParameterSpec{
       "jam_efficiency_factor", "-", 0.7, 0.1, 1.0,
       "factor on the screw efficiency (both directions) with one ball return jammed", 1.0}};
-  std::string_view name() const override { return "ball_jam"; }
-  std::string_view summary() const override {
-    return "ball return jam: lower screw efficiency, more current and nut heat";
-  }
-  std::string_view excitation() const override { return "load (the loss scales with the load power)"; }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::string_view kName = "ball_jam";
+  static constexpr std::string_view kSummary =
+      "ball return jam: lower screw efficiency, more current and nut heat";
+  static constexpr std::string_view kExcitation = "load (the loss scales with the load power)";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_drive *= p[0];
@@ -189,12 +172,10 @@ class Spall : public EffectImpl<Spall> {
                     "peak drag torque while a ball crosses the spall", 0.0},
       ParameterSpec{"spall_events_per_rev", "1/rev", 3.0, 0.1, 50.0,
                     "ball crossings of the spall per screw revolution"}};
-  std::string_view name() const override { return "spall"; }
-  std::string_view summary() const override {
-    return "spall: friction pulses (and vibration impulses) each time a ball crosses the flaw";
-  }
-  std::string_view excitation() const override { return "motion across the spalled region"; }
-  std::span<const ParameterSpec> parameters() const override { return kParams; }
+  static constexpr std::string_view kName = "spall";
+  static constexpr std::string_view kSummary =
+      "spall: friction pulses (and vibration impulses) each time a ball crosses the flaw";
+  static constexpr std::string_view kExcitation = "motion across the spalled region";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::cos;
@@ -219,13 +200,15 @@ const Spall kSpall;
 
 // Order matters where effects modify the same term: efficiency_asymmetry sets the back-driven
 // efficiency before ball_jam scales both.
-const std::array<const Effect*, 9> kCatalog{&kCoulomb,  &kStribeck,  &kAsymmetry,
-                                            &kBacklash, &kCogging,   &kWindingRt,
-                                            &kThermalCoupling, &kBallJam, &kSpall};
+const std::array<const Effect*, 9> kCatalog{&kCoulomb,         &kStribeck, &kAsymmetry,
+                                            &kBacklash,        &kCogging,  &kWindingRt,
+                                            &kThermalCoupling, &kBallJam,  &kSpall};
 
 }  // namespace
 
-std::span<const Effect* const> effects_catalog() { return kCatalog; }
+std::span<const Effect* const> effects_catalog() {
+  return kCatalog;
+}
 
 std::string effect_names() {
   std::string out;

@@ -13,7 +13,8 @@ namespace {
 // Defaults for a MaxForce-class ballscrew EMA under 900-1800 lbf test loads; doc/model.md gives
 // the reasoning for each. Bounds cover real actuators (interfaces.md §2), not only this one.
 constexpr std::array kBase{
-    ParameterSpec{"screw_lead_m", "m/rev", 0.00508, 0.001, 0.025, "rod travel per screw revolution"},
+    ParameterSpec{"screw_lead_m", "m/rev", 0.00508, 0.001, 0.025,
+                  "rod travel per screw revolution"},
     ParameterSpec{"torque_constant_Nm_A", "N m/A", 0.5, 0.02, 10.0,
                   "motor torque per ampere of torque-producing current"},
     ParameterSpec{"inertia_kg_m2", "kg m^2", 2e-4, 1e-6, 1e-1,
@@ -23,10 +24,12 @@ constexpr std::array kBase{
                   "viscous friction on the shaft (bearings, seals, lubricant)"},
     ParameterSpec{"winding_resistance_ohm", "ohm", 0.3, 0.005, 50.0,
                   "winding resistance seen by the torque-producing current (i^2 R heats it)"},
-    ParameterSpec{"winding_heat_capacity_J_K", "J/K", 600.0, 1.0, 1e5, "winding and stator heat capacity"},
+    ParameterSpec{"winding_heat_capacity_J_K", "J/K", 600.0, 1.0, 1e5,
+                  "winding and stator heat capacity"},
     ParameterSpec{"winding_thermal_resistance_K_W", "K/W", 0.3, 0.01, 100.0,
                   "thermal resistance winding -> ambient"},
-    ParameterSpec{"nut_heat_capacity_J_K", "J/K", 400.0, 1.0, 1e5, "nut (and local screw) heat capacity"},
+    ParameterSpec{"nut_heat_capacity_J_K", "J/K", 400.0, 1.0, 1e5,
+                  "nut (and local screw) heat capacity"},
     ParameterSpec{"nut_thermal_resistance_K_W", "K/W", 0.25, 0.01, 100.0,
                   "thermal resistance nut -> ambient"},
     ParameterSpec{"ambient_temperature_K", "K", (70.0 - 32.0) * 5.0 / 9.0 + 273.15, 200.0, 400.0,
@@ -35,9 +38,13 @@ constexpr std::array kBase{
 
 }  // namespace
 
-std::span<const ParameterSpec> base_parameter_specs() { return kBase; }
+std::span<const ParameterSpec> base_parameter_specs() {
+  return kBase;
+}
 
-EmaModel::EmaModel() { rebuild_parameters(nullptr); }
+EmaModel::EmaModel() {
+  rebuild_parameters(nullptr);
+}
 
 EmaModel::EmaModel(const std::vector<std::string>& effects) : EmaModel() {
   for (const std::string& e : effects) add_effect(e);

@@ -62,13 +62,13 @@ struct EmaInputs {
 /// friction + d(kinetic)/dt + conservative, exactly, by construction.
 template <class T>
 struct EmaPower {
-  T electrical;        ///< i^2 R + K_t i omega: into the motor's terminals
-  T mechanical;        ///< tau_s omega = F v: into the load
-  T copper_loss;       ///< i^2 R, heats the winding
-  T screw_loss;        ///< (tau_screw - tau_s) omega >= 0, heats the nut
-  T friction_loss;     ///< tau_f omega, heats the nut
-  T kinetic_rate;      ///< J omega omega'
-  T conservative;      ///< tau_c omega, into the cogging field
+  T electrical;     ///< i^2 R + K_t i omega: into the motor's terminals
+  T mechanical;     ///< tau_s omega = F v: into the load
+  T copper_loss;    ///< i^2 R, heats the winding
+  T screw_loss;     ///< (tau_screw - tau_s) omega >= 0, heats the nut
+  T friction_loss;  ///< tau_f omega, heats the nut
+  T kinetic_rate;   ///< J omega omega'
+  T conservative;   ///< tau_c omega, into the cogging field
   T winding_to_ambient, nut_to_ambient, winding_to_nut;
 };
 
@@ -116,10 +116,15 @@ template <class T>
 EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
                             const EmaInputs<T>& u) const {
   using std::exp;
-  const EmaOperatingPoint<T> op{x.theta, x.omega, u.current, u.load_force,
-                                x.winding_temperature, x.nut_temperature, p[kAmbientTemperature]};
-  EmaTerms<T> terms{p[kEfficiency], p[kEfficiency], p[kViscousFriction] * x.omega, T(0.0),
-                    p[kWindingResistance], T(0.0)};
+  const EmaOperatingPoint<T> op{x.theta,
+                                x.omega,
+                                u.current,
+                                u.load_force,
+                                x.winding_temperature,
+                                x.nut_temperature,
+                                p[kAmbientTemperature]};
+  EmaTerms<T> terms{p[kEfficiency], p[kEfficiency],        p[kViscousFriction] * x.omega,
+                    T(0.0),         p[kWindingResistance], T(0.0)};
   for (std::size_t k = 0; k < effects_.size(); ++k)
     effects_[k]->apply(p.subspan(offsets_[k], counts_[k]), op, terms);
 
@@ -147,7 +152,8 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   pw.friction_loss = terms.friction_torque * x.omega;
   pw.kinetic_rate = p[kInertia] * x.omega * omega_dot;
   pw.conservative = terms.conservative_torque * x.omega;
-  pw.winding_to_ambient = (x.winding_temperature - p[kAmbientTemperature]) / p[kWindingThermalResistance];
+  pw.winding_to_ambient =
+      (x.winding_temperature - p[kAmbientTemperature]) / p[kWindingThermalResistance];
   pw.nut_to_ambient = (x.nut_temperature - p[kAmbientTemperature]) / p[kNutThermalResistance];
   pw.winding_to_nut = terms.winding_nut_conductance * (x.winding_temperature - x.nut_temperature);
 
@@ -156,7 +162,8 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   r.derivative.winding_temperature =
       (pw.copper_loss - pw.winding_to_ambient - pw.winding_to_nut) / p[kWindingHeatCapacity];
   r.derivative.nut_temperature =
-      (pw.screw_loss + pw.friction_loss - pw.nut_to_ambient + pw.winding_to_nut) / p[kNutHeatCapacity];
+      (pw.screw_loss + pw.friction_loss - pw.nut_to_ambient + pw.winding_to_nut) /
+      p[kNutHeatCapacity];
   return r;
 }
 

@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <charconv>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
@@ -48,7 +48,8 @@ EmaModel parse_model_toml(const std::string& text, const std::string& source) {
   EmaModel model;
   if (const toml::node* m = root.get("model")) {
     const toml::table* table = m->as_table();
-    if (!table) throw InputError(fmt::format("{}: 'model' must be a table", where(source, m->source())));
+    if (!table)
+      throw InputError(fmt::format("{}: 'model' must be a table", where(source, m->source())));
     for (const auto& [key, node] : *table) {
       if (key != "effects")
         throw InputError(fmt::format("{}: unknown key 'model.{}' (allowed: effects)",
@@ -60,11 +61,13 @@ EmaModel parse_model_toml(const std::string& text, const std::string& source) {
       for (const toml::node& e : *effects) {
         const auto name = e.value<std::string>();
         if (!name)
-          throw InputError(fmt::format("{}: model.effects holds a non-string", where(source, e.source())));
+          throw InputError(
+              fmt::format("{}: model.effects holds a non-string", where(source, e.source())));
         try {
           model.add_effect(*name);
         } catch (const InputError& err) {
-          throw InputError(fmt::format("{}: model.effects: {}", where(source, e.source()), err.what()));
+          throw InputError(
+              fmt::format("{}: model.effects: {}", where(source, e.source()), err.what()));
         }
       }
     }
@@ -78,20 +81,23 @@ EmaModel parse_model_toml(const std::string& text, const std::string& source) {
       const std::string at = where(source, node.source());
       const Parameter* known = model.parameters().find(name);
       if (!known)
-        throw InputError(fmt::format("{}: unknown parameter '{}' for a model with effects [{}]; "
-                                     "allowed: {}",
-                                     at, name, fmt::join(model.effect_names(), ", "),
-                                     model.parameters().names()));
+        throw InputError(fmt::format(
+            "{}: unknown parameter '{}' for a model with effects [{}]; "
+            "allowed: {}",
+            at, name, fmt::join(model.effect_names(), ", "), model.parameters().names()));
       double value = known->value, lo = known->min, hi = known->max;
       if (const toml::table* spec = node.as_table()) {
         for (const auto& [field, v] : *spec) {
           const std::string f(field.str());
-          if (f == "value") value = number_of(v, source, name + ".value");
-          else if (f == "min") lo = number_of(v, source, name + ".min");
-          else if (f == "max") hi = number_of(v, source, name + ".max");
+          if (f == "value")
+            value = number_of(v, source, name + ".value");
+          else if (f == "min")
+            lo = number_of(v, source, name + ".min");
+          else if (f == "max")
+            hi = number_of(v, source, name + ".max");
           else
-            throw InputError(fmt::format("{}: unknown field '{}.{}' (allowed: value, min, max)", at,
-                                         name, f));
+            throw InputError(
+                fmt::format("{}: unknown field '{}.{}' (allowed: value, min, max)", at, name, f));
         }
       } else {
         value = number_of(node, source, name);
@@ -109,8 +115,9 @@ EmaModel parse_model_toml(const std::string& text, const std::string& source) {
 EmaModel load_model(const std::string& path_or_base) {
   if (path_or_base == "base") return EmaModel();
   std::ifstream in(path_or_base);
-  if (!in) throw InputError(fmt::format("{}: cannot open the model file (or give the word 'base')",
-                                        path_or_base));
+  if (!in)
+    throw InputError(
+        fmt::format("{}: cannot open the model file (or give the word 'base')", path_or_base));
   std::stringstream text;
   text << in.rdbuf();
   return parse_model_toml(text.str(), path_or_base);
@@ -120,7 +127,8 @@ std::string model_to_toml(const EmaModel& model) {
   std::string out = "# emadiag EMA model: the base model plus the effects listed (doc/model.md).\n";
   out += "# Every parameter is SI; its unit is the suffix of its name.\n[model]\neffects = [";
   const auto names = model.effect_names();
-  for (std::size_t k = 0; k < names.size(); ++k) out += fmt::format("{}\"{}\"", k ? ", " : "", names[k]);
+  for (std::size_t k = 0; k < names.size(); ++k)
+    out += fmt::format("{}\"{}\"", k ? ", " : "", names[k]);
   out += "]\n\n[parameters]\n";
   for (const Parameter& p : model.parameters().all()) {
     out += fmt::format("# {} [{}]\n", p.description, p.unit);

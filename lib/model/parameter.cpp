@@ -10,8 +10,9 @@ void ParameterSet::add(const ParameterSpec& spec) {
   EMADIAG_CHECK(!has(spec.name), "duplicate parameter " + std::string(spec.name));
   EMADIAG_CHECK(spec.min <= spec.default_value && spec.default_value <= spec.max,
                 "default outside bounds for " + std::string(spec.name));
-  parameters_.push_back(Parameter{std::string(spec.name), std::string(spec.unit), spec.default_value,
-                                  spec.min, spec.max, std::string(spec.description)});
+  parameters_.push_back(Parameter{std::string(spec.name), std::string(spec.unit),
+                                  spec.default_value, spec.min, spec.max,
+                                  std::string(spec.description)});
 }
 
 const Parameter* ParameterSet::find(std::string_view name) const {
@@ -39,8 +40,8 @@ void ParameterSet::set(std::string_view name, double value, double min, double m
   if (!(min <= max))
     throw InputError(fmt::format("parameter '{}': min {} is greater than max {}", name, min, max));
   if (!(value >= min && value <= max))
-    throw InputError(fmt::format("parameter '{}' = {} is outside its bounds [{}, {}]", name, value,
-                                 min, max));
+    throw InputError(
+        fmt::format("parameter '{}' = {} is outside its bounds [{}, {}]", name, value, min, max));
   p.value = value;
   p.min = min;
   p.max = max;
