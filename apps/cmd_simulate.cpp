@@ -28,7 +28,7 @@ struct SimulateOptions {
   double seconds = 0.0, onset = -1.0;
   std::uint64_t seed = 1;
   int threads = 1;
-  std::vector<std::string> truth_effects;
+  std::vector<std::string> truth_effects, sensor_faults;
 };
 
 bool paper_units(const std::string& units) {
@@ -56,8 +56,9 @@ void run_simulate(const SimulateOptions& o) {
       throw InputError(
           fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
   }
-  for (const std::string& e : o.truth_effects)
-    find_effect(e);  // unknown names fail before any work
+  // Unknown names fail before any work.
+  for (const std::string& e : o.truth_effects) find_effect(e);
+  for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
   const auto formats = test_stand_csv_formats(paper_units(o.units));
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -73,7 +74,10 @@ void run_simulate(const SimulateOptions& o) {
       if (k >= chosen.size()) return;
       try {
         const auto start = std::chrono::steady_clock::now();
-        TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects);
+        std::vector<SensorFaultSpec> extra;
+        for (const std::string& f : o.sensor_faults)
+          extra.push_back(parse_sensor_fault(f, chosen[k].onset_s));
+        TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects, extra);
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall =
@@ -119,6 +123,10 @@ void add_simulate(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--truth-effect", o.truth_effects,
                   "catalog effect in the simulated truth (repeatable), e.g. coulomb_friction");
+  cmd->add_option(
+      "--sensor-fault", o.sensor_faults,
+      "extra sensor fault from the onset (repeatable): KIND:CHANNEL[:AMOUNT[:UNIT]], e.g. "
+      "drift:temp_nut:0.05:F/s, bias:load:50:lbf, bias:temp_nut:200:%pp, dead:accel_y");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
   cmd->callback([]() { run_simulate(o); });
 }

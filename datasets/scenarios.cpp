@@ -66,7 +66,8 @@ Scenario parse_scenario(const std::string& name) {
 }
 
 TestStandConfig scenario_config(const Scenario& scenario, std::uint64_t seed,
-                                const std::vector<std::string>& extra_truth_effects) {
+                                const std::vector<std::string>& extra_truth_effects,
+                                const std::vector<SensorFaultSpec>& extra_sensor_faults) {
   TestStandConfig c;
   c.condition = scenario.condition;
   c.duration_s = scenario.duration_s;
@@ -77,6 +78,12 @@ TestStandConfig scenario_config(const Scenario& scenario, std::uint64_t seed,
     c.component_fault = ComponentFault{scenario.fault, scenario.onset_s};
   } else if (scenario.fault != "nominal") {
     c.sensor_faults.push_back(paper_sensor_fault(scenario.fault, scenario.onset_s));
+  }
+  for (const SensorFaultSpec& f : extra_sensor_faults) {
+    c.sensor_faults.push_back(f);
+    c.metadata.set(
+        "extra_sensor_fault_" + std::to_string(c.sensor_faults.size()),
+        fmt::format("{} on {} from {} s", sensor_fault_kind_name(f.kind), f.channel, f.onset_s));
   }
   const std::string name = scenario.name();
   c.seed = Rng::derive(seed, name).next();

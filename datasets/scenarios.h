@@ -32,6 +32,7 @@ Scenario parse_scenario(const std::string& name);
 /// peak_load_N). The seed of the run is derived from `seed` and the scenario name, so a scenario's
 /// files do not depend on which others run with it.
 TestStandConfig scenario_config(const Scenario& scenario, std::uint64_t seed,
-                                const std::vector<std::string>& extra_truth_effects = {});
+                                const std::vector<std::string>& extra_truth_effects = {},
+                                const std::vector<SensorFaultSpec>& extra_sensor_faults = {});
 
 }  // namespace emadiag

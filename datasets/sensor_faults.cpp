@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 
+#include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/units.h"
 
@@ -139,6 +141,79 @@ SensorFaultSpec paper_sensor_fault(const std::string& fault, double onset_s) {
         "unknown sensor fault '{}'; the papers' cases are tc_drift, tc_bias, accel_z_scaling, "
         "accel_x_dead",
         fault));
+  }
+  return s;
+}
+
+SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t colon = text.find(':', start);
+    parts.push_back(text.substr(start, colon == std::string::npos ? colon : colon - start));
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  const auto fail = [&](const std::string& what) -> SensorFaultSpec {
+    throw InputError(
+        fmt::format("sensor fault '{}': {} (expected KIND:CHANNEL[:AMOUNT[:UNIT]], "
+                    "KIND one of bias, drift, scaling, noise, dead, stuck, dropout)",
+                    text, what));
+  };
+  if (parts.size() < 2 || parts.size() > 4) return fail("wrong number of ':'-separated parts");
+  SensorFaultSpec s;
+  s.onset_s = onset_s;
+  s.channel = parts[1];
+  const auto spec = find_canonical_channel(s.channel);
+  if (!spec) return fail(fmt::format("unknown channel '{}'", s.channel));
+  const std::string& kind = parts[0];
+  if (kind == "bias")
+    s.kind = SensorFaultKind::kBias;
+  else if (kind == "drift")
+    s.kind = SensorFaultKind::kDrift;
+  else if (kind == "scaling")
+    s.kind = SensorFaultKind::kScaling;
+  else if (kind == "noise")
+    s.kind = SensorFaultKind::kNoise;
+  else if (kind == "dead")
+    s.kind = SensorFaultKind::kLossOfSignal;
+  else if (kind == "stuck")
+    s.kind = SensorFaultKind::kStuck;
+  else if (kind == "dropout")
+    s.kind = SensorFaultKind::kDropout;
+  else
+    return fail(fmt::format("unknown kind '{}'", kind));
+  const bool needs_amount = s.kind == SensorFaultKind::kBias || s.kind == SensorFaultKind::kDrift ||
+                            s.kind == SensorFaultKind::kScaling ||
+                            s.kind == SensorFaultKind::kNoise;
+  if (parts.size() < 3) {
+    if (needs_amount) return fail("this kind needs an amount");
+    return s;
+  }
+  double amount = 0.0;
+  const auto [end, ec] =
+      std::from_chars(parts[2].data(), parts[2].data() + parts[2].size(), amount);
+  if (ec != std::errc() || end != parts[2].data() + parts[2].size() || !std::isfinite(amount))
+    return fail(fmt::format("amount '{}' is not a number", parts[2]));
+  s.amount = amount;
+  if (parts.size() == 4) {
+    std::string unit = parts[3];
+    if (unit == "%pp") {
+      if (s.kind != SensorFaultKind::kBias) return fail("%pp applies to a bias only");
+      s.amount = amount / 100.0;
+      s.amount_is_fraction_of_peak_to_peak = true;
+      return s;
+    }
+    const bool per_second = unit.size() > 2 && unit.substr(unit.size() - 2) == "/s";
+    if (s.kind == SensorFaultKind::kDrift && !per_second)
+      return fail(fmt::format("a drift rate takes a unit per second, e.g. {}/s", unit));
+    if (per_second) unit.resize(unit.size() - 2);
+    const auto u = find_unit(unit);
+    if (!u || u->dimension != spec->dimension)
+      return fail(fmt::format("unit '{}' does not fit {}; allowed: {}", parts[3], s.channel,
+                              allowed_suffixes(spec->dimension)));
+    if (s.kind == SensorFaultKind::kScaling) return fail("a scale factor takes no unit");
+    s.amount = amount * u->scale;  // a difference: offsets cancel
   }
   return s;
 }

@@ -85,6 +85,13 @@ class SensorFaultInjector {
 SensorFaultSpec paper_sensor_fault(const std::string& fault, double onset_s);
 bool is_paper_sensor_fault(const std::string& fault);
 
+/// Parses a fault from the command line: KIND:CHANNEL[:AMOUNT[:UNIT]], e.g. "bias:temp_nut:5:F",
+/// "bias:temp_nut:150:%pp" (percent of the pre-onset peak-to-peak), "drift:temp_nut:0.02:F/s",
+/// "scaling:accel_z:1.5", "noise:load:20:lbf", "dead:accel_x", "stuck:position", "dropout:load".
+/// Kinds: bias, drift, scaling, noise, dead (loss of signal), stuck, dropout. Amounts are converted
+/// to SI as differences (degF -> K scales by 5/9). InputError naming the part that is wrong.
+SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s);
+
 /// Seed 001 / 000 Table 1: literature ranges of each fault's parameter.
 struct LiteratureRange {
   SensorFaultKind kind;

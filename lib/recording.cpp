@@ -31,6 +31,8 @@ Channel& RateGroup::add(Channel channel) {
   EMADIAG_CHECK(!has(channel.name), "duplicate channel " + channel.name);
   EMADIAG_CHECK(channels_.empty() || channel.samples.size() == size(),
                 "channel " + channel.name + " has a different length");
+  channel.sample_rate_hz = sample_rate_hz_;
+  channel.start_time_s = start_time_s_;
   channels_.push_back(std::move(channel));
   return channels_.back();
 }

@@ -24,10 +24,13 @@ class Metadata {
   std::vector<std::pair<std::string, std::string>> entries_;
 };
 
+/// A uniformly sampled channel: sample k was taken at start_time_s + k / sample_rate_hz.
 struct Channel {
   std::string name;  ///< canonical quantity, e.g. "temp_nut" (no unit suffix)
   std::string unit;  ///< SI suffix, e.g. "K"
   std::vector<double> samples;
+  double sample_rate_hz = 0.0;  ///< set from its RateGroup when added to one
+  double start_time_s = 0.0;
 };
 
 class RateGroup {

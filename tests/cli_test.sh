@@ -35,6 +35,11 @@ expect_status 0 "scenarios" "$emadiag" scenarios
 [ "$(wc -l < "$dir/out")" -eq 56 ] && echo "ok: 56 scenarios" || { echo "FAIL: scenario count"; failures=$((failures + 1)); }
 expect_status 1 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"
 expect_status 0 "simulate" "$emadiag" simulate --scenario sine-spring-low-tc_bias --seconds 1 --out "$dir/sim" --units paper
+expect_status 0 "simulate with an extra sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:100:lbf --out "$dir/sim"
+expect_in "$dir/sim/sine-constant-low-nominal.3k.csv" "extra_sensor_fault_1: bias on load" "extra fault labelled"
+expect_status 1 "bad sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:1:F --out "$dir/sim2"
+expect_in "$dir/err" "unit 'F' does not fit load" "bad fault unit named"
+[ ! -e "$dir/sim2" ] && echo "ok: nothing written for a bad option" || { echo "FAIL: output for a bad option"; failures=$((failures + 1)); }
 expect_status 0 "inspect" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/inspect.json"
 expect_in "$dir/inspect.json" '"sample_rate_hz": 3000.0' "inspect JSON has the rate"
 expect_in "$dir/inspect.json" '"temp_nut"' "inspect JSON has the channels"

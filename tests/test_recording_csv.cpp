@@ -43,6 +43,8 @@ TEST(RecordingCsv, RoundTripIsBitExact) {
   const RateGroup back = read_rate_group_csv(dir.file("a.csv"), &back_meta);
   EXPECT_EQ(back.sample_rate_hz(), 3000.0);
   EXPECT_EQ(back.start_time_s(), 0.0);
+  EXPECT_EQ(back.channel("load").sample_rate_hz, 3000.0);  // every channel carries its rate
+  EXPECT_EQ(back.channel("load").start_time_s, 0.0);
   ASSERT_EQ(back.channels().size(), 3u);
   for (std::size_t c = 0; c < 3; ++c) {
     EXPECT_EQ(back.channels()[c].name, g.channels()[c].name);

@@ -8,6 +8,7 @@
 #include "datasets/sensor_faults.h"
 #include "lib/error.h"
 #include "lib/units.h"
+#include "test_helpers.h"
 
 namespace emadiag {
 namespace {
@@ -183,6 +184,27 @@ TEST(SensorFaults, PaperPresetsInSiFromPaperUnits) {
   EXPECT_EQ(paper_sensor_fault("accel_x_dead", 90.0).kind, SensorFaultKind::kLossOfSignal);
   EXPECT_TRUE(paper_sensor_fault("tc_bias", 90.0).amount_is_fraction_of_peak_to_peak);
   EXPECT_THROW(paper_sensor_fault("lvdt_melt", 90.0), InputError);
+}
+
+TEST(SensorFaults, CommandLineSpecsConvertPaperUnits) {
+  const SensorFaultSpec d = parse_sensor_fault("drift:temp_nut:0.02:F/s", 90.0);
+  EXPECT_EQ(d.kind, SensorFaultKind::kDrift);
+  EXPECT_DOUBLE_EQ(d.amount, 0.02 * 5.0 / 9.0);
+  EXPECT_DOUBLE_EQ(parse_sensor_fault("bias:load:100:lbf", 0).amount, 444.82216152605);
+  const SensorFaultSpec pp = parse_sensor_fault("bias:temp_nut:150:%pp", 0);
+  EXPECT_TRUE(pp.amount_is_fraction_of_peak_to_peak);
+  EXPECT_DOUBLE_EQ(pp.amount, 1.5);
+  EXPECT_EQ(parse_sensor_fault("dead:accel_x", 0).kind, SensorFaultKind::kLossOfSignal);
+  EXPECT_EQ(parse_sensor_fault("scaling:accel_z:1.5", 0).amount, 1.5);
+  auto message = [](const char* text) {
+    return testing::error_of([&] { parse_sensor_fault(text, 0); });
+  };
+  EXPECT_NE(message("melt:temp_nut:1").find("unknown kind 'melt'"), std::string::npos);
+  EXPECT_NE(message("bias:pressure:1").find("unknown channel 'pressure'"), std::string::npos);
+  EXPECT_NE(message("bias:load:1:F").find("N, kN, lbf"), std::string::npos);
+  EXPECT_NE(message("drift:temp_nut:0.02:F").find("per second"), std::string::npos);
+  EXPECT_NE(message("bias:load:abc").find("not a number"), std::string::npos);
+  EXPECT_NE(message("bias:load").find("needs an amount"), std::string::npos);
 }
 
 TEST(SensorFaults, LiteraturePresetsFollowTable1) {
