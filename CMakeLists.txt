@@ -28,6 +28,7 @@ find_package(Threads REQUIRED)
 # Dependencies point one way: lib <- datasets, observers, estimation, classifier <- apps.
 add_subdirectory(lib)
 add_subdirectory(datasets)
+add_subdirectory(observers)
 add_subdirectory(apps)
 
 if(EMADIAG_BUILD_TESTS)

@@ -13,6 +13,7 @@ add_library(emadiag_lib
   model/effects_catalog.cpp
   model/ema_model.cpp
   model/model_toml.cpp
+  numerics/chi_square.cpp
 )
 target_include_directories(emadiag_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(emadiag_lib

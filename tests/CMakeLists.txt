@@ -8,11 +8,21 @@ add_executable(emadiag_tests
   test_physics.cpp
   test_sensor_faults.cpp
   test_scenarios.cpp
+  test_kalman.cpp
+  test_state_space.cpp
 )
-target_link_libraries(emadiag_tests PRIVATE emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
+target_link_libraries(emadiag_tests PRIVATE emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE
-  EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EMADIAG_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference")
 gtest_discover_tests(emadiag_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:emadiag>)
+
+# Compiled with Eigen's malloc guard (and throwing asserts): its own executable, so no other code
+# shares its inline Eigen functions.
+add_executable(emadiag_no_malloc_tests test_kalman_no_malloc.cpp)
+target_include_directories(emadiag_no_malloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(emadiag_no_malloc_tests PRIVATE Eigen3::Eigen GTest::gtest_main emadiag_warnings)
+gtest_discover_tests(emadiag_no_malloc_tests DISCOVERY_TIMEOUT 60)
