@@ -3,5 +3,6 @@
 add_library(emadiag_observers
   state_space.cpp
   ema_linearization.cpp
+  parity_space.cpp
 )
 target_link_libraries(emadiag_observers PUBLIC emadiag_lib PRIVATE emadiag_warnings)
