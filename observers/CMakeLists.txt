@@ -4,5 +4,9 @@ add_library(emadiag_observers
   state_space.cpp
   ema_linearization.cpp
   parity_space.cpp
+  redundant_sensors.cpp
+  ema_residuals.cpp
+  fault_signature.cpp
+  observer_bank.cpp
 )
 target_link_libraries(emadiag_observers PUBLIC emadiag_lib PRIVATE emadiag_warnings)

@@ -76,6 +76,8 @@ template <class T>
 struct EmaRates {
   EmaState<T> derivative;
   EmaPower<T> power;
+  T screw_torque;    ///< tau_screw: what the screw takes from the shaft [N m]
+  T friction_torque; ///< tau_f, every dissipative torque [N m]
   double backlash_gap = 0.0;
 };
 
@@ -140,6 +142,8 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
 
   EmaRates<T> r;
   r.backlash_gap = terms.backlash_gap;
+  r.screw_torque = tau_screw;
+  r.friction_torque = terms.friction_torque;
   const T i = u.current;
   const T motor_torque = p[kTorqueConstant] * i;
   const T omega_dot =

@@ -1,0 +1,31 @@
+#pragma once
+// The fault signature matrix of the observer bank and the isolation decision it supports.
+//
+// Each candidate fault (a sensor, named by its channel, or a component) lists the residuals it must
+// move (strong) and those it may move (weak). Given the set of residuals that alarmed, a candidate
+// is consistent when every alarmed residual is in its strong or weak set; among consistent
+// candidates the one whose strong set is best covered wins (coverage = alarmed strong / strong),
+// ties to the smaller strong set. doc/residuals.md gives the matrix with its reasoning.
+#include <set>
+#include <string>
+#include <vector>
+
+namespace emadiag {
+
+struct FaultSignature {
+  std::string points_to;            ///< a channel of interfaces.md §1, or a component ("screw")
+  std::set<std::string> strong, weak;
+};
+
+const std::vector<FaultSignature>& ema_fault_signatures();
+
+struct IsolationDecision {
+  std::string points_to;  ///< "" when nothing alarmed, "unknown" when no candidate is consistent
+  double coverage = 0.0;
+  std::vector<std::string> consistent;  ///< every consistent candidate, best first
+};
+
+IsolationDecision isolate(const std::set<std::string>& alarmed,
+                          const std::vector<FaultSignature>& signatures);
+
+}  // namespace emadiag
