@@ -9,5 +9,6 @@ void add_inspect(CLI::App& app);
 void add_model(CLI::App& app);
 void add_scenarios(CLI::App& app);
 void add_simulate(CLI::App& app);
+void add_residuals(CLI::App& app);
 
 }  // namespace emadiag::cli

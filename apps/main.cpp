@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   emadiag::cli::add_model(app);
   emadiag::cli::add_scenarios(app);
   emadiag::cli::add_simulate(app);
+  emadiag::cli::add_residuals(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

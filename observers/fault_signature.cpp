@@ -26,7 +26,7 @@ const std::vector<FaultSignature>& ema_fault_signatures() {
 }
 
 IsolationDecision isolate(const std::set<std::string>& alarmed,
-                          const std::vector<FaultSignature>& signatures) {
+                          const std::vector<FaultSignature>& signatures, const std::string& dominant) {
   IsolationDecision d;
   if (alarmed.empty()) return d;
   struct Scored {
@@ -38,7 +38,7 @@ IsolationDecision isolate(const std::set<std::string>& alarmed,
     const bool consistent = std::all_of(alarmed.begin(), alarmed.end(), [&](const std::string& r) {
       return s.strong.count(r) || s.weak.count(r);
     });
-    if (!consistent) continue;
+    if (!consistent || (!dominant.empty() && !s.strong.count(dominant))) continue;
     const auto hits = std::count_if(s.strong.begin(), s.strong.end(),
                                     [&](const std::string& r) { return alarmed.count(r) > 0; });
     if (hits == 0) continue;

@@ -83,7 +83,10 @@ void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& gr
     const auto floors = gen->resolution();
     resolution_.insert(resolution_.end(), floors.begin(), floors.end());
     for (std::size_t k = 0; k < names.size(); ++k) {
-      outputs_.push_back(Output{names[k], stats[k]});
+      Output o;
+      o.name = names[k];
+      o.statistic = stats[k];
+      outputs_.push_back(std::move(o));
       result_.residuals.push_back(names[k]);
       result_.descriptions.push_back(gen->description());
     }
@@ -198,19 +201,29 @@ void ObserverBank::evaluate(std::size_t w) {
 }
 
 void ObserverBank::end() {
-  std::vector<std::pair<double, std::string>> fired;
-  for (const Output& o : outputs_)
-    if (std::isfinite(o.first_alarm)) fired.emplace_back(o.first_alarm, o.name);
+  std::vector<std::pair<double, std::size_t>> fired;  // (first alarm, output)
+  for (std::size_t k = 0; k < outputs_.size(); ++k)
+    if (std::isfinite(outputs_[k].first_alarm)) fired.emplace_back(outputs_[k].first_alarm, k);
   std::sort(fired.begin(), fired.end());
-  std::set<std::string> all;
-  for (const auto& [t, name] : fired) all.insert(name);
-  result_.decision = isolate(all, ema_fault_signatures());
-  for (const auto& [t, name] : fired) {
-    std::set<std::string> early;
-    for (const auto& [u, other] : fired)
-      if (u <= t + options_.isolation_horizon_s) early.insert(other);
-    result_.alarms.push_back({name, t, isolate(early, ema_fault_signatures()).points_to});
-  }
+  // The alarmed residuals up to time `until` and the one with the largest |z| by then.
+  auto decide = [&](double until) {
+    std::set<std::string> alarmed;
+    std::string dominant;
+    double largest = -1.0;
+    for (const auto& [t, k] : fired) {
+      if (t > until) continue;
+      alarmed.insert(outputs_[k].name);
+      for (std::size_t w = 0; w < result_.window_end_s.size() && result_.window_end_s[w] <= until; ++w) {
+        if (result_.window_end_s[w] < t) continue;
+        const double z = std::abs(result_.windows[w][k].mean);
+        if (z > largest) largest = z, dominant = outputs_[k].name;
+      }
+    }
+    return isolate(alarmed, ema_fault_signatures(), dominant);
+  };
+  result_.decision = decide(INFINITY);
+  for (const auto& [t, k] : fired)
+    result_.alarms.push_back({outputs_[k].name, t, decide(t + options_.isolation_horizon_s).points_to});
 }
 
 void stream_csv_recording(const std::vector<std::string>& paths, RecordingSink& sink,

@@ -49,5 +49,15 @@ expect_status 1 "bad recording" "$emadiag" inspect --data "$dir/badrec.csv" --js
 expect_in "$dir/err" "badrec.csv:3: column 'position_m'" "bad cell named by row and column"
 [ ! -e "$dir/never.json" ] && echo "ok: no JSON on failure" || { echo "FAIL: JSON written on failure"; failures=$((failures + 1)); }
 
+expect_status 0 "simulate for residuals" "$emadiag" simulate --scenario sine-spring-low-tc_bias --seconds 60 --onset 45 --out "$dir/res"
+expect_status 0 "residuals" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --model base --out "$dir/res/r.csv" --json "$dir/res/r.json"
+expect_in "$dir/res/r.json" '"points_to": "temp_nut"' "residuals point to the nut thermocouple"
+expect_in "$dir/res/r.csv" "time_s,kinematic,tracking" "residual CSV header"
+mv "$dir/res/sine-spring-low-tc_bias.24k.csv" "$dir/res/elsewhere.csv"
+expect_status 0 "residuals without the 24 kHz file" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --out "$dir/res/r3.csv"
+expect_in "$dir/err" "accel_x, accel_y, accel_z, accel_nut, accel_common disabled: channel(s) accel_x" "disabled residuals named"
+expect_status 1 "residuals with a calibration longer than the data" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --out "$dir/res/r4.csv" --calibration-s 100
+[ ! -e "$dir/res/r4.csv" ] && echo "ok: no residual CSV on failure" || { echo "FAIL: CSV written on failure"; failures=$((failures + 1)); }
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

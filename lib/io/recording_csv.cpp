@@ -316,7 +316,7 @@ RecordingCsvWriter::RecordingCsvWriter(const std::string& path, const Metadata& 
     buffer_ += v.empty() ? fmt::format("# {}\n", k) : fmt::format("# {}: {}\n", k, v);
   buffer_ += "time_s";
   for (std::size_t k = 0; k < names.size(); ++k)
-    buffer_ += fmt::format(",{}_{}", names[k], units[k].suffix);
+    buffer_ += options.unit_suffix ? fmt::format(",{}_{}", names[k], units[k].suffix) : "," + names[k];
   buffer_ += '\n';
 }
 

@@ -98,6 +98,9 @@ struct CsvWriteOptions {
   /// resolution; -1 or a missing entry falls back to significant_digits. Fixed output of a value
   /// under 1e9 is formatted by integer arithmetic, several times faster than general formatting.
   std::vector<int> decimals;
+  /// Column names carry the unit suffix (`load_N`); false for tables whose columns are
+  /// dimensionless (normalized residuals), named as given.
+  bool unit_suffix = true;
 };
 
 class RecordingCsvWriter {
