@@ -49,9 +49,10 @@ void run_residuals(const ResidualsOptions& o) {
   if (r.window_end_s.empty())
     throw InputError(fmt::format("{}: too short for one 1 s window of residuals", o.data.front()));
   if (r.window_end_s.back() <= o.calibration_s)
-    throw InputError(fmt::format("{}: {:.1f} s of data, but the calibration alone takes {} s "
-                                 "(--calibration-s)",
-                                 o.data.front(), r.window_end_s.back(), o.calibration_s));
+    throw InputError(
+        fmt::format("{}: {:.1f} s of data, but the calibration alone takes {} s "
+                    "(--calibration-s)",
+                    o.data.front(), r.window_end_s.back(), o.calibration_s));
 
   // The CSV: window end time and each residual's normalized value z (interfaces.md §3).
   std::vector<std::vector<double>> z(r.residuals.size());
@@ -59,26 +60,31 @@ void run_residuals(const ResidualsOptions& o) {
     for (std::size_t k = 0; k < w.size(); ++k) z[k].push_back(w[k].mean);
   CsvWriteOptions csv{6, 2, {}, false};
   RecordingCsvWriter writer(o.out, Metadata(), r.residuals,
-                            std::vector<Unit>(r.residuals.size(), *find_unit("V")), 1.0 / bank_hop_s,
-                            r.window_end_s.front(), csv);
+                            std::vector<Unit>(r.residuals.size(), *find_unit("V")),
+                            1.0 / bank_hop_s, r.window_end_s.front(), csv);
   writer.write(std::vector<std::span<const double>>(z.begin(), z.end()));
   writer.commit();
   fmt::print("{} residuals over {} windows (calibration: first {} s) -> {}\n", r.residuals.size(),
              r.window_end_s.size(), o.calibration_s, o.out);
   for (const ResidualAlarm& a : r.alarms)
-    fmt::print("  alarm {:<14} first at {:7.1f} s  points to {}\n", a.residual, a.first_alarm_s, a.points_to);
-  fmt::print("decision: {}\n", r.decision.points_to.empty() ? "no fault detected" : r.decision.points_to);
+    fmt::print("  alarm {:<14} first at {:7.1f} s  points to {}\n", a.residual, a.first_alarm_s,
+               a.points_to);
+  fmt::print("decision: {}\n",
+             r.decision.points_to.empty() ? "no fault detected" : r.decision.points_to);
   if (!o.json.empty()) {
     nlohmann::json alarms = nlohmann::json::array();
     for (const ResidualAlarm& a : r.alarms)
-      alarms.push_back({{"residual", a.residual}, {"first_alarm_s", a.first_alarm_s}, {"points_to", a.points_to}});
-    write_json(o.json, {{"alarms", alarms},
-                        {"decision", r.decision.points_to.empty() ? nlohmann::json(nullptr)
-                                                                 : nlohmann::json(r.decision.points_to)},
-                        {"consistent_candidates", r.decision.consistent},
-                        {"residuals", r.residuals},
-                        {"disabled", r.disabled},
-                        {"calibration_s", o.calibration_s}});
+      alarms.push_back({{"residual", a.residual},
+                        {"first_alarm_s", a.first_alarm_s},
+                        {"points_to", a.points_to}});
+    write_json(o.json,
+               {{"alarms", alarms},
+                {"decision", r.decision.points_to.empty() ? nlohmann::json(nullptr)
+                                                          : nlohmann::json(r.decision.points_to)},
+                {"consistent_candidates", r.decision.consistent},
+                {"residuals", r.residuals},
+                {"disabled", r.disabled},
+                {"calibration_s", o.calibration_s}});
   }
 }
 
@@ -86,15 +92,21 @@ void run_residuals(const ResidualsOptions& o) {
 
 void add_residuals(CLI::App& app) {
   static ResidualsOptions o;
-  auto* cmd = app.add_subcommand("residuals", "observer-bank residuals of a recording, alarms and the isolated fault");
-  cmd->add_option("--data", o.data, "recording CSV (repeat for the 24 kHz file; NAME.3k.csv finds NAME.24k.csv)")
+  auto* cmd = app.add_subcommand(
+      "residuals", "observer-bank residuals of a recording, alarms and the isolated fault");
+  cmd->add_option("--data", o.data,
+                  "recording CSV (repeat for the 24 kHz file; NAME.3k.csv finds NAME.24k.csv)")
       ->required();
   cmd->add_option("--model", o.model, "model TOML or 'base' (default)");
-  cmd->add_option("--out", o.out, "CSV of normalized residuals, one row per 1 s window every 0.5 s")->required();
-  cmd->add_option("--json", o.json, "alarms as JSON: {\"alarms\": [{residual, first_alarm_s, points_to}]}");
-  cmd->add_option("--calibration-s", o.calibration_s, "leading fault-free segment for the baselines (default 40)")
+  cmd->add_option("--out", o.out, "CSV of normalized residuals, one row per 1 s window every 0.5 s")
+      ->required();
+  cmd->add_option("--json", o.json,
+                  "alarms as JSON: {\"alarms\": [{residual, first_alarm_s, points_to}]}");
+  cmd->add_option("--calibration-s", o.calibration_s,
+                  "leading fault-free segment for the baselines (default 40)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--false-alarm-rate", o.false_alarm_rate, "per window and residual (default 1e-4)")
+  cmd->add_option("--false-alarm-rate", o.false_alarm_rate,
+                  "per window and residual (default 1e-4)")
       ->check(CLI::Range(1e-12, 0.5));
   cmd->callback([]() { run_residuals(o); });
 }

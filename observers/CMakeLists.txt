@@ -8,5 +8,6 @@ add_library(emadiag_observers
   ema_residuals.cpp
   fault_signature.cpp
   observer_bank.cpp
+  ema_ekf.cpp
 )
 target_link_libraries(emadiag_observers PUBLIC emadiag_lib PRIVATE emadiag_warnings)

@@ -11,8 +11,10 @@ namespace emadiag {
 double HopSums::value(WindowStatistic s) const {
   if (n == 0) return NAN;
   switch (s) {
-    case WindowStatistic::kMean: return sum / n;
-    case WindowStatistic::kDirect: return direct;
+    case WindowStatistic::kMean:
+      return sum / n;
+    case WindowStatistic::kDirect:
+      return direct;
     case WindowStatistic::kBias:
     case WindowStatistic::kGain: {
       const double det = n * s_phi2 - s_phi * s_phi;
@@ -56,7 +58,9 @@ class Tracking : public ResidualGenerator {
  public:
   std::vector<std::string> names() const override { return {"tracking"}; }
   std::vector<WindowStatistic> statistics() const override { return {WindowStatistic::kMean}; }
-  std::vector<std::string> required_channels() const override { return {"position_cmd", "position"}; }
+  std::vector<std::string> required_channels() const override {
+    return {"position_cmd", "position"};
+  }
   std::vector<double> resolution() const override { return {5e-6}; }  // m
   std::string description() const override { return "commanded vs measured rod position"; }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
@@ -120,8 +124,8 @@ class TorqueBalance : public ResidualGenerator {
       const double ta = p_[kAmbientTemperature];
       const auto r = model_.rates<double>(p_, EmaState<double>{0.0, m.omega, ta, ta},
                                           EmaInputs<double>{0.0, m.force});
-      const double residual = p_[kTorqueConstant] * m.current - r.screw_torque -
-                              r.friction_torque - p_[kInertia] * omega_dot;
+      const double residual = p_[kTorqueConstant] * m.current - r.screw_torque - r.friction_torque -
+                              p_[kInertia] * omega_dot;
       sums[0].add(residual, r.screw_torque);
       sums[1].add(residual, r.screw_torque);
     }
@@ -138,8 +142,8 @@ class TorqueBalance : public ResidualGenerator {
 };
 
 // A thermal node observer: the model's temperature rate from the measured inputs, corrected with
-// the node's sensor by the fixed gain K = h / tau_obs (the steady-state Kalman gain of a random-walk
-// model error with Q / R = K^2 / (1 - K)). Starts at the first reading.
+// the node's sensor by the fixed gain K = h / tau_obs (the steady-state Kalman gain of a
+// random-walk model error with Q / R = K^2 / (1 - K)). Starts at the first reading.
 class ThermalObserver : public ResidualGenerator {
  public:
   enum class Node { kWinding, kNut };
@@ -155,8 +159,9 @@ class ThermalObserver : public ResidualGenerator {
   }
   std::vector<double> resolution() const override { return {0.02}; }  // K
   std::string description() const override {
-    return node_ == Node::kWinding ? "stator RTD vs winding temperature predicted from i^2 R"
-                                   : "nut thermocouple vs nut temperature predicted from the screw loss";
+    return node_ == Node::kWinding
+               ? "stator RTD vs winding temperature predicted from i^2 R"
+               : "nut thermocouple vs nut temperature predicted from the screw loss";
   }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     const bool winding = node_ == Node::kWinding;
@@ -179,9 +184,9 @@ class ThermalObserver : public ResidualGenerator {
       const double ta = p_[kAmbientTemperature];
       const double tw = winding ? estimate_ : (other.empty() ? ta : other[k]);
       const double tn = winding ? (other.empty() ? ta : other[k]) : estimate_;
-      const auto r = model_.rates<double>(
-          p_, EmaState<double>{0.0, w.empty() ? 0.0 : w[k], tw, tn},
-          EmaInputs<double>{i.empty() ? 0.0 : i[k], f.empty() ? 0.0 : f[k]});
+      const auto r =
+          model_.rates<double>(p_, EmaState<double>{0.0, w.empty() ? 0.0 : w[k], tw, tn},
+                               EmaInputs<double>{i.empty() ? 0.0 : i[k], f.empty() ? 0.0 : f[k]});
       estimate_ += h * (winding ? r.derivative.winding_temperature : r.derivative.nut_temperature);
       const double innovation = y[k] - estimate_;
       estimate_ += gain * innovation;
@@ -214,7 +219,8 @@ class AccelerometerBank : public ResidualGenerator {
   }
   std::vector<double> resolution() const override { return std::vector<double>(5, 0.02); }
   std::string description() const override {
-    return "each accelerometer's vibration level vs the median of the others (GOS); the common level";
+    return "each accelerometer's vibration level vs the median of the others (GOS); the common "
+           "level";
   }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     static const char* kAxes[] = {"accel_x", "accel_y", "accel_z", "accel_nut"};
@@ -228,7 +234,8 @@ class AccelerometerBank : public ResidualGenerator {
       n = v.size();
     }
     std::vector<double> dev(4);
-    const bool learn = hop.start_time_s + n / hop.fast_rate_hz <= baseline_s_ + 1e-9 || calibration_windows_ == 0;
+    const bool learn =
+        hop.start_time_s + n / hop.fast_rate_hz <= baseline_s_ + 1e-9 || calibration_windows_ == 0;
     if (learn) ++calibration_windows_;
     for (int a = 0; a < 4; ++a) {
       // The window is this hop and the previous one.

@@ -26,7 +26,8 @@ const std::vector<FaultSignature>& ema_fault_signatures() {
 }
 
 IsolationDecision isolate(const std::set<std::string>& alarmed,
-                          const std::vector<FaultSignature>& signatures, const std::string& dominant) {
+                          const std::vector<FaultSignature>& signatures,
+                          const std::string& dominant) {
   IsolationDecision d;
   if (alarmed.empty()) return d;
   struct Scored {

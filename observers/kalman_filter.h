@@ -41,8 +41,21 @@ class KalmanFilter {
     P_ = F * P_ * F.transpose() + Q;
   }
 
+  /// Extended-filter prediction: the mean propagated by the nonlinear model (x_pred), the
+  /// covariance by its Jacobian F.
+  void predict_nonlinear(const Vector& x_pred, const Matrix& F, const Matrix& Q) {
+    x_ = x_pred;
+    P_ = F * P_ * F.transpose() + Q;
+  }
+
   void update(const Measurement& y, const MeasurementMatrix& H, const MeasurementCovariance& R) {
-    e_ = y - H * x_;
+    update_nonlinear(y, H * x_, H, R);
+  }
+
+  /// Extended-filter update: y_pred = h(x), H its Jacobian.
+  void update_nonlinear(const Measurement& y, const Measurement& y_pred, const MeasurementMatrix& H,
+                        const MeasurementCovariance& R) {
+    e_ = y - y_pred;
     S_ = H * P_ * H.transpose() + R;
     const Eigen::LLT<MeasurementCovariance> llt(S_);
     // K = P H' S^-1, computed as (S^-1 H P)' since S and P are symmetric.

@@ -39,23 +39,27 @@ void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& gr
   // The slow group is the one holding position or current; the fast one the accelerometers.
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const auto& n = groups[g].names;
-    const bool has_fast = std::count(n.begin(), n.end(), "accel_x") || std::count(n.begin(), n.end(), "phase_a");
+    const bool has_fast =
+        std::count(n.begin(), n.end(), "accel_x") || std::count(n.begin(), n.end(), "phase_a");
     if (has_fast && fast_ < 0)
       fast_ = static_cast<int>(g);
     else if (slow_ < 0)
       slow_ = static_cast<int>(g);
   }
-  if (slow_ < 0) throw InputError("the observer bank needs a 3 kHz-class rate group (position, current, ...)");
+  if (slow_ < 0)
+    throw InputError("the observer bank needs a 3 kHz-class rate group (position, current, ...)");
   for (int k : {slow_, fast_}) {
     if (k < 0) continue;
     const std::size_t slot = k == slow_ ? 0 : 1;
     buffer_[slot].assign(groups[static_cast<std::size_t>(k)].names.size(), {});
-    hop_size_[slot] = static_cast<std::size_t>(std::llround(options_.hop_s * groups[static_cast<std::size_t>(k)].sample_rate_hz));
+    hop_size_[slot] = static_cast<std::size_t>(
+        std::llround(options_.hop_s * groups[static_cast<std::size_t>(k)].sample_rate_hz));
   }
   if (fast_ >= 0 && hop_size_[1] % std::max<std::size_t>(1, hop_size_[0]) != 0)
-    throw InputError(fmt::format("the fast rate ({} Hz) must be a whole multiple of the slow rate ({} Hz)",
-                                 groups[static_cast<std::size_t>(fast_)].sample_rate_hz,
-                                 groups[static_cast<std::size_t>(slow_)].sample_rate_hz));
+    throw InputError(
+        fmt::format("the fast rate ({} Hz) must be a whole multiple of the slow rate ({} Hz)",
+                    groups[static_cast<std::size_t>(fast_)].sample_rate_hz,
+                    groups[static_cast<std::size_t>(slow_)].sample_rate_hz));
 
   auto available = [&](const std::string& name) {
     for (const auto& g : groups)
@@ -97,10 +101,12 @@ void ObserverBank::write(std::size_t g, const std::vector<std::span<const double
   const int gi = static_cast<int>(g);
   if (gi != slow_ && gi != fast_) return;
   auto& buf = buffer_[gi == slow_ ? 0 : 1];
-  for (std::size_t k = 0; k < columns.size(); ++k) buf[k].insert(buf[k].end(), columns[k].begin(), columns[k].end());
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    buf[k].insert(buf[k].end(), columns[k].begin(), columns[k].end());
   for (;;) {
     const bool slow_ready = !buffer_[0].empty() && buffer_[0][0].size() >= hop_size_[0];
-    const bool fast_ready = fast_ < 0 || (!buffer_[1].empty() && buffer_[1][0].size() >= hop_size_[1]);
+    const bool fast_ready =
+        fast_ < 0 || (!buffer_[1].empty() && buffer_[1][0].size() >= hop_size_[1]);
     if (!slow_ready || !fast_ready) return;
     process_hop();
   }
@@ -111,11 +117,13 @@ void ObserverBank::process_hop() {
   hop.start_time_s = hop_start_s_;
   hop.slow_rate_hz = layouts_[static_cast<std::size_t>(slow_)].sample_rate_hz;
   for (std::size_t k = 0; k < buffer_[0].size(); ++k)
-    hop.slow[layouts_[static_cast<std::size_t>(slow_)].names[k]] = std::span<const double>(buffer_[0][k].data(), hop_size_[0]);
+    hop.slow[layouts_[static_cast<std::size_t>(slow_)].names[k]] =
+        std::span<const double>(buffer_[0][k].data(), hop_size_[0]);
   if (fast_ >= 0) {
     hop.fast_rate_hz = layouts_[static_cast<std::size_t>(fast_)].sample_rate_hz;
     for (std::size_t k = 0; k < buffer_[1].size(); ++k)
-      hop.fast[layouts_[static_cast<std::size_t>(fast_)].names[k]] = std::span<const double>(buffer_[1][k].data(), hop_size_[1]);
+      hop.fast[layouts_[static_cast<std::size_t>(fast_)].names[k]] =
+          std::span<const double>(buffer_[1][k].data(), hop_size_[1]);
   }
   std::vector<HopSums> sums(outputs_.size());
   for (std::size_t e = 0; e < enabled_.size(); ++e) {
@@ -140,7 +148,8 @@ void ObserverBank::process_hop() {
   }
   hop_start_s_ += options_.hop_s;
   for (int slot = 0; slot < 2; ++slot)
-    for (auto& v : buffer_[slot]) v.erase(v.begin(), v.begin() + static_cast<long>(std::min(v.size(), hop_size_[slot])));
+    for (auto& v : buffer_[slot])
+      v.erase(v.begin(), v.begin() + static_cast<long>(std::min(v.size(), hop_size_[slot])));
   if (!full_window) return;
   result_.window_end_s.push_back(hop_start_s_);
   result_.windows.emplace_back(outputs_.size());
@@ -154,7 +163,8 @@ void ObserverBank::calibrate() {
   // The second half of the calibration segment: generators learn baselines and observers settle
   // in the first. Mean and standard deviation, not median and MAD: residuals of a periodic motion
   // take a few distinct levels per cycle, which robust estimators would call outliers.
-  const double from = 0.5 * options_.residuals.calibration_s, to = options_.residuals.calibration_s + 1e-9;
+  const double from = 0.5 * options_.residuals.calibration_s,
+               to = options_.residuals.calibration_s + 1e-9;
   for (std::size_t k = 0; k < outputs_.size(); ++k) {
     Output& o = outputs_[k];
     double n = 0, sum = 0, sum_sq = 0;
@@ -169,14 +179,16 @@ void ObserverBank::calibrate() {
     }
     if (n < 2) continue;
     o.mu = sum / n;
-    o.sigma = std::max(std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1))), resolution_[k]);
+    o.sigma =
+        std::max(std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1))), resolution_[k]);
     o.rms0 = std::max(median(rms), 1e-300);
   }
   // The calibration windows get their features too (no alarms: they define nominal).
   for (std::size_t w = 0; w + 1 < result_.window_end_s.size(); ++w)
     for (std::size_t k = 0; k < outputs_.size(); ++k) {
       const WindowSample& s = outputs_[k].raw[w];
-      const double z = std::isfinite(s.value) ? (s.value - outputs_[k].mu) / outputs_[k].sigma : 0.0;
+      const double z =
+          std::isfinite(s.value) ? (s.value - outputs_[k].mu) / outputs_[k].sigma : 0.0;
       result_.windows[w][k] = {z, s.rms / outputs_[k].rms0, s.rms > 0 ? s.peak / s.rms : 0.0, 0.0};
     }
 }
@@ -213,7 +225,8 @@ void ObserverBank::end() {
     for (const auto& [t, k] : fired) {
       if (t > until) continue;
       alarmed.insert(outputs_[k].name);
-      for (std::size_t w = 0; w < result_.window_end_s.size() && result_.window_end_s[w] <= until; ++w) {
+      for (std::size_t w = 0; w < result_.window_end_s.size() && result_.window_end_s[w] <= until;
+           ++w) {
         if (result_.window_end_s[w] < t) continue;
         const double z = std::abs(result_.windows[w][k].mean);
         if (z > largest) largest = z, dominant = outputs_[k].name;
@@ -223,7 +236,8 @@ void ObserverBank::end() {
   };
   result_.decision = decide(INFINITY);
   for (const auto& [t, k] : fired)
-    result_.alarms.push_back({outputs_[k].name, t, decide(t + options_.isolation_horizon_s).points_to});
+    result_.alarms.push_back(
+        {outputs_[k].name, t, decide(t + options_.isolation_horizon_s).points_to});
 }
 
 void stream_csv_recording(const std::vector<std::string>& paths, RecordingSink& sink,

@@ -51,9 +51,9 @@ struct ResidualAlarm {
 };
 
 struct ObserverBankResult {
-  std::vector<std::string> residuals;    ///< enabled residuals, in output order
-  std::vector<std::string> disabled;     ///< one message per disabled generator
-  std::vector<std::string> descriptions; ///< per enabled residual
+  std::vector<std::string> residuals;     ///< enabled residuals, in output order
+  std::vector<std::string> disabled;      ///< one message per disabled generator
+  std::vector<std::string> descriptions;  ///< per enabled residual
   std::vector<double> window_end_s;
   std::vector<std::vector<ResidualFeatures>> windows;  ///< [window][residual]
   std::vector<ResidualAlarm> alarms;                   ///< by first alarm time
@@ -81,8 +81,8 @@ class ObserverBank : public RecordingSink {
   EmaModel model_;
   ObserverBankOptions options_;
   std::vector<std::unique_ptr<ResidualGenerator>> generators_;
-  std::vector<Output> outputs_;  // one per enabled residual
-  std::vector<double> resolution_;  // per output
+  std::vector<Output> outputs_;            // one per enabled residual
+  std::vector<double> resolution_;         // per output
   std::vector<std::size_t> first_output_;  // per enabled generator
   std::vector<ResidualGenerator*> enabled_;
   std::vector<RateGroupLayout> layouts_;

@@ -7,7 +7,8 @@
 namespace emadiag {
 
 ParitySpaceResidual::ParitySpaceResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                         const Eigen::MatrixXd& C, const Eigen::MatrixXd& D, int order)
+                                         const Eigen::MatrixXd& C, const Eigen::MatrixXd& D,
+                                         int order)
     : s_(order), p_(static_cast<int>(C.rows())), m_(static_cast<int>(B.cols())) {
   const auto n = A.rows();
   EMADIAG_CHECK(order >= 0 && A.cols() == n && B.rows() == n && C.cols() == n && D.rows() == p_ &&
@@ -16,7 +17,7 @@ ParitySpaceResidual::ParitySpaceResidual(const Eigen::MatrixXd& A, const Eigen::
   const int rows = p_ * (s_ + 1);
   O_.resize(rows, n);
   T_ = Eigen::MatrixXd::Zero(rows, m_ * (s_ + 1));
-  Eigen::MatrixXd CA = C;  // C A^i
+  Eigen::MatrixXd CA = C;                  // C A^i
   std::vector<Eigen::MatrixXd> markov{D};  // D, CB, CAB, ...
   for (int i = 0; i <= s_; ++i) {
     O_.middleRows(i * p_, p_) = CA;
@@ -24,11 +25,14 @@ ParitySpaceResidual::ParitySpaceResidual(const Eigen::MatrixXd& A, const Eigen::
     CA = CA * A;
   }
   for (int i = 0; i <= s_; ++i)
-    for (int j = 0; j <= i; ++j) T_.block(i * p_, j * m_, p_, m_) = markov[static_cast<std::size_t>(i - j)];
+    for (int j = 0; j <= i; ++j)
+      T_.block(i * p_, j * m_, p_, m_) = markov[static_cast<std::size_t>(i - j)];
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(O_, Eigen::ComputeFullU);
-  const double tol = 1e-12 * std::max(1.0, svd.singularValues().size() ? svd.singularValues()(0) : 0.0);
+  const double tol =
+      1e-12 * std::max(1.0, svd.singularValues().size() ? svd.singularValues()(0) : 0.0);
   int rank = 0;
-  for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()(i) > tol;
+  for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i)
+    rank += svd.singularValues()(i) > tol;
   W_ = svd.matrixU().rightCols(rows - rank).transpose();
 }
 

@@ -5,7 +5,8 @@
 //   dedicated (DOS)    observer k uses sensor k alone: z_k = y_k; its residuals r_kj = y_j - y_k.
 //                      Sensor k is faulty when every residual of observer k is large, while each
 //                      other observer flags only its residual on k.
-//   generalized (GOS)  observer k uses all sensors but k: z_(-k) = median_{j != k} y_j; its residual
+//   generalized (GOS)  observer k uses all sensors but k: z_(-k) = median_{j != k} y_j; its
+//   residual
 //                      r_k = y_k - z_(-k). A single faulty sensor corrupts no observer but its own
 //                      comparison (the median of the others ignores it), so r_k alone is large.
 // Both isolate a single fault; GOS is what the bank outputs (one residual per sensor).

@@ -58,10 +58,10 @@ struct HopSums {
 
 /// The sample-level description of a window (before normalization by the calibration).
 struct WindowSample {
-  double value = NAN;       ///< the statistic above
-  double mean = NAN;        ///< mean of r
-  double rms = NAN;         ///< RMS of r
-  double peak = NAN;        ///< max |r|
+  double value = NAN;  ///< the statistic above
+  double mean = NAN;   ///< mean of r
+  double rms = NAN;    ///< RMS of r
+  double peak = NAN;   ///< max |r|
 };
 
 class ResidualGenerator {

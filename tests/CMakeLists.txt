@@ -12,6 +12,7 @@ add_executable(emadiag_tests
   test_state_space.cpp
   test_parity.cpp
   test_observer_bank.cpp
+  test_ema_ekf.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE

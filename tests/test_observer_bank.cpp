@@ -11,7 +11,8 @@
 namespace emadiag {
 namespace {
 
-ObserverBankResult run_bank(const std::string& scenario, const std::vector<std::string>& extra_faults = {},
+ObserverBankResult run_bank(const std::string& scenario,
+                            const std::vector<std::string>& extra_faults = {},
                             const std::vector<std::string>& drop_channels = {}) {
   Scenario s = parse_scenario(scenario);
   s.duration_s = 60.0;
@@ -62,14 +63,16 @@ ObserverBankResult run_bank(const std::string& scenario, const std::vector<std::
 void expect_points_to(const ObserverBankResult& r, const std::string& expected, double onset) {
   EXPECT_EQ(r.decision.points_to, expected);
   ASSERT_FALSE(r.alarms.empty());
-  for (const ResidualAlarm& a : r.alarms) EXPECT_GT(a.first_alarm_s, onset) << a.residual << " before the onset";
+  for (const ResidualAlarm& a : r.alarms)
+    EXPECT_GT(a.first_alarm_s, onset) << a.residual << " before the onset";
   EXPECT_EQ(r.alarms.front().points_to, expected);
 }
 
 TEST(ObserverBank, NominalRunRaisesNoAlarm) {
   for (const char* s : {"sine-constant-high-nominal", "triangle-spring-low-nominal"}) {
     const ObserverBankResult r = run_bank(s);
-    EXPECT_TRUE(r.alarms.empty()) << s << ": " << (r.alarms.empty() ? "" : r.alarms.front().residual);
+    EXPECT_TRUE(r.alarms.empty()) << s << ": "
+                                  << (r.alarms.empty() ? "" : r.alarms.front().residual);
     EXPECT_EQ(r.decision.points_to, "");
     EXPECT_TRUE(r.disabled.empty());
     EXPECT_EQ(r.residuals.size(), 12u);
@@ -84,8 +87,10 @@ TEST(ObserverBank, PapersSensorFaultsNameTheSensor) {
 }
 
 TEST(ObserverBank, BiasOnLvdtCurrentAndLoadCellNamesTheSensor) {
-  expect_points_to(run_bank("sine-constant-high-nominal", {"bias:position:1:mm"}), "position", 45.0);
-  expect_points_to(run_bank("triangle-spring-low-nominal", {"bias:current:0.5:A"}), "current", 45.0);
+  expect_points_to(run_bank("sine-constant-high-nominal", {"bias:position:1:mm"}), "position",
+                   45.0);
+  expect_points_to(run_bank("triangle-spring-low-nominal", {"bias:current:0.5:A"}), "current",
+                   45.0);
   expect_points_to(run_bank("sine-constant-high-nominal", {"bias:load:100:lbf"}), "load", 45.0);
 }
 
@@ -104,7 +109,9 @@ TEST(ObserverBank, MissingChannelDisablesOnlyItsResiduals) {
   std::string all;
   for (const std::string& m : r.disabled) all += m + "\n";
   EXPECT_NE(all.find("current disabled: channel(s) phase_a absent"), std::string::npos) << all;
-  EXPECT_NE(all.find("torque_bias, torque_gain disabled: channel(s) load absent"), std::string::npos) << all;
+  EXPECT_NE(all.find("torque_bias, torque_gain disabled: channel(s) load absent"),
+            std::string::npos)
+      << all;
   EXPECT_NE(all.find("thermal_nut disabled: channel(s) load absent"), std::string::npos) << all;
   EXPECT_EQ(r.residuals.size(), 8u);  // the others still run
   EXPECT_TRUE(r.alarms.empty());      // and the drift's residual is the one that went

@@ -21,7 +21,8 @@ TEST(ParitySpace, LeftNullSpaceAnnihilatesObservability) {
   const ParitySpaceResidual ps(sys.A, sys.B, sys.C, sys.D, 3);
   EXPECT_EQ(ps.W().rows(), 2 * 4 - 3);  // p (s + 1) - n for an observable system
   EXPECT_LT((ps.W() * ps.observability()).cwiseAbs().maxCoeff(), 1e-13);
-  EXPECT_LT((ps.W() * ps.W().transpose() - Eigen::MatrixXd::Identity(5, 5)).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((ps.W() * ps.W().transpose() - Eigen::MatrixXd::Identity(5, 5)).cwiseAbs().maxCoeff(),
+            1e-13);
 }
 
 TEST(ParitySpace, ZeroOnNoiseFreeFaultFreeDataAndAlongTheFaultDirection) {

@@ -23,9 +23,12 @@ int main(int argc, char** argv) {
   bool table = false;
   std::vector<std::string> extra_faults;
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--table")) table = true;
-    else if (!std::strcmp(argv[a], "--sensor-fault") && a + 1 < argc) extra_faults.push_back(argv[++a]);
-    else chosen.push_back(parse_scenario(argv[a]));
+    if (!std::strcmp(argv[a], "--table"))
+      table = true;
+    else if (!std::strcmp(argv[a], "--sensor-fault") && a + 1 < argc)
+      extra_faults.push_back(argv[++a]);
+    else
+      chosen.push_back(parse_scenario(argv[a]));
   }
   if (chosen.empty()) chosen = scenario_catalog();
   struct Row {
@@ -40,7 +43,8 @@ int main(int argc, char** argv) {
       std::vector<SensorFaultSpec> extra;
       for (const auto& f : extra_faults) extra.push_back(parse_sensor_fault(f, chosen[k].onset_s));
       const TestStandConfig c = scenario_config(chosen[k], 1, {}, extra);
-      ObserverBank bank(c.truth.has_effect("ball_jam") || c.truth.has_effect("spall") ? EmaModel() : c.truth);
+      ObserverBank bank(c.truth.has_effect("ball_jam") || c.truth.has_effect("spall") ? EmaModel()
+                                                                                      : c.truth);
       simulate_test_stand(c, bank);
       rows[k] = {chosen[k], bank.result()};
     }
@@ -48,18 +52,22 @@ int main(int argc, char** argv) {
   std::thread t1(work), t2(work);
   t1.join();
   t2.join();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::map<std::string, std::vector<double>> delays;
   std::map<std::string, int> false_alarms, detections;
   int correct = 0, faults = 0;
   for (const Row& row : rows) {
-    const std::string expected = row.s.fault == "nominal" ? "" :
-        row.s.fault == "ball_jam" || row.s.fault == "spall" ? "screw" :
-        row.s.fault.rfind("tc_", 0) == 0 ? "temp_nut" : row.s.fault == "accel_z_scaling" ? "accel_z" : "accel_x";
+    const std::string expected = row.s.fault == "nominal"                              ? ""
+                                 : row.s.fault == "ball_jam" || row.s.fault == "spall" ? "screw"
+                                 : row.s.fault.rfind("tc_", 0) == 0                    ? "temp_nut"
+                                 : row.s.fault == "accel_z_scaling"                    ? "accel_z"
+                                                                                       : "accel_x";
     std::string alarms;
     for (const auto& a : row.r.alarms) {
       alarms += fmt::format(" {}@{:.1f}", a.residual, a.first_alarm_s);
-      if (a.first_alarm_s <= row.s.onset_s) ++false_alarms[a.residual];
+      if (a.first_alarm_s <= row.s.onset_s)
+        ++false_alarms[a.residual];
       else if (row.s.fault != "nominal") {
         delays[a.residual].push_back(a.first_alarm_s - row.s.onset_s);
         ++detections[a.residual];
@@ -75,24 +83,31 @@ int main(int argc, char** argv) {
           if (t <= 40 || t > row.s.onset_s) continue;
           m += z, m2 += z * z, mx = std::max(mx, std::abs(z)), ++n;
         }
-        fmt::print("   {:<14} before onset: mean z {:+.2f} sd {:.2f} max|z| {:.1f}; after: max|z| {:.1f}\n",
-                   row.r.residuals[k], m / n, std::sqrt(m2 / n - m * m / n / n), mx, after);
+        fmt::print(
+            "   {:<14} before onset: mean z {:+.2f} sd {:.2f} max|z| {:.1f}; after: max|z| "
+            "{:.1f}\n",
+            row.r.residuals[k], m / n, std::sqrt(m2 / n - m * m / n / n), mx, after);
       }
     }
     const bool ok = row.r.decision.points_to == expected;
     correct += ok;
     faults += 1;
     if (!table)
-      fmt::print("{:<38} -> {:<10} {} |{}\n", row.s.name(), row.r.decision.points_to.empty() ? "(none)" : row.r.decision.points_to,
+      fmt::print("{:<38} -> {:<10} {} |{}\n", row.s.name(),
+                 row.r.decision.points_to.empty() ? "(none)" : row.r.decision.points_to,
                  ok ? "ok" : "WRONG", alarms);
   }
   fmt::print("{} of {} decisions as expected; {:.1f} s wall on 2 threads\n", correct, faults, wall);
   if (table) {
-    fmt::print("| residual | fault scenarios detected (after onset) | median delay [s] | max delay [s] | false alarms (before onset, of {} runs) |\n|---|---|---|---|---|\n", rows.size());
+    fmt::print(
+        "| residual | fault scenarios detected (after onset) | median delay [s] | max delay [s] | "
+        "false alarms (before onset, of {} runs) |\n|---|---|---|---|---|\n",
+        rows.size());
     for (const auto& name : rows.front().r.residuals) {
       auto d = delays[name];
       std::sort(d.begin(), d.end());
-      fmt::print("| {} | {} | {} | {} | {} |\n", name, detections[name], d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
+      fmt::print("| {} | {} | {} | {} | {} |\n", name, detections[name],
+                 d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
                  d.empty() ? "-" : fmt::format("{:.1f}", d.back()), false_alarms[name]);
     }
   }
