@@ -2,13 +2,13 @@
 // The fault signature matrix of the observer bank and the isolation decision it supports.
 //
 // Each candidate fault (a sensor, named by its channel, or a component) lists the residuals it must
-// move (strong) and those it may move (weak). Given the residuals that alarmed and the dominant one
-// (the largest |z|), a candidate is consistent when every alarmed residual is in its strong or weak
-// set and the dominant one is in its strong set; among consistent candidates the one whose strong
-// set is best covered wins (coverage = alarmed strong / strong), ties to the smaller strong set.
-// The dominance rule keeps a weak side effect (the nut accelerometer's share of a spall's
-// vibration) from outvoting the main one (every axis rising together). doc/residuals.md gives the
-// matrix with its reasoning.
+// move (strong) and those it may move (weak); a component may have several patterns. Given the
+// residuals that alarmed, a candidate is consistent when every alarmed residual is in its strong or
+// weak set. Consistent candidates rank by coverage of their strong set (alarmed strong / strong),
+// then by whether the dominant residual (the largest |z|) is in their strong set, then by the
+// smaller strong set. The dominance tie-break keeps a side effect (the nut accelerometer's share of
+// a spall's vibration) from outvoting the main one (every axis rising together) when both explain
+// the alarms fully. doc/residuals.md gives the matrix with its reasoning.
 #include <set>
 #include <string>
 #include <vector>

@@ -98,7 +98,56 @@ int main(int argc, char** argv) {
                  ok ? "ok" : "WRONG", alarms);
   }
   fmt::print("{} of {} decisions as expected; {:.1f} s wall on 2 threads\n", correct, faults, wall);
+  // Windows over the chi-square threshold (single-window exceedances, before the 2-in-a-row rule)
+  // in the evaluated nominal time: after the calibration and before the onset.
+  std::map<std::string, int> exceed;
+  int evaluated = 0;
+  const double threshold = std::sqrt(15.136705226623606);  // chi2_1(1 - 1e-4)
+  for (const Row& row : rows)
+    for (std::size_t w = 0; w < row.r.window_end_s.size(); ++w) {
+      const double t = row.r.window_end_s[w];
+      if (t <= 40.0 || t > row.s.onset_s) continue;
+      ++evaluated;
+      for (std::size_t k = 0; k < row.r.residuals.size(); ++k)
+        exceed[row.r.residuals[k]] += std::abs(row.r.windows[w][k].mean) > threshold;
+    }
   if (table) {
+    fmt::print("\nPer fault class (8 conditions each): first alarm of any residual after the onset, and the decision.\n\n");
+    fmt::print("| fault | decisions right | median delay [s] | max delay [s] |\n|---|---|---|---|\n");
+    for (const char* fault : kFaultClasses) {
+      if (std::string(fault) == "nominal") continue;
+      std::vector<double> d;
+      int right = 0, n = 0;
+      for (const Row& row : rows) {
+        if (row.s.fault != fault) continue;
+        ++n;
+        const std::string expected = row.s.fault == "ball_jam" || row.s.fault == "spall" ? "screw"
+                                     : row.s.fault.rfind("tc_", 0) == 0             ? "temp_nut"
+                                     : row.s.fault == "accel_z_scaling"             ? "accel_z"
+                                                                                    : "accel_x";
+        right += row.r.decision.points_to == expected;
+        for (const auto& a : row.r.alarms)
+          if (a.first_alarm_s > row.s.onset_s) {
+            d.push_back(a.first_alarm_s - row.s.onset_s);
+            break;
+          }
+      }
+      std::sort(d.begin(), d.end());
+      fmt::print("| {} | {}/{} | {} | {} |\n", fault, right, n, d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
+                 d.empty() ? "-" : fmt::format("{:.1f}", d.back()));
+    }
+    fmt::print("\nPer residual, over the 56 runs ({} evaluated nominal windows, 40 s to the onset):\n\n", evaluated);
+    fmt::print("| residual | fault runs it alarmed in | median delay [s] | max delay [s] | false alarms | windows over the chi-square threshold |\n|---|---|---|---|---|---|\n");
+    for (const auto& name : rows.front().r.residuals) {
+      auto d = delays[name];
+      std::sort(d.begin(), d.end());
+      fmt::print("| {} | {} | {} | {} | {} | {} ({:.1e} per window) |\n", name, detections[name],
+                 d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
+                 d.empty() ? "-" : fmt::format("{:.1f}", d.back()), false_alarms[name], exceed[name],
+                 static_cast<double>(exceed[name]) / evaluated);
+    }
+  }
+  if (false) {
     fmt::print(
         "| residual | fault scenarios detected (after onset) | median delay [s] | max delay [s] | "
         "false alarms (before onset, of {} runs) |\n|---|---|---|---|---|\n",
