@@ -15,7 +15,7 @@ namespace {
 
 struct ResidualsOptions {
   std::vector<std::string> data;
-  std::string model = "base", out, json;
+  std::string model = "base", out, json, features;
   double calibration_s = 40.0, false_alarm_rate = 1e-4;
 };
 
@@ -64,6 +64,26 @@ void run_residuals(const ResidualsOptions& o) {
                             1.0 / bank_hop_s, r.window_end_s.front(), csv);
   writer.write(std::vector<std::span<const double>>(z.begin(), z.end()));
   writer.commit();
+  if (!o.features.empty()) {
+    // Per residual: mean (z), rms, peak, cusum — the classifier's residual features.
+    std::vector<std::string> names;
+    std::vector<std::vector<double>> cols;
+    for (std::size_t k = 0; k < r.residuals.size(); ++k)
+      for (const char* f : {"mean", "rms", "peak", "cusum"}) {
+        names.push_back(r.residuals[k] + "_" + f);
+        std::vector<double> c;
+        for (const auto& w : r.windows) {
+          const ResidualFeatures& x = w[k];
+          c.push_back(f[0] == 'm' ? x.mean : f[0] == 'r' ? x.rms : f[0] == 'p' ? x.peak : x.cusum);
+        }
+        cols.push_back(std::move(c));
+      }
+    RecordingCsvWriter writer(o.features, Metadata(), names,
+                              std::vector<Unit>(names.size(), *find_unit("V")), 1.0 / bank_hop_s,
+                              r.window_end_s.front(), csv);
+    writer.write(std::vector<std::span<const double>>(cols.begin(), cols.end()));
+    writer.commit();
+  }
   fmt::print("{} residuals over {} windows (calibration: first {} s) -> {}\n", r.residuals.size(),
              r.window_end_s.size(), o.calibration_s, o.out);
   for (const ResidualAlarm& a : r.alarms)
@@ -102,6 +122,9 @@ void add_residuals(CLI::App& app) {
       ->required();
   cmd->add_option("--json", o.json,
                   "alarms as JSON: {\"alarms\": [{residual, first_alarm_s, points_to}]}");
+  cmd->add_option(
+      "--features", o.features,
+      "CSV of the classifier's residual features per window: <residual>_mean|rms|peak|cusum");
   cmd->add_option("--calibration-s", o.calibration_s,
                   "leading fault-free segment for the baselines (default 40)")
       ->check(CLI::PositiveNumber);

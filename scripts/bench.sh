@@ -5,6 +5,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 bash "$here/scripts/build.sh"
 "$here/build/tests/bench/bench_simulator"
+"$here/build/tests/bench/bench_observers"
+"$here/build/tests/bench/observer_bank_table" --table
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 echo "emadiag simulate --scenario faults --threads 2 (CSV written to $out):"

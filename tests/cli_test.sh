@@ -53,6 +53,8 @@ expect_status 0 "simulate for residuals" "$emadiag" simulate --scenario sine-spr
 expect_status 0 "residuals" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --model base --out "$dir/res/r.csv" --json "$dir/res/r.json"
 expect_in "$dir/res/r.json" '"points_to": "temp_nut"' "residuals point to the nut thermocouple"
 expect_in "$dir/res/r.csv" "time_s,kinematic,tracking" "residual CSV header"
+expect_status 0 "residual features" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --out "$dir/res/r2.csv" --features "$dir/res/f.csv"
+expect_in "$dir/res/f.csv" "time_s,kinematic_mean,kinematic_rms,kinematic_peak,kinematic_cusum" "feature CSV header"
 mv "$dir/res/sine-spring-low-tc_bias.24k.csv" "$dir/res/elsewhere.csv"
 expect_status 0 "residuals without the 24 kHz file" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --out "$dir/res/r3.csv"
 expect_in "$dir/err" "accel_x, accel_y, accel_z, accel_nut, accel_common disabled: channel(s) accel_x" "disabled residuals named"

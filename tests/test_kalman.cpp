@@ -102,6 +102,27 @@ TEST(SteadyStateKalman, TimeVaryingFilterConvergesToTheDareGain) {
   EXPECT_LT((kf.covariance() - s.P).cwiseAbs().maxCoeff(), 1e-14);
 }
 
+TEST(SteadyStateKalman, FixedGainFilterTracksLikeTheConvergedFilter) {
+  const DareProblem d;
+  const auto s = solve_filter_dare<3, 2>(d.F, d.H, d.Q, d.R);
+  // Started from the steady posterior (I - K H) P, the time-varying filter's prior after each
+  // predict is the DARE's P and its gain the steady one at every step.
+  const Eigen::Matrix3d posterior = (Eigen::Matrix3d::Identity() - s.K * d.H) * s.P;
+  KalmanFilter<3, 2> kf(Eigen::Vector3d::Zero(), posterior);
+  SteadyStateKalmanFilter<3, 2> ss(d.F, d.H, s.K, Eigen::Vector3d::Zero());
+  Rng rng(5);
+  double worst = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    const Eigen::Vector2d y(rng.normal(), rng.normal());
+    kf.predict(d.F, d.Q);
+    kf.update(y, d.H, d.R);
+    const Eigen::Vector2d e = ss.step(Eigen::Vector3d::Zero(), y);
+    worst = std::max(worst, (kf.x() - ss.x()).cwiseAbs().maxCoeff());
+    EXPECT_LT((e - kf.innovation()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 // Consistency (Bar-Shalom): a constant-velocity target with white acceleration, position measured.
 TEST(KalmanFilter, NeesAndNisInsideTheir95PercentBoundsOver1000Runs) {
   const double h = 0.1, q = 0.5, r = 0.2;
