@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(lib)
 add_subdirectory(datasets)
 add_subdirectory(observers)
+add_subdirectory(estimation)
 add_subdirectory(apps)
 
 if(EMADIAG_BUILD_TESTS)

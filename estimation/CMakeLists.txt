@@ -1,0 +1,8 @@
+# estimation: parameter identification (Ipopt, NLopt), uncertainty, identifiability.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(NLopt REQUIRED)
+add_library(emadiag_estimation
+  least_squares.cpp
+)
+target_link_libraries(emadiag_estimation PUBLIC emadiag_lib PRIVATE PkgConfig::IPOPT NLopt::nlopt emadiag_warnings)

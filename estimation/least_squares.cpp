@@ -1,0 +1,357 @@
+#include "estimation/least_squares.h"
+
+#include <fmt/format.h>
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+#include <nlopt.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "lib/error.h"
+
+namespace emadiag {
+
+bool LeastSquaresProblem::finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
+                                                     Eigen::MatrixXd& J) const {
+  if (!residuals(p, r)) return false;
+  J.resize(r.size(), p.size());
+  Eigen::VectorXd q = p, rp, rm;
+  for (Eigen::Index j = 0; j < p.size(); ++j) {
+    const double h = 1e-6 * std::max(std::abs(p[j]), 1e-8);
+    q[j] = p[j] + h;
+    if (!residuals(q, rp)) return false;
+    q[j] = p[j] - h;
+    if (!residuals(q, rm)) return false;
+    q[j] = p[j];
+    J.col(j) = (rp - rm) / (2.0 * h);
+  }
+  return true;
+}
+
+bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
+                                   Eigen::MatrixXd& J) const {
+  return finite_difference_jacobian(p, r, J);
+}
+
+namespace {
+
+constexpr double kInfinity = 1e20;  // Ipopt's "no bound" is anything beyond 1e19
+
+// Ipopt's view of the problem: z = p / scale; caches r and J for the last point.
+class LeastSquaresNlp : public Ipopt::TNLP {
+ public:
+  LeastSquaresNlp(const LeastSquaresProblem& problem, const Eigen::VectorXd& start,
+                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                  const Eigen::VectorXd& scale, const LeastSquaresOptions& options,
+                  LeastSquaresSummary& summary)
+      : problem_(problem),
+        start_(start),
+        lower_(lower),
+        upper_(upper),
+        scale_(scale),
+        options_(options),
+        summary_(summary),
+        n_(problem.parameter_count()) {
+    best_ = start;
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
+                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+    n = n_;
+    m = 0;
+    nnz_jac_g = 0;
+    nnz_h_lag = n_ * (n_ + 1) / 2;
+    index_style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
+                       Ipopt::Number*, Ipopt::Number*) override {
+    for (Ipopt::Index j = 0; j < n; ++j) {
+      x_l[j] = std::isfinite(lower_[j]) && std::abs(lower_[j]) < kInfinity ? lower_[j] / scale_[j]
+                                                                           : -kInfinity;
+      x_u[j] = std::isfinite(upper_[j]) && std::abs(upper_[j]) < kInfinity ? upper_[j] / scale_[j]
+                                                                           : kInfinity;
+    }
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    for (Ipopt::Index j = 0; j < n; ++j) x[j] = start_[j] / scale_[j];
+    return true;
+  }
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& f) override {
+    if (!evaluate(n, x, new_x, false)) return false;
+    f = cost_;
+    return true;
+  }
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* g) override {
+    if (!evaluate(n, x, new_x, true)) return false;
+    const Eigen::VectorXd grad = (J_.transpose() * r_).cwiseProduct(scale_);
+    for (Ipopt::Index j = 0; j < n; ++j) g[j] = grad[j];
+    return true;
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Number*) override {
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
+    return true;
+  }
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor,
+              Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow,
+              Ipopt::Index* jCol, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      Ipopt::Index k = 0;
+      for (Ipopt::Index i = 0; i < n; ++i)
+        for (Ipopt::Index j = 0; j <= i; ++j) iRow[k] = i, jCol[k] = j, ++k;
+      return true;
+    }
+    if (!evaluate(n, x, new_x, true)) return false;
+    // Gauss-Newton: J' J in the scaled variables.
+    const Eigen::MatrixXd Js = J_ * scale_.asDiagonal();
+    const Eigen::MatrixXd H = Js.transpose() * Js;
+    Ipopt::Index k = 0;
+    for (Ipopt::Index i = 0; i < n; ++i)
+      for (Ipopt::Index j = 0; j <= i; ++j) values[k++] = obj_factor * H(i, j);
+    return true;
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    summary_.iterations = iter;
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number*,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {}
+
+  const Eigen::VectorXd& best() const { return best_; }
+  double best_cost() const { return best_cost_; }
+
+ private:
+  bool evaluate(Ipopt::Index n, const Ipopt::Number* x, bool new_x, bool need_jacobian) {
+    if (new_x || !have_r_) {
+      have_r_ = have_j_ = false;
+      p_.resize(n);
+      for (Ipopt::Index j = 0; j < n; ++j) p_[j] = x[j] * scale_[j];
+    }
+    if (need_jacobian && !have_j_) {
+      const bool ok = options_.derivatives == Derivatives::kExact
+                          ? problem_.jacobian(p_, r_, J_)
+                          : problem_.finite_difference_jacobian(p_, r_, J_);
+      ++summary_.jacobian_evaluations;
+      if (!ok || !r_.allFinite() || !J_.allFinite()) return false;
+      have_j_ = have_r_ = true;
+      record();
+    } else if (!have_r_) {
+      ++summary_.cost_evaluations;
+      if (!problem_.residuals(p_, r_) || !r_.allFinite()) return false;
+      have_r_ = true;
+      record();
+    }
+    cost_ = 0.5 * r_.squaredNorm();
+    return true;
+  }
+  void record() {
+    const double c = 0.5 * r_.squaredNorm();
+    if (c < best_cost_) best_cost_ = c, best_ = p_;
+  }
+
+  const LeastSquaresProblem& problem_;
+  Eigen::VectorXd start_, lower_, upper_, scale_;
+  const LeastSquaresOptions& options_;
+  LeastSquaresSummary& summary_;
+  int n_;
+  Eigen::VectorXd p_, r_, best_;
+  Eigen::MatrixXd J_;
+  double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
+  bool have_r_ = false, have_j_ = false;
+};
+
+std::string status_words(Ipopt::ApplicationReturnStatus s) {
+  using S = Ipopt::ApplicationReturnStatus;
+  switch (s) {
+    case S::Solve_Succeeded:
+      return "converged: the optimality tolerance was met";
+    case S::Solved_To_Acceptable_Level:
+      return "converged to Ipopt's acceptable (looser) tolerance";
+    case S::Maximum_Iterations_Exceeded:
+      return "stopped at the iteration limit before converging";
+    case S::Maximum_CpuTime_Exceeded:
+      return "stopped at the time limit before converging";
+    case S::Search_Direction_Becomes_Too_Small:
+      return "stopped: the search direction became too small";
+    case S::Restoration_Failed:
+      return "failed: the line search could not make progress (restoration failed)";
+    case S::Error_In_Step_Computation:
+      return "failed: error in the step computation";
+    case S::Invalid_Number_Detected:
+      return "failed: the model gave a non-finite value (simulation diverged)";
+    case S::Infeasible_Problem_Detected:
+      return "failed: the bounds are infeasible";
+    default:
+      return fmt::format("stopped with Ipopt status {}", static_cast<int>(s));
+  }
+}
+
+// NLopt's global search over the box (controlled random search with local mutation), in the
+// scaled variables; returns the best point and its cost.
+double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
+                     const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                     const Eigen::VectorXd& scale, const LeastSquaresOptions& o, int& evaluations) {
+  const auto n = static_cast<unsigned>(p.size());
+  nlopt::srand(o.global_seed);
+  nlopt::opt opt(nlopt::GN_CRS2_LM, n);
+  std::vector<double> lo(n), hi(n), z(n);
+  for (unsigned j = 0; j < n; ++j) {
+    lo[j] = lower[j] / scale[j];
+    hi[j] = upper[j] / scale[j];
+    z[j] = std::clamp(p[j] / scale[j], lo[j], hi[j]);
+  }
+  opt.set_lower_bounds(lo);
+  opt.set_upper_bounds(hi);
+  opt.set_maxeval(o.global_evaluations);
+  struct Data {
+    const LeastSquaresProblem* problem;
+    const Eigen::VectorXd* scale;
+    int* evaluations;
+  } data{&problem, &scale, &evaluations};
+  opt.set_min_objective(
+      [](unsigned m, const double* x, double*, void* d) -> double {
+        auto* dd = static_cast<Data*>(d);
+        Eigen::VectorXd q(m), r;
+        for (unsigned j = 0; j < m; ++j) q[j] = x[j] * (*dd->scale)[j];
+        ++*dd->evaluations;
+        if (!dd->problem->residuals(q, r) || !r.allFinite()) return 1e300;
+        return 0.5 * r.squaredNorm();
+      },
+      &data);
+  double best = 0.0;
+  try {
+    opt.optimize(z, best);
+  } catch (const std::exception&) {
+    // A budget reached or a roundoff stop still leaves z at the best point found.
+  }
+  for (unsigned j = 0; j < n; ++j) p[j] = z[j] * scale[j];
+  return best;
+}
+
+}  // namespace
+
+LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
+                                        const Eigen::VectorXd& start, const Eigen::VectorXd& lower,
+                                        const Eigen::VectorXd& upper,
+                                        const LeastSquaresOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = problem.parameter_count();
+  if (start.size() != n || lower.size() != n || upper.size() != n)
+    throw InputError(
+        fmt::format("least squares: {} parameters but start/lower/upper of sizes {}/{}/{}", n,
+                    start.size(), lower.size(), upper.size()));
+  LeastSquaresSummary s;
+  s.parameters = start;
+  for (int j = 0; j < n; ++j)
+    if (!(lower[j] <= upper[j])) {
+      s.status = "Infeasible_Bounds";
+      s.message = fmt::format("failed: parameter {} has lower bound {} above its upper bound {}", j,
+                              lower[j], upper[j]);
+      return s;
+    }
+  Eigen::VectorXd scale(n);
+  for (int j = 0; j < n; ++j) {
+    if (j < static_cast<int>(options.scale.size())) {
+      scale[j] = options.scale[j];
+      continue;
+    }
+    const bool bounded = std::abs(lower[j]) < kInfinity && std::abs(upper[j]) < kInfinity;
+    scale[j] = std::max(std::abs(start[j]), bounded ? 1e-3 * (upper[j] - lower[j]) : 1e-12);
+    if (!(scale[j] > 0)) scale[j] = 1.0;
+  }
+  Eigen::VectorXd x0 = start.cwiseMax(lower).cwiseMin(upper), r;
+  if (!problem.residuals(x0, r) || !r.allFinite()) {
+    s.status = "Invalid_Start";
+    s.message = "failed: the model gave a non-finite value at the starting point";
+    return s;
+  }
+  s.initial_cost = 0.5 * r.squaredNorm();
+  if (options.global_start) {
+    const bool box =
+        (lower.array().abs() < kInfinity).all() && (upper.array().abs() < kInfinity).all();
+    if (!box)
+      throw InputError(
+          "least squares: the NLopt global start needs finite bounds on every parameter");
+    Eigen::VectorXd g = x0;
+    s.global_cost = global_search(problem, g, lower, upper, scale, options, s.global_evaluations);
+    if (s.global_cost < s.initial_cost) x0 = g;
+  }
+
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", options.print_level);
+  app->Options()->SetStringValue("sb", "yes");  // no banner
+  app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+  app->Options()->SetNumericValue("tol", options.tolerance);
+  app->Options()->SetNumericValue("max_cpu_time", options.max_seconds);
+  app->Options()->SetStringValue(
+      "hessian_approximation",
+      options.hessian == HessianApproximation::kGaussNewton ? "exact" : "limited-memory");
+  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    s.status = "Ipopt_Initialize_Failed";
+    s.message = "failed: Ipopt could not initialize";
+    return s;
+  }
+  Ipopt::SmartPtr<LeastSquaresNlp> nlp =
+      new LeastSquaresNlp(problem, x0, lower, upper, scale, options, s);
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  s.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  s.status = fmt::format("{}", static_cast<int>(status));
+  s.message = status_words(status);
+  s.parameters = nlp->best();
+  s.final_cost = nlp->best_cost();
+
+  // Uncertainty at the best point.
+  Eigen::MatrixXd J;
+  if (problem.jacobian(s.parameters, r, J) && J.allFinite()) {
+    const int m = static_cast<int>(r.size());
+    s.degrees_of_freedom = m - n;
+    s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
+    const Eigen::MatrixXd Js = J * scale.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Js.transpose() * Js);
+    s.jtj_eigenvalues = eig.eigenvalues();
+    s.jtj_eigenvectors = eig.eigenvectors();
+    // Pseudo-inverse: directions below 1e-12 of the largest eigenvalue carry no information.
+    const double cut = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
+    Eigen::VectorXd inv = eig.eigenvalues();
+    for (Eigen::Index k = 0; k < inv.size(); ++k) inv[k] = inv[k] > cut ? 1.0 / inv[k] : INFINITY;
+    Eigen::MatrixXd cov_s = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index k = 0; k < inv.size(); ++k) {
+      const double w = std::isfinite(inv[k]) ? inv[k] : 1e300;
+      cov_s += w * eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+    }
+    const Eigen::MatrixXd cov =
+        s.residual_variance * scale.asDiagonal() * cov_s * scale.asDiagonal();
+    s.standard_errors = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+    s.correlation = cov;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        s.correlation(i, j) = cov(i, j) / (s.standard_errors[i] * s.standard_errors[j]);
+  }
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+std::string LeastSquaresSummary::report() const {
+  return fmt::format(
+      "{} after {} iterations ({} cost and {} Jacobian evaluations, {} global), cost {:.6g} -> "
+      "{:.6g}, "
+      "{:.2f} s",
+      message, iterations, cost_evaluations, jacobian_evaluations, global_evaluations, initial_cost,
+      final_cost, seconds);
+}
+
+}  // namespace emadiag

@@ -1,0 +1,77 @@
+#pragma once
+// Bounded weighted nonlinear least squares with Ipopt, and NLopt for a global start.
+//
+//   minimize  f(p) = 1/2 |r(p)|^2   subject to  lower <= p <= upper
+//
+// r is already weighted (each residual divided by its noise sigma). Ipopt (interior point) solves
+// it with the exact gradient J' r and, by default, the Gauss-Newton Hessian J' J (or Ipopt's
+// limited-memory quasi-Newton). Parameters are scaled to O(1) as Ipopt's documentation advises:
+// Ipopt sees z = p / scale. Optionally NLopt first searches the box globally under an evaluation
+// budget (a derivative-free global method), and Ipopt starts from the best point it found.
+//
+// Uncertainty at the solution: s^2 = 2 f / (m - n), Cov = s^2 (J' J)^-1 (pseudo-inverse when J'J
+// is singular), standard errors sqrt(diag Cov), correlations Cov_ij / (se_i se_j).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace emadiag {
+
+class LeastSquaresProblem {
+ public:
+  virtual ~LeastSquaresProblem() = default;
+  virtual int parameter_count() const = 0;
+  virtual int residual_count() const = 0;
+  /// r(p); false when the model cannot be evaluated at p (a non-finite simulation).
+  virtual bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const = 0;
+  /// r(p) and J = dr/dp (m x n). The default is central finite differences of residuals().
+  virtual bool jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) const;
+  /// Finite differences whatever jacobian() does (for comparisons and checks).
+  bool finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
+                                  Eigen::MatrixXd& J) const;
+};
+
+enum class HessianApproximation { kGaussNewton, kLimitedMemory };
+enum class Derivatives { kExact, kFiniteDifference };
+
+struct LeastSquaresOptions {
+  int max_iterations = 200;    ///< Ipopt iterations
+  double tolerance = 1e-10;    ///< Ipopt's tol (scaled KKT error)
+  double max_seconds = 600.0;  ///< wall-time limit of Ipopt
+  HessianApproximation hessian = HessianApproximation::kGaussNewton;
+  Derivatives derivatives = Derivatives::kExact;
+  bool global_start = false;     ///< run NLopt over the box first
+  int global_evaluations = 300;  ///< NLopt's budget of cost evaluations
+  unsigned global_seed = 1;      ///< NLopt's random seed
+  /// Per-parameter scale; empty: max(|start|, 1e-3 (upper - lower)) with finite bounds, else
+  /// |start|.
+  std::vector<double> scale;
+  int print_level = 0;  ///< Ipopt's print_level (0: silent)
+};
+
+struct LeastSquaresSummary {
+  bool converged = false;  ///< Ipopt reached its tolerance
+  std::string status;      ///< Ipopt's return status, or why it did not run
+  std::string message;     ///< why it stopped, in words
+  int iterations = 0;
+  int cost_evaluations = 0, jacobian_evaluations = 0, global_evaluations = 0;
+  double initial_cost = 0, global_cost = 0, final_cost = 0;  ///< f = 1/2 |r|^2
+  double seconds = 0;
+  Eigen::VectorXd parameters;  ///< the best point found (also when not converged)
+  Eigen::VectorXd standard_errors;
+  Eigen::MatrixXd correlation;
+  Eigen::VectorXd jtj_eigenvalues;   ///< of the scaled J'J, ascending (identifiability)
+  Eigen::MatrixXd jtj_eigenvectors;  ///< columns, in the same order
+  double residual_variance = 0;      ///< s^2
+  int degrees_of_freedom = 0;
+  std::string report() const;
+};
+
+/// Solves; never throws for a numerical failure (status and message say what happened, the best
+/// point so far is returned). InputError for inconsistent sizes or lower > upper.
+LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
+                                        const Eigen::VectorXd& start, const Eigen::VectorXd& lower,
+                                        const Eigen::VectorXd& upper,
+                                        const LeastSquaresOptions& options = {});
+
+}  // namespace emadiag

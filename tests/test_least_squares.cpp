@@ -1,0 +1,198 @@
+// The least-squares core (Ipopt, Gauss-Newton Hessian, exact derivatives) on NIST StRD nonlinear
+// regression problems: certified parameters and standard deviations to 4 significant digits from
+// both NIST starts (the criterion of Ceres Solver's NIST example), or an honest failure report.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "estimation/least_squares.h"
+#include "reference_data.h"
+
+namespace emadiag {
+namespace {
+
+struct NistProblem {
+  Eigen::MatrixXd starts;  // 2 x n
+  Eigen::VectorXd certified, certified_sd, x, y;
+  double certified_rss = 0;
+};
+
+NistProblem read_nist(const std::string& name) {
+  std::ifstream in(testing::reference_path("nist_strd/" + name + ".dat"));
+  if (!in) throw std::runtime_error("cannot read NIST file " + name);
+  NistProblem p;
+  std::vector<std::array<double, 4>> b;
+  std::vector<std::pair<double, double>> data;
+  std::string line;
+  const std::regex param(R"(^\s*b\d+\s*=\s*(\S+)\s+(\S+)\s+(\S+)\s+(\S+))");
+  int data_headers = 0;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, param)) {
+      b.push_back({std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4])});
+    } else if (line.find("Residual Sum of Squares:") != std::string::npos) {
+      p.certified_rss = std::stod(line.substr(line.find(':') + 1));
+    } else if (line.rfind("Data:", 0) == 0) {
+      ++data_headers;
+    } else if (data_headers >= 2) {
+      std::istringstream s(line);
+      double yv, xv;
+      if (s >> yv >> xv) data.emplace_back(yv, xv);
+    }
+  }
+  const auto n = static_cast<Eigen::Index>(b.size());
+  p.starts.resize(2, n);
+  p.certified.resize(n);
+  p.certified_sd.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    p.starts(0, j) = b[j][0], p.starts(1, j) = b[j][1], p.certified[j] = b[j][2],
+                p.certified_sd[j] = b[j][3];
+  }
+  p.y.resize(data.size());
+  p.x.resize(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) p.y[i] = data[i].first, p.x[i] = data[i].second;
+  return p;
+}
+
+using Ad = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+// Models return Ad explicitly: a lambda returning an AutoDiff expression would hand back a
+// template that refers to its own dead locals.
+using Model = std::function<Ad(const std::vector<Ad>& b, double x)>;
+
+// r_i = y_i - f(x_i; b), with the Jacobian by forward-mode AD.
+class NistRegression : public LeastSquaresProblem {
+ public:
+  NistRegression(const NistProblem& p, Model f) : p_(p), f_(std::move(f)) {}
+  int parameter_count() const override { return static_cast<int>(p_.certified.size()); }
+  int residual_count() const override { return static_cast<int>(p_.y.size()); }
+  bool residuals(const Eigen::VectorXd& b, Eigen::VectorXd& r) const override {
+    Eigen::MatrixXd J;
+    return jacobian(b, r, J);
+  }
+  bool jacobian(const Eigen::VectorXd& b, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
+    const auto n = b.size();
+    std::vector<Ad> ad;
+    for (Eigen::Index j = 0; j < n; ++j) ad.emplace_back(b[j], Eigen::VectorXd::Unit(n, j));
+    r.resize(p_.y.size());
+    J.resize(p_.y.size(), n);
+    for (Eigen::Index i = 0; i < p_.y.size(); ++i) {
+      const Ad v = f_(ad, p_.x[i]);
+      r[i] = p_.y[i] - v.value();
+      J.row(i) = -v.derivatives().transpose();
+    }
+    return r.allFinite();
+  }
+
+ private:
+  const NistProblem& p_;
+  Model f_;
+};
+
+// log relative error, as in Ceres' NIST example: -log10(|a - c| / |c|), capped at 15.
+double lre(double a, double c) {
+  if (a == c) return 15.0;
+  return std::min(15.0, -std::log10(std::abs(a - c) / std::abs(c)));
+}
+
+struct Case {
+  const char* name;
+  Model f;
+};
+
+// What a start is held to: the certified answer; or, for the two hard starts a local solver misses
+// (Eckerle4 and MGH09 from start 1), what it does instead, stated in doc/identification.md: it
+// converges to another stationary point, with a higher RSS (and standard errors that say the
+// point is flat).
+enum class Expect { kCertified, kOtherStationaryPoint };
+
+void check_nist(const Case& c, Expect first = Expect::kCertified,
+                Expect second = Expect::kCertified) {
+  const NistProblem p = read_nist(c.name);
+  const NistRegression problem(p, c.f);
+  const auto n = p.certified.size();
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -1e20),
+                        hi = Eigen::VectorXd::Constant(n, 1e20);
+  for (int start = 0; start < 2; ++start) {
+    const Expect e = start == 0 ? first : second;
+    LeastSquaresOptions o;
+    o.tolerance = 1e-14;
+    o.max_iterations = 500;
+    const LeastSquaresSummary s =
+        solve_least_squares(problem, p.starts.row(start).transpose(), lo, hi, o);
+    double worst = 15.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      worst = std::min(worst, lre(s.parameters[j], p.certified[j]));
+      worst = std::min(worst, lre(s.standard_errors[j], p.certified_sd[j]));
+    }
+    worst = std::min(worst, lre(2.0 * s.final_cost, p.certified_rss));
+    std::printf("%-9s start %d: %s; RSS %.10g (certified %.10g); min LRE %.1f\n", c.name, start + 1,
+                s.message.c_str(), 2.0 * s.final_cost, p.certified_rss, worst);
+    switch (e) {
+      case Expect::kCertified:
+        EXPECT_TRUE(s.converged) << c.name << " start " << start + 1 << ": " << s.message;
+        EXPECT_GE(worst, 4.0) << c.name << " start " << start + 1;
+        break;
+      case Expect::kOtherStationaryPoint:
+        EXPECT_GT(2.0 * s.final_cost, 1.01 * p.certified_rss) << c.name << " start " << start + 1;
+        EXPECT_GT(s.standard_errors.maxCoeff(), 1e3 * p.certified.cwiseAbs().maxCoeff());  // flat
+        break;
+    }
+  }
+}
+
+using std::exp;
+using std::pow;
+
+TEST(NistStrd, Misra1a) {
+  check_nist({"Misra1a", [](const std::vector<Ad>& b, double x) -> Ad {
+                return b[0] * (1.0 - exp(-b[1] * x));
+              }});
+}
+TEST(NistStrd, Chwirut2) {
+  check_nist({"Chwirut2", [](const std::vector<Ad>& b, double x) -> Ad {
+                return exp(-b[0] * x) / (b[1] + b[2] * x);
+              }});
+}
+TEST(NistStrd, DanWood) {
+  check_nist({"DanWood", [](const std::vector<Ad>& b, double x) -> Ad {
+                return b[0] * exp(b[1] * std::log(x));
+              }});
+}
+TEST(NistStrd, Kirby2) {
+  check_nist({"Kirby2", [](const std::vector<Ad>& b, double x) -> Ad {
+                return (b[0] + b[1] * x + b[2] * x * x) / (1.0 + b[3] * x + b[4] * x * x);
+              }});
+}
+TEST(NistStrd, Thurber) {
+  check_nist({"Thurber", [](const std::vector<Ad>& b, double x) -> Ad {
+                return (b[0] + b[1] * x + b[2] * x * x + b[3] * x * x * x) /
+                       (1.0 + b[4] * x + b[5] * x * x + b[6] * x * x * x);
+              }});
+}
+TEST(NistStrd, MGH09) {
+  check_nist({"MGH09",
+              [](const std::vector<Ad>& b, double x) -> Ad {
+                return b[0] * (x * x + x * b[1]) / (x * x + x * b[2] + b[3]);
+              }},
+             Expect::kOtherStationaryPoint, Expect::kCertified);
+}
+TEST(NistStrd, Eckerle4) {
+  check_nist({"Eckerle4",
+              [](const std::vector<Ad>& b, double x) -> Ad {
+                const Ad u = (x - b[2]) / b[1];
+                return (b[0] / b[1]) * exp(-0.5 * u * u);
+              }},
+             Expect::kOtherStationaryPoint, Expect::kCertified);
+}
+TEST(NistStrd, BoxBOD) {
+  check_nist({"BoxBOD", [](const std::vector<Ad>& b, double x) -> Ad {
+                return b[0] * (1.0 - exp(-b[1] * x));
+              }});
+}
+
+}  // namespace
+}  // namespace emadiag
