@@ -4,5 +4,6 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(NLopt REQUIRED)
 add_library(emadiag_estimation
   least_squares.cpp
+  ema_identification.cpp
 )
 target_link_libraries(emadiag_estimation PUBLIC emadiag_lib PRIVATE PkgConfig::IPOPT NLopt::nlopt emadiag_warnings)

@@ -20,7 +20,11 @@
 
 namespace emadiag {
 
-using Dual = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+/// Forward-mode dual number with up to kMaxDualDirections derivative directions, stored inline
+/// (no heap allocation per operation).
+inline constexpr int kMaxDualDirections = 40;
+using DualVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDualDirections, 1>;
+using Dual = Eigen::AutoDiffScalar<DualVector>;
 
 /// What an effect may read at one instant (SI).
 template <class T>

@@ -48,6 +48,9 @@ std::span<const ParameterSpec> base_parameter_specs();
 /// Smoothing power of the driving/back-driven switch [W]: well below the test loads' power.
 inline constexpr double kPowerFlowSmoothing = 1.0;
 
+inline double value_of(double x) { return x; }
+inline double value_of(const Dual& x) { return x.value(); }
+
 template <class T>
 struct EmaState {
   T theta, omega, winding_temperature, nut_temperature;
@@ -134,10 +137,18 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   // w* makes the loss vanish exactly where tau_s omega changes sign; the logistic blend keeps the
   // sign of the loss equal to the sign of tau_s omega (so the loss is never negative).
   const T eta_d = terms.efficiency_drive, eta_b = terms.efficiency_backdrive;
-  // w = 1 / (1 + exp(-(s + logit(w*)))), with exp(-logit(w*)) = (1 - w*) / w* (no log needed).
+  // w = 1 / (1 + exp(-(s + logit(w*)))), with exp(-logit(w*)) = (1 - w*) / w* (no log needed);
+  // written per sign of s so that neither the value nor its derivative overflows.
   const T w_star = (1.0 - eta_b) / (1.0 / eta_d - eta_b);
   const T s = tau_s * x.omega / kPowerFlowSmoothing;
-  const T w = 1.0 / (1.0 + exp(-s) * ((1.0 - w_star) / w_star));
+  const T c = (1.0 - w_star) / w_star;
+  T w;
+  if (value_of(s) >= 0.0) {
+    w = 1.0 / (1.0 + c * exp(-s));
+  } else {
+    const T e = exp(s);
+    w = e / (e + c);
+  }
   const T tau_screw = tau_s * (w / eta_d + (1.0 - w) * eta_b);
 
   EmaRates<T> r;

@@ -1,0 +1,419 @@
+#include "estimation/ema_identification.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "lib/error.h"
+
+namespace emadiag {
+namespace {
+
+// A channel's white-noise sigma from robust second differences: d2 = y[k+1] - 2 y[k] + y[k-1] is
+// the signal's curvature (tiny at the sample rate) plus noise of variance 6 sigma^2.
+double noise_sigma(const std::vector<double>& y) {
+  if (y.size() < 5) return 1.0;
+  std::vector<double> d;
+  d.reserve(y.size());
+  for (std::size_t k = 1; k + 1 < y.size(); ++k) d.push_back(std::abs(y[k + 1] - 2.0 * y[k] + y[k - 1]));
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return std::max(1.4826 * d[d.size() / 2] / std::sqrt(6.0), 1e-12);
+}
+
+struct Series {
+  std::vector<double> w, x, i, f, tw, tn;
+  double h = 0;
+  bool has_x = false, has_thermal = false;
+};
+
+Series series_of(const Recording& rec, std::size_t index) {
+  const RateGroup* g = rec.group_of("velocity");
+  for (const char* c : {"velocity", "current", "load"})
+    if (!g || !g->has(c))
+      throw InputError(fmt::format("recording {}: identification needs channel '{}' (with velocity, current, load "
+                                   "in one rate group)",
+                                   index + 1, c));
+  Series s;
+  s.h = 1.0 / g->sample_rate_hz();
+  s.w = g->channel("velocity").samples;
+  s.i = g->channel("current").samples;
+  s.f = g->channel("load").samples;
+  if (g->has("position")) s.x = g->channel("position").samples, s.has_x = true;
+  if (g->has("temp_motor") && g->has("temp_nut")) {
+    s.tw = g->channel("temp_motor").samples;
+    s.tn = g->channel("temp_nut").samples;
+    s.has_thermal = true;
+  }
+  return s;
+}
+
+// Residual rows with derivatives, built by one templated pass for double-free (nuisance-only)
+// evaluation and full Jacobians alike.
+class EmaOutputError : public LeastSquaresProblem {
+ public:
+  EmaOutputError(const EmaModel& model, std::vector<Series> data, std::vector<int> free,
+                 const IdentificationOptions& o)
+      : model_(model), data_(std::move(data)), free_(std::move(free)), options_(o) {
+    for (const Series& s : data_) {
+      // One-step prediction from a measured speed carries that speed's noise too, and the current's
+      // noise integrated over the step: sigma_e^2 = 2 sigma_w^2 + (h K_t sigma_i / J)^2 at the start
+      // model (fixed weights: parameter-dependent ones would bias a plain least-squares fit).
+      const double kt = model.parameter("torque_constant_Nm_A"), J = model.parameter("inertia_kg_m2");
+      const double sw = noise_sigma(s.w), si = noise_sigma(s.i);
+      const bool one_step = segment_length(s) == 2;
+      sigma_w_.push_back(one_step ? std::sqrt(2.0 * sw * sw + std::pow(s.h * kt * si / J, 2)) : sw);
+      sigma_x_.push_back(s.has_x ? (one_step ? std::sqrt(2.0) : 1.0) * noise_sigma(s.x) : 1.0);
+      sigma_tw_.push_back(s.has_thermal ? noise_sigma(s.tw) : 1.0);
+      sigma_tn_.push_back(s.has_thermal ? noise_sigma(s.tn) : 1.0);
+    }
+    residual_count_ = count_rows();
+  }
+  int parameter_count() const override { return static_cast<int>(free_.size() + 2 * thermal_count()); }
+  int residual_count() const override { return residual_count_; }
+  bool residuals(const Eigen::VectorXd& q, Eigen::VectorXd& r) const override { return evaluate(q, r, nullptr); }
+  bool jacobian(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
+    return evaluate(q, r, &J);
+  }
+
+  double sigma_w(std::size_t k) const { return sigma_w_[k]; }
+  double sigma_x(std::size_t k) const { return sigma_x_[k]; }
+  double sigma_tw(std::size_t k) const { return sigma_tw_[k]; }
+  double sigma_tn(std::size_t k) const { return sigma_tn_[k]; }
+  std::size_t thermal_count() const {
+    return static_cast<std::size_t>(std::count_if(data_.begin(), data_.end(), [](const Series& s) { return s.has_thermal; }));
+  }
+  /// Simulated outputs at the identified point, for fit figures: per recording, per channel.
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> predictions(const Eigen::VectorXd& q) const;
+
+ private:
+  // Samples per shooting segment: 2 is one-step-ahead prediction from the measured state.
+  std::size_t segment_length(const Series& s) const {
+    return std::max<std::size_t>(2, static_cast<std::size_t>(std::llround(options_.segment_s / s.h)) + 1);
+  }
+  std::size_t block_length(const Series& s) const {
+    return std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(options_.thermal_step_s / s.h)));
+  }
+  int count_rows() const {
+    int rows = 0;
+    for (const Series& s : data_) {
+      const std::size_t L = segment_length(s), segments = s.w.size() / L;
+      rows += static_cast<int>(segments * (L - 1) * (s.has_x ? 2 : 1));
+      if (s.has_thermal) rows += static_cast<int>(2 * (s.w.size() / block_length(s)));
+    }
+    return rows;
+  }
+
+  bool evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+
+  const EmaModel& model_;
+  std::vector<Series> data_;
+  std::vector<int> free_;  // indices into the model's parameter vector
+  const IdentificationOptions& options_;
+  std::vector<double> sigma_w_, sigma_x_, sigma_tw_, sigma_tn_;
+  int residual_count_ = 0;
+};
+
+// Model parameter vector as Duals: free ones seeded with their direction (when with_free).
+std::vector<Dual> dual_parameters(const EmaModel& m, const Eigen::VectorXd& q, const std::vector<int>& free, int nd,
+                                  bool with_free) {
+  std::vector<double> values = m.parameters().values();
+  for (std::size_t j = 0; j < free.size(); ++j) values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
+  std::vector<Dual> p;
+  for (double v : values) p.emplace_back(v, DualVector::Zero(nd));
+  if (with_free)
+    for (std::size_t j = 0; j < free.size(); ++j) p[static_cast<std::size_t>(free[j])].derivatives()[static_cast<Eigen::Index>(j)] = 1.0;
+  return p;
+}
+
+bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const {
+  const int nf = static_cast<int>(free_.size());
+  const int np = parameter_count();
+  // Directions: the free parameters and initial temperatures (only with a Jacobian), then the two
+  // per-segment nuisances (initial angle and speed corrections).
+  const int n_main = J ? np : 0;
+  const int nd_mech = n_main + 2;
+  if (nd_mech > kMaxDualDirections) throw InputError(fmt::format("identification: {} free parameters exceed {}", np, kMaxDualDirections - 2));
+  r.resize(residual_count_);
+  if (J) J->setZero(residual_count_, np);
+  const std::vector<Dual> pm = dual_parameters(model_, q, free_, nd_mech, J != nullptr);
+  const double ta = pm[kAmbientTemperature].value();
+  int row = 0;
+  std::size_t thermal_index = 0;
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
+    const Series& s = data_[s_index];
+    const Dual rpr = pm[kScrewLead] / (2.0 * M_PI);
+    const std::size_t L = segment_length(s);
+    const int rows_per_step = s.has_x ? 2 : 1;
+    Eigen::MatrixXd seg_d((L - 1) * rows_per_step, nd_mech);
+    Eigen::VectorXd seg_r((L - 1) * rows_per_step);
+    auto f = [&](const Dual& theta, const Dual& omega, double i, double force, Dual& d_theta, Dual& d_omega) {
+      const auto rr = model_.rates<Dual>(pm, EmaState<Dual>{theta, omega, Dual(ta), Dual(ta)},
+                                         EmaInputs<Dual>{Dual(i), Dual(force)});
+      d_theta = rr.derivative.theta;
+      d_omega = rr.derivative.omega;
+    };
+    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += L) {
+      Dual theta = (s.has_x ? s.x[k0] : 0.0) / rpr, omega(s.w[k0], DualVector::Zero(nd_mech));
+      theta.derivatives()[n_main] += 1.0;
+      omega.derivatives()[n_main + 1] = 1.0;
+      const double h = s.h;
+      for (std::size_t j = 1; j < L; ++j) {
+        const std::size_t k = k0 + j - 1;
+        const double i0 = s.i[k], i1 = s.i[k + 1], f0 = s.f[k], f1 = s.f[k + 1];
+        Dual a1, b1, a2, b2, a3, b3, a4, b4;
+        f(theta, omega, i0, f0, a1, b1);
+        f(theta + 0.5 * h * a1, omega + 0.5 * h * b1, 0.5 * (i0 + i1), 0.5 * (f0 + f1), a2, b2);
+        f(theta + 0.5 * h * a2, omega + 0.5 * h * b2, 0.5 * (i0 + i1), 0.5 * (f0 + f1), a3, b3);
+        f(theta + h * a3, omega + h * b3, i1, f1, a4, b4);
+        theta = theta + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        omega = omega + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+        const Eigen::Index rw = static_cast<Eigen::Index>((j - 1) * rows_per_step);
+        const Dual ew = (omega - s.w[k0 + j]) / sigma_w_[s_index];
+        seg_r[rw] = ew.value();
+        seg_d.row(rw) = ew.derivatives().head(nd_mech).transpose();
+        if (s.has_x) {
+          const Dual ex = (rpr * theta - s.x[k0 + j]) / sigma_x_[s_index];
+          seg_r[rw + 1] = ex.value();
+          seg_d.row(rw + 1) = ex.derivatives().head(nd_mech).transpose();
+        }
+      }
+      if (!seg_r.allFinite()) return false;
+      // Variable projection of the two initial-state corrections (segments of 3 samples or more;
+      // a one-step segment keeps the measured state as it is).
+      const Eigen::MatrixXd N = seg_d.rightCols(2);
+      const Eigen::Matrix2d NtN = N.transpose() * N;
+      const Eigen::LDLT<Eigen::Matrix2d> ldlt(NtN);
+      const Eigen::Index n_rows = seg_r.size();
+      if (L > 2 && NtN.determinant() > 1e-300) {
+        r.segment(row, n_rows) = seg_r - N * ldlt.solve(N.transpose() * seg_r);
+        if (J) {
+          const Eigen::MatrixXd Jm = seg_d.leftCols(n_main);
+          J->block(row, 0, n_rows, n_main) = Jm - N * ldlt.solve(N.transpose() * Jm);
+        }
+      } else {
+        r.segment(row, n_rows) = seg_r;
+        if (J) J->block(row, 0, n_rows, n_main) = seg_d.leftCols(n_main);
+      }
+      row += static_cast<int>(n_rows);
+    }
+
+    if (!s.has_thermal) continue;
+    // Thermal: blocks of B samples; losses averaged over each block at the measured load and speed.
+    const std::size_t B = block_length(s), blocks = s.w.size() / B;
+    const int nd = J ? np : 1;
+    const std::vector<Dual> pt = dual_parameters(model_, q, free_, nd, J != nullptr);
+    const Eigen::Index t0 = static_cast<Eigen::Index>(nf + 2 * thermal_index);
+    Dual tw(q[t0], DualVector::Zero(nd)), tn(q[t0 + 1], DualVector::Zero(nd));
+    if (J) tw.derivatives()[t0] = 1.0, tn.derivatives()[t0 + 1] = 1.0;
+    const double step = static_cast<double>(B) * s.h;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      Dual heat(0.0, DualVector::Zero(nd));
+      double i2 = 0.0, mean_tw = 0.0, mean_tn = 0.0;
+      for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
+        const auto rr = model_.rates<Dual>(pt, EmaState<Dual>{Dual(0.0), Dual(s.w[k]), Dual(ta), Dual(ta)},
+                                           EmaInputs<Dual>{Dual(0.0), Dual(s.f[k])});
+        heat += rr.power.screw_loss + rr.power.friction_loss;
+        i2 += s.i[k] * s.i[k];
+        mean_tw += s.tw[k];
+        mean_tn += s.tn[k];
+      }
+      heat /= static_cast<double>(B);
+      const double i_rms = std::sqrt(i2 / static_cast<double>(B));
+      auto g = [&](const Dual& a, const Dual& c, Dual& da, Dual& dc) {
+        const auto rr = model_.rates<Dual>(pt, EmaState<Dual>{Dual(0.0), Dual(0.0), a, c},
+                                           EmaInputs<Dual>{Dual(i_rms), Dual(0.0)});
+        da = rr.derivative.winding_temperature;
+        dc = rr.derivative.nut_temperature + heat / pt[kNutHeatCapacity];
+      };
+      Dual a1, c1, a2, c2, a3, c3, a4, c4;
+      g(tw, tn, a1, c1);
+      g(tw + 0.5 * step * a1, tn + 0.5 * step * c1, a2, c2);
+      g(tw + 0.5 * step * a2, tn + 0.5 * step * c2, a3, c3);
+      g(tw + step * a3, tn + step * c3, a4, c4);
+      const Dual tw1 = tw + (step / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+      const Dual tn1 = tn + (step / 6.0) * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
+      // The block's mean reading against the model's mean over the block (trapezoid).
+      const double scale = std::sqrt(static_cast<double>(B));
+      const Dual ew = (0.5 * (tw + tw1) - mean_tw / B) * (scale / sigma_tw_[s_index]);
+      const Dual en = (0.5 * (tn + tn1) - mean_tn / B) * (scale / sigma_tn_[s_index]);
+      r[row] = ew.value();
+      r[row + 1] = en.value();
+      if (J) {
+        J->row(row) = ew.derivatives().head(np).transpose();
+        J->row(row + 1) = en.derivatives().head(np).transpose();
+      }
+      row += 2;
+      tw = tw1;
+      tn = tn1;
+    }
+    ++thermal_index;
+  }
+  return r.allFinite() && (!J || J->allFinite());
+}
+
+std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> EmaOutputError::predictions(
+    const Eigen::VectorXd& q) const {
+  // Measured and modelled values, concatenated over recordings: undo the weights of the residuals
+  // (projected mechanics: the re-anchored segment predictions).
+  Eigen::VectorXd r;
+  evaluate(q, r, nullptr);
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> out;
+  int row = 0;
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
+    const Series& s = data_[s_index];
+    const std::size_t L = segment_length(s);
+    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += L)
+      for (std::size_t j = 1; j < L; ++j) {
+        out["velocity"].first.push_back(s.w[k0 + j]);
+        out["velocity"].second.push_back(s.w[k0 + j] + r[row++] * sigma_w_[s_index]);
+        if (s.has_x) {
+          out["position"].first.push_back(s.x[k0 + j]);
+          out["position"].second.push_back(s.x[k0 + j] + r[row++] * sigma_x_[s_index]);
+        }
+      }
+    if (!s.has_thermal) continue;
+    const std::size_t B = block_length(s), blocks = s.w.size() / B;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      double mw = 0, mn = 0;
+      for (std::size_t k = b * B; k < (b + 1) * B; ++k) mw += s.tw[k], mn += s.tn[k];
+      mw /= B, mn /= B;
+      const double scale = std::sqrt(static_cast<double>(B));
+      out["temp_motor"].first.push_back(mw);
+      out["temp_motor"].second.push_back(mw + r[row++] * sigma_tw_[s_index] / scale);
+      out["temp_nut"].first.push_back(mn);
+      out["temp_nut"].second.push_back(mn + r[row++] * sigma_tn_[s_index] / scale);
+    }
+  }
+  return out;
+}
+
+double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat) {
+  double mean = 0;
+  for (double v : y) mean += v;
+  mean /= static_cast<double>(y.size());
+  double e = 0, d = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) e += (y[k] - yhat[k]) * (y[k] - yhat[k]), d += (y[k] - mean) * (y[k] - mean);
+  return d > 0 ? 100.0 * (1.0 - std::sqrt(e / d)) : NAN;
+}
+
+}  // namespace
+
+IdentificationResult identify_parameters(const EmaModel& start, const std::vector<Recording>& recordings,
+                                         const IdentificationOptions& options) {
+  if (recordings.empty()) throw InputError("identification needs at least one recording");
+  std::vector<Series> data;
+  for (std::size_t k = 0; k < recordings.size(); ++k) data.push_back(series_of(recordings[k], k));
+  const bool thermal = std::all_of(data.begin(), data.end(), [](const Series& s) { return s.has_thermal; });
+  const bool kinematic = std::any_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
+
+  IdentificationResult result;
+  result.model = start;
+  const ParameterSet& ps = start.parameters();
+  std::vector<int> free;
+  static const std::vector<std::string> kThermalOnly{"winding_resistance_ohm", "winding_heat_capacity_J_K",
+                                                     "winding_thermal_resistance_K_W", "nut_heat_capacity_J_K",
+                                                     "nut_thermal_resistance_K_W", "ambient_temperature_K",
+                                                     "winding_temperature_coefficient_1_K",
+                                                     "winding_nut_thermal_resistance_K_W"};
+  for (const std::string& name : options.fixed) ps.index(name);  // unknown names fail here
+  for (std::size_t j = 0; j < ps.size(); ++j) {
+    const std::string& name = ps.all()[j].name;
+    bool fix = std::count(options.fixed.begin(), options.fixed.end(), name) > 0;
+    const bool thermal_only = std::count(kThermalOnly.begin(), kThermalOnly.end(), name) > 0;
+    if (!thermal && thermal_only && !fix) {
+      result.warnings.push_back(fmt::format("{} held fixed: the recording has no temperature channels", name));
+      fix = true;
+    }
+    if (!kinematic && name == "screw_lead_m" && !fix) {
+      result.warnings.push_back("screw_lead_m held fixed: the recording has no position channel");
+      fix = true;
+    }
+    if (name == "backlash_m" || name == "cogging_periods_per_rev" || name == "spall_events_per_rev") {
+      if (!fix) result.warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));
+      fix = true;
+    }
+    if (!fix) free.push_back(static_cast<int>(j));
+  }
+  EmaOutputError problem(start, data, free, options);
+  const int np = problem.parameter_count();
+  Eigen::VectorXd q0(np), lo(np), hi(np);
+  for (std::size_t j = 0; j < free.size(); ++j) {
+    const Parameter& p = ps.all()[static_cast<std::size_t>(free[j])];
+    q0[static_cast<Eigen::Index>(j)] = p.value;
+    lo[static_cast<Eigen::Index>(j)] = p.min;
+    hi[static_cast<Eigen::Index>(j)] = p.max;
+    result.free_names.push_back(p.name);
+  }
+  std::size_t t = 0;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    if (!data[k].has_thermal) continue;
+    const Eigen::Index at = static_cast<Eigen::Index>(free.size() + 2 * t++);
+    q0[at] = data[k].tw.front();
+    q0[at + 1] = data[k].tn.front();
+    lo[at] = lo[at + 1] = 200.0;
+    hi[at] = hi[at + 1] = 400.0;
+    result.free_names.push_back(fmt::format("initial_winding_temperature_K[{}]", k + 1));
+    result.free_names.push_back(fmt::format("initial_nut_temperature_K[{}]", k + 1));
+  }
+  result.summary = solve_least_squares(problem, q0, lo, hi, options.solver);
+  const LeastSquaresSummary& s = result.summary;
+
+  // Estimates, then flags in words.
+  for (std::size_t j = 0; j < ps.size(); ++j) {
+    const Parameter& p = ps.all()[j];
+    ParameterEstimate e{p.name, p.unit, p.value, 0.0, p.value, true, {}};
+    const auto it = std::find(free.begin(), free.end(), static_cast<int>(j));
+    if (it != free.end()) {
+      const auto f = static_cast<Eigen::Index>(it - free.begin());
+      e.value = s.parameters[f];
+      e.standard_error = s.standard_errors.size() ? s.standard_errors[f] : NAN;
+      e.fixed = false;
+      const double range = p.max - p.min;
+      if (e.value - p.min < options.bound_tolerance * range || p.max - e.value < options.bound_tolerance * range)
+        e.flags.push_back(fmt::format("at its bound ({} in [{}, {}]): the optimum lies outside, or the data do not pull "
+                                      "it inward",
+                                      e.value, p.min, p.max));
+      if (!(e.standard_error <= options.max_relative_stderr * std::abs(e.value)))
+        e.flags.push_back(fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value", e.standard_error,
+                                      100.0 * e.standard_error / std::abs(e.value)));
+      for (std::size_t g = 0; g < free.size(); ++g)
+        if (static_cast<Eigen::Index>(g) != f && s.correlation.size() &&
+            std::abs(s.correlation(f, static_cast<Eigen::Index>(g))) > options.max_correlation)
+          e.flags.push_back(fmt::format("correlated with {} (rho = {:+.4f}): this recording cannot separate them",
+                                        ps.all()[static_cast<std::size_t>(free[g])].name,
+                                        s.correlation(f, static_cast<Eigen::Index>(g))));
+      result.model.parameters().set_value(p.name, std::clamp(e.value, p.min, p.max));
+    }
+    result.parameters.push_back(e);
+  }
+  // The flattest direction of the scaled J'J, in words: who trades off against whom.
+  if (s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
+      s.jtj_eigenvalues[0] < 1e-8 * s.jtj_eigenvalues.maxCoeff()) {
+    const Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
+    std::vector<std::pair<double, int>> parts;
+    for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(free.size()); ++j) parts.emplace_back(-std::abs(v[j]), static_cast<int>(j));
+    std::sort(parts.begin(), parts.end());
+    if (parts.size() >= 2) {
+      const int a = parts[0].second, b = parts[1].second;
+      const bool same = v[a] * v[b] > 0;
+      result.warnings.push_back(fmt::format(
+          "{} and {} only enter together here (as their {}): the data cannot tell them apart; fix one from the "
+          "datasheet or record more excitation",
+          result.free_names[static_cast<std::size_t>(a)], result.free_names[static_cast<std::size_t>(b)],
+          same ? "ratio" : "product"));
+    }
+  }
+  const auto pred = problem.predictions(s.parameters);
+  for (const auto& [name, yy] : pred) result.fit_percent[name] = fit_percent(yy.first, yy.second);
+  result.noise_sigma["velocity"] = problem.sigma_w(0);
+  if (data.front().has_x) result.noise_sigma["position"] = problem.sigma_x(0);
+  if (data.front().has_thermal) {
+    result.noise_sigma["temp_motor"] = problem.sigma_tw(0);
+    result.noise_sigma["temp_nut"] = problem.sigma_tn(0);
+  }
+  return result;
+}
+
+}  // namespace emadiag

@@ -1,0 +1,73 @@
+#pragma once
+// Identification of the EMA model's parameters from recordings (output error, weighted least
+// squares; design.md "Identification").
+//
+// The recording's measured current i and load F drive the model. The cost is
+//   f(p) = 1/2 sum (y_model - y_measured)^2 / sigma^2
+// over the mechanical outputs (shaft speed, rod position) and the thermal outputs (winding and nut
+// temperature), sigma each channel's noise estimated from the data (robust second differences).
+//
+// Integrating states. Driven by the measured current, the shaft speed is an open-loop integrator of
+// the torque balance: any torque error accumulates without bound, so a plain output-error fit over
+// a whole recording drifts. emadiag uses multiple shooting with re-anchoring and variable
+// projection: the record is cut into segments of segment_s (default 0.05 s); each segment starts at
+// the measured speed and position, and its two initial-state corrections (speed, angle) are
+// eliminated per segment by projecting the residual and the Jacobian onto the orthogonal complement
+// of their sensitivities (Golub-Pereyra, with Kaufman's Jacobian). The parameters then see every
+// segment's dynamics, never an accumulated drift, and the initial states' measurement noise does
+// not bias them. The thermal states are stable, so they are simulated over the whole recording
+// (at thermal_step_s, driven by block means of the losses at the measured load and speed) from
+// initial temperatures estimated per recording.
+//
+// Exact derivatives: forward-mode automatic differentiation (Dual numbers) through the same RK4
+// and the same model code as the simulator. Solver: solve_least_squares (Ipopt; NLopt global
+// start). Parameters that the data cannot tell apart are flagged with the reason in words.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimation/least_squares.h"
+#include "lib/model/ema_model.h"
+#include "lib/recording.h"
+
+namespace emadiag {
+
+struct IdentificationOptions {
+  LeastSquaresOptions solver;             ///< Ipopt / NLopt settings
+  /// Mechanical shooting segment [s]; 0 (default): one-step-ahead prediction from each measured
+  /// state (see above); longer segments use variable projection of their initial state.
+  double segment_s = 0.0;
+  double thermal_step_s = 0.1;            ///< step (and averaging block) of the thermal model
+  /// Parameters held at their values (`--fix NAME=VALUE` sets the value first).
+  std::vector<std::string> fixed;
+  /// Flags: relative standard error above this, |correlation| above max_correlation, or within
+  /// bound_tolerance (relative to the range) of a bound.
+  double max_relative_stderr = 0.2;
+  double max_correlation = 0.99;
+  double bound_tolerance = 1e-4;
+};
+
+struct ParameterEstimate {
+  std::string name, unit;
+  double value = 0, standard_error = 0, start = 0;
+  bool fixed = false;
+  std::vector<std::string> flags;  ///< why the data cannot tell this parameter, in words
+};
+
+struct IdentificationResult {
+  LeastSquaresSummary summary;
+  EmaModel model;                             ///< the start model with the identified values
+  std::vector<ParameterEstimate> parameters;  ///< every model parameter (fixed ones too)
+  std::vector<std::string> free_names;        ///< the order of summary.parameters' first entries
+  std::map<std::string, double> fit_percent;  ///< per channel, NRMSE fit of the identified model
+  std::map<std::string, double> noise_sigma;  ///< the weights' sigmas, per channel
+  std::vector<std::string> warnings;          ///< identifiability in words
+  bool converged() const { return summary.converged; }
+};
+
+/// Identifies the free parameters of `start` from one or more recordings (shared parameters,
+/// per-recording initial temperatures). InputError naming the channel a recording lacks.
+IdentificationResult identify_parameters(const EmaModel& start, const std::vector<Recording>& recordings,
+                                         const IdentificationOptions& options = {});
+
+}  // namespace emadiag
