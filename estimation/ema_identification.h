@@ -33,7 +33,11 @@
 namespace emadiag {
 
 struct IdentificationOptions {
-  LeastSquaresOptions solver;             ///< Ipopt / NLopt settings
+  IdentificationOptions() {
+    solver.acceptable_cost_change = 1e-10;
+    solver.tolerance = 1e-8;
+  }
+  LeastSquaresOptions solver;  ///< Ipopt / NLopt settings (here: tolerance 1e-8, cost change 1e-10)
   /// Mechanical shooting segment [s]; 0 (default): one-step-ahead prediction from each measured
   /// state (see above); longer segments use variable projection of their initial state.
   double segment_s = 0.0;

@@ -47,6 +47,9 @@ struct LeastSquaresOptions {
   /// |start|.
   std::vector<double> scale;
   int print_level = 0;  ///< Ipopt's print_level (0: silent)
+  /// > 0: also stop (as "acceptable") once the relative cost change per iteration falls below
+  /// this, with a small initial barrier; for large, well-scaled fits whose bounds are inactive.
+  double acceptable_cost_change = 0.0;
 };
 
 struct LeastSquaresSummary {
