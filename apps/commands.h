@@ -10,5 +10,6 @@ void add_model(CLI::App& app);
 void add_scenarios(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_residuals(CLI::App& app);
+void add_identify(CLI::App& app);
 
 }  // namespace emadiag::cli

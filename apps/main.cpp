@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   emadiag::cli::add_scenarios(app);
   emadiag::cli::add_simulate(app);
   emadiag::cli::add_residuals(app);
+  emadiag::cli::add_identify(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -1,0 +1,115 @@
+// emadiag identify --data REC.csv [--data ...] --model M [--add EFFECT]... [--fix NAME=VALUE]...
+//                  --out NEW.toml [--json OUT]
+#include <fmt/format.h>
+
+#include "apps/cli_support.h"
+#include "apps/commands.h"
+#include "estimation/ema_identification.h"
+#include "lib/error.h"
+#include "lib/io/recording_csv.h"
+#include "lib/model/model_toml.h"
+
+namespace emadiag::cli {
+namespace {
+
+struct IdentifyOptions {
+  std::vector<std::string> data, add, fix;
+  std::string model = "base", out, json, hessian = "gauss-newton", derivatives = "exact";
+  bool global = false;
+  int max_iterations = 200;
+  double seconds = 0.0;
+};
+
+void run_identify(const IdentifyOptions& o) {
+  EmaModel model = load_model(o.model);
+  for (const std::string& e : o.add) model.add_effect(e);
+  IdentificationOptions options;
+  for (const std::string& f : o.fix) {
+    const auto eq = f.find('=');
+    const std::string name = f.substr(0, eq);
+    model.parameters().index(name);  // names the parameter when unknown
+    if (eq != std::string::npos) {
+      char* end = nullptr;
+      const double v = std::strtod(f.c_str() + eq + 1, &end);
+      if (end == f.c_str() + eq + 1 || *end != '\0')
+        throw InputError(fmt::format("--fix {}: '{}' is not a number", f, f.substr(eq + 1)));
+      model.parameters().set_value(name, v);
+    }
+    options.fixed.push_back(name);
+  }
+  if (o.hessian == "lbfgs" || o.hessian == "limited-memory") options.solver.hessian = HessianApproximation::kLimitedMemory;
+  else if (o.hessian != "gauss-newton") throw InputError(fmt::format("--hessian '{}': expected gauss-newton or lbfgs", o.hessian));
+  if (o.derivatives == "fd") options.solver.derivatives = Derivatives::kFiniteDifference;
+  else if (o.derivatives != "exact") throw InputError(fmt::format("--derivatives '{}': expected exact or fd", o.derivatives));
+  options.solver.global_start = o.global;
+  options.solver.max_iterations = o.max_iterations;
+
+  std::vector<Recording> recordings;
+  for (const std::string& path : o.data) {
+    std::vector<std::string> notices;
+    Recording r = read_recording_csv({path}, &notices);
+    for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
+    if (o.seconds > 0.0)
+      for (RateGroup& g : r.groups)
+        for (Channel& c : g.channels())
+          c.samples.resize(std::min(c.samples.size(), static_cast<std::size_t>(o.seconds * g.sample_rate_hz())));
+    const RateGroup* g = r.group_of("velocity");
+    if (g && g->duration_s() < 1.0)
+      throw InputError(fmt::format("{}: {:.3f} s of data; identification needs at least 1 s", path, g->duration_s()));
+    recordings.push_back(std::move(r));
+  }
+  const IdentificationResult result = identify_parameters(model, recordings, options);
+  const LeastSquaresSummary& s = result.summary;
+  fmt::print("{}\n", s.report());
+  fmt::print("  {:<38} {:>14} {:>12}  {}\n", "parameter", "value", "stderr", "unit");
+  nlohmann::json params = nlohmann::json::object();
+  for (const ParameterEstimate& e : result.parameters) {
+    fmt::print("  {:<38} {:>14.7g} {:>12}  {}{}\n", e.name, e.value,
+               e.fixed ? "fixed" : fmt::format("{:.3g}", e.standard_error), e.unit,
+               e.flags.empty() ? "" : "   <- " + e.flags.front());
+    params[e.name] = {{"value", e.value}, {"stderr", e.fixed ? nlohmann::json(nullptr) : nlohmann::json(e.standard_error)},
+                      {"unit", e.unit}, {"fixed", e.fixed}, {"flags", e.flags}};
+  }
+  for (const std::string& w : result.warnings) fmt::print("  note: {}\n", w);
+  nlohmann::json fit = nlohmann::json::object();
+  for (const auto& [c, f] : result.fit_percent) {
+    fmt::print("  fit {:<12} {:6.2f} %\n", c, f);
+    fit[c] = f;
+  }
+  if (!o.json.empty())
+    write_json(o.json, {{"converged", s.converged},
+                        {"iterations", s.iterations},
+                        {"message", s.message},
+                        {"final_cost", s.final_cost},
+                        {"seconds", s.seconds},
+                        {"parameters", params},
+                        {"fit_percent", fit},
+                        {"warnings", result.warnings}});
+  if (!s.converged)
+    throw InputError(fmt::format("identification did not converge ({}); the best point so far is above{}", s.message,
+                                 o.json.empty() ? "" : " and in " + o.json));
+  save_model(result.model, o.out);
+  fmt::print("identified model written to {}\n", o.out);
+}
+
+}  // namespace
+
+void add_identify(CLI::App& app) {
+  static IdentifyOptions o;
+  auto* cmd = app.add_subcommand("identify", "identify the model's parameters from recordings (Ipopt, NLopt)");
+  cmd->add_option("--data", o.data, "recording CSV with velocity, current, load (+ position, temperatures); repeatable")
+      ->required();
+  cmd->add_option("--model", o.model, "starting model TOML or 'base' (default)");
+  cmd->add_option("--add", o.add, "add a catalog effect before fitting (repeatable)");
+  cmd->add_option("--fix", o.fix, "hold a parameter, optionally at a value: NAME or NAME=VALUE (repeatable)");
+  cmd->add_option("--out", o.out, "identified model TOML")->required();
+  cmd->add_option("--json", o.json, "result JSON: converged, iterations, parameters (value, stderr, unit), fit_percent");
+  cmd->add_flag("--global", o.global, "NLopt global search over the bounds before Ipopt");
+  cmd->add_option("--hessian", o.hessian, "gauss-newton (default) or lbfgs");
+  cmd->add_option("--derivatives", o.derivatives, "exact (default, automatic differentiation) or fd");
+  cmd->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 200)")->check(CLI::PositiveNumber);
+  cmd->add_option("--seconds", o.seconds, "use only the first S seconds of each recording")->check(CLI::PositiveNumber);
+  cmd->callback([]() { run_identify(o); });
+}
+
+}  // namespace emadiag::cli
