@@ -37,10 +37,14 @@ void run_identify(const IdentifyOptions& o) {
     }
     options.fixed.push_back(name);
   }
-  if (o.hessian == "lbfgs" || o.hessian == "limited-memory") options.solver.hessian = HessianApproximation::kLimitedMemory;
-  else if (o.hessian != "gauss-newton") throw InputError(fmt::format("--hessian '{}': expected gauss-newton or lbfgs", o.hessian));
-  if (o.derivatives == "fd") options.solver.derivatives = Derivatives::kFiniteDifference;
-  else if (o.derivatives != "exact") throw InputError(fmt::format("--derivatives '{}': expected exact or fd", o.derivatives));
+  if (o.hessian == "lbfgs" || o.hessian == "limited-memory")
+    options.solver.hessian = HessianApproximation::kLimitedMemory;
+  else if (o.hessian != "gauss-newton")
+    throw InputError(fmt::format("--hessian '{}': expected gauss-newton or lbfgs", o.hessian));
+  if (o.derivatives == "fd")
+    options.solver.derivatives = Derivatives::kFiniteDifference;
+  else if (o.derivatives != "exact")
+    throw InputError(fmt::format("--derivatives '{}': expected exact or fd", o.derivatives));
   options.solver.global_start = o.global;
   options.solver.max_iterations = o.max_iterations;
 
@@ -52,10 +56,12 @@ void run_identify(const IdentifyOptions& o) {
     if (o.seconds > 0.0)
       for (RateGroup& g : r.groups)
         for (Channel& c : g.channels())
-          c.samples.resize(std::min(c.samples.size(), static_cast<std::size_t>(o.seconds * g.sample_rate_hz())));
+          c.samples.resize(
+              std::min(c.samples.size(), static_cast<std::size_t>(o.seconds * g.sample_rate_hz())));
     const RateGroup* g = r.group_of("velocity");
     if (g && g->duration_s() < 1.0)
-      throw InputError(fmt::format("{}: {:.3f} s of data; identification needs at least 1 s", path, g->duration_s()));
+      throw InputError(fmt::format("{}: {:.3f} s of data; identification needs at least 1 s", path,
+                                   g->duration_s()));
     recordings.push_back(std::move(r));
   }
   const IdentificationResult result = identify_parameters(model, recordings, options);
@@ -67,8 +73,12 @@ void run_identify(const IdentifyOptions& o) {
     fmt::print("  {:<38} {:>14.7g} {:>12}  {}{}\n", e.name, e.value,
                e.fixed ? "fixed" : fmt::format("{:.3g}", e.standard_error), e.unit,
                e.flags.empty() ? "" : "   <- " + e.flags.front());
-    params[e.name] = {{"value", e.value}, {"stderr", e.fixed ? nlohmann::json(nullptr) : nlohmann::json(e.standard_error)},
-                      {"unit", e.unit}, {"fixed", e.fixed}, {"flags", e.flags}};
+    params[e.name] = {
+        {"value", e.value},
+        {"stderr", e.fixed ? nlohmann::json(nullptr) : nlohmann::json(e.standard_error)},
+        {"unit", e.unit},
+        {"fixed", e.fixed},
+        {"flags", e.flags}};
   }
   for (const std::string& w : result.warnings) fmt::print("  note: {}\n", w);
   nlohmann::json fit = nlohmann::json::object();
@@ -86,8 +96,9 @@ void run_identify(const IdentifyOptions& o) {
                         {"fit_percent", fit},
                         {"warnings", result.warnings}});
   if (!s.converged)
-    throw InputError(fmt::format("identification did not converge ({}); the best point so far is above{}", s.message,
-                                 o.json.empty() ? "" : " and in " + o.json));
+    throw InputError(
+        fmt::format("identification did not converge ({}); the best point so far is above{}",
+                    s.message, o.json.empty() ? "" : " and in " + o.json));
   save_model(result.model, o.out);
   fmt::print("identified model written to {}\n", o.out);
 }
@@ -96,19 +107,28 @@ void run_identify(const IdentifyOptions& o) {
 
 void add_identify(CLI::App& app) {
   static IdentifyOptions o;
-  auto* cmd = app.add_subcommand("identify", "identify the model's parameters from recordings (Ipopt, NLopt)");
-  cmd->add_option("--data", o.data, "recording CSV with velocity, current, load (+ position, temperatures); repeatable")
+  auto* cmd = app.add_subcommand("identify",
+                                 "identify the model's parameters from recordings (Ipopt, NLopt)");
+  cmd->add_option(
+         "--data", o.data,
+         "recording CSV with velocity, current, load (+ position, temperatures); repeatable")
       ->required();
   cmd->add_option("--model", o.model, "starting model TOML or 'base' (default)");
   cmd->add_option("--add", o.add, "add a catalog effect before fitting (repeatable)");
-  cmd->add_option("--fix", o.fix, "hold a parameter, optionally at a value: NAME or NAME=VALUE (repeatable)");
+  cmd->add_option("--fix", o.fix,
+                  "hold a parameter, optionally at a value: NAME or NAME=VALUE (repeatable)");
   cmd->add_option("--out", o.out, "identified model TOML")->required();
-  cmd->add_option("--json", o.json, "result JSON: converged, iterations, parameters (value, stderr, unit), fit_percent");
+  cmd->add_option(
+      "--json", o.json,
+      "result JSON: converged, iterations, parameters (value, stderr, unit), fit_percent");
   cmd->add_flag("--global", o.global, "NLopt global search over the bounds before Ipopt");
   cmd->add_option("--hessian", o.hessian, "gauss-newton (default) or lbfgs");
-  cmd->add_option("--derivatives", o.derivatives, "exact (default, automatic differentiation) or fd");
-  cmd->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 200)")->check(CLI::PositiveNumber);
-  cmd->add_option("--seconds", o.seconds, "use only the first S seconds of each recording")->check(CLI::PositiveNumber);
+  cmd->add_option("--derivatives", o.derivatives,
+                  "exact (default, automatic differentiation) or fd");
+  cmd->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 200)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seconds", o.seconds, "use only the first S seconds of each recording")
+      ->check(CLI::PositiveNumber);
   cmd->callback([]() { run_identify(o); });
 }
 

@@ -17,7 +17,8 @@ double noise_sigma(const std::vector<double>& y) {
   if (y.size() < 5) return 1.0;
   std::vector<double> d;
   d.reserve(y.size());
-  for (std::size_t k = 1; k + 1 < y.size(); ++k) d.push_back(std::abs(y[k + 1] - 2.0 * y[k] + y[k - 1]));
+  for (std::size_t k = 1; k + 1 < y.size(); ++k)
+    d.push_back(std::abs(y[k + 1] - 2.0 * y[k] + y[k - 1]));
   std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
   return std::max(1.4826 * d[d.size() / 2] / std::sqrt(6.0), 1e-12);
 }
@@ -32,9 +33,10 @@ Series series_of(const Recording& rec, std::size_t index) {
   const RateGroup* g = rec.group_of("velocity");
   for (const char* c : {"velocity", "current", "load"})
     if (!g || !g->has(c))
-      throw InputError(fmt::format("recording {}: identification needs channel '{}' (with velocity, current, load "
-                                   "in one rate group)",
-                                   index + 1, c));
+      throw InputError(fmt::format(
+          "recording {}: identification needs channel '{}' (with velocity, current, load "
+          "in one rate group)",
+          index + 1, c));
   Series s;
   s.h = 1.0 / g->sample_rate_hz();
   s.w = g->channel("velocity").samples;
@@ -58,9 +60,10 @@ class EmaOutputError : public LeastSquaresProblem {
       : model_(model), data_(std::move(data)), free_(std::move(free)), options_(o) {
     for (const Series& s : data_) {
       // One-step prediction from a measured speed carries that speed's noise too, and the current's
-      // noise integrated over the step: sigma_e^2 = 2 sigma_w^2 + (h K_t sigma_i / J)^2 at the start
-      // model (fixed weights: parameter-dependent ones would bias a plain least-squares fit).
-      const double kt = model.parameter("torque_constant_Nm_A"), J = model.parameter("inertia_kg_m2");
+      // noise integrated over the step: sigma_e^2 = 2 sigma_w^2 + (h K_t sigma_i / J)^2 at the
+      // start model (fixed weights: parameter-dependent ones would bias a plain least-squares fit).
+      const double kt = model.parameter("torque_constant_Nm_A"),
+                   J = model.parameter("inertia_kg_m2");
       const double sw = noise_sigma(s.w), si = noise_sigma(s.i);
       const bool one_step = segment_length(s) == 2;
       sigma_w_.push_back(one_step ? std::sqrt(2.0 * sw * sw + std::pow(s.h * kt * si / J, 2)) : sw);
@@ -70,9 +73,13 @@ class EmaOutputError : public LeastSquaresProblem {
     }
     residual_count_ = count_rows();
   }
-  int parameter_count() const override { return static_cast<int>(free_.size() + 2 * thermal_count()); }
+  int parameter_count() const override {
+    return static_cast<int>(free_.size() + 2 * thermal_count());
+  }
   int residual_count() const override { return residual_count_; }
-  bool residuals(const Eigen::VectorXd& q, Eigen::VectorXd& r) const override { return evaluate(q, r, nullptr); }
+  bool residuals(const Eigen::VectorXd& q, Eigen::VectorXd& r) const override {
+    return evaluate(q, r, nullptr);
+  }
   bool jacobian(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
     return evaluate(q, r, &J);
   }
@@ -82,18 +89,22 @@ class EmaOutputError : public LeastSquaresProblem {
   double sigma_tw(std::size_t k) const { return sigma_tw_[k]; }
   double sigma_tn(std::size_t k) const { return sigma_tn_[k]; }
   std::size_t thermal_count() const {
-    return static_cast<std::size_t>(std::count_if(data_.begin(), data_.end(), [](const Series& s) { return s.has_thermal; }));
+    return static_cast<std::size_t>(
+        std::count_if(data_.begin(), data_.end(), [](const Series& s) { return s.has_thermal; }));
   }
   /// Simulated outputs at the identified point, for fit figures: per recording, per channel.
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> predictions(const Eigen::VectorXd& q) const;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> predictions(
+      const Eigen::VectorXd& q) const;
 
  private:
   // Samples per shooting segment: 2 is one-step-ahead prediction from the measured state.
   std::size_t segment_length(const Series& s) const {
-    return std::max<std::size_t>(2, static_cast<std::size_t>(std::llround(options_.segment_s / s.h)) + 1);
+    return std::max<std::size_t>(
+        2, static_cast<std::size_t>(std::llround(options_.segment_s / s.h)) + 1);
   }
   std::size_t block_length(const Series& s) const {
-    return std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(options_.thermal_step_s / s.h)));
+    return std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::llround(options_.thermal_step_s / s.h)));
   }
   int count_rows() const {
     int rows = 0;
@@ -116,25 +127,30 @@ class EmaOutputError : public LeastSquaresProblem {
 };
 
 // Model parameter vector as Duals: free ones seeded with their direction (when with_free).
-std::vector<Dual> dual_parameters(const EmaModel& m, const Eigen::VectorXd& q, const std::vector<int>& free, int nd,
-                                  bool with_free) {
+std::vector<Dual> dual_parameters(const EmaModel& m, const Eigen::VectorXd& q,
+                                  const std::vector<int>& free, int nd, bool with_free) {
   std::vector<double> values = m.parameters().values();
-  for (std::size_t j = 0; j < free.size(); ++j) values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
+  for (std::size_t j = 0; j < free.size(); ++j)
+    values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
   std::vector<Dual> p;
   for (double v : values) p.emplace_back(v, DualVector::Zero(nd));
   if (with_free)
-    for (std::size_t j = 0; j < free.size(); ++j) p[static_cast<std::size_t>(free[j])].derivatives()[static_cast<Eigen::Index>(j)] = 1.0;
+    for (std::size_t j = 0; j < free.size(); ++j)
+      p[static_cast<std::size_t>(free[j])].derivatives()[static_cast<Eigen::Index>(j)] = 1.0;
   return p;
 }
 
-bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const {
+bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
+                              Eigen::MatrixXd* J) const {
   const int nf = static_cast<int>(free_.size());
   const int np = parameter_count();
   // Directions: the free parameters and initial temperatures (only with a Jacobian), then the two
   // per-segment nuisances (initial angle and speed corrections).
   const int n_main = J ? np : 0;
   const int nd_mech = n_main + 2;
-  if (nd_mech > kMaxDualDirections) throw InputError(fmt::format("identification: {} free parameters exceed {}", np, kMaxDualDirections - 2));
+  if (nd_mech > kMaxDualDirections)
+    throw InputError(
+        fmt::format("identification: {} free parameters exceed {}", np, kMaxDualDirections - 2));
   r.resize(residual_count_);
   if (J) J->setZero(residual_count_, np);
   const std::vector<Dual> pm = dual_parameters(model_, q, free_, nd_mech, J != nullptr);
@@ -148,7 +164,8 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eige
     const int rows_per_step = s.has_x ? 2 : 1;
     Eigen::MatrixXd seg_d((L - 1) * rows_per_step, nd_mech);
     Eigen::VectorXd seg_r((L - 1) * rows_per_step);
-    auto f = [&](const Dual& theta, const Dual& omega, double i, double force, Dual& d_theta, Dual& d_omega) {
+    auto f = [&](const Dual& theta, const Dual& omega, double i, double force, Dual& d_theta,
+                 Dual& d_omega) {
       const auto rr = model_.rates<Dual>(pm, EmaState<Dual>{theta, omega, Dual(ta), Dual(ta)},
                                          EmaInputs<Dual>{Dual(i), Dual(force)});
       d_theta = rr.derivative.theta;
@@ -162,10 +179,15 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eige
       for (std::size_t j = 1; j < L; ++j) {
         const std::size_t k = k0 + j - 1;
         const double i0 = s.i[k], i1 = s.i[k + 1], f0 = s.f[k], f1 = s.f[k + 1];
+        // Mid-step inputs by cubic (Catmull-Rom) interpolation: the current moves within a sample
+        // (1 kHz loop) and a straight line between samples would bias the inertia.
+        const std::size_t km = k > 0 ? k - 1 : k, kp = std::min(k + 2, s.i.size() - 1);
+        const double im = (-s.i[km] + 9.0 * i0 + 9.0 * i1 - s.i[kp]) / 16.0;
+        const double fm = (-s.f[km] + 9.0 * f0 + 9.0 * f1 - s.f[kp]) / 16.0;
         Dual a1, b1, a2, b2, a3, b3, a4, b4;
         f(theta, omega, i0, f0, a1, b1);
-        f(theta + 0.5 * h * a1, omega + 0.5 * h * b1, 0.5 * (i0 + i1), 0.5 * (f0 + f1), a2, b2);
-        f(theta + 0.5 * h * a2, omega + 0.5 * h * b2, 0.5 * (i0 + i1), 0.5 * (f0 + f1), a3, b3);
+        f(theta + 0.5 * h * a1, omega + 0.5 * h * b1, im, fm, a2, b2);
+        f(theta + 0.5 * h * a2, omega + 0.5 * h * b2, im, fm, a3, b3);
         f(theta + h * a3, omega + h * b3, i1, f1, a4, b4);
         theta = theta + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
         omega = omega + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
@@ -212,8 +234,9 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eige
       Dual heat(0.0, DualVector::Zero(nd));
       double i2 = 0.0, mean_tw = 0.0, mean_tn = 0.0;
       for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
-        const auto rr = model_.rates<Dual>(pt, EmaState<Dual>{Dual(0.0), Dual(s.w[k]), Dual(ta), Dual(ta)},
-                                           EmaInputs<Dual>{Dual(0.0), Dual(s.f[k])});
+        const auto rr =
+            model_.rates<Dual>(pt, EmaState<Dual>{Dual(0.0), Dual(s.w[k]), Dual(ta), Dual(ta)},
+                               EmaInputs<Dual>{Dual(0.0), Dual(s.f[k])});
         heat += rr.power.screw_loss + rr.power.friction_loss;
         i2 += s.i[k] * s.i[k];
         mean_tw += s.tw[k];
@@ -253,8 +276,8 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eige
   return r.allFinite() && (!J || J->allFinite());
 }
 
-std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> EmaOutputError::predictions(
-    const Eigen::VectorXd& q) const {
+std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>
+EmaOutputError::predictions(const Eigen::VectorXd& q) const {
   // Measured and modelled values, concatenated over recordings: undo the weights of the residuals
   // (projected mechanics: the re-anchored segment predictions).
   Eigen::VectorXd r;
@@ -294,27 +317,32 @@ double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat
   for (double v : y) mean += v;
   mean /= static_cast<double>(y.size());
   double e = 0, d = 0;
-  for (std::size_t k = 0; k < y.size(); ++k) e += (y[k] - yhat[k]) * (y[k] - yhat[k]), d += (y[k] - mean) * (y[k] - mean);
+  for (std::size_t k = 0; k < y.size(); ++k)
+    e += (y[k] - yhat[k]) * (y[k] - yhat[k]), d += (y[k] - mean) * (y[k] - mean);
   return d > 0 ? 100.0 * (1.0 - std::sqrt(e / d)) : NAN;
 }
 
 }  // namespace
 
-IdentificationResult identify_parameters(const EmaModel& start, const std::vector<Recording>& recordings,
-                                         const IdentificationOptions& options) {
-  if (recordings.empty()) throw InputError("identification needs at least one recording");
-  std::vector<Series> data;
-  for (std::size_t k = 0; k < recordings.size(); ++k) data.push_back(series_of(recordings[k], k));
-  const bool thermal = std::all_of(data.begin(), data.end(), [](const Series& s) { return s.has_thermal; });
-  const bool kinematic = std::any_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
+namespace {
 
-  IdentificationResult result;
-  result.model = start;
+// Which parameters are fitted: all but the fixed ones, those the recordings cannot inform (no
+// temperatures, no position) and shape parameters; with a warning for each held automatically.
+std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series>& data,
+                                 const IdentificationOptions& options,
+                                 std::vector<std::string>& warnings) {
+  const bool thermal =
+      std::all_of(data.begin(), data.end(), [](const Series& s) { return s.has_thermal; });
+  const bool kinematic =
+      std::any_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
   const ParameterSet& ps = start.parameters();
   std::vector<int> free;
-  static const std::vector<std::string> kThermalOnly{"winding_resistance_ohm", "winding_heat_capacity_J_K",
-                                                     "winding_thermal_resistance_K_W", "nut_heat_capacity_J_K",
-                                                     "nut_thermal_resistance_K_W", "ambient_temperature_K",
+  static const std::vector<std::string> kThermalOnly{"winding_resistance_ohm",
+                                                     "winding_heat_capacity_J_K",
+                                                     "winding_thermal_resistance_K_W",
+                                                     "nut_heat_capacity_J_K",
+                                                     "nut_thermal_resistance_K_W",
+                                                     "ambient_temperature_K",
                                                      "winding_temperature_coefficient_1_K",
                                                      "winding_nut_thermal_resistance_K_W"};
   for (const std::string& name : options.fixed) ps.index(name);  // unknown names fail here
@@ -323,28 +351,47 @@ IdentificationResult identify_parameters(const EmaModel& start, const std::vecto
     bool fix = std::count(options.fixed.begin(), options.fixed.end(), name) > 0;
     const bool thermal_only = std::count(kThermalOnly.begin(), kThermalOnly.end(), name) > 0;
     if (!thermal && thermal_only && !fix) {
-      result.warnings.push_back(fmt::format("{} held fixed: the recording has no temperature channels", name));
+      warnings.push_back(
+          fmt::format("{} held fixed: the recording has no temperature channels", name));
       fix = true;
     }
     if (!kinematic && name == "screw_lead_m" && !fix) {
-      result.warnings.push_back("screw_lead_m held fixed: the recording has no position channel");
+      warnings.push_back("screw_lead_m held fixed: the recording has no position channel");
       fix = true;
     }
-    if (name == "backlash_m" || name == "cogging_periods_per_rev" || name == "spall_events_per_rev") {
-      if (!fix) result.warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));
+    if (name == "backlash_m" || name == "cogging_periods_per_rev" ||
+        name == "spall_events_per_rev") {
+      if (!fix)
+        warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));
       fix = true;
     }
     if (!fix) free.push_back(static_cast<int>(j));
   }
-  EmaOutputError problem(start, data, free, options);
-  const int np = problem.parameter_count();
-  Eigen::VectorXd q0(np), lo(np), hi(np);
+  return free;
+}
+
+std::vector<Series> series_of(const std::vector<Recording>& recordings) {
+  if (recordings.empty()) throw InputError("identification needs at least one recording");
+  std::vector<Series> data;
+  for (std::size_t k = 0; k < recordings.size(); ++k) data.push_back(series_of(recordings[k], k));
+  return data;
+}
+
+// The start vector and bounds: free parameters, then each thermal recording's initial temperatures.
+void start_and_bounds(const EmaModel& start, const std::vector<Series>& data,
+                      const std::vector<int>& free, Eigen::VectorXd& q0, Eigen::VectorXd& lo,
+                      Eigen::VectorXd& hi, std::vector<std::string>& names) {
+  const ParameterSet& ps = start.parameters();
+  const auto thermal =
+      std::count_if(data.begin(), data.end(), [](const Series& s) { return s.has_thermal; });
+  const auto np = static_cast<Eigen::Index>(free.size() + 2 * static_cast<std::size_t>(thermal));
+  q0.resize(np), lo.resize(np), hi.resize(np);
   for (std::size_t j = 0; j < free.size(); ++j) {
     const Parameter& p = ps.all()[static_cast<std::size_t>(free[j])];
     q0[static_cast<Eigen::Index>(j)] = p.value;
     lo[static_cast<Eigen::Index>(j)] = p.min;
     hi[static_cast<Eigen::Index>(j)] = p.max;
-    result.free_names.push_back(p.name);
+    names.push_back(p.name);
   }
   std::size_t t = 0;
   for (std::size_t k = 0; k < data.size(); ++k) {
@@ -354,9 +401,40 @@ IdentificationResult identify_parameters(const EmaModel& start, const std::vecto
     q0[at + 1] = data[k].tn.front();
     lo[at] = lo[at + 1] = 200.0;
     hi[at] = hi[at + 1] = 400.0;
-    result.free_names.push_back(fmt::format("initial_winding_temperature_K[{}]", k + 1));
-    result.free_names.push_back(fmt::format("initial_nut_temperature_K[{}]", k + 1));
+    names.push_back(fmt::format("initial_winding_temperature_K[{}]", k + 1));
+    names.push_back(fmt::format("initial_nut_temperature_K[{}]", k + 1));
   }
+}
+
+}  // namespace
+
+DerivativeCheck check_identification_derivatives(const EmaModel& start,
+                                                 const std::vector<Recording>& recordings,
+                                                 const IdentificationOptions& options) {
+  const std::vector<Series> data = series_of(recordings);
+  std::vector<std::string> warnings, names;
+  const std::vector<int> free = free_parameters(start, data, options, warnings);
+  const EmaOutputError problem(start, data, free, options);
+  Eigen::VectorXd q0, lo, hi, r1, r2;
+  start_and_bounds(start, data, free, q0, lo, hi, names);
+  Eigen::MatrixXd Ja, Jf;
+  problem.jacobian(q0, r1, Ja);
+  problem.finite_difference_jacobian(q0, r2, Jf);
+  return {(Ja - Jf).cwiseAbs().maxCoeff(), Jf.cwiseAbs().maxCoeff(), static_cast<int>(Ja.rows()),
+          static_cast<int>(Ja.cols())};
+}
+
+IdentificationResult identify_parameters(const EmaModel& start,
+                                         const std::vector<Recording>& recordings,
+                                         const IdentificationOptions& options) {
+  const std::vector<Series> data = series_of(recordings);
+  IdentificationResult result;
+  result.model = start;
+  const ParameterSet& ps = start.parameters();
+  const std::vector<int> free = free_parameters(start, data, options, result.warnings);
+  EmaOutputError problem(start, data, free, options);
+  Eigen::VectorXd q0, lo, hi;
+  start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
   result.summary = solve_least_squares(problem, q0, lo, hi, options.solver);
   const LeastSquaresSummary& s = result.summary;
 
@@ -371,19 +449,23 @@ IdentificationResult identify_parameters(const EmaModel& start, const std::vecto
       e.standard_error = s.standard_errors.size() ? s.standard_errors[f] : NAN;
       e.fixed = false;
       const double range = p.max - p.min;
-      if (e.value - p.min < options.bound_tolerance * range || p.max - e.value < options.bound_tolerance * range)
-        e.flags.push_back(fmt::format("at its bound ({} in [{}, {}]): the optimum lies outside, or the data do not pull "
-                                      "it inward",
-                                      e.value, p.min, p.max));
+      if (e.value - p.min < options.bound_tolerance * range ||
+          p.max - e.value < options.bound_tolerance * range)
+        e.flags.push_back(fmt::format(
+            "at its bound ({} in [{}, {}]): the optimum lies outside, or the data do not pull "
+            "it inward",
+            e.value, p.min, p.max));
       if (!(e.standard_error <= options.max_relative_stderr * std::abs(e.value)))
-        e.flags.push_back(fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value", e.standard_error,
-                                      100.0 * e.standard_error / std::abs(e.value)));
+        e.flags.push_back(
+            fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value",
+                        e.standard_error, 100.0 * e.standard_error / std::abs(e.value)));
       for (std::size_t g = 0; g < free.size(); ++g)
         if (static_cast<Eigen::Index>(g) != f && s.correlation.size() &&
             std::abs(s.correlation(f, static_cast<Eigen::Index>(g))) > options.max_correlation)
-          e.flags.push_back(fmt::format("correlated with {} (rho = {:+.4f}): this recording cannot separate them",
-                                        ps.all()[static_cast<std::size_t>(free[g])].name,
-                                        s.correlation(f, static_cast<Eigen::Index>(g))));
+          e.flags.push_back(
+              fmt::format("correlated with {} (rho = {:+.4f}): this recording cannot separate them",
+                          ps.all()[static_cast<std::size_t>(free[g])].name,
+                          s.correlation(f, static_cast<Eigen::Index>(g))));
       result.model.parameters().set_value(p.name, std::clamp(e.value, p.min, p.max));
     }
     result.parameters.push_back(e);
@@ -392,17 +474,30 @@ IdentificationResult identify_parameters(const EmaModel& start, const std::vecto
   if (s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
       s.jtj_eigenvalues[0] < 1e-8 * s.jtj_eigenvalues.maxCoeff()) {
     const Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
-    std::vector<std::pair<double, int>> parts;
-    for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(free.size()); ++j) parts.emplace_back(-std::abs(v[j]), static_cast<int>(j));
-    std::sort(parts.begin(), parts.end());
-    if (parts.size() >= 2) {
-      const int a = parts[0].second, b = parts[1].second;
-      const bool same = v[a] * v[b] > 0;
-      result.warnings.push_back(fmt::format(
-          "{} and {} only enter together here (as their {}): the data cannot tell them apart; fix one from the "
-          "datasheet or record more excitation",
-          result.free_names[static_cast<std::size_t>(a)], result.free_names[static_cast<std::size_t>(b)],
-          same ? "ratio" : "product"));
+    const double largest = v.cwiseAbs().maxCoeff();
+    std::vector<std::string> up, down;
+    for (Eigen::Index j = 0; j < v.size(); ++j)
+      if (std::abs(v[j]) > 0.2 * largest)
+        (v[j] > 0 ? up : down).push_back(result.free_names[static_cast<std::size_t>(j)]);
+    const std::string advice = "fix one from the datasheet or record more excitation";
+    if (up.size() + down.size() == 1) {
+      result.warnings.push_back(fmt::format("{} is not determined by this recording: {}",
+                                            up.empty() ? down[0] : up[0], advice));
+    } else if (up.size() == 2 || down.size() == 2) {
+      const auto& pair = up.size() == 2 ? up : down;
+      result.warnings.push_back(
+          fmt::format("{} and {} only enter together here (as their ratio): the data cannot tell "
+                      "them apart; {}",
+                      pair[0], pair[1], advice));
+    } else if (up.size() == 1 && down.size() == 1) {
+      result.warnings.push_back(
+          fmt::format("{} and {} trade off against each other here (one up, the other down, the "
+                      "fit unchanged): {}",
+                      up[0], down[0], advice));
+    } else {
+      result.warnings.push_back(
+          fmt::format("{} rising against {} falling leaves the fit unchanged: {}",
+                      fmt::join(up, ", "), fmt::join(down, ", "), advice));
     }
   }
   const auto pred = problem.predictions(s.parameters);

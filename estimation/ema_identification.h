@@ -41,7 +41,7 @@ struct IdentificationOptions {
   /// Mechanical shooting segment [s]; 0 (default): one-step-ahead prediction from each measured
   /// state (see above); longer segments use variable projection of their initial state.
   double segment_s = 0.0;
-  double thermal_step_s = 0.1;            ///< step (and averaging block) of the thermal model
+  double thermal_step_s = 0.1;  ///< step (and averaging block) of the thermal model
   /// Parameters held at their values (`--fix NAME=VALUE` sets the value first).
   std::vector<std::string> fixed;
   /// Flags: relative standard error above this, |correlation| above max_correlation, or within
@@ -69,9 +69,20 @@ struct IdentificationResult {
   bool converged() const { return summary.converged; }
 };
 
+/// The derivative check: the exact (automatic-differentiation) Jacobian of the identification's
+/// weighted residuals against central finite differences, at the start model's free parameters.
+struct DerivativeCheck {
+  double max_abs_difference = 0, max_abs_entry = 0;
+  int rows = 0, columns = 0;
+};
+DerivativeCheck check_identification_derivatives(const EmaModel& start,
+                                                 const std::vector<Recording>& recordings,
+                                                 const IdentificationOptions& options = {});
+
 /// Identifies the free parameters of `start` from one or more recordings (shared parameters,
 /// per-recording initial temperatures). InputError naming the channel a recording lacks.
-IdentificationResult identify_parameters(const EmaModel& start, const std::vector<Recording>& recordings,
+IdentificationResult identify_parameters(const EmaModel& start,
+                                         const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options = {});
 
 }  // namespace emadiag

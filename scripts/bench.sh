@@ -7,6 +7,7 @@ bash "$here/scripts/build.sh"
 "$here/build/tests/bench/bench_simulator"
 "$here/build/tests/bench/bench_observers"
 "$here/build/tests/bench/observer_bank_table" --table
+"$here/build/tests/bench/bench_identification" "$(mktemp -d)"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 echo "emadiag simulate --scenario faults --threads 2 (CSV written to $out):"

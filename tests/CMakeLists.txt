@@ -14,6 +14,7 @@ add_executable(emadiag_tests
   test_observer_bank.cpp
   test_ema_ekf.cpp
   test_least_squares.cpp
+  test_identification.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE

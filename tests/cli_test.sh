@@ -61,5 +61,18 @@ expect_in "$dir/err" "accel_x, accel_y, accel_z, accel_nut, accel_common disable
 expect_status 1 "residuals with a calibration longer than the data" "$emadiag" residuals --data "$dir/res/sine-spring-low-tc_bias.3k.csv" --out "$dir/res/r4.csv" --calibration-s 100
 [ ! -e "$dir/res/r4.csv" ] && echo "ok: no residual CSV on failure" || { echo "FAIL: CSV written on failure"; failures=$((failures + 1)); }
 
+expect_status 0 "simulate for identification" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 4 --out "$dir/id"
+expect_status 0 "identify" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --model base --fix winding_resistance_ohm --out "$dir/id/m.toml" --json "$dir/id/m.json"
+expect_in "$dir/id/m.json" '"torque_constant_Nm_A"' "identify JSON has the parameters"
+expect_in "$dir/id/m.json" '"fit_percent"' "identify JSON has the fits"
+expect_status 0 "the identified model reads back" "$emadiag" model check "$dir/id/m.toml"
+expect_status 1 "identify stopped at the iteration limit" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --max-iterations 1 --out "$dir/id/never.toml" --json "$dir/id/fail.json"
+expect_in "$dir/err" "did not converge" "non-convergence is said"
+expect_in "$dir/id/fail.json" '"converged": false' "failure JSON says so"
+[ ! -e "$dir/id/never.toml" ] && echo "ok: no model written on failure" || { echo "FAIL: model written on failure"; failures=$((failures + 1)); }
+expect_status 1 "identify with an unknown fixed parameter" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix warp_factor=3 --out "$dir/id/x.toml"
+expect_in "$dir/err" "unknown parameter 'warp_factor'" "unknown parameter named"
+expect_status 1 "identify --add twice" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --add spall --add spall --out "$dir/id/x.toml"
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

@@ -196,3 +196,64 @@ TEST(NistStrd, BoxBOD) {
 
 }  // namespace
 }  // namespace emadiag
+
+namespace emadiag {
+namespace {
+
+// A fit whose model cannot be evaluated beyond p = 2 while the data pull towards 3.
+class BrokenBeyondTwo : public LeastSquaresProblem {
+ public:
+  int parameter_count() const override { return 1; }
+  int residual_count() const override { return 3; }
+  bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const override {
+    if (p[0] > 2.0) return false;
+    r = Eigen::Vector3d(p[0] - 3.0, 0.5 * (p[0] - 3.0), 0.1);
+    return true;
+  }
+};
+
+TEST(LeastSquaresFailures, IterationLimitEndsWithTheBestPointAndSaysSo) {
+  const NistProblem p = read_nist("Misra1a");
+  const NistRegression problem(
+      p, [](const std::vector<Ad>& b, double x) -> Ad { return b[0] * (1.0 - exp(-b[1] * x)); });
+  LeastSquaresOptions o;
+  o.max_iterations = 2;
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(2, -1e20),
+                        hi = Eigen::VectorXd::Constant(2, 1e20);
+  const LeastSquaresSummary s =
+      solve_least_squares(problem, p.starts.row(0).transpose(), lo, hi, o);
+  EXPECT_FALSE(s.converged);
+  EXPECT_NE(s.message.find("iteration limit"), std::string::npos) << s.message;
+  EXPECT_LE(s.final_cost, s.initial_cost);
+  EXPECT_EQ(s.parameters.size(), 2);
+}
+
+TEST(LeastSquaresFailures, NonFiniteModelNeverCrashes) {
+  const BrokenBeyondTwo problem;
+  const LeastSquaresSummary s =
+      solve_least_squares(problem, Eigen::VectorXd::Constant(1, 0.0),
+                          Eigen::VectorXd::Constant(1, -10.0), Eigen::VectorXd::Constant(1, 10.0));
+  std::printf("broken model: %s, best p = %.6f\n", s.message.c_str(), s.parameters[0]);
+  EXPECT_FALSE(s.message.empty());
+  EXPECT_LE(s.parameters[0], 2.0);  // the best point is one the model could evaluate
+  EXPECT_LT(s.final_cost, s.initial_cost);
+  const LeastSquaresSummary bad_start =
+      solve_least_squares(problem, Eigen::VectorXd::Constant(1, 5.0),
+                          Eigen::VectorXd::Constant(1, -10.0), Eigen::VectorXd::Constant(1, 10.0));
+  EXPECT_FALSE(bad_start.converged);
+  EXPECT_NE(bad_start.message.find("non-finite"), std::string::npos) << bad_start.message;
+}
+
+TEST(LeastSquaresFailures, InfeasibleBoundsAreReported) {
+  const BrokenBeyondTwo problem;
+  const LeastSquaresSummary s =
+      solve_least_squares(problem, Eigen::VectorXd::Constant(1, 0.0),
+                          Eigen::VectorXd::Constant(1, 1.0), Eigen::VectorXd::Constant(1, -1.0));
+  EXPECT_FALSE(s.converged);
+  EXPECT_EQ(s.status, "Infeasible_Bounds");
+  EXPECT_NE(s.message.find("lower bound 1 above its upper bound -1"), std::string::npos)
+      << s.message;
+}
+
+}  // namespace
+}  // namespace emadiag

@@ -11,15 +11,15 @@ namespace {
 
 // Flops of one predict + update of KalmanFilter<N, P> (multiply and add counted apart).
 constexpr double kalman_flops(double n, double p) {
-  const double predict = 2 * n * n + 4 * n * n * n + n * n;  // F x; F P F'; + Q
-  const double update = 2 * p * n                            // e = y - H x
+  const double predict = 2 * n * n + 4 * n * n * n + n * n;      // F x; F P F'; + Q
+  const double update = 2 * p * n                                // e = y - H x
                         + 2 * p * n * n + 2 * p * p * n + p * p  // S = H P H' + R
                         + p * p * p / 3                          // Cholesky of S
                         + 2 * p * p * n                          // K from two triangular solves
                         + 2 * n * p                              // x += K e
                         + 2 * n * n * p + n                      // I - K H
                         + 4 * n * n * n + 2 * n * p * p + 2 * n * n * p + n * n  // Joseph form
-                        + 2 * p * p + 2 * p;                     // NIS
+                        + 2 * p * p + 2 * p;                                     // NIS
   return predict + update;
 }
 
@@ -40,7 +40,8 @@ void BM_KalmanStep(benchmark::State& state) {
     y[0] = -y[0];
   }
   state.counters["flops"] = kalman_flops(N, P);
-  state.counters["flop_rate"] = benchmark::Counter(kalman_flops(N, P) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["flop_rate"] =
+      benchmark::Counter(kalman_flops(N, P) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_KalmanStep<2, 1>);
 BENCHMARK(BM_KalmanStep<4, 2>);
@@ -49,7 +50,8 @@ BENCHMARK(BM_KalmanStep<6, 3>);
 // Scalar multiply-add throughput (x = x m + c; 2 flops): 8 independent chains, enough to hide the
 // latency, compiled for the baseline x86-64 target the project builds for (no FMA instruction, so
 // a multiply and an add). The KF goal compares its step with flops / this rate.
-__attribute__((optimize("no-tree-vectorize", "no-tree-slp-vectorize"))) void scalar_chains(double* a) {
+__attribute__((optimize("no-tree-vectorize", "no-tree-slp-vectorize"))) void scalar_chains(
+    double* a) {
   const double m = 0.999999, c = 1e-7;
   for (int k = 0; k < 1000; ++k)
     for (int j = 0; j < 8; ++j) a[j] = a[j] * m + c;
@@ -61,7 +63,8 @@ void BM_ScalarFma(benchmark::State& state) {
     scalar_chains(a);
     benchmark::DoNotOptimize(a);
   }
-  state.counters["flop_rate"] = benchmark::Counter(2.0 * 8000 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["flop_rate"] =
+      benchmark::Counter(2.0 * 8000 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ScalarFma);
 
@@ -77,7 +80,8 @@ void BM_ObserverBank(benchmark::State& state) {
   std::vector<RateGroupLayout> layouts;
   for (std::size_t g = 0; g < (with_fast ? 2u : 1u); ++g) {
     RateGroupLayout l{"", recording.groups[g].sample_rate_hz(), {}, {}};
-    for (const Channel& c : recording.groups[g].channels()) l.names.push_back(c.name), l.si_units.push_back(c.unit);
+    for (const Channel& c : recording.groups[g].channels())
+      l.names.push_back(c.name), l.si_units.push_back(c.unit);
     layouts.push_back(l);
   }
   const EmaModel model;
@@ -96,8 +100,10 @@ void BM_ObserverBank(benchmark::State& state) {
     benchmark::DoNotOptimize(bank.result().windows.size());
   }
   const double slow_samples = static_cast<double>(recording.groups[0].size());
-  state.counters["slow_samples_per_s"] = benchmark::Counter(slow_samples * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["x_real_time"] = benchmark::Counter(180.0 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["slow_samples_per_s"] =
+      benchmark::Counter(slow_samples * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["x_real_time"] =
+      benchmark::Counter(180.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ObserverBank)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

@@ -112,8 +112,11 @@ int main(int argc, char** argv) {
         exceed[row.r.residuals[k]] += std::abs(row.r.windows[w][k].mean) > threshold;
     }
   if (table) {
-    fmt::print("\nPer fault class (8 conditions each): first alarm of any residual after the onset, and the decision.\n\n");
-    fmt::print("| fault | decisions right | median delay [s] | max delay [s] |\n|---|---|---|---|\n");
+    fmt::print(
+        "\nPer fault class (8 conditions each): first alarm of any residual after the onset, and "
+        "the decision.\n\n");
+    fmt::print(
+        "| fault | decisions right | median delay [s] | max delay [s] |\n|---|---|---|---|\n");
     for (const char* fault : kFaultClasses) {
       if (std::string(fault) == "nominal") continue;
       std::vector<double> d;
@@ -122,9 +125,9 @@ int main(int argc, char** argv) {
         if (row.s.fault != fault) continue;
         ++n;
         const std::string expected = row.s.fault == "ball_jam" || row.s.fault == "spall" ? "screw"
-                                     : row.s.fault.rfind("tc_", 0) == 0             ? "temp_nut"
-                                     : row.s.fault == "accel_z_scaling"             ? "accel_z"
-                                                                                    : "accel_x";
+                                     : row.s.fault.rfind("tc_", 0) == 0 ? "temp_nut"
+                                     : row.s.fault == "accel_z_scaling" ? "accel_z"
+                                                                        : "accel_x";
         right += row.r.decision.points_to == expected;
         for (const auto& a : row.r.alarms)
           if (a.first_alarm_s > row.s.onset_s) {
@@ -133,18 +136,23 @@ int main(int argc, char** argv) {
           }
       }
       std::sort(d.begin(), d.end());
-      fmt::print("| {} | {}/{} | {} | {} |\n", fault, right, n, d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
+      fmt::print("| {} | {}/{} | {} | {} |\n", fault, right, n,
+                 d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
                  d.empty() ? "-" : fmt::format("{:.1f}", d.back()));
     }
-    fmt::print("\nPer residual, over the 56 runs ({} evaluated nominal windows, 40 s to the onset):\n\n", evaluated);
-    fmt::print("| residual | fault runs it alarmed in | median delay [s] | max delay [s] | false alarms | windows over the chi-square threshold |\n|---|---|---|---|---|---|\n");
+    fmt::print(
+        "\nPer residual, over the 56 runs ({} evaluated nominal windows, 40 s to the onset):\n\n",
+        evaluated);
+    fmt::print(
+        "| residual | fault runs it alarmed in | median delay [s] | max delay [s] | false alarms | "
+        "windows over the chi-square threshold |\n|---|---|---|---|---|---|\n");
     for (const auto& name : rows.front().r.residuals) {
       auto d = delays[name];
       std::sort(d.begin(), d.end());
       fmt::print("| {} | {} | {} | {} | {} | {} ({:.1e} per window) |\n", name, detections[name],
                  d.empty() ? "-" : fmt::format("{:.1f}", d[d.size() / 2]),
-                 d.empty() ? "-" : fmt::format("{:.1f}", d.back()), false_alarms[name], exceed[name],
-                 static_cast<double>(exceed[name]) / evaluated);
+                 d.empty() ? "-" : fmt::format("{:.1f}", d.back()), false_alarms[name],
+                 exceed[name], static_cast<double>(exceed[name]) / evaluated);
     }
   }
   if (false) {

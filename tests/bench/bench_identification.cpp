@@ -1,0 +1,80 @@
+// Identification figures (issue 4), printed as a table: the base model from 60 s of 3 kHz data,
+// exact derivatives vs finite differences, Gauss-Newton vs limited-memory Hessian. Writes the
+// mechanics problem's data to DIR/identification_peer.csv for
+// tests/bench/scipy_identification_peer.py.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <string>
+
+#include "datasets/scenarios.h"
+#include "estimation/ema_identification.h"
+#include "lib/io/recording_csv.h"
+
+using namespace emadiag;
+
+namespace {
+
+Recording simulate(double seconds, bool warm) {
+  Scenario s = parse_scenario("sine-spring-high-nominal");
+  s.duration_s = s.onset_s = seconds;
+  TestStandConfig c = scenario_config(s, 7);
+  c.warm_start = warm;
+  MemoryRecordingSink sink;
+  simulate_test_stand(c, sink);
+  Recording r = sink.recording();
+  r.groups.resize(1);
+  return r;
+}
+
+EmaModel perturbed(double factor) {
+  EmaModel m;
+  for (const char* n : {"torque_constant_Nm_A", "inertia_kg_m2", "viscous_friction_Nm_s_rad",
+                        "winding_heat_capacity_J_K", "winding_thermal_resistance_K_W",
+                        "nut_heat_capacity_J_K", "nut_thermal_resistance_K_W"})
+    m.parameters().set_value(n, m.parameter(n) * factor);
+  m.parameters().set_value("efficiency", 0.85);
+  return m;
+}
+
+void row(const char* what, const IdentificationResult& r) {
+  fmt::print("| {} | {} | {} | {:.6g} | {:.2f} |\n", what, r.summary.converged ? "yes" : "no",
+             r.summary.iterations, r.summary.final_cost, r.summary.seconds);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string dir = argc > 1 ? argv[1] : ".";
+  const bool long_run = argc <= 2 || std::string(argv[2]) != "--skip-60s";
+  fmt::print("| run | converged | iterations | final cost | seconds |\n|---|---|---|---|---|\n");
+  if (long_run) {
+    const Recording r = simulate(60.0, false);
+    IdentificationOptions o;
+    o.fixed = {"winding_resistance_ohm"};
+    row("base model, 60 s of 3 kHz (cold start), exact derivatives, Gauss-Newton",
+        identify_parameters(perturbed(1.2), {r}, o));
+  }
+  const Recording r = simulate(10.0, true);
+  const std::vector<std::string> mech{"screw_lead_m", "torque_constant_Nm_A", "inertia_kg_m2",
+                                      "efficiency", "viscous_friction_Nm_s_rad"};
+  const EmaModel start = perturbed(1.2);
+  IdentificationOptions o;
+  for (const Parameter& p : start.parameters().all())
+    if (std::find(mech.begin(), mech.end(), p.name) == mech.end()) o.fixed.push_back(p.name);
+  row("mechanics, 10 s, exact derivatives, Gauss-Newton", identify_parameters(start, {r}, o));
+  IdentificationOptions fd = o;
+  fd.solver.derivatives = Derivatives::kFiniteDifference;
+  row("mechanics, 10 s, finite differences, Gauss-Newton", identify_parameters(start, {r}, fd));
+  IdentificationOptions lbfgs = o;
+  lbfgs.solver.hessian = HessianApproximation::kLimitedMemory;
+  lbfgs.solver.max_iterations = 300;
+  row("mechanics, 10 s, exact derivatives, limited-memory Hessian",
+      identify_parameters(start, {r}, lbfgs));
+  IdentificationOptions global = o;
+  global.solver.global_start = true;
+  row("mechanics, 10 s, NLopt global start + Ipopt", identify_parameters(start, {r}, global));
+  // The peer's data: the same 10 s, SI.
+  write_rate_group_csv(dir + "/identification_peer.csv", r.groups[0], Metadata());
+  fmt::print("\npeer data written to {}/identification_peer.csv\n", dir);
+}

@@ -1,0 +1,193 @@
+// Identification of the EMA model: exact derivatives, recovery of known parameters from simulated
+// data, flags when the data cannot tell, failure paths, and units/rates from elsewhere.
+#include <gtest/gtest.h>
+
+#include "datasets/scenarios.h"
+#include "estimation/ema_identification.h"
+#include "lib/io/recording_csv.h"
+#include "lib/random.h"
+#include "test_helpers.h"
+
+namespace emadiag {
+namespace {
+
+const std::vector<std::string> kMechanics{"screw_lead_m", "torque_constant_Nm_A", "inertia_kg_m2",
+                                          "efficiency", "viscous_friction_Nm_s_rad"};
+
+Recording simulate(const std::string& scenario, double seconds,
+                   const std::vector<std::string>& truth_effects = {}, bool warm = true,
+                   std::uint64_t seed = 7) {
+  Scenario s = parse_scenario(scenario);
+  s.duration_s = seconds;
+  s.onset_s = seconds;
+  TestStandConfig c = scenario_config(s, seed, truth_effects);
+  c.warm_start = warm;
+  MemoryRecordingSink sink;
+  simulate_test_stand(c, sink);
+  Recording r = sink.recording();
+  r.groups.resize(1);  // identification uses the 3 kHz group
+  return r;
+}
+
+// Everything but `free` held fixed.
+IdentificationOptions fitting_only(const EmaModel& m, const std::vector<std::string>& free) {
+  IdentificationOptions o;
+  for (const Parameter& p : m.parameters().all())
+    if (std::find(free.begin(), free.end(), p.name) == free.end()) o.fixed.push_back(p.name);
+  return o;
+}
+
+TEST(Identification, ExactDerivativesMatchFiniteDifferences) {
+  const Recording r = simulate("sine-spring-high-nominal", 1.0, {"coulomb_friction"}, false);
+  EmaModel m({"coulomb_friction"});
+  m.parameters().set_value("inertia_kg_m2", 2.4e-4);  // away from the optimum
+  m.parameters().set_value("efficiency", 0.85);
+  IdentificationOptions o;
+  o.fixed = {"winding_resistance_ohm"};
+  const DerivativeCheck c = check_identification_derivatives(m, {r}, o);
+  std::printf("derivative check: %d x %d, max |exact - fd| %.3e of max entry %.3e\n", c.rows,
+              c.columns, c.max_abs_difference, c.max_abs_entry);
+  EXPECT_EQ(c.columns, 13);  // 10 free base parameters, coulomb friction, 2 initial temperatures
+  EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
+}
+
+TEST(Identification, RecoversTheMechanicsFrom20RandomStartsWithTheGlobalStart) {
+  const Recording r = simulate("sine-spring-high-nominal", 10.0);
+  const EmaModel truth;
+  int successes = 0;
+  for (int run = 0; run < 20; ++run) {
+    Rng rng = Rng::derive(11, "start-" + std::to_string(run));
+    EmaModel start;
+    for (const std::string& n : kMechanics) {
+      const Parameter* p = start.parameters().find(n);
+      start.parameters().set_value(
+          n, p->min > 0 ? std::exp(rng.uniform(std::log(p->min), std::log(p->max)))
+                        : rng.uniform(p->min, p->max));
+    }
+    IdentificationOptions o = fitting_only(start, kMechanics);
+    o.solver.global_start = true;
+    o.solver.global_seed = static_cast<unsigned>(run + 1);
+    const IdentificationResult res = identify_parameters(start, {r}, o);
+    bool ok = res.converged();
+    for (const ParameterEstimate& e : res.parameters) {
+      if (e.fixed) continue;
+      const double t = truth.parameter(e.name);
+      ok = ok && std::abs(e.value - t) <= 0.02 * t &&
+           std::abs(e.value - t) <= 3.0 * e.standard_error;
+    }
+    successes += ok;
+  }
+  std::printf("recovered within 2 %% and 3 standard errors from %d of 20 random starts\n",
+              successes);
+  EXPECT_GE(successes, 18);
+}
+
+TEST(Identification, CoulombFrictionRecoveredWithin5Percent) {
+  EmaModel truth({"coulomb_friction"});
+  truth.parameters().set_value("coulomb_friction_Nm", 0.2);
+  // The simulator's truth has coulomb friction of 0.2 N m (its default is 0.05).
+  Scenario s = parse_scenario("sine-spring-high-nominal");
+  s.duration_s = s.onset_s = 10.0;
+  TestStandConfig c = scenario_config(s, 7);
+  c.truth = truth;
+  MemoryRecordingSink sink;
+  simulate_test_stand(c, sink);
+  Recording rec = sink.recording();
+  rec.groups.resize(1);
+  EmaModel start({"coulomb_friction"});  // the effect at its default, 0.05 N m
+  std::vector<std::string> free = kMechanics;
+  free.push_back("coulomb_friction_Nm");
+  const IdentificationResult res = identify_parameters(start, {rec}, fitting_only(start, free));
+  ASSERT_TRUE(res.converged()) << res.summary.message;
+  const double tc = res.model.parameter("coulomb_friction_Nm");
+  std::printf("coulomb friction: %.5f N m (truth 0.2)\n", tc);
+  EXPECT_NEAR(tc, 0.2, 0.05 * 0.2);
+  std::printf("viscous friction: %.6g (truth 0.001)\n",
+              res.model.parameter("viscous_friction_Nm_s_rad"));
+}
+
+TEST(Identification, ConstantSpeedCannotSeparateViscousFromCoulombAndSaysSo) {
+  // Between two reversals of the triangle (0.6 - 1.4 s) the speed is constant: b omega and T_c
+  // are one constant torque.
+  Recording r = simulate("triangle-spring-high-nominal", 1.5, {"coulomb_friction"});
+  RateGroup& g = r.groups[0];
+  RateGroup cut(g.sample_rate_hz(), 0.6);
+  for (const Channel& ch : g.channels())
+    cut.add(Channel{ch.name, ch.unit,
+                    std::vector<double>(ch.samples.begin() + 1800, ch.samples.begin() + 4200)});
+  r.groups[0] = cut;
+  const EmaModel start({"coulomb_friction"});
+  const IdentificationResult res = identify_parameters(
+      start, {r}, fitting_only(start, {"viscous_friction_Nm_s_rad", "coulomb_friction_Nm"}));
+  std::string all;
+  for (const ParameterEstimate& e : res.parameters)
+    for (const std::string& f : e.flags) all += e.name + ": " + f + "\n";
+  for (const std::string& w : res.warnings) all += w + "\n";
+  std::printf("%s", all.c_str());
+  EXPECT_NE(all.find("viscous_friction_Nm_s_rad: correlated with coulomb_friction_Nm"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(
+      all.find("coulomb_friction_Nm and viscous_friction_Nm_s_rad trade off against each other"),
+      std::string::npos)
+      << all;
+}
+
+IdentificationResult identify_from_csv(int slow_decimation, bool paper_units,
+                                       const std::string& tag) {
+  Scenario s = parse_scenario("sine-spring-high-nominal");
+  s.duration_s = s.onset_s = 10.0;
+  TestStandConfig c = scenario_config(s, 7);
+  c.slow_decimation = slow_decimation;
+  testing::TempDir dir(tag);
+  CsvRecordingSink sink(dir.file(""), tag, test_stand_csv_formats(paper_units));
+  simulate_test_stand(c, sink);
+  const std::string text = testing::read_text(sink.paths()[0]);
+  EXPECT_NE(text.find(paper_units ? "load_lbf" : "load_N"), std::string::npos);
+  EXPECT_NE(text.find(paper_units ? "temp_nut_F" : "temp_nut_K"), std::string::npos);
+  const Recording r = read_recording_csv({sink.paths()[0]});
+  EXPECT_EQ(r.groups[0].sample_rate_hz(), 24000.0 / slow_decimation);
+  const EmaModel start;
+  IdentificationResult res = identify_parameters(start, {r}, fitting_only(start, kMechanics));
+  EXPECT_TRUE(res.converged()) << res.summary.message;
+  return res;
+}
+
+TEST(Identification, PaperUnitsIdentifyTheSameParametersAsSi) {
+  // The same run written in SI and in degF / lbf / in: only the unit conversion (and the written
+  // decimals) differ, so must the estimates hardly at all.
+  const IdentificationResult si = identify_from_csv(8, false, "si");
+  const IdentificationResult paper = identify_from_csv(8, true, "paper");
+  for (const std::string& n : kMechanics) {
+    const double a = si.model.parameter(n), b = paper.model.parameter(n),
+                 t = EmaModel().parameter(n);
+    std::printf("%-28s SI %.7g, paper units %.7g (truth %.6g)\n", n.c_str(), a, b, t);
+    EXPECT_NEAR(b, a, 1e-3 * std::abs(a)) << n;
+    EXPECT_NEAR(a, t, 0.02 * t) << n;
+  }
+}
+
+TEST(Identification, SixKilohertzRecordingIdentifiesTheMechanics) {
+  // Known limit (doc/identification.md): from 6 kHz data the inertia comes out ~2.5 % high, a bias
+  // of the one-step predictor against the sampled current loop that we have not removed; the other
+  // parameters meet the 2 % of the 3 kHz case.
+  const IdentificationResult r = identify_from_csv(4, true, "sixk");
+  for (const std::string& n : kMechanics) {
+    const double v = r.model.parameter(n), t = EmaModel().parameter(n);
+    std::printf("%-28s 6 kHz %.7g (truth %.6g, %+.2f %%)\n", n.c_str(), v, t, 100 * (v / t - 1));
+    EXPECT_NEAR(v, t, (n == "inertia_kg_m2" ? 0.03 : 0.02) * t) << n;
+  }
+}
+
+TEST(Identification, MissingChannelIsNamed) {
+  Recording r = simulate("sine-spring-high-nominal", 1.0);
+  RateGroup g(r.groups[0].sample_rate_hz(), 0.0);
+  for (const Channel& c : r.groups[0].channels())
+    if (c.name != "load") g.add(c);
+  r.groups[0] = g;
+  const std::string message = testing::error_of([&] { identify_parameters(EmaModel(), {r}); });
+  EXPECT_NE(message.find("'load'"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace emadiag
