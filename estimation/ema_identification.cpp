@@ -102,6 +102,11 @@ class EmaOutputError : public LeastSquaresProblem {
     return std::max<std::size_t>(
         2, static_cast<std::size_t>(std::llround(options_.segment_s / s.h)) + 1);
   }
+  // Segments tile the record: one-step segments start at every other sample. (Starting one at
+  // every sample doubles the rows but, on the simulator's data, moves the inertia estimate by
+  // 2.4 % — a sign that the current's representation between samples limits the inertia; see
+  // doc/identification.md, known limits.)
+  std::size_t segment_stride(const Series& s) const { return segment_length(s); }
   std::size_t block_length(const Series& s) const {
     return std::max<std::size_t>(
         1, static_cast<std::size_t>(std::llround(options_.thermal_step_s / s.h)));
@@ -109,7 +114,8 @@ class EmaOutputError : public LeastSquaresProblem {
   int count_rows() const {
     int rows = 0;
     for (const Series& s : data_) {
-      const std::size_t L = segment_length(s), segments = s.w.size() / L;
+      const std::size_t L = segment_length(s);
+      const std::size_t segments = s.w.size() >= L ? (s.w.size() - L) / segment_stride(s) + 1 : 0;
       rows += static_cast<int>(segments * (L - 1) * (s.has_x ? 2 : 1));
       if (s.has_thermal) rows += static_cast<int>(2 * (s.w.size() / block_length(s)));
     }
@@ -171,7 +177,7 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
       d_theta = rr.derivative.theta;
       d_omega = rr.derivative.omega;
     };
-    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += L) {
+    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += segment_stride(s)) {
       Dual theta = (s.has_x ? s.x[k0] : 0.0) / rpr, omega(s.w[k0], DualVector::Zero(nd_mech));
       theta.derivatives()[n_main] += 1.0;
       omega.derivatives()[n_main + 1] = 1.0;
@@ -287,7 +293,7 @@ EmaOutputError::predictions(const Eigen::VectorXd& q) const {
   for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
     const Series& s = data_[s_index];
     const std::size_t L = segment_length(s);
-    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += L)
+    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += segment_stride(s))
       for (std::size_t j = 1; j < L; ++j) {
         out["velocity"].first.push_back(s.w[k0 + j]);
         out["velocity"].second.push_back(s.w[k0 + j] + r[row++] * sigma_w_[s_index]);

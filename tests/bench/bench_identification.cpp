@@ -55,7 +55,15 @@ int main(int argc, char** argv) {
     row("base model, 60 s of 3 kHz (cold start), exact derivatives, Gauss-Newton",
         identify_parameters(perturbed(1.2), {r}, o));
   }
-  const Recording r = simulate(10.0, true);
+  // The mechanics alone: the temperature channels dropped, so that the problem is exactly the
+  // peer's (no thermal residuals, no initial temperatures).
+  Recording r = simulate(10.0, true);
+  {
+    RateGroup g(r.groups[0].sample_rate_hz(), 0.0);
+    for (const Channel& c : r.groups[0].channels())
+      if (c.name != "temp_motor" && c.name != "temp_nut") g.add(c);
+    r.groups[0] = g;
+  }
   const std::vector<std::string> mech{"screw_lead_m", "torque_constant_Nm_A", "inertia_kg_m2",
                                       "efficiency", "viscous_friction_Nm_s_rad"};
   const EmaModel start = perturbed(1.2);
