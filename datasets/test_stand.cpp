@@ -366,4 +366,10 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
   return summary;
 }
 
+Recording simulate_recording(const TestStandConfig& config) {
+  MemoryRecordingSink sink;
+  simulate_test_stand(config, sink);
+  return std::move(sink.recording());
+}
+
 }  // namespace emadiag

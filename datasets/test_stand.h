@@ -114,4 +114,7 @@ std::vector<CsvChannelFormat> test_stand_csv_formats(bool paper_units);
 /// Runs the stand, streaming both rate groups to sink in chunks of config.chunk_s.
 TestStandSummary simulate_test_stand(const TestStandConfig& config, RecordingSink& sink);
 
+/// Runs the stand into memory (both groups held whole: for short runs, tests and benchmarks).
+Recording simulate_recording(const TestStandConfig& config);
+
 }  // namespace emadiag

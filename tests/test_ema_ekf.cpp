@@ -14,9 +14,7 @@ Recording simulate(const std::string& name, double seconds, bool noise) {
   s.onset_s = seconds;
   TestStandConfig c = scenario_config(s, 9);
   if (!noise) c.noise = SensorNoise{0, 0, 0, 0, 0, 0, 0};
-  MemoryRecordingSink sink;
-  simulate_test_stand(c, sink);
-  return sink.recording();
+  return simulate_recording(c);
 }
 
 TEST(EmaEkf, ConvergesFromAWrongStartAndStaysConsistent) {

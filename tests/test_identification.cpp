@@ -22,9 +22,7 @@ Recording simulate(const std::string& scenario, double seconds,
   s.onset_s = seconds;
   TestStandConfig c = scenario_config(s, seed, truth_effects);
   c.warm_start = warm;
-  MemoryRecordingSink sink;
-  simulate_test_stand(c, sink);
-  Recording r = sink.recording();
+  Recording r = simulate_recording(c);
   r.groups.resize(1);  // identification uses the 3 kHz group
   return r;
 }
@@ -90,9 +88,7 @@ TEST(Identification, CoulombFrictionRecoveredWithin5Percent) {
   s.duration_s = s.onset_s = 10.0;
   TestStandConfig c = scenario_config(s, 7);
   c.truth = truth;
-  MemoryRecordingSink sink;
-  simulate_test_stand(c, sink);
-  Recording rec = sink.recording();
+  Recording rec = simulate_recording(c);
   rec.groups.resize(1);
   EmaModel start({"coulomb_friction"});  // the effect at its default, 0.05 N m
   std::vector<std::string> free = kMechanics;

@@ -20,9 +20,7 @@ Recording simulate(double seconds, bool warm) {
   s.duration_s = s.onset_s = seconds;
   TestStandConfig c = scenario_config(s, 7);
   c.warm_start = warm;
-  MemoryRecordingSink sink;
-  simulate_test_stand(c, sink);
-  Recording r = sink.recording();
+  Recording r = simulate_recording(c);
   r.groups.resize(1);
   return r;
 }
