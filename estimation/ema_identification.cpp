@@ -153,7 +153,10 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
   // Directions: the free parameters and initial temperatures (only with a Jacobian), then the two
   // per-segment nuisances (initial angle and speed corrections).
   const int n_main = J ? np : 0;
-  const int nd_mech = n_main + 2;
+  // The two nuisance directions exist only where segments are projected (longer than one step).
+  const bool projected = std::any_of(data_.begin(), data_.end(),
+                                     [&](const Series& d) { return segment_length(d) > 2; });
+  const int nd_mech = n_main + (projected ? 2 : 0);
   if (nd_mech > kMaxDualDirections)
     throw InputError(
         fmt::format("identification: {} free parameters exceed {}", np, kMaxDualDirections - 2));
@@ -172,15 +175,18 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
     Eigen::VectorXd seg_r((L - 1) * rows_per_step);
     auto f = [&](const Dual& theta, const Dual& omega, double i, double force, Dual& d_theta,
                  Dual& d_omega) {
-      const auto rr = model_.rates<Dual>(pm, EmaState<Dual>{theta, omega, Dual(ta), Dual(ta)},
-                                         EmaInputs<Dual>{Dual(i), Dual(force)});
+      const auto rr = model_.rates<Dual, RatesScope::kMechanics>(
+          pm, EmaState<Dual>{theta, omega, Dual(ta), Dual(ta)},
+          EmaInputs<Dual>{Dual(i), Dual(force)});
       d_theta = rr.derivative.theta;
       d_omega = rr.derivative.omega;
     };
     for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += segment_stride(s)) {
       Dual theta = (s.has_x ? s.x[k0] : 0.0) / rpr, omega(s.w[k0], DualVector::Zero(nd_mech));
-      theta.derivatives()[n_main] += 1.0;
-      omega.derivatives()[n_main + 1] = 1.0;
+      if (projected) {
+        theta.derivatives()[n_main] += 1.0;
+        omega.derivatives()[n_main + 1] = 1.0;
+      }
       const double h = s.h;
       for (std::size_t j = 1; j < L; ++j) {
         const std::size_t k = k0 + j - 1;
@@ -210,17 +216,22 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
       if (!seg_r.allFinite()) return false;
       // Variable projection of the two initial-state corrections (segments of 3 samples or more;
       // a one-step segment keeps the measured state as it is).
-      const Eigen::MatrixXd N = seg_d.rightCols(2);
-      const Eigen::Matrix2d NtN = N.transpose() * N;
-      const Eigen::LDLT<Eigen::Matrix2d> ldlt(NtN);
       const Eigen::Index n_rows = seg_r.size();
-      if (L > 2 && NtN.determinant() > 1e-300) {
-        r.segment(row, n_rows) = seg_r - N * ldlt.solve(N.transpose() * seg_r);
-        if (J) {
-          const Eigen::MatrixXd Jm = seg_d.leftCols(n_main);
-          J->block(row, 0, n_rows, n_main) = Jm - N * ldlt.solve(N.transpose() * Jm);
+      bool done = false;
+      if (projected && L > 2) {
+        const Eigen::MatrixXd N = seg_d.rightCols(2);
+        const Eigen::Matrix2d NtN = N.transpose() * N;
+        if (NtN.determinant() > 1e-300) {
+          const Eigen::LDLT<Eigen::Matrix2d> ldlt(NtN);
+          r.segment(row, n_rows) = seg_r - N * ldlt.solve(N.transpose() * seg_r);
+          if (J) {
+            const Eigen::MatrixXd Jm = seg_d.leftCols(n_main);
+            J->block(row, 0, n_rows, n_main) = Jm - N * ldlt.solve(N.transpose() * Jm);
+          }
+          done = true;
         }
-      } else {
+      }
+      if (!done) {
         r.segment(row, n_rows) = seg_r;
         if (J) J->block(row, 0, n_rows, n_main) = seg_d.leftCols(n_main);
       }

@@ -48,8 +48,14 @@ std::span<const ParameterSpec> base_parameter_specs();
 /// Smoothing power of the driving/back-driven switch [W]: well below the test loads' power.
 inline constexpr double kPowerFlowSmoothing = 1.0;
 
-inline double value_of(double x) { return x; }
-inline double value_of(const Dual& x) { return x.value(); }
+enum class RatesScope { kFull, kMechanics };
+
+inline double value_of(double x) {
+  return x;
+}
+inline double value_of(const Dual& x) {
+  return x.value();
+}
 
 template <class T>
 struct EmaState {
@@ -79,8 +85,8 @@ template <class T>
 struct EmaRates {
   EmaState<T> derivative;
   EmaPower<T> power;
-  T screw_torque;    ///< tau_screw: what the screw takes from the shaft [N m]
-  T friction_torque; ///< tau_f, every dissipative torque [N m]
+  T screw_torque;     ///< tau_screw: what the screw takes from the shaft [N m]
+  T friction_torque;  ///< tau_f, every dissipative torque [N m]
   double backlash_gap = 0.0;
 };
 
@@ -105,8 +111,10 @@ class EmaModel {
   /// Screw lead over 2 pi: rod metres per shaft radian.
   double rod_per_radian() const { return parameters_.all()[kScrewLead].value / (2.0 * M_PI); }
 
-  /// Rates and power flows with parameter vector p (in parameters() order).
-  template <class T>
+  /// Rates and power flows with parameter vector p (in parameters() order). With
+  /// RatesScope::kMechanics only theta', omega' and the torques are computed (the power flows and
+  /// thermal rates are left unset): identification's hot loop needs no more.
+  template <class T, RatesScope kScope = RatesScope::kFull>
   EmaRates<T> rates(std::span<const T> p, const EmaState<T>& x, const EmaInputs<T>& u) const;
   EmaRates<double> rates(const EmaState<double>& x, const EmaInputs<double>& u) const;
 
@@ -117,7 +125,7 @@ class EmaModel {
   ParameterSet parameters_;
 };
 
-template <class T>
+template <class T, RatesScope kScope>
 EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
                             const EmaInputs<T>& u) const {
   using std::exp;
@@ -159,6 +167,9 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   const T motor_torque = p[kTorqueConstant] * i;
   const T omega_dot =
       (motor_torque - tau_screw - terms.friction_torque - terms.conservative_torque) / p[kInertia];
+  r.derivative.theta = x.omega;
+  r.derivative.omega = omega_dot;
+  if constexpr (kScope == RatesScope::kMechanics) return r;
   EmaPower<T>& pw = r.power;
   pw.copper_loss = i * i * terms.winding_resistance;
   pw.electrical = pw.copper_loss + motor_torque * x.omega;
@@ -172,8 +183,6 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   pw.nut_to_ambient = (x.nut_temperature - p[kAmbientTemperature]) / p[kNutThermalResistance];
   pw.winding_to_nut = terms.winding_nut_conductance * (x.winding_temperature - x.nut_temperature);
 
-  r.derivative.theta = x.omega;
-  r.derivative.omega = omega_dot;
   r.derivative.winding_temperature =
       (pw.copper_loss - pw.winding_to_ambient - pw.winding_to_nut) / p[kWindingHeatCapacity];
   r.derivative.nut_temperature =
