@@ -13,12 +13,14 @@ namespace {
 using testing::read_matrix_csv;
 using testing::reference_path;
 
+// A matrix of the kalman_robot reference.
+Eigen::MatrixXd M(const char* file) {
+  return read_matrix_csv(reference_path(std::string("kalman_robot/") + file));
+}
+
 // pykalman's robot data (reference/kalman_robot): 5 states, 2 outputs, 500 steps, MATLAB's
 // filtered means. Row t + 1 of xfilt is the mean after predicting with b[t] and updating with y[t].
 TEST(KalmanFilter, ReproducesTheKalmanRobotReferenceTo1e12) {
-  const auto M = [](const char* f) {
-    return read_matrix_csv(reference_path(std::string("kalman_robot/") + f));
-  };
   const Eigen::Matrix<double, 5, 5> A = M("A.csv"), Q = M("Q.csv"), P0 = M("P0.csv");
   const Eigen::Matrix<double, 2, 5> C = M("C.csv");
   const Eigen::Matrix2d R = M("R.csv");
@@ -38,9 +40,6 @@ TEST(KalmanFilter, ReproducesTheKalmanRobotReferenceTo1e12) {
 }
 
 TEST(KalmanFilter, InnovationLogLikelihoodMatchesTheReferenceEmStart) {
-  const auto M = [](const char* f) {
-    return read_matrix_csv(reference_path(std::string("kalman_robot/") + f));
-  };
   const Eigen::Matrix<double, 5, 5> A = M("A.csv"), P0 = M("P0.csv");
   const Eigen::Matrix<double, 2, 5> C = M("C.csv");
   const Eigen::Vector2d d = M("d.csv").reshaped();
