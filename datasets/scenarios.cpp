@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <initializer_list>
+#include <utility>
+
 #include "lib/error.h"
 
 namespace emadiag {
@@ -19,6 +22,23 @@ std::vector<Scenario> scenario_catalog() {
   return all;
 }
 
+namespace {
+
+// The value a name part spells, or an InputError: "scenario 'x': profile 'square' is not sine or
+// triangle".
+template <class E>
+E one_of(const std::string& scenario, const char* what, const std::string& part,
+         std::initializer_list<std::pair<const char*, E>> choices) {
+  std::string allowed;
+  for (const auto& [text, value] : choices) {
+    if (part == text) return value;
+    allowed += (allowed.empty() ? "" : " or ") + std::string(text);
+  }
+  throw InputError(fmt::format("scenario '{}': {} '{}' is not {}", scenario, what, part, allowed));
+}
+
+}  // namespace
+
 Scenario parse_scenario(const std::string& name) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -34,26 +54,13 @@ Scenario parse_scenario(const std::string& name) {
   }
   parts.push_back(name.substr(start));
   Scenario s;
-  if (parts[0] == "sine")
-    s.condition.profile = MotionProfile::kSine;
-  else if (parts[0] == "triangle")
-    s.condition.profile = MotionProfile::kTriangle;
-  else
-    throw InputError(
-        fmt::format("scenario '{}': profile '{}' is not sine or triangle", name, parts[0]));
-  if (parts[1] == "constant")
-    s.condition.load = LoadType::kConstant;
-  else if (parts[1] == "spring")
-    s.condition.load = LoadType::kSpring;
-  else
-    throw InputError(
-        fmt::format("scenario '{}': load '{}' is not constant or spring", name, parts[1]));
-  if (parts[2] == "low")
-    s.condition.level = LoadLevel::kLow;
-  else if (parts[2] == "high")
-    s.condition.level = LoadLevel::kHigh;
-  else
-    throw InputError(fmt::format("scenario '{}': level '{}' is not low or high", name, parts[2]));
+  s.condition.profile = one_of<MotionProfile>(
+      name, "profile", parts[0],
+      {{"sine", MotionProfile::kSine}, {"triangle", MotionProfile::kTriangle}});
+  s.condition.load = one_of<LoadType>(
+      name, "load", parts[1], {{"constant", LoadType::kConstant}, {"spring", LoadType::kSpring}});
+  s.condition.level = one_of<LoadLevel>(name, "level", parts[2],
+                                        {{"low", LoadLevel::kLow}, {"high", LoadLevel::kHigh}});
   bool known = false;
   for (const char* f : kFaultClasses) known = known || parts[3] == f;
   if (!known)
