@@ -35,6 +35,7 @@ ObserverBank::~ObserverBank() = default;
 void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& groups) {
   layouts_ = groups;
   result_ = ObserverBankResult();
+  chi_square_threshold_ = chi_square_quantile(1.0 - options_.false_alarm_rate, 1.0);
   result_.calibration_end_s = options_.residuals.calibration_s;
   // The slow group is the one holding position or current; the fast one the accelerometers.
   for (std::size_t g = 0; g < groups.size(); ++g) {
@@ -194,7 +195,7 @@ void ObserverBank::calibrate() {
 }
 
 void ObserverBank::evaluate(std::size_t w) {
-  const double threshold = chi_square_quantile(1.0 - options_.false_alarm_rate, 1.0);
+  const double threshold = chi_square_threshold_;
   const double t = result_.window_end_s[w];
   for (std::size_t k = 0; k < outputs_.size(); ++k) {
     Output& o = outputs_[k];

@@ -91,6 +91,7 @@ class ObserverBank : public RecordingSink {
   std::size_t hop_size_[2] = {0, 0};
   double hop_start_s_ = 0;
   bool calibrated_ = false;
+  double chi_square_threshold_ = 0;  // chi2_1(1 - false_alarm_rate), once per recording
   ObserverBankResult result_;
 };
 
