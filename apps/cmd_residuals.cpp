@@ -34,6 +34,18 @@ std::vector<std::string> with_sibling(std::vector<std::string> paths) {
   return paths;
 }
 
+// A table of dimensionless columns, one row per window (time_s = the window's end), written whole.
+void write_window_table(const std::string& path, const std::vector<std::string>& names,
+                        const std::vector<std::vector<double>>& columns, double hop_s,
+                        double first_end_s) {
+  const CsvWriteOptions csv{6, 2, {}, false};
+  RecordingCsvWriter writer(path, Metadata(), names,
+                            std::vector<Unit>(names.size(), *find_unit("V")), 1.0 / hop_s,
+                            first_end_s, csv);
+  writer.write(std::vector<std::span<const double>>(columns.begin(), columns.end()));
+  writer.commit();
+}
+
 void run_residuals(const ResidualsOptions& o) {
   const EmaModel model = load_model(o.model);
   ObserverBankOptions options;
@@ -58,12 +70,7 @@ void run_residuals(const ResidualsOptions& o) {
   std::vector<std::vector<double>> z(r.residuals.size());
   for (const auto& w : r.windows)
     for (std::size_t k = 0; k < w.size(); ++k) z[k].push_back(w[k].mean);
-  CsvWriteOptions csv{6, 2, {}, false};
-  RecordingCsvWriter writer(o.out, Metadata(), r.residuals,
-                            std::vector<Unit>(r.residuals.size(), *find_unit("V")),
-                            1.0 / bank_hop_s, r.window_end_s.front(), csv);
-  writer.write(std::vector<std::span<const double>>(z.begin(), z.end()));
-  writer.commit();
+  write_window_table(o.out, r.residuals, z, bank_hop_s, r.window_end_s.front());
   if (!o.features.empty()) {
     // Per residual: mean (z), rms, peak, cusum — the classifier's residual features.
     std::vector<std::string> names;
@@ -78,11 +85,7 @@ void run_residuals(const ResidualsOptions& o) {
         }
         cols.push_back(std::move(c));
       }
-    RecordingCsvWriter writer(o.features, Metadata(), names,
-                              std::vector<Unit>(names.size(), *find_unit("V")), 1.0 / bank_hop_s,
-                              r.window_end_s.front(), csv);
-    writer.write(std::vector<std::span<const double>>(cols.begin(), cols.end()));
-    writer.commit();
+    write_window_table(o.features, names, cols, bank_hop_s, r.window_end_s.front());
   }
   fmt::print("{} residuals over {} windows (calibration: first {} s) -> {}\n", r.residuals.size(),
              r.window_end_s.size(), o.calibration_s, o.out);
