@@ -1,0 +1,128 @@
+#include "classifier/mlp.h"
+
+#include <fmt/format.h>
+
+#include "lib/error.h"
+
+namespace emadiag {
+namespace {
+
+/// Applies f in place; tanh through the exponential, which Eigen vectorizes (std::tanh it does
+/// not).
+void activate(Activation f, Eigen::MatrixXd& Z) {
+  auto a = Z.array();
+  if (f == Activation::kTansig)
+    a = 2.0 / (1.0 + (-2.0 * a).exp()) - 1.0;
+  else
+    a = 1.0 / (1.0 + (-a).exp());
+}
+
+/// f'(z) expressed in the activation a = f(z).
+Eigen::ArrayXXd derivative(Activation f, const Eigen::MatrixXd& A) {
+  if (f == Activation::kTansig) return 1.0 - A.array().square();
+  return A.array() * (1.0 - A.array());
+}
+
+}  // namespace
+
+Mlp::Mlp(MlpShape shape) : shape_(std::move(shape)) {
+  if (shape_.inputs < 1 || shape_.layers.empty() ||
+      shape_.layers.size() != shape_.activations.size())
+    throw InputError(
+        fmt::format("network shape: {} inputs, {} layers, {} transfer functions "
+                    "(need at least one input and one function per layer)",
+                    shape_.inputs, shape_.layers.size(), shape_.activations.size()));
+  Eigen::Index n = 0;
+  for (std::size_t l = 0; l < shape_.layers.size(); ++l) {
+    if (shape_.layers[l] < 1)
+      throw InputError(
+          fmt::format("network shape: layer {} has {} neurons", l + 1, shape_.layers[l]));
+    offsets_.push_back(n);
+    n += static_cast<Eigen::Index>(shape_.layers[l]) * (layer_inputs(l) + 1);
+  }
+  theta_ = Eigen::VectorXd::Zero(n);
+}
+
+int Mlp::layer_inputs(std::size_t l) const {
+  return l == 0 ? shape_.inputs : shape_.layers[l - 1];
+}
+Eigen::Index Mlp::offset_b(std::size_t l) const {
+  return offsets_[l] + static_cast<Eigen::Index>(shape_.layers[l]) * layer_inputs(l);
+}
+
+Eigen::Map<const Eigen::MatrixXd> Mlp::W(std::size_t l) const {
+  return {theta_.data() + offset_W(l), shape_.layers[l], layer_inputs(l)};
+}
+Eigen::Map<const Eigen::VectorXd> Mlp::b(std::size_t l) const {
+  return {theta_.data() + offset_b(l), shape_.layers[l]};
+}
+
+void Mlp::initialize(const Eigen::VectorXd& input_lo, const Eigen::VectorXd& input_hi, Rng& rng) {
+  EMADIAG_CHECK(input_lo.size() == shape_.inputs && input_hi.size() == shape_.inputs,
+                "one range per input");
+  for (std::size_t l = 0; l < shape_.layers.size(); ++l) {
+    const int H = shape_.layers[l], n = layer_inputs(l);
+    Eigen::VectorXd lo, hi;
+    if (l == 0) {
+      lo = input_lo, hi = input_hi;
+    } else {
+      const bool logsig = shape_.activations[l - 1] == Activation::kLogsig;
+      lo = Eigen::VectorXd::Constant(n, logsig ? 0.0 : -1.0);
+      hi = Eigen::VectorXd::Ones(n);
+    }
+    const double beta = 0.7 * std::pow(static_cast<double>(H), 1.0 / static_cast<double>(n));
+    Eigen::Map<Eigen::MatrixXd> w(theta_.data() + offset_W(l), H, n);
+    Eigen::Map<Eigen::VectorXd> bias(theta_.data() + offset_b(l), H);
+    for (int j = 0; j < H; ++j) {
+      for (int i = 0; i < n; ++i) w(j, i) = rng.uniform(-1.0, 1.0);
+      w.row(j) *= beta / std::max(w.row(j).norm(), 1e-12);
+      bias(j) = rng.uniform(-beta, beta);
+    }
+    const Eigen::ArrayXd span = (hi - lo).array().max(1e-12);
+    const Eigen::ArrayXd centre = 0.5 * (hi + lo).array();
+    w.array().rowwise() *= (2.0 / span).transpose();
+    bias -= w * centre.matrix();
+  }
+}
+
+Eigen::MatrixXd Mlp::predict(const Eigen::MatrixXd& X) const {
+  EMADIAG_CHECK(X.rows() == shape_.inputs, "input width");
+  Eigen::MatrixXd A = X;
+  for (std::size_t l = 0; l < shape_.layers.size(); ++l) {
+    Eigen::MatrixXd Z = W(l) * A;
+    Z.colwise() += b(l);
+    activate(shape_.activations[l], Z);
+    A = std::move(Z);
+  }
+  return A;
+}
+
+double Mlp::loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
+                              Eigen::VectorXd& gradient) const {
+  EMADIAG_CHECK(X.rows() == shape_.inputs && T.rows() == outputs() && T.cols() == X.cols(),
+                "inputs and targets");
+  const std::size_t L = shape_.layers.size();
+  std::vector<Eigen::MatrixXd> A(L + 1);
+  A[0] = X;
+  for (std::size_t l = 0; l < L; ++l) {
+    A[l + 1] = W(l) * A[l];
+    A[l + 1].colwise() += b(l);
+    activate(shape_.activations[l], A[l + 1]);
+  }
+  const double scale = 1.0 / static_cast<double>(T.size());
+  Eigen::MatrixXd E = A[L] - T;
+  const double loss = scale * E.squaredNorm();
+  gradient.resize(theta_.size());
+  Eigen::MatrixXd delta = (2.0 * scale) * E;
+  for (std::size_t l = L; l-- > 0;) {
+    delta.array() *= derivative(shape_.activations[l], A[l + 1]);
+    Eigen::Map<Eigen::MatrixXd>(gradient.data() + offset_W(l), shape_.layers[l], layer_inputs(l))
+        .noalias() = delta * A[l].transpose();
+    Eigen::Map<Eigen::VectorXd>(gradient.data() + offset_b(l), shape_.layers[l]) =
+        delta.rowwise().sum();
+    if (l > 0) delta = W(l).transpose() * delta;
+  }
+  return loss;
+}
+
+}  // namespace emadiag

@@ -1,0 +1,217 @@
+// The classifier layer: the MLP's gradient, RPROP against PyTorch, Nguyen-Widrow, the ensemble's
+// determinism, the decision rule, the papers' metrics and Student's t.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "classifier/diagnosis_metrics.h"
+#include "classifier/ensemble.h"
+#include "classifier/mlp.h"
+#include "classifier/rprop.h"
+#include "lib/error.h"
+#include "lib/numerics/student_t.h"
+
+namespace emadiag {
+namespace {
+
+// The tiny problem of tests/data/rprop_torch_reference.py (same closed forms).
+constexpr int kInputs = 4, kSamples = 12;
+double theta0(int i) {
+  return 0.5 * std::sin(1.0 + 0.7 * i);
+}
+Eigen::MatrixXd tiny_inputs() {
+  Eigen::MatrixXd X(kInputs, kSamples);
+  for (int j = 0; j < kSamples; ++j)
+    for (int i = 0; i < kInputs; ++i) X(i, j) = std::cos(0.3 * (i + 1) * (j + 1)) + 0.1 * i;
+  return X;
+}
+Eigen::MatrixXd tiny_targets() {
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(7, kSamples);
+  for (int j = 0; j < kSamples; ++j) T(j % 7, j) = 1.0;
+  return T;
+}
+Mlp tiny_network() {
+  MlpShape shape;
+  shape.inputs = kInputs;
+  Mlp net(shape);
+  for (Eigen::Index i = 0; i < net.theta().size(); ++i)
+    net.theta()[i] = theta0(static_cast<int>(i));
+  return net;
+}
+
+TEST(Mlp, GradientMatchesCentralDifferences) {
+  Mlp net = tiny_network();
+  const Eigen::MatrixXd X = tiny_inputs(), T = tiny_targets();
+  Eigen::VectorXd g, unused;
+  net.loss_and_gradient(X, T, g);
+  double worst = 0;
+  for (Eigen::Index i = 0; i < net.theta().size(); ++i) {
+    const double h = 1e-6, keep = net.theta()[i];
+    net.theta()[i] = keep + h;
+    const double up = net.loss_and_gradient(X, T, unused);
+    net.theta()[i] = keep - h;
+    const double down = net.loss_and_gradient(X, T, unused);
+    net.theta()[i] = keep;
+    worst = std::max(worst, std::abs((up - down) / (2 * h) - g[i]));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Mlp, LossIsTheMeanSquaredErrorOfPredict) {
+  const Mlp net = tiny_network();
+  const Eigen::MatrixXd X = tiny_inputs(), T = tiny_targets();
+  Eigen::VectorXd g;
+  EXPECT_NEAR(net.loss_and_gradient(X, T, g), (net.predict(X) - T).squaredNorm() / 84.0, 1e-15);
+  // tansig through exp equals std::tanh
+  MlpShape one{1, {1}, {Activation::kTansig}};
+  Mlp t(one);
+  t.theta() << 1.0, 0.0;
+  Eigen::MatrixXd z(1, 3);
+  z << -3.0, 0.2, 5.0;
+  const Eigen::MatrixXd y = t.predict(z);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(y(0, k), std::tanh(z(0, k)), 1e-15);
+}
+
+// PyTorch's torch.optim.Rprop, same initial weights, data and variant (iRprop-): every weight after
+// each of 20 epochs. Reference: tests/data/rprop_torch_reference.py (python3-torch 1.13).
+TEST(Rprop, MatchesTorchOptimRpropEveryEpoch) {
+  std::ifstream in(std::string(EMADIAG_SOURCE_DIR) + "/tests/data/rprop_torch_reference.csv");
+  ASSERT_TRUE(in) << "tests/data/rprop_torch_reference.csv";
+  std::vector<std::vector<double>> reference;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) row.push_back(std::stod(cell));
+    reference.push_back(row);
+  }
+  ASSERT_EQ(reference.size(), 20u);
+  Mlp net = tiny_network();
+  RpropOptions options;
+  options.epochs = 20;
+  double worst = 0, moved = 0;
+  train_rprop(net, tiny_inputs(), tiny_targets(), options, [&](int e, const Mlp& n) {
+    const auto& ref = reference[static_cast<std::size_t>(e - 1)];
+    ASSERT_EQ(ref.size(), static_cast<std::size_t>(n.theta().size() + 1));
+    EXPECT_EQ(ref[0], e);
+    for (Eigen::Index i = 0; i < n.theta().size(); ++i) {
+      worst = std::max(worst, std::abs(n.theta()[i] - ref[static_cast<std::size_t>(i + 1)]));
+      moved = std::max(moved, std::abs(n.theta()[i] - theta0(static_cast<int>(i))));
+    }
+  });
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(moved, 0.5);  // the weights did travel: the comparison is not of the start
+  std::printf("RPROP vs torch.optim.Rprop over 20 epochs: max |dw| = %.3g\n", worst);
+}
+
+TEST(Rprop, LearnsASeparableProblemAndRejectsBadOptions) {
+  // two Gaussian blobs, 2 classes
+  Rng rng(7);
+  Eigen::MatrixXd X(2, 200);
+  std::vector<int> labels;
+  for (int j = 0; j < 200; ++j) {
+    const int c = j % 2;
+    X(0, j) = (c ? 2.0 : -2.0) + rng.normal();
+    X(1, j) = rng.normal();
+    labels.push_back(c);
+  }
+  EnsembleOptions o;
+  o.networks = 3;
+  o.shape = MlpShape{2, {4, 2}, {Activation::kTansig, Activation::kLogsig}};
+  const Ensemble e = train_ensemble(X, labels, o);
+  for (const auto& decided : e.decide(X)) {
+    int right = 0;
+    for (std::size_t j = 0; j < decided.size(); ++j) right += decided[j] == labels[j];
+    EXPECT_GT(right, 190);  // the Bayes error of these blobs is 2.3 %
+  }
+  for (const auto& s : e.training) EXPECT_LT(s.final_loss, 0.25 * s.initial_loss);
+  RpropOptions bad;
+  bad.eta_minus = 1.5;
+  Mlp net(o.shape);
+  EXPECT_THROW(train_rprop(net, X, Eigen::MatrixXd::Zero(2, 200), bad), InputError);
+  o.networks = 0;
+  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
+}
+
+TEST(Ensemble, SameSeedSameNetworksWhateverTheThreads) {
+  const Eigen::MatrixXd X = tiny_inputs();
+  std::vector<int> labels;
+  for (int j = 0; j < kSamples; ++j) labels.push_back(j % 7);
+  EnsembleOptions o;
+  o.networks = 4;
+  o.rprop.epochs = 10;
+  o.threads = 1;
+  const Ensemble a = train_ensemble(X, labels, o);
+  o.threads = 3;
+  const Ensemble b = train_ensemble(X, labels, o);
+  o.seed = 2;
+  const Ensemble c = train_ensemble(X, labels, o);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.networks[k].theta(), b.networks[k].theta());
+    EXPECT_NE(a.networks[k].theta(), c.networks[k].theta());
+  }
+  EXPECT_NE(a.networks[0].theta(), a.networks[1].theta());
+}
+
+TEST(NguyenWidrow, RowsHaveLengthBetaInTheStandardizedRange) {
+  MlpShape shape;
+  shape.inputs = 9;
+  Mlp net(shape);
+  Rng rng(3);
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(9, -1.0), hi = Eigen::VectorXd::Ones(9);
+  net.initialize(lo, hi, rng);
+  const double beta = 0.7 * std::pow(9.0, 1.0 / 9.0);
+  for (int j = 0; j < 9; ++j) EXPECT_NEAR(net.W(0).row(j).norm(), beta, 1e-12);
+  EXPECT_LE(net.b(0).cwiseAbs().maxCoeff(), beta);
+  // a range [0, 4] doubles nothing but halves the weights and moves the biases to the centre
+  Mlp wide(shape);
+  Rng rng2(3);
+  wide.initialize(Eigen::VectorXd::Zero(9), Eigen::VectorXd::Constant(9, 4.0), rng2);
+  EXPECT_NEAR((wide.W(0) - 0.5 * net.W(0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((wide.b(0) - (net.b(0) - wide.W(0) * Eigen::VectorXd::Constant(9, 2.0))).norm(), 0,
+              1e-12);
+}
+
+TEST(Decision, OneClassOverTheThresholdOrNonIdentified) {
+  Eigen::VectorXd y(7);
+  y << 0.1, 0.9, 0.2, 0, 0, 0, 0;
+  EXPECT_EQ(decide_class(y, 0.5), 1);
+  y[4] = 0.6;
+  EXPECT_EQ(decide_class(y, 0.5), kNonIdentified);
+  y.setConstant(0.3);
+  EXPECT_EQ(decide_class(y, 0.5), kNonIdentified);
+}
+
+TEST(DiagnosisMetrics, PapersDefinitionsOnAHandCountedMatrix) {
+  ConfusionMatrix c;
+  c.add(0, 0, 90), c.add(0, 3, 6), c.add(0, kNonIdentified, 4);     // 100 NF: 6 FP, 4 NI
+  c.add(1, 1, 45), c.add(1, 2, 3), c.add(1, 4, 2);                  // jam: 3 iso, 2 MC
+  c.add(3, 3, 40), c.add(3, 0, 8), c.add(3, 1, 1), c.add(3, 4, 1);  // drift: 8 FN, 1 MC, 1 iso
+  const DiagnosisMetrics m = diagnosis_metrics(c);
+  EXPECT_DOUBLE_EQ(m.fp, 6.0 / 100);
+  EXPECT_DOUBLE_EQ(m.fn, 8.0 / 100);
+  EXPECT_DOUBLE_EQ(m.mc, 3.0 / 100);
+  EXPECT_DOUBLE_EQ(m.ni, 4.0 / 200);
+  EXPECT_DOUBLE_EQ(m.isolation_component, 3.0 / 50);
+  EXPECT_DOUBLE_EQ(m.isolation_sensor, 1.0 / 50);
+  EXPECT_DOUBLE_EQ(m.accuracy, 175.0 / 200);
+  EXPECT_EQ(diagnosis_class_index("nominal"), 0);
+  EXPECT_EQ(diagnosis_class_index("accel_x_dead"), 6);
+  EXPECT_EQ(diagnosis_class_index("backlash"), -1);
+}
+
+TEST(StudentT, QuantilesAgainstTables) {
+  EXPECT_NEAR(student_t_quantile(0.975, 1), 12.706204736, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.975, 10), 2.228138852, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.975, 29), 2.045229642, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.5, 7), 0.0, 1e-12);
+  EXPECT_NEAR(student_t_cdf(-2.045229642, 29), 0.025, 1e-9);
+  const Spread s = spread({1.0, 2.0, 3.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.sd, 1.0);
+  EXPECT_NEAR(s.ci_hi - s.mean, 4.302652730 / std::sqrt(3.0), 1e-8);
+}
+
+}  // namespace
+}  // namespace emadiag
