@@ -1,5 +1,7 @@
 #include "datasets/test_stand.h"
 
+#include "datasets/sensor_fault_sink.h"
+
 #include <fmt/format.h>
 
 #include <Eigen/Core>
@@ -220,14 +222,9 @@ void warm_start(const ClosedLoop& loop, const TestStandConfig& c, std::span<cons
   X[kTn] = p[kAmbientTemperature] + (a * p_nut - b * p_cu) / det;
 }
 
-struct Injector {
-  std::size_t group, column;
-  SensorFaultInjector fault;
-};
-
 }  // namespace
 
-TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& sink) {
+TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& destination) {
   EMADIAG_CHECK(c.fast_rate_hz > 0 && c.slow_decimation >= 1 && c.duration_s > 0, "stand rates");
   const ClosedLoop loop(c);
   const auto [p_before, p_after] = fault_parameters(c);
@@ -241,20 +238,8 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
   const double pa = c.truth.parameters().value("ambient_temperature_K");
 
   const std::vector<RateGroupLayout> layouts = test_stand_layouts(c);
-  std::vector<Injector> injectors;
-  for (const SensorFaultSpec& s : c.sensor_faults) {
-    bool found = false;
-    for (std::size_t g = 0; g < layouts.size() && !found; ++g)
-      for (std::size_t k = 0; k < layouts[g].names.size(); ++k)
-        if (layouts[g].names[k] == s.channel) {
-          injectors.push_back({g, k,
-                               SensorFaultInjector(s, layouts[g].sample_rate_hz, c.duration_s,
-                                                   Rng::derive(c.seed, "fault:" + s.channel))});
-          found = true;
-          break;
-        }
-    if (!found) throw InputError(fmt::format("sensor fault on unknown channel '{}'", s.channel));
-  }
+  SensorFaultSink faulty(destination, c.sensor_faults, c.seed, c.duration_s);
+  RecordingSink& sink = faulty;
 
   Rng noise = Rng::derive(c.seed, "sensor-noise");
   VibrationSynthesizer vibration(c.vibration, c.fast_rate_hz, Rng::derive(c.seed, "vibration"));
@@ -278,10 +263,6 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& si
   for (auto& v : fast) v.reserve(chunk);
   std::size_t slow_written = 0, fast_written = 0;
   auto flush = [&]() {
-    for (Injector& inj : injectors) {
-      auto& col = inj.group == 0 ? slow[inj.column] : fast[inj.column];
-      inj.fault.apply(col, inj.group == 0 ? slow_written : fast_written);
-    }
     std::vector<std::span<const double>> s(slow.begin(), slow.end()), f(fast.begin(), fast.end());
     sink.write(0, s);
     sink.write(1, f);
