@@ -16,6 +16,7 @@ add_executable(emadiag_tests
   test_least_squares.cpp
   test_identification.cpp
   test_classifier.cpp
+  test_paper_features.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE
