@@ -17,6 +17,7 @@ add_executable(emadiag_tests
   test_identification.cpp
   test_classifier.cpp
   test_paper_features.cpp
+  test_windowed_parameters.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE
