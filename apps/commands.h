@@ -11,5 +11,6 @@ void add_scenarios(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_residuals(CLI::App& app);
 void add_identify(CLI::App& app);
+void add_study(CLI::App& app);
 
 }  // namespace emadiag::cli

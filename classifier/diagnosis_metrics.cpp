@@ -75,6 +75,21 @@ DiagnosisMetrics diagnosis_metrics(const ConfusionMatrix& c) {
   return m;
 }
 
+DiagnosisMetrics sensor_fault_metrics(const ConfusionMatrix& c, int i) {
+  EMADIAG_CHECK(sensor(i), "a sensor-fault class");
+  const auto C = [&](int a, int b) {
+    return c.count[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+  };
+  const double n_i = c.row_total(i), n_cf = c.row_total(1) + c.row_total(2);
+  DiagnosisMetrics m;
+  m.fp = ratio(C(0, i), c.row_total(0));
+  m.fn = ratio(C(i, 0), n_i);
+  m.mc = ratio(C(i, 1) + C(i, 2) + C(1, i) + C(2, i), n_i + n_cf);
+  m.ni = ratio(C(i, kDiagnosisClasses), n_i);
+  m.accuracy = ratio(C(i, i), n_i);
+  return m;
+}
+
 Spread spread(const std::vector<double>& v) {
   Spread s;
   if (v.empty()) return s;

@@ -41,6 +41,15 @@ struct DiagnosisMetrics {
 
 DiagnosisMetrics diagnosis_metrics(const ConfusionMatrix& c);
 
+/// The metrics of one sensor fault f_i (seed 000 section VIII), for sensitivity sweeps:
+///   FP = C[NF][i] / N_NF          f_i reported when no fault is present
+///   FN = C[i][NF] / N_i           no fault reported when f_i is present
+///   MC = (sum_{j in CF} C[i][j] + sum_{j in CF} C[j][i]) / (N_i + N_CF)
+///        a component fault reported for f_i, or f_i reported for a component fault
+///   NI = C[i][NI] / N_i           f_i present, detected, but no single class named
+/// (isolation_* and accuracy: 0; accuracy is C[i][i] / N_i.)
+DiagnosisMetrics sensor_fault_metrics(const ConfusionMatrix& c, int i);
+
 /// Mean, sample standard deviation and the 95 % confidence interval of the mean (Student t) of a
 /// metric over networks.
 struct Spread {

@@ -1,0 +1,359 @@
+#include "study/study.h"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "classifier/ensemble.h"
+#include "lib/error.h"
+#include "lib/io/atomic_file.h"
+#include "lib/model/model_toml.h"
+
+namespace emadiag {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string hash_text(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return fmt::format("{:016x}", h);
+}
+
+double peak_memory_mb() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
+/// The windows of one experiment's training or test set.
+struct WindowSet {
+  std::vector<const BranchWindows*> branch;
+  std::vector<std::size_t> window;
+  std::vector<int> label;
+};
+
+/// The label of window w of a branch, or -2 when it straddles the onset.
+int window_label(const BranchWindows& b, std::size_t w, double onset_s) {
+  const double end = b.paper[w].end_s;
+  if (b.fault == "nominal" || end <= onset_s + 1e-9) return 0;
+  if (end - 1.0 >= onset_s - 1e-9) return diagnosis_class_index(b.fault);
+  return -2;
+}
+
+/// Training (train = true) or test membership of a window under a split.
+bool in_set(const std::string& split, bool train, const TestCondition& cond, double end_s,
+            double duration_s) {
+  if (split == "load") return (cond.level == LoadLevel::kLow) == train;
+  const double q = duration_s / 4.0, start = end_s - 1.0;
+  for (int k = 0; k < 4; ++k)
+    if (start >= k * q - 1e-9 && end_s <= (k + 1) * q + 1e-9) return (k % 2 == 0) == train;
+  return false;  // straddles a block boundary
+}
+
+bool branch_in_experiment(const BranchWindows& b, const std::string& sweep_fault, double level) {
+  if (sweep_fault.empty()) return b.sweep_fault.empty();
+  if (b.sweep_fault.empty()) return b.fault != sweep_fault;
+  return b.sweep_fault == sweep_fault && b.sweep_level == level;
+}
+
+WindowSet select(const std::vector<ConditionData>& data, const StudyConfig& c,
+                 const std::string& split, bool train, const std::string& sweep_fault,
+                 double level) {
+  WindowSet s;
+  for (const ConditionData& d : data)
+    for (const BranchWindows& b : d.branches) {
+      if (!branch_in_experiment(b, sweep_fault, level)) continue;
+      for (std::size_t w = 0; w < b.paper.size(); ++w) {
+        const int label = window_label(b, w, c.onset_s);
+        if (label < 0 || !in_set(split, train, d.condition, b.paper[w].end_s, c.duration_s))
+          continue;
+        s.branch.push_back(&b), s.window.push_back(w), s.label.push_back(label);
+      }
+    }
+  return s;
+}
+
+Eigen::MatrixXd inputs(const WindowSet& s, const PaperFeatureReference& ref, bool hybrid) {
+  const std::size_t extra = hybrid && !s.branch.empty() ? s.branch[0]->hybrid[0].size() : 0;
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(kPaperFeatureCount + extra),
+                    static_cast<Eigen::Index>(s.branch.size()));
+  for (std::size_t j = 0; j < s.branch.size(); ++j) {
+    const auto f = paper_features(s.branch[j]->paper[s.window[j]], ref);
+    const auto col = static_cast<Eigen::Index>(j);
+    for (std::size_t i = 0; i < kPaperFeatureCount; ++i) X(static_cast<Eigen::Index>(i), col) = f[i];
+    for (std::size_t i = 0; i < extra; ++i)
+      X(static_cast<Eigen::Index>(kPaperFeatureCount + i), col) = s.branch[j]->hybrid[s.window[j]][i];
+  }
+  return X;
+}
+
+/// Per network: mean detection delay over the test fault runs (first window named right after the
+/// onset, measured at the window's end) and the fraction of runs never named.
+void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>& decided,
+                      double onset_s, PipelineResult& r) {
+  for (const auto& d : decided) {
+    std::map<const BranchWindows*, double> first;
+    for (std::size_t j = 0; j < test.branch.size(); ++j) {
+      if (test.label[j] == 0) continue;
+      first.emplace(test.branch[j], INFINITY);
+      if (d[j] == test.label[j]) {
+        double& t = first[test.branch[j]];
+        t = std::min(t, test.branch[j]->paper[test.window[j]].end_s - onset_s);
+      }
+    }
+    double sum = 0, named = 0;
+    for (const auto& [b, t] : first)
+      if (std::isfinite(t)) sum += t, named += 1;
+    r.delay_s.push_back(named > 0 ? sum / named : NAN);
+    r.undetected.push_back(first.empty() ? 0.0 : 1.0 - named / static_cast<double>(first.size()));
+  }
+}
+
+PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyConfig& c,
+                            const std::string& split, const std::string& sweep_fault,
+                            double level, bool hybrid, int networks) {
+  const auto t0 = Clock::now();
+  const WindowSet train = select(data, c, split, true, sweep_fault, level);
+  const WindowSet test = select(data, c, split, false, sweep_fault, level);
+  if (train.branch.empty() || test.branch.empty())
+    throw InputError(fmt::format("split '{}' leaves {} training and {} test windows", split,
+                                 train.branch.size(), test.branch.size()));
+  std::vector<PaperWindowStatistics> nominal;
+  for (std::size_t j = 0; j < train.branch.size(); ++j)
+    if (train.label[j] == 0) nominal.push_back(train.branch[j]->paper[train.window[j]]);
+  const PaperFeatureReference ref = PaperFeatureReference::fit(nominal);
+  PipelineResult r;
+  r.pipeline = hybrid ? "hybrid" : "data_driven";
+  for (const char* f : kPaperFeatureNames) r.features.push_back(f);
+  if (hybrid)
+    for (const std::string& f : data.front().hybrid_names) r.features.push_back(f);
+  EnsembleOptions o;
+  o.networks = networks;
+  o.seed = Rng::derive(c.seed, "ensemble:" + split + ":" + sweep_fault).next();  // both pipelines
+  o.rprop.epochs = c.epochs;
+  o.threads = c.threads;
+  o.threshold = c.threshold;
+  const Ensemble e = train_ensemble(inputs(train, ref, hybrid), train.label, o);
+  const auto decided = e.decide(inputs(test, ref, hybrid));
+  for (const auto& d : decided) {
+    ConfusionMatrix m;
+    for (std::size_t j = 0; j < d.size(); ++j) m.add(test.label[j], d[j]);
+    r.per_network.push_back(m);
+  }
+  detection_delays(test, decided, c.onset_s, r);
+  r.train_windows = train.branch.size();
+  r.test_windows = test.branch.size();
+  r.train_seconds = since(t0);
+  return r;
+}
+
+nlohmann::json pipeline_to_json(const PipelineResult& r) {
+  nlohmann::json j;
+  j["pipeline"] = r.pipeline;
+  j["features"] = r.features;
+  j["delay_s"] = r.delay_s;
+  j["undetected"] = r.undetected;
+  j["train_windows"] = r.train_windows;
+  j["test_windows"] = r.test_windows;
+  j["train_seconds"] = r.train_seconds;
+  for (const ConfusionMatrix& m : r.per_network) j["confusion"].push_back(m.count);
+  return j;
+}
+
+PipelineResult pipeline_from_json(const nlohmann::json& j) {
+  PipelineResult r;
+  r.pipeline = j.at("pipeline");
+  r.features = j.at("features").get<std::vector<std::string>>();
+  for (const auto& v : j.at("delay_s")) r.delay_s.push_back(v.is_null() ? NAN : v.get<double>());
+  r.undetected = j.at("undetected").get<std::vector<double>>();
+  r.train_windows = j.at("train_windows");
+  r.test_windows = j.at("test_windows");
+  r.train_seconds = j.at("train_seconds");
+  for (const auto& m : j.at("confusion")) {
+    ConfusionMatrix c;
+    c.count = m.get<decltype(c.count)>();
+    r.per_network.push_back(c);
+  }
+  return r;
+}
+
+/// Generates (or reads) every condition's windows, `threads` conditions at a time.
+std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& model,
+                                      const std::string& cache_dir, const std::string& key,
+                                      const StudyProgress& progress, int& cached) {
+  std::vector<ConditionData> data(c.conditions.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0}, from_cache{0};
+  std::mutex log;
+  std::exception_ptr error;
+  auto work = [&] {
+    try {
+      for (std::size_t k; (k = next++) < data.size();) {
+        const std::string path = cache_dir + "/" + c.conditions[k].name() + ".windows.csv";
+        std::optional<ConditionData> d = read_condition_cache(path, key);
+        const bool hit = d.has_value();
+        if (!hit) {
+          d = generate_condition(c, c.conditions[k], model);
+          write_condition_cache(path, key, *d);
+        }
+        data[k] = std::move(*d);
+        from_cache += hit;
+        std::lock_guard<std::mutex> lock(log);
+        if (progress)
+          progress(fmt::format("[data {}/{}] {}: {} runs x windows {}", ++done, data.size(),
+                               c.conditions[k].name(), data[k].branches.size(),
+                               hit ? "(cached)" : fmt::format("in {:.1f} s", data[k].seconds)));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(log);
+      if (!error) error = std::current_exception();
+      next = data.size();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(c.threads, static_cast<int>(data.size())); ++t)
+    pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  cached = from_cache;
+  return data;
+}
+
+/// The identified model, cached as TOML beside its summary.
+EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::string& summary) {
+  const std::string key = hash_text(c.data_key());
+  const std::string toml = cache_dir + "/identified-" + key + ".toml";
+  const std::string text = cache_dir + "/identified-" + key + ".txt";
+  if (std::filesystem::exists(toml) && std::filesystem::exists(text)) {
+    std::ifstream in(text);
+    std::getline(in, summary);
+    return load_model(toml);
+  }
+  EmaModel m = identify_study_model(c, &summary);
+  write_file_atomically(text, summary + "\n");
+  save_model(m, toml);
+  return m;
+}
+
+}  // namespace
+
+ConfusionMatrix PipelineResult::total() const {
+  ConfusionMatrix t;
+  for (const ConfusionMatrix& m : per_network) t += m;
+  return t;
+}
+
+std::map<std::string, Spread> PipelineResult::metrics(const std::string& swept) const {
+  std::map<std::string, std::vector<double>> v;
+  for (const ConfusionMatrix& m : per_network) {
+    const DiagnosisMetrics d = diagnosis_metrics(m);
+    v["fp"].push_back(d.fp), v["fn"].push_back(d.fn), v["mc"].push_back(d.mc);
+    v["ni"].push_back(d.ni), v["accuracy"].push_back(d.accuracy);
+    v["isolation_component"].push_back(d.isolation_component);
+    v["isolation_sensor"].push_back(d.isolation_sensor);
+    if (!swept.empty()) {
+      const DiagnosisMetrics s = sensor_fault_metrics(m, diagnosis_class_index(swept));
+      v["fp_i"].push_back(s.fp), v["fn_i"].push_back(s.fn), v["mc_i"].push_back(s.mc);
+      v["ni_i"].push_back(s.ni);
+    }
+  }
+  for (double d : delay_s)
+    if (std::isfinite(d)) v["delay_s"].push_back(d);
+  v["undetected"] = undetected;
+  std::map<std::string, Spread> out;
+  for (const auto& [k, values] : v) out[k] = spread(values);
+  return out;
+}
+
+std::string ExperimentResult::id() const {
+  return sweep_fault.empty() ? split : fmt::format("{}@{}={}", split, sweep_fault, level);
+}
+
+StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
+                      const StudyProgress& progress) {
+  c.validate();
+  const auto t0 = Clock::now();
+  const std::string cache = out_dir + "/cache";
+  std::filesystem::create_directories(cache + "/results");
+  StudyResult result;
+  result.config = c;
+
+  auto t = Clock::now();
+  const EmaModel model = study_model(c, cache, result.identification);
+  result.seconds["identification"] = since(t);
+  if (progress) progress("[model] " + result.identification);
+
+  t = Clock::now();
+  const std::string key = c.data_key() + " model=" + hash_text(model_to_toml(model));
+  const std::vector<ConditionData> data =
+      study_data(c, model, cache, key, progress, result.conditions_cached);
+  result.seconds["data"] = since(t);
+
+  t = Clock::now();
+  const std::string results_key = hash_text(fmt::format("{} networks={} sweep_networks={} "
+                                                        "epochs={} threshold={}",
+                                                        key, c.networks, c.sweep_networks,
+                                                        c.epochs, c.threshold));
+  std::vector<ExperimentResult> plan;
+  for (const std::string& s : c.splits) plan.push_back({s, "", 0, {}, {}});
+  const std::string sweep_split =
+      std::find(c.splits.begin(), c.splits.end(), "load") != c.splits.end() ? "load"
+                                                                           : c.splits.front();
+  for (const auto& [fault, levels] : c.sweeps)
+    for (double v : levels) plan.push_back({sweep_split, fault, v, {}, {}});
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    ExperimentResult& e = plan[k];
+    const std::string path = cache + "/results/" + hash_text(results_key + e.id()) + ".json";
+    bool hit = false;
+    if (std::ifstream in(path); in) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(in);
+        e.data_driven = pipeline_from_json(j.at("data_driven"));
+        e.hybrid = pipeline_from_json(j.at("hybrid"));
+        hit = true;
+      } catch (const std::exception&) {
+        hit = false;  // damaged or from an older version: recompute
+      }
+    }
+    if (!hit) {
+      const int n = e.sweep_fault.empty() ? c.networks : c.sweep_networks;
+      e.data_driven = run_pipeline(data, c, e.split, e.sweep_fault, e.level, false, n);
+      e.hybrid = run_pipeline(data, c, e.split, e.sweep_fault, e.level, true, n);
+      write_file_atomically(path, nlohmann::json{{"id", e.id()},
+                                                 {"data_driven", pipeline_to_json(e.data_driven)},
+                                                 {"hybrid", pipeline_to_json(e.hybrid)}}
+                                      .dump());
+    }
+    result.experiments_cached += hit;
+    if (progress) {
+      auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+      progress(fmt::format("[train {}/{}] {:<28} data-driven FP {:.3f} FN {:.3f} MC {:.3f} NI "
+                           "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f}{}",
+                           k + 1, plan.size(), e.id(), dd["fp"].mean, dd["fn"].mean,
+                           dd["mc"].mean, dd["ni"].mean, hy["fp"].mean, hy["fn"].mean,
+                           hy["mc"].mean, hy["ni"].mean,
+                           hit ? " (cached)"
+                               : fmt::format(" ({:.1f} s)", e.data_driven.train_seconds +
+                                                                e.hybrid.train_seconds)));
+    }
+    (e.sweep_fault.empty() ? result.splits : result.sweeps).push_back(std::move(e));
+  }
+  result.seconds["training"] = since(t);
+  result.seconds["total"] = since(t0);
+  result.peak_memory_mb = peak_memory_mb();
+  return result;
+}
+
+}  // namespace emadiag

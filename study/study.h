@@ -1,0 +1,67 @@
+#pragma once
+// The comparative study: the same windows, splits and network seeds through two pipelines,
+//   data_driven  the papers' nine features (classifier/paper_features.h)
+//   hybrid       those plus, per window, the observer bank's residual features (z and RMS ratio of
+//                every residual) and the efficiency and friction re-identified in the window
+//                against the model identified with Ipopt on nominal training data
+// each an ensemble of seeded networks (classifier/ensemble.h), scored with the papers' metrics.
+//
+// Labels: a window [end - 1 s, end) is NF when it ends by the onset, the run's fault class when it
+// starts at or after it; the one window straddling the onset is left out (neither label is true).
+// Experiments: every split of the configuration on the default dataset, then the sensitivity
+// sweeps on the papers' split (load, or the first split when load is not configured): for each
+// level of a swept sensor fault, its branches are replaced by that level's and both pipelines are
+// trained and tested again, as seed 000 varied one fault parameter at a time.
+//
+// Resume: each condition's windows (DIR/cache/*.windows.csv) and each experiment's per-network
+// confusion matrices (DIR/cache/results/*.json) are written as they finish; a rerun with the same
+// configuration reads them instead of recomputing.
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "classifier/diagnosis_metrics.h"
+#include "study/study_config.h"
+#include "study/study_data.h"
+
+namespace emadiag {
+
+struct PipelineResult {
+  std::string pipeline;               ///< "data_driven" or "hybrid"
+  std::vector<std::string> features;  ///< input names
+  std::vector<ConfusionMatrix> per_network;
+  std::vector<double> delay_s;        ///< per network: mean detection delay over the test faults
+  std::vector<double> undetected;     ///< per network: fraction of test fault runs never named
+  std::size_t train_windows = 0, test_windows = 0;
+  double train_seconds = 0;
+  ConfusionMatrix total() const;  ///< summed over networks
+  /// Spread over networks of fp, fn, mc, ni, isolation_component, isolation_sensor, accuracy,
+  /// delay_s (and, for a sweep point, fp_i, fn_i, mc_i, ni_i of the swept fault).
+  std::map<std::string, Spread> metrics(const std::string& swept_fault = "") const;
+};
+
+struct ExperimentResult {
+  std::string split;
+  std::string sweep_fault;  ///< "" for the default dataset
+  double level = 0;
+  PipelineResult data_driven, hybrid;
+  std::string id() const;
+};
+
+struct StudyResult {
+  StudyConfig config;
+  std::string identification;  ///< what the identification did, in words
+  std::vector<ExperimentResult> splits, sweeps;
+  std::map<std::string, double> seconds;  ///< data, identification, training, report, total
+  double peak_memory_mb = 0;
+  int conditions_cached = 0, experiments_cached = 0;
+};
+
+using StudyProgress = std::function<void(const std::string&)>;
+
+/// Runs the study, caching in DIR/cache. Progress lines go to `progress`.
+StudyResult run_study(const StudyConfig& config, const std::string& out_dir,
+                      const StudyProgress& progress = {});
+
+}  // namespace emadiag

@@ -1,0 +1,223 @@
+#include "study/study_config.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <set>
+#include <toml++/toml.h>
+
+#include "datasets/scenarios.h"
+#include "lib/error.h"
+
+namespace emadiag {
+namespace {
+
+std::vector<TestCondition> all_conditions() {
+  std::vector<TestCondition> out;
+  for (const Scenario& s : scenario_catalog())
+    if (s.fault == "nominal") out.push_back(s.condition);
+  return out;
+}
+
+/// Reads a TOML table against the keys it may hold: every key is consumed by a reader or named in
+/// the error.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string path, std::string prefix)
+      : table_(table), path_(std::move(path)), prefix_(std::move(prefix)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(fmt::format("{}: '{}{}': {}", path_, prefix_, key, what));
+  }
+  const toml::node* get(const std::string& key) {
+    seen_.insert(key);
+    return table_.get(key);
+  }
+  double number(const std::string& key, double value) {
+    const toml::node* n = get(key);
+    if (!n) return value;
+    if (const auto v = n->value<double>()) return *v;
+    fail(key, "expected a number");
+  }
+  long integer(const std::string& key, long value) {
+    const toml::node* n = get(key);
+    if (!n) return value;
+    if (const auto v = n->as_integer()) return static_cast<long>(v->get());
+    fail(key, "expected an integer");
+  }
+  std::vector<std::string> strings(const std::string& key, std::vector<std::string> value) {
+    const toml::node* n = get(key);
+    if (!n) return value;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of strings");
+    value.clear();
+    for (const auto& e : *a) {
+      const auto s = e.value<std::string>();
+      if (!s) fail(key, "expected an array of strings");
+      value.push_back(*s);
+    }
+    return value;
+  }
+  std::vector<double> numbers(const std::string& key, std::vector<double> value) {
+    const toml::node* n = get(key);
+    if (!n) return value;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of numbers");
+    value.clear();
+    for (const auto& e : *a) {
+      const auto v = e.value<double>();
+      if (!v) fail(key, "expected an array of numbers");
+      value.push_back(*v);
+    }
+    return value;
+  }
+  const toml::table* table(const std::string& key) {
+    const toml::node* n = get(key);
+    if (n && !n->is_table()) fail(key, "expected a table");
+    return n ? n->as_table() : nullptr;
+  }
+  /// Every key not read is unknown.
+  void finish(const std::vector<std::string>& allowed) const {
+    for (const auto& [k, v] : table_) {
+      const std::string key(k.str());
+      if (!seen_.count(key))
+        fail(key, fmt::format("unknown key (expected one of: {})", fmt::join(allowed, ", ")));
+    }
+  }
+
+ private:
+  const toml::table& table_;
+  std::string path_, prefix_;
+  std::set<std::string> seen_;
+};
+
+}  // namespace
+
+StudyConfig StudyConfig::defaults() {
+  StudyConfig c;
+  c.conditions = all_conditions();
+  c.sweeps = {{"tc_bias", {0.0, 0.2, 0.5, 1.0, 2.0, 5.0}},
+              {"tc_drift", {0.005, 0.01, 0.02, 0.05, 0.1, 0.25}},
+              {"accel_z_scaling", {0.1, 0.5, 0.9, 1.1, 1.5, 2.0, 5.0}}};
+  return c;
+}
+
+StudyConfig StudyConfig::quick() {
+  StudyConfig c = defaults();
+  c.conditions.clear();
+  for (const char* name : {"sine-constant-low", "triangle-spring-low", "sine-constant-high",
+                           "triangle-spring-high"})
+    c.conditions.push_back(parse_scenario(std::string(name) + "-nominal").condition);
+  c.duration_s = 60.0, c.onset_s = 30.0;
+  c.identification_s = 5.0;
+  c.networks = 5, c.epochs = 100, c.sweep_networks = 3;
+  c.sweeps = {{"tc_bias", {0.2, 2.0}}, {"tc_drift", {0.01, 0.1}}, {"accel_z_scaling", {0.5, 2.0}}};
+  return c;
+}
+
+StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}: {}", path, e.source().begin.line, e.description()));
+  }
+  TableReader top(root, path, "");
+  c.seed = static_cast<std::uint64_t>(top.integer("seed", static_cast<long>(c.seed)));
+  c.threads = static_cast<int>(top.integer("threads", c.threads));
+  if (const toml::table* t = top.table("data")) {
+    TableReader r(*t, path, "data.");
+    std::vector<std::string> names;
+    for (const auto& cond : c.conditions) names.push_back(cond.name());
+    names = r.strings("conditions", names);
+    c.conditions.clear();
+    for (const std::string& n : names) {
+      try {
+        c.conditions.push_back(parse_scenario(n + "-nominal").condition);
+      } catch (const InputError& e) {
+        r.fail("conditions", fmt::format("'{}' is not a condition (PROFILE-LOAD-LEVEL, e.g. "
+                                         "sine-spring-high)",
+                                         n));
+      }
+    }
+    c.duration_s = r.number("duration_s", c.duration_s);
+    c.onset_s = r.number("onset_s", c.onset_s);
+    r.finish({"conditions", "duration_s", "onset_s"});
+  }
+  if (const toml::table* t = top.table("identification")) {
+    TableReader r(*t, path, "identification.");
+    c.identification_s = r.number("seconds", c.identification_s);
+    r.finish({"seconds"});
+  }
+  if (const toml::table* t = top.table("classifier")) {
+    TableReader r(*t, path, "classifier.");
+    c.networks = static_cast<int>(r.integer("networks", c.networks));
+    c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
+    c.threshold = r.number("threshold", c.threshold);
+    r.finish({"networks", "epochs", "threshold"});
+  }
+  if (const toml::table* t = top.table("splits")) {
+    TableReader r(*t, path, "splits.");
+    c.splits = r.strings("names", c.splits);
+    r.finish({"names"});
+  }
+  if (const toml::table* t = top.table("sweeps")) {
+    TableReader r(*t, path, "sweeps.");
+    c.sweep_networks = static_cast<int>(r.integer("networks", c.sweep_networks));
+    for (const char* f : kSweepFaults) c.sweeps[f] = r.numbers(f, c.sweeps[f]);
+    r.finish({"networks", "tc_bias", "tc_drift", "accel_z_scaling"});
+  }
+  top.finish({"seed", "threads", "data", "identification", "classifier", "splits", "sweeps"});
+  try {
+    c.validate();
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", path, e.what()));
+  }
+  return c;
+}
+
+void StudyConfig::validate() const {
+  const auto fail = [](const std::string& key, const std::string& what) {
+    throw InputError(fmt::format("'{}': {}", key, what));
+  };
+  if (threads < 1) fail("threads", "need at least 1");
+  if (conditions.empty()) fail("data.conditions", "no conditions");
+  if (!(duration_s >= 20.0)) fail("data.duration_s", "runs shorter than 20 s leave no windows");
+  if (!(onset_s >= 10.0 && onset_s <= duration_s - 5.0))
+    fail("data.onset_s", fmt::format("the onset must leave 10 s before and 5 s after it in a {} s "
+                                     "run",
+                                     duration_s));
+  if (!(identification_s >= 1.0 && identification_s <= duration_s))
+    fail("identification.seconds", "between 1 s and the run length");
+  if (networks < 1) fail("classifier.networks", "an ensemble needs at least one network");
+  if (epochs < 1) fail("classifier.epochs", "need at least one epoch");
+  if (!(threshold > 0 && threshold < 1)) fail("classifier.threshold", "in (0, 1)");
+  if (sweep_networks < 1) fail("sweeps.networks", "need at least one network per sweep point");
+  if (splits.empty()) fail("splits.names", "no splits");
+  bool low = false, high = false;
+  for (const auto& cond : conditions)
+    (cond.level == LoadLevel::kLow ? low : high) = true;
+  for (const std::string& s : splits) {
+    if (std::find(std::begin(kStudySplits), std::end(kStudySplits), s) == std::end(kStudySplits))
+      fail("splits.names", fmt::format("unknown split '{}' (expected load or time_blocks)", s));
+    if (s == "load" && !(low && high))
+      fail("splits.names", "the load split trains on low load and tests on high load: the "
+                           "conditions need both levels");
+  }
+  for (const auto& [fault, levels] : sweeps)
+    for (double v : levels)
+      if (!(std::isfinite(v) && v >= 0) || (fault != "tc_bias" && v <= 0))
+        fail("sweeps." + fault, fmt::format("level {} is not a valid fault size", v));
+}
+
+std::string StudyConfig::data_key() const {
+  std::vector<std::string> names;
+  for (const auto& c : conditions) names.push_back(c.name());
+  std::string sweep;
+  for (const auto& [f, levels] : sweeps) sweep += fmt::format("{}={};", f, fmt::join(levels, ","));
+  return fmt::format("v1 seed={} duration={} onset={} identification={} sweeps={}", seed,
+                     duration_s, onset_s, identification_s, sweep);
+}
+
+}  // namespace emadiag

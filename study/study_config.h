@@ -1,0 +1,69 @@
+#pragma once
+// What a comparative study runs: which data, which classifier settings, which splits and sweeps.
+// The defaults are the papers' protocol (seed 001 sections 3-5, seed 000 section VII); a TOML file
+// (`emadiag study --config FILE`) overrides any of them:
+//
+//   seed = 1                      # study seed: data, sensor faults, networks
+//   threads = 2
+//   [data]
+//   conditions = ["sine-constant-low", ...]   # default: all 8
+//   duration_s = 180.0            # each run; the fault starts at onset_s
+//   onset_s = 90.0
+//   [identification]
+//   seconds = 10.0                # of each nominal training condition, for the hybrid's model
+//   [classifier]
+//   networks = 30                 # per ensemble
+//   epochs = 200
+//   threshold = 0.5               # decision threshold on the outputs
+//   [splits]
+//   names = ["load", "time_blocks"]
+//   [sweeps]
+//   networks = 30                 # per sweep point
+//   tc_bias = [0.0, 0.2, ...]     # fraction of the pre-onset peak-to-peak (1.0 = 100 %)
+//   tc_drift = [0.005, ...]       # degF/s
+//   accel_z_scaling = [0.1, ...]  # factor
+//
+// Unknown keys, wrong types and impossible values are InputErrors naming the key.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "datasets/test_stand.h"
+
+namespace emadiag {
+
+/// A split of the windows into training and test sets.
+///   load         train on the low-load conditions, test on the high-load ones (the papers')
+///   time_blocks  every condition in both: train on windows inside [0, T/4) and [T/2, 3T/4),
+///                test on [T/4, T/2) and [3T/4, T) (T the run length; windows never straddle)
+inline constexpr const char* kStudySplits[] = {"load", "time_blocks"};
+
+/// The sweepable sensor faults and their unit in the config.
+inline constexpr const char* kSweepFaults[] = {"tc_bias", "tc_drift", "accel_z_scaling"};
+
+struct StudyConfig {
+  std::uint64_t seed = 1;
+  int threads = 2;
+  std::vector<TestCondition> conditions;  ///< default: the 8 of seed 001
+  double duration_s = 180.0, onset_s = 90.0;
+  double identification_s = 10.0;
+  int networks = 30, epochs = 200;
+  double threshold = 0.5;
+  std::vector<std::string> splits = {"load", "time_blocks"};
+  int sweep_networks = 30;
+  std::map<std::string, std::vector<double>> sweeps;  ///< fault -> levels (config units)
+
+  /// The default study (the README's main job).
+  static StudyConfig defaults();
+  /// `--quick`: 4 conditions of 60 s, 5 networks of 100 epochs, two levels per sweep.
+  static StudyConfig quick();
+  /// `base` overridden by the keys of a TOML file. InputError naming the file and key.
+  static StudyConfig from_toml(const std::string& path, StudyConfig base = defaults());
+  /// Checks the whole configuration (impossible splits, empty sets); InputError naming the key.
+  void validate() const;
+  /// A string that changes whenever the simulated data would (for the cache).
+  std::string data_key() const;
+};
+
+}  // namespace emadiag

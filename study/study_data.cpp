@@ -1,0 +1,255 @@
+#include "study/study_data.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <charconv>
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "datasets/scenarios.h"
+#include "datasets/sensor_fault_sink.h"
+#include "estimation/ema_identification.h"
+#include "estimation/windowed_parameters.h"
+#include "lib/error.h"
+#include "lib/io/atomic_file.h"
+#include "lib/units.h"
+#include "observers/observer_bank.h"
+
+namespace emadiag {
+namespace {
+
+constexpr const char* kWindowParameterNames[] = {"efficiency_drive", "efficiency_back",
+                                                 "viscous_friction", "coulomb_friction"};
+constexpr const char* kPaperStatisticNames[] = {
+    "temp_nut_mean", "temp_motor_mean", "temp_nut_slope", "temp_motor_slope", "sd_x",
+    "sd_y",          "sd_z",            "lpi",            "fi"};
+
+/// A branch of a run: which sensor faults its stream gets.
+struct BranchSpec {
+  std::string name, fault, sweep_fault;
+  double level = 0;
+  std::vector<SensorFaultSpec> faults;
+  std::string stream_label;
+};
+
+/// The sensor fault of a sweep point: the paper preset with its size replaced.
+SensorFaultSpec sweep_fault(const std::string& fault, double level, double onset_s) {
+  SensorFaultSpec s = paper_sensor_fault(fault, onset_s);
+  s.amount = fault == "tc_drift" ? level * kKelvinPerFahrenheitDegree : level;
+  return s;
+}
+
+std::vector<BranchSpec> nominal_run_branches(const StudyConfig& c, const TestCondition& cond) {
+  std::vector<BranchSpec> out;
+  const std::string base = cond.name() + "-";
+  out.push_back({base + "nominal", "nominal", "", 0, {}, ""});
+  for (const char* f : {"tc_drift", "tc_bias", "accel_z_scaling", "accel_x_dead"})
+    out.push_back({base + f, f, "", 0, {paper_sensor_fault(f, c.onset_s)}, ""});
+  for (const auto& [fault, levels] : c.sweeps)
+    for (double v : levels) {
+      const std::string label = fmt::format("@{}={}", fault, v);
+      out.push_back({base + fault + label, fault, fault, v, {sweep_fault(fault, v, c.onset_s)},
+                     label});
+    }
+  return out;
+}
+
+/// Everything one branch streams into.
+struct BranchSinks {
+  BranchSinks(const EmaModel& model, const ObserverBankOptions& bank_options)
+      : bank(model, bank_options), params(model), fan({&paper, &bank, &params}) {}
+  PaperFeatureExtractor paper;
+  ObserverBank bank;
+  WindowedParameterEstimator params;
+  FanOutSink fan;
+  std::unique_ptr<SensorFaultSink> faults;
+  RecordingSink& entry() { return faults ? static_cast<RecordingSink&>(*faults) : fan; }
+};
+
+BranchWindows collect(const BranchSpec& spec, BranchSinks& s, std::vector<std::string>& names) {
+  BranchWindows b{spec.name, spec.fault, spec.sweep_fault, spec.level, s.paper.windows(), {}};
+  const ObserverBankResult& r = s.bank.result();
+  const std::vector<std::string> these = hybrid_feature_names(r.residuals);
+  if (names.empty()) names = these;
+  EMADIAG_CHECK(names == these, "every branch of a study has the same residuals");
+  const std::size_t n =
+      std::min({b.paper.size(), r.windows.size(), s.params.windows().size()});
+  b.paper.resize(n);
+  for (std::size_t w = 0; w < n; ++w) {
+    EMADIAG_CHECK(std::abs(r.window_end_s[w] - b.paper[w].end_s) < 1e-9 &&
+                      std::abs(s.params.windows()[w].end_s - b.paper[w].end_s) < 1e-9,
+                  "the feature streams share one window grid");
+    std::vector<double> h;
+    for (const ResidualFeatures& f : r.windows[w]) h.push_back(f.mean), h.push_back(f.rms);
+    const WindowedParameters& p = s.params.windows()[w];
+    for (double v : {p.efficiency_drive, p.efficiency_back, p.viscous_friction, p.coulomb_friction})
+      h.push_back(v);
+    b.hybrid.push_back(std::move(h));
+  }
+  return b;
+}
+
+}  // namespace
+
+std::vector<std::string> hybrid_feature_names(const std::vector<std::string>& residuals) {
+  std::vector<std::string> out;
+  for (const std::string& r : residuals) out.push_back(r + ".z"), out.push_back(r + ".rms");
+  for (const char* p : kWindowParameterNames) out.push_back(p);
+  return out;
+}
+
+ConditionData generate_condition(const StudyConfig& c, const TestCondition& cond,
+                                 const EmaModel& identified) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ObserverBankOptions bank_options;
+  bank_options.residuals.calibration_s = std::min(40.0, 0.8 * c.onset_s);
+  ConditionData data;
+  data.condition = cond;
+  const auto run = [&](const std::string& fault, const std::vector<BranchSpec>& specs) {
+    const TestStandConfig stand =
+        scenario_config(Scenario{cond, fault, c.duration_s, c.onset_s}, c.seed);
+    std::vector<std::unique_ptr<BranchSinks>> sinks;
+    std::vector<RecordingSink*> entries;
+    for (const BranchSpec& spec : specs) {
+      sinks.push_back(std::make_unique<BranchSinks>(identified, bank_options));
+      if (!spec.faults.empty())
+        sinks.back()->faults = std::make_unique<SensorFaultSink>(
+            sinks.back()->fan, spec.faults, stand.seed, c.duration_s, spec.stream_label);
+      entries.push_back(&sinks.back()->entry());
+    }
+    FanOutSink all(entries);
+    simulate_test_stand(stand, all);
+    for (std::size_t k = 0; k < specs.size(); ++k)
+      data.branches.push_back(collect(specs[k], *sinks[k], data.hybrid_names));
+  };
+  run("nominal", nominal_run_branches(c, cond));
+  for (const char* f : {"ball_jam", "spall"})
+    run(f, {{cond.name() + "-" + f, f, "", 0, {}, ""}});
+  data.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return data;
+}
+
+EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
+  std::vector<Recording> recordings;
+  bool any_low = false;
+  for (const auto& cond : c.conditions) any_low = any_low || cond.level == LoadLevel::kLow;
+  for (const auto& cond : c.conditions) {
+    if (any_low && cond.level != LoadLevel::kLow) continue;
+    // the scenario's own seed: these are the first seconds of the nominal training runs
+    TestStandConfig stand =
+        scenario_config(Scenario{cond, "nominal", c.duration_s, c.onset_s}, c.seed);
+    stand.duration_s = c.identification_s;
+    recordings.push_back(simulate_recording(stand));
+  }
+  const EmaModel start;
+  IdentificationOptions options;
+  const std::vector<std::string> free = {"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
+                                         "viscous_friction_Nm_s_rad"};
+  for (const auto& p : start.parameters().all())
+    if (std::find(free.begin(), free.end(), p.name) == free.end())
+      options.fixed.push_back(p.name);
+  const IdentificationResult r = identify_parameters(start, recordings, options);
+  if (!r.converged())
+    throw InputError(fmt::format("identifying the study's model did not converge: {}",
+                                 r.summary.message));
+  if (summary) {
+    std::string values;
+    for (const auto& p : r.parameters)
+      if (!p.fixed) values += fmt::format(" {}={:.6g}(+-{:.2g})", p.name, p.value, p.standard_error);
+    *summary = fmt::format("identified on {} nominal low-load runs x {} s in {:.1f} s, {} "
+                           "iterations:{}",
+                           recordings.size(), c.identification_s, r.summary.seconds,
+                           r.summary.iterations, values);
+  }
+  return r.model;
+}
+
+void write_condition_cache(const std::string& path, const std::string& key,
+                           const ConditionData& d) {
+  std::string out = fmt::format("# emadiag study cache\n# key: {}\n# condition: {}\n# seconds: {}\n"
+                                "# hybrid: {}\n",
+                                key, d.condition.name(), d.seconds, fmt::join(d.hybrid_names, ","));
+  for (std::size_t k = 0; k < d.branches.size(); ++k) {
+    const BranchWindows& b = d.branches[k];
+    out += fmt::format("# branch: {},{},{},{},{}\n", k, b.name, b.fault,
+                       b.sweep_fault.empty() ? "-" : b.sweep_fault, b.sweep_level);
+  }
+  out += fmt::format("branch,end_s,{},{}\n", fmt::join(kPaperStatisticNames, ","),
+                     fmt::join(d.hybrid_names, ","));
+  for (std::size_t k = 0; k < d.branches.size(); ++k) {
+    const BranchWindows& b = d.branches[k];
+    for (std::size_t w = 0; w < b.paper.size(); ++w) {
+      const PaperWindowStatistics& p = b.paper[w];
+      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", k, p.end_s, p.temp_nut_mean,
+                         p.temp_motor_mean, p.temp_nut_slope, p.temp_motor_slope, p.sd_x, p.sd_y,
+                         p.sd_z, p.lpi, p.fi, fmt::join(b.hybrid[w], ","));
+    }
+  }
+  write_file_atomically(path, out);
+}
+
+std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  ConditionData d;
+  std::string line;
+  const auto value = [&](const char* tag) -> std::optional<std::string> {
+    const std::string prefix = std::string("# ") + tag + ": ";
+    if (line.rfind(prefix, 0) != 0) return std::nullopt;
+    return line.substr(prefix.size());
+  };
+  const auto split = [](const std::string& s) {
+    std::vector<std::string> parts;
+    std::stringstream ss(s);
+    for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
+    return parts;
+  };
+  const auto number = [&](const std::string& s) {
+    double v = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (r.ec != std::errc() || r.ptr != s.data() + s.size())
+      throw InputError(fmt::format("{}: '{}' is not a number (a damaged cache: delete it)", path, s));
+    return v;
+  };
+  bool key_ok = false;
+  while (std::getline(in, line) && line.rfind("#", 0) == 0) {
+    if (auto v = value("key")) key_ok = *v == key;
+    if (auto v = value("condition")) d.condition = parse_scenario(*v + "-nominal").condition;
+    if (auto v = value("seconds")) d.seconds = number(*v);
+    if (auto v = value("hybrid")) d.hybrid_names = split(*v);
+    if (auto v = value("branch")) {
+      const auto p = split(*v);
+      if (p.size() != 5) throw InputError(fmt::format("{}: damaged branch line", path));
+      d.branches.push_back({p[1], p[2], p[3] == "-" ? "" : p[3], number(p[4]), {}, {}});
+    }
+  }
+  if (!key_ok) return std::nullopt;  // another configuration's data
+  const std::size_t columns = 11 + d.hybrid_names.size();
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    const auto p = split(line);
+    if (p.size() != columns)
+      throw InputError(fmt::format("{}: row {} has {} columns, expected {} (a damaged cache: "
+                                   "delete it)",
+                                   path, rows + 1, p.size(), columns));
+    const auto k = static_cast<std::size_t>(number(p[0]));
+    if (k >= d.branches.size()) throw InputError(fmt::format("{}: unknown branch {}", path, k));
+    PaperWindowStatistics s;
+    double* fields[] = {&s.end_s,         &s.temp_nut_mean,   &s.temp_motor_mean,
+                        &s.temp_nut_slope, &s.temp_motor_slope, &s.sd_x,
+                        &s.sd_y,          &s.sd_z,           &s.lpi,
+                        &s.fi};
+    for (std::size_t f = 0; f < 10; ++f) *fields[f] = number(p[f + 1]);
+    std::vector<double> h;
+    for (std::size_t f = 11; f < columns; ++f) h.push_back(number(p[f]));
+    d.branches[k].paper.push_back(s);
+    d.branches[k].hybrid.push_back(std::move(h));
+    ++rows;
+  }
+  return d;
+}
+
+}  // namespace emadiag

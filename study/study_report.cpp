@@ -1,0 +1,120 @@
+#include "study/study_report.h"
+
+#include <fmt/format.h>
+
+#include "lib/io/atomic_file.h"
+#include "study/study_html.h"
+
+namespace emadiag {
+namespace {
+
+constexpr const char* kHeadline[] = {"fp", "fn", "mc", "ni"};
+
+nlohmann::json spread_json(const Spread& s) {
+  return {{"mean", s.mean}, {"sd", s.sd}, {"ci95", {s.ci_lo, s.ci_hi}}};
+}
+
+nlohmann::json pipeline_json(const PipelineResult& p, const std::string& swept = "") {
+  nlohmann::json j;
+  const auto m = p.metrics(swept);
+  for (const auto& [k, s] : m) j[k] = s.mean;  // the interfaces' flat fractions
+  nlohmann::json spreads;
+  for (const auto& [k, s] : m) spreads[k] = spread_json(s);
+  j["spread"] = spreads;
+  j["networks"] = p.per_network.size();
+  j["features"] = p.features;
+  j["train_windows"] = p.train_windows;
+  j["test_windows"] = p.test_windows;
+  j["train_seconds"] = p.train_seconds;
+  const ConfusionMatrix t = p.total();
+  nlohmann::json rates;
+  for (int i = 0; i < kDiagnosisClasses; ++i) {
+    const double n = t.row_total(i);
+    nlohmann::json row;
+    for (int k = 0; k <= kDiagnosisClasses; ++k)
+      row[k < kDiagnosisClasses ? kDiagnosisClassNames[static_cast<std::size_t>(k)] : "NI"] =
+          n > 0 ? t.count[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] / n : 0.0;
+    rates[kDiagnosisClassNames[static_cast<std::size_t>(i)]] = row;
+  }
+  j["per_class_rates"] = rates;
+  return j;
+}
+
+std::string csv_row(const std::vector<std::string>& cells) {
+  std::string out;
+  for (std::size_t k = 0; k < cells.size(); ++k) out += (k ? "," : "") + cells[k];
+  return out + "\n";
+}
+
+}  // namespace
+
+nlohmann::json study_summary_json(const StudyResult& r) {
+  nlohmann::json j;
+  const ExperimentResult* papers = nullptr;
+  for (const auto& e : r.splits)
+    if (e.split == "load") papers = &e;
+  if (!papers && !r.splits.empty()) papers = &r.splits.front();
+  if (papers) {
+    j["data_driven"] = pipeline_json(papers->data_driven);
+    j["hybrid"] = pipeline_json(papers->hybrid);
+    j["split"] = papers->split;
+  }
+  for (const auto& e : r.splits)
+    j["splits"][e.split] = {{"data_driven", pipeline_json(e.data_driven)},
+                            {"hybrid", pipeline_json(e.hybrid)}};
+  for (const auto& e : r.sweeps)
+    j["sweeps"][e.sweep_fault].push_back({{"level", e.level},
+                                          {"data_driven", pipeline_json(e.data_driven, e.sweep_fault)},
+                                          {"hybrid", pipeline_json(e.hybrid, e.sweep_fault)}});
+  j["papers_reference"] = {{"fp", 0.0346}, {"fn", 0.0121}, {"mc", 0.0029}, {"ni", 0.038}};
+  j["identification"] = r.identification;
+  j["seconds"] = r.seconds;
+  j["peak_memory_mb"] = r.peak_memory_mb;
+  j["cached"] = {{"conditions", r.conditions_cached}, {"experiments", r.experiments_cached}};
+  const StudyConfig& c = r.config;
+  std::vector<std::string> conditions;
+  for (const auto& cond : c.conditions) conditions.push_back(cond.name());
+  j["config"] = {{"seed", c.seed},         {"conditions", conditions}, {"duration_s", c.duration_s},
+                 {"onset_s", c.onset_s},   {"networks", c.networks},   {"epochs", c.epochs},
+                 {"threshold", c.threshold}, {"splits", c.splits},     {"sweeps", c.sweeps},
+                 {"sweep_networks", c.sweep_networks}};
+  return j;
+}
+
+void write_study_report(const StudyResult& r, const std::string& dir) {
+  std::string metrics = csv_row({"split", "pipeline", "metric", "mean", "sd", "ci_lo", "ci_hi"});
+  std::string confusion = "split,pipeline,true_class";
+  for (const char* n : kDiagnosisClassNames) confusion += std::string(",") + n;
+  confusion += ",NI\n";
+  for (const auto& e : r.splits)
+    for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
+      for (const auto& [k, s] : p->metrics())
+        metrics += csv_row({e.split, p->pipeline, k, fmt::format("{}", s.mean),
+                            fmt::format("{}", s.sd), fmt::format("{}", s.ci_lo),
+                            fmt::format("{}", s.ci_hi)});
+      const ConfusionMatrix t = p->total();
+      for (int i = 0; i < kDiagnosisClasses; ++i) {
+        std::vector<std::string> row = {e.split, p->pipeline,
+                                        kDiagnosisClassNames[static_cast<std::size_t>(i)]};
+        for (double v : t.count[static_cast<std::size_t>(i)]) row.push_back(fmt::format("{}", v));
+        confusion += csv_row(row);
+      }
+    }
+  std::string sweeps = csv_row({"fault", "level", "pipeline", "fp_i", "fn_i", "mc_i", "ni_i", "fp",
+                                "fn", "mc", "ni"});
+  for (const auto& e : r.sweeps)
+    for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
+      auto m = p->metrics(e.sweep_fault);
+      std::vector<std::string> row = {e.sweep_fault, fmt::format("{}", e.level), p->pipeline};
+      for (const char* k : {"fp_i", "fn_i", "mc_i", "ni_i"}) row.push_back(fmt::format("{}", m[k].mean));
+      for (const char* k : kHeadline) row.push_back(fmt::format("{}", m[k].mean));
+      sweeps += csv_row(row);
+    }
+  write_file_atomically(dir + "/metrics.csv", metrics);
+  write_file_atomically(dir + "/confusion.csv", confusion);
+  write_file_atomically(dir + "/sweeps.csv", sweeps);
+  write_file_atomically(dir + "/report.html", study_report_html(r));
+  write_file_atomically(dir + "/summary.json", study_summary_json(r).dump(2) + "\n");
+}
+
+}  // namespace emadiag

@@ -1,0 +1,21 @@
+#pragma once
+// What a study writes (interfaces.md section 3), each file whole or not at all:
+//   DIR/summary.json   {"data_driven": {"fp", "fn", "mc", "ni", ...}, "hybrid": {...}} for the papers'
+//                      split (fractions, means over the networks), then every split and sweep point
+//                      with spreads and confidence intervals, timings, the identified model
+//   DIR/metrics.csv    split, pipeline, metric, mean, sd, ci_lo, ci_hi
+//   DIR/confusion.csv  split, pipeline, true class, counts per decided class (summed over networks)
+//   DIR/sweeps.csv     fault, level, pipeline, FP/FN/MC/NI of the swept fault and overall (means)
+//   DIR/report.html    one self-contained page: the metrics side by side, confusion matrices,
+//                      per-class rates, the sweep curves (inline SVG), the verdict in words
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "study/study.h"
+
+namespace emadiag {
+
+nlohmann::json study_summary_json(const StudyResult& result);
+void write_study_report(const StudyResult& result, const std::string& out_dir);
+
+}  // namespace emadiag
