@@ -18,6 +18,25 @@ if(EMADIAG_WERROR)
   target_compile_options(emadiag_warnings INTERFACE -Werror)
 endif()
 
+# emadiag is built where it runs (scripts/build.sh). Where the machine has AVX2 and FMA, Eigen's
+# vectorized exp is 3x faster with them (the networks' transfer functions); off for a portable
+# binary (-DEMADIAG_AVX2=OFF).
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS "-mavx2 -mfma")
+check_cxx_source_runs("
+  #include <immintrin.h>
+  int main() {
+    __m256d a = _mm256_set1_pd(1.0);
+    a = _mm256_fmadd_pd(a, a, a);
+    return _mm256_cvtsd_f64(a) == 2.0 ? 0 : 1;
+  }" EMADIAG_MACHINE_HAS_AVX2)
+unset(CMAKE_REQUIRED_FLAGS)
+option(EMADIAG_AVX2 "Compile with -mavx2 -mfma (default: when this machine has them)"
+       ${EMADIAG_MACHINE_HAS_AVX2})
+if(EMADIAG_AVX2)
+  add_compile_options(-mavx2 -mfma)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)

@@ -32,7 +32,8 @@ void run_study_command(const StudyOptions& o) {
   });
   const auto t1 = std::chrono::steady_clock::now();
   write_study_report(r, o.out);
-  r.seconds["report"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  r.seconds["report"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   write_study_report(r, o.out);  // with the report's own time
   for (const ExperimentResult& e : r.splits) {
     auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
@@ -43,9 +44,10 @@ void run_study_command(const StudyOptions& o) {
                100 * hy["fn"].mean, 100 * hy["mc"].mean, 100 * hy["ni"].mean);
   }
   fmt::print("papers (seed 001)   3.46%    1.21%    0.29%    3.80%\n");
-  fmt::print("study: {:.1f} s, peak memory {:.0f} MB; report {}/report.html, summary {}/summary.json\n",
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-             r.peak_memory_mb, o.out, o.out);
+  fmt::print(
+      "study: {:.1f} s, peak memory {:.0f} MB; report {}/report.html, summary {}/summary.json\n",
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+      r.peak_memory_mb, o.out, o.out);
 }
 
 }  // namespace

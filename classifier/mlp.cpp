@@ -17,12 +17,6 @@ void activate(Activation f, Eigen::MatrixXd& Z) {
     a = 1.0 / (1.0 + (-a).exp());
 }
 
-/// f'(z) expressed in the activation a = f(z).
-Eigen::ArrayXXd derivative(Activation f, const Eigen::MatrixXd& A) {
-  if (f == Activation::kTansig) return 1.0 - A.array().square();
-  return A.array() * (1.0 - A.array());
-}
-
 }  // namespace
 
 Mlp::Mlp(MlpShape shape) : shape_(std::move(shape)) {
@@ -99,28 +93,45 @@ Eigen::MatrixXd Mlp::predict(const Eigen::MatrixXd& X) const {
 
 double Mlp::loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
                               Eigen::VectorXd& gradient) const {
+  Workspace w;
+  return loss_and_gradient(X, T, gradient, w);
+}
+
+double Mlp::loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
+                              Eigen::VectorXd& gradient, Workspace& ws) const {
   EMADIAG_CHECK(X.rows() == shape_.inputs && T.rows() == outputs() && T.cols() == X.cols(),
                 "inputs and targets");
   const std::size_t L = shape_.layers.size();
-  std::vector<Eigen::MatrixXd> A(L + 1);
-  A[0] = X;
+  ws.A.resize(L + 1);
+  const auto input = [&](std::size_t l) -> const Eigen::MatrixXd& { return l == 0 ? X : ws.A[l]; };
   for (std::size_t l = 0; l < L; ++l) {
-    A[l + 1] = W(l) * A[l];
-    A[l + 1].colwise() += b(l);
-    activate(shape_.activations[l], A[l + 1]);
+    Eigen::MatrixXd& Z = ws.A[l + 1];
+    Z.resize(shape_.layers[l], X.cols());
+    Z.noalias() = W(l) * input(l);
+    Z.colwise() += b(l);
+    activate(shape_.activations[l], Z);
   }
   const double scale = 1.0 / static_cast<double>(T.size());
-  Eigen::MatrixXd E = A[L] - T;
-  const double loss = scale * E.squaredNorm();
+  ws.delta.resize(T.rows(), T.cols());
+  ws.delta.noalias() = ws.A[L] - T;
+  const double loss = scale * ws.delta.squaredNorm();
+  ws.delta *= 2.0 * scale;
   gradient.resize(theta_.size());
-  Eigen::MatrixXd delta = (2.0 * scale) * E;
   for (std::size_t l = L; l-- > 0;) {
-    delta.array() *= derivative(shape_.activations[l], A[l + 1]);
+    const Eigen::MatrixXd& a = ws.A[l + 1];
+    if (shape_.activations[l] == Activation::kTansig)
+      ws.delta.array() *= 1.0 - a.array().square();
+    else
+      ws.delta.array() *= a.array() * (1.0 - a.array());
     Eigen::Map<Eigen::MatrixXd>(gradient.data() + offset_W(l), shape_.layers[l], layer_inputs(l))
-        .noalias() = delta * A[l].transpose();
+        .noalias() = ws.delta * input(l).transpose();
     Eigen::Map<Eigen::VectorXd>(gradient.data() + offset_b(l), shape_.layers[l]) =
-        delta.rowwise().sum();
-    if (l > 0) delta = W(l).transpose() * delta;
+        ws.delta.rowwise().sum();
+    if (l > 0) {
+      ws.next.resize(layer_inputs(l), X.cols());
+      ws.next.noalias() = W(l).transpose() * ws.delta;
+      ws.delta.swap(ws.next);
+    }
   }
   return loss;
 }

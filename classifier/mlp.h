@@ -49,9 +49,16 @@ class Mlp {
 
   /// Outputs (outputs x N) for inputs X (inputs x N).
   Eigen::MatrixXd predict(const Eigen::MatrixXd& X) const;
+  /// Buffers of one forward/backward pass, kept between calls so an epoch allocates nothing.
+  struct Workspace {
+    std::vector<Eigen::MatrixXd> A;  ///< activations per layer (A[0] unused: X itself)
+    Eigen::MatrixXd delta, next;
+  };
   /// The mse E and its gradient dE/dtheta (resized to theta's size) for targets T.
   double loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
                            Eigen::VectorXd& gradient) const;
+  double loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
+                           Eigen::VectorXd& gradient, Workspace& workspace) const;
 
  private:
   Eigen::Index offset_W(std::size_t l) const { return offsets_[l]; }

@@ -18,9 +18,10 @@ RpropSummary train_rprop(Mlp& net, const Eigen::MatrixXd& X, const Eigen::Matrix
   Eigen::ArrayXd step = Eigen::ArrayXd::Constant(n, o.initial_step);
   Eigen::ArrayXd g_prev = Eigen::ArrayXd::Zero(n);
   Eigen::VectorXd g;
+  Mlp::Workspace workspace;
   RpropSummary summary;
   for (int e = 1; e <= o.epochs; ++e) {
-    const double loss = net.loss_and_gradient(X, T, g);
+    const double loss = net.loss_and_gradient(X, T, g, workspace);
     summary.loss.push_back(loss);
     Eigen::ArrayXd ga = g.array();
     for (Eigen::Index i = 0; i < n; ++i) {

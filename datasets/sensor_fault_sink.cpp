@@ -21,9 +21,10 @@ void SensorFaultSink::begin(const Metadata& metadata, const std::vector<RateGrou
     for (std::size_t g = 0; g < groups.size() && !found; ++g)
       for (std::size_t k = 0; k < groups[g].names.size() && !found; ++k)
         if (groups[g].names[k] == s.channel) {
-          injectors_.push_back({g, k,
-                                SensorFaultInjector(s, groups[g].sample_rate_hz, run_end_s_,
-                                                    Rng::derive(seed_, "fault:" + s.channel + label_))});
+          injectors_.push_back(
+              {g, k,
+               SensorFaultInjector(s, groups[g].sample_rate_hz, run_end_s_,
+                                   Rng::derive(seed_, "fault:" + s.channel + label_))});
           found = true;
         }
     if (!found) throw InputError(fmt::format("sensor fault on unknown channel '{}'", s.channel));

@@ -19,7 +19,8 @@ WindowedParameterEstimator::WindowedParameterEstimator(const EmaModel& model,
   prior_ = {1.0 / eta, eta, model.parameter("viscous_friction_Nm_s_rad"), 0.0};
 }
 
-void WindowedParameterEstimator::begin(const Metadata&, const std::vector<RateGroupLayout>& groups) {
+void WindowedParameterEstimator::begin(const Metadata&,
+                                       const std::vector<RateGroupLayout>& groups) {
   windows_.clear();
   have_previous_ = false;
   hop_ = previous_ = Sums{};
@@ -37,8 +38,9 @@ void WindowedParameterEstimator::begin(const Metadata&, const std::vector<RateGr
     }
   }
   if (!found)
-    throw InputError("the windowed efficiency and friction need 'current', 'velocity' and 'load' "
-                     "in one rate group");
+    throw InputError(
+        "the windowed efficiency and friction need 'current', 'velocity' and 'load' "
+        "in one rate group");
   hop_samples_ = static_cast<std::size_t>(std::llround(options_.hop_s * rate_));
 }
 
@@ -54,7 +56,8 @@ void WindowedParameterEstimator::add_sample(double i, double omega_dot, double o
   }
 }
 
-void WindowedParameterEstimator::write(std::size_t g, const std::vector<std::span<const double>>& c) {
+void WindowedParameterEstimator::write(std::size_t g,
+                                       const std::vector<std::span<const double>>& c) {
   if (g != group_) return;
   const std::size_t rows = c.empty() ? 0 : c.front().size();
   for (std::size_t k = 0; k < rows; ++k) {
@@ -62,8 +65,8 @@ void WindowedParameterEstimator::write(std::size_t g, const std::vector<std::spa
     for (auto* v : {&last_i_, &last_w_, &last_F_}) (*v)[0] = (*v)[1], (*v)[1] = (*v)[2];
     last_i_[2] = c[col_i_][k], last_w_[2] = c[col_w_][k], last_F_[2] = c[col_F_][k];
     ++seen_;
-    if (seen_ >= 3) add_sample(last_i_[1], 0.5 * rate_ * (last_w_[2] - last_w_[0]), last_w_[1],
-                               last_F_[1]);
+    if (seen_ >= 3)
+      add_sample(last_i_[1], 0.5 * rate_ * (last_w_[2] - last_w_[0]), last_w_[1], last_F_[1]);
     // the hop closes when its last sample has been added (one sample later than it arrived)
     if (seen_ >= 2 && ++in_hop_ == hop_samples_) close_hop();
   }

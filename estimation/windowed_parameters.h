@@ -30,8 +30,8 @@ struct WindowedParameters {
 
 struct WindowedParameterOptions {
   double hop_s = 0.5;
-  double ridge = 1e-3;              ///< prior precision, relative to diag(Phi'Phi)
-  double coulomb_smoothing = 1.0;   ///< omega_eps [rad/s]
+  double ridge = 1e-3;             ///< prior precision, relative to diag(Phi'Phi)
+  double coulomb_smoothing = 1.0;  ///< omega_eps [rad/s]
 };
 
 class WindowedParameterEstimator : public RecordingSink {

@@ -18,6 +18,9 @@
 namespace emadiag {
 namespace {
 
+/// Bumped whenever the features, labels or metrics change meaning: cached results are recomputed.
+constexpr const char* kResultsVersion = "results-v2";
+
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -84,16 +87,45 @@ WindowSet select(const std::vector<ConditionData>& data, const StudyConfig& c,
   return s;
 }
 
-Eigen::MatrixXd inputs(const WindowSet& s, const PaperFeatureReference& ref, bool hybrid) {
+/// TD's and DI's references per branch: from the training set's nominal windows, or from the
+/// branch's own calibration windows (range and the max |slope| there).
+class FeatureReferences {
+ public:
+  FeatureReferences(const StudyConfig& c, const WindowSet& train) : config_(c) {
+    std::vector<PaperWindowStatistics> nominal;
+    for (std::size_t j = 0; j < train.branch.size(); ++j)
+      if (train.label[j] == 0) nominal.push_back(train.branch[j]->paper[train.window[j]]);
+    global_ = PaperFeatureReference::fit(nominal);
+  }
+  const PaperFeatureReference& operator()(const BranchWindows* b) {
+    if (config_.nominal_reference == "training") return global_;
+    auto it = per_branch_.find(b);
+    if (it != per_branch_.end()) return it->second;
+    std::vector<PaperWindowStatistics> calibration;
+    for (const auto& w : b->paper)
+      if (w.end_s <= config_.calibration_s() + 1e-9) calibration.push_back(w);
+    const PaperFeatureReference r = PaperFeatureReference::fit(calibration, 1.0);
+    return per_branch_.emplace(b, r).first->second;
+  }
+
+ private:
+  const StudyConfig& config_;
+  PaperFeatureReference global_;
+  std::map<const BranchWindows*, PaperFeatureReference> per_branch_;
+};
+
+Eigen::MatrixXd inputs(const WindowSet& s, FeatureReferences& ref, bool hybrid) {
   const std::size_t extra = hybrid && !s.branch.empty() ? s.branch[0]->hybrid[0].size() : 0;
   Eigen::MatrixXd X(static_cast<Eigen::Index>(kPaperFeatureCount + extra),
                     static_cast<Eigen::Index>(s.branch.size()));
   for (std::size_t j = 0; j < s.branch.size(); ++j) {
-    const auto f = paper_features(s.branch[j]->paper[s.window[j]], ref);
+    const auto f = paper_features(s.branch[j]->paper[s.window[j]], ref(s.branch[j]));
     const auto col = static_cast<Eigen::Index>(j);
-    for (std::size_t i = 0; i < kPaperFeatureCount; ++i) X(static_cast<Eigen::Index>(i), col) = f[i];
+    for (std::size_t i = 0; i < kPaperFeatureCount; ++i)
+      X(static_cast<Eigen::Index>(i), col) = f[i];
     for (std::size_t i = 0; i < extra; ++i)
-      X(static_cast<Eigen::Index>(kPaperFeatureCount + i), col) = s.branch[j]->hybrid[s.window[j]][i];
+      X(static_cast<Eigen::Index>(kPaperFeatureCount + i), col) =
+          s.branch[j]->hybrid[s.window[j]][i];
   }
   return X;
 }
@@ -121,18 +153,15 @@ void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>
 }
 
 PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyConfig& c,
-                            const std::string& split, const std::string& sweep_fault,
-                            double level, bool hybrid, int networks) {
+                            const std::string& split, const std::string& sweep_fault, double level,
+                            bool hybrid, int networks) {
   const auto t0 = Clock::now();
   const WindowSet train = select(data, c, split, true, sweep_fault, level);
   const WindowSet test = select(data, c, split, false, sweep_fault, level);
   if (train.branch.empty() || test.branch.empty())
     throw InputError(fmt::format("split '{}' leaves {} training and {} test windows", split,
                                  train.branch.size(), test.branch.size()));
-  std::vector<PaperWindowStatistics> nominal;
-  for (std::size_t j = 0; j < train.branch.size(); ++j)
-    if (train.label[j] == 0) nominal.push_back(train.branch[j]->paper[train.window[j]]);
-  const PaperFeatureReference ref = PaperFeatureReference::fit(nominal);
+  FeatureReferences ref(c, train);
   PipelineResult r;
   r.pipeline = hybrid ? "hybrid" : "data_driven";
   for (const char* f : kPaperFeatureNames) r.features.push_back(f);
@@ -201,7 +230,8 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
     try {
       for (std::size_t k; (k = next++) < data.size();) {
         const std::string path = cache_dir + "/" + c.conditions[k].name() + ".windows.csv";
-        std::optional<ConditionData> d = read_condition_cache(path, key);
+        std::optional<ConditionData> d =
+            read_condition_cache(path, key, condition_branch_names(c, c.conditions[k]));
         const bool hit = d.has_value();
         if (!hit) {
           d = generate_condition(c, c.conditions[k], model);
@@ -302,15 +332,14 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
   result.seconds["data"] = since(t);
 
   t = Clock::now();
-  const std::string results_key = hash_text(fmt::format("{} networks={} sweep_networks={} "
-                                                        "epochs={} threshold={}",
-                                                        key, c.networks, c.sweep_networks,
-                                                        c.epochs, c.threshold));
+  const std::string results_key = hash_text(fmt::format(
+      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={}", kResultsVersion, key,
+      c.networks, c.sweep_networks, c.epochs, c.threshold, c.nominal_reference));
   std::vector<ExperimentResult> plan;
   for (const std::string& s : c.splits) plan.push_back({s, "", 0, {}, {}});
   const std::string sweep_split =
       std::find(c.splits.begin(), c.splits.end(), "load") != c.splits.end() ? "load"
-                                                                           : c.splits.front();
+                                                                            : c.splits.front();
   for (const auto& [fault, levels] : c.sweeps)
     for (double v : levels) plan.push_back({sweep_split, fault, v, {}, {}});
   for (std::size_t k = 0; k < plan.size(); ++k) {
@@ -339,14 +368,13 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
     result.experiments_cached += hit;
     if (progress) {
       auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
-      progress(fmt::format("[train {}/{}] {:<28} data-driven FP {:.3f} FN {:.3f} MC {:.3f} NI "
-                           "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f}{}",
-                           k + 1, plan.size(), e.id(), dd["fp"].mean, dd["fn"].mean,
-                           dd["mc"].mean, dd["ni"].mean, hy["fp"].mean, hy["fn"].mean,
-                           hy["mc"].mean, hy["ni"].mean,
-                           hit ? " (cached)"
-                               : fmt::format(" ({:.1f} s)", e.data_driven.train_seconds +
-                                                                e.hybrid.train_seconds)));
+      progress(fmt::format(
+          "[train {}/{}] {:<28} data-driven FP {:.3f} FN {:.3f} MC {:.3f} NI "
+          "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f}{}",
+          k + 1, plan.size(), e.id(), dd["fp"].mean, dd["fn"].mean, dd["mc"].mean, dd["ni"].mean,
+          hy["fp"].mean, hy["fn"].mean, hy["mc"].mean, hy["ni"].mean,
+          hit ? " (cached)"
+              : fmt::format(" ({:.1f} s)", e.data_driven.train_seconds + e.hybrid.train_seconds)));
     }
     (e.sweep_fault.empty() ? result.splits : result.sweeps).push_back(std::move(e));
   }

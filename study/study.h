@@ -31,8 +31,8 @@ struct PipelineResult {
   std::string pipeline;               ///< "data_driven" or "hybrid"
   std::vector<std::string> features;  ///< input names
   std::vector<ConfusionMatrix> per_network;
-  std::vector<double> delay_s;        ///< per network: mean detection delay over the test faults
-  std::vector<double> undetected;     ///< per network: fraction of test fault runs never named
+  std::vector<double> delay_s;     ///< per network: mean detection delay over the test faults
+  std::vector<double> undetected;  ///< per network: fraction of test fault runs never named
   std::size_t train_windows = 0, test_windows = 0;
   double train_seconds = 0;
   ConfusionMatrix total() const;  ///< summed over networks

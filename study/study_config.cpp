@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <set>
-#include <toml++/toml.h>
 
 #include "datasets/scenarios.h"
 #include "lib/error.h"
@@ -106,8 +106,8 @@ StudyConfig StudyConfig::defaults() {
 StudyConfig StudyConfig::quick() {
   StudyConfig c = defaults();
   c.conditions.clear();
-  for (const char* name : {"sine-constant-low", "triangle-spring-low", "sine-constant-high",
-                           "triangle-spring-high"})
+  for (const char* name :
+       {"sine-constant-low", "triangle-spring-low", "sine-constant-high", "triangle-spring-high"})
     c.conditions.push_back(parse_scenario(std::string(name) + "-nominal").condition);
   c.duration_s = 60.0, c.onset_s = 30.0;
   c.identification_s = 5.0;
@@ -155,7 +155,13 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
     c.networks = static_cast<int>(r.integer("networks", c.networks));
     c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
     c.threshold = r.number("threshold", c.threshold);
-    r.finish({"networks", "epochs", "threshold"});
+    if (const toml::node* n = r.get("nominal_reference")) {
+      const auto v = n->value<std::string>();
+      if (!v || (*v != "recording" && *v != "training"))
+        r.fail("nominal_reference", "expected \"recording\" or \"training\"");
+      c.nominal_reference = *v;
+    }
+    r.finish({"networks", "epochs", "threshold", "nominal_reference"});
   }
   if (const toml::table* t = top.table("splits")) {
     TableReader r(*t, path, "splits.");
@@ -196,14 +202,14 @@ void StudyConfig::validate() const {
   if (sweep_networks < 1) fail("sweeps.networks", "need at least one network per sweep point");
   if (splits.empty()) fail("splits.names", "no splits");
   bool low = false, high = false;
-  for (const auto& cond : conditions)
-    (cond.level == LoadLevel::kLow ? low : high) = true;
+  for (const auto& cond : conditions) (cond.level == LoadLevel::kLow ? low : high) = true;
   for (const std::string& s : splits) {
     if (std::find(std::begin(kStudySplits), std::end(kStudySplits), s) == std::end(kStudySplits))
       fail("splits.names", fmt::format("unknown split '{}' (expected load or time_blocks)", s));
     if (s == "load" && !(low && high))
-      fail("splits.names", "the load split trains on low load and tests on high load: the "
-                           "conditions need both levels");
+      fail("splits.names",
+           "the load split trains on low load and tests on high load: the "
+           "conditions need both levels");
   }
   for (const auto& [fault, levels] : sweeps)
     for (double v : levels)
@@ -211,13 +217,15 @@ void StudyConfig::validate() const {
         fail("sweeps." + fault, fmt::format("level {} is not a valid fault size", v));
 }
 
+double StudyConfig::calibration_s() const {
+  return std::min(40.0, 0.8 * onset_s);
+}
+
 std::string StudyConfig::data_key() const {
   std::vector<std::string> names;
   for (const auto& c : conditions) names.push_back(c.name());
-  std::string sweep;
-  for (const auto& [f, levels] : sweeps) sweep += fmt::format("{}={};", f, fmt::join(levels, ","));
-  return fmt::format("v1 seed={} duration={} onset={} identification={} sweeps={}", seed,
-                     duration_s, onset_s, identification_s, sweep);
+  return fmt::format("v1 seed={} duration={} onset={} identification={}", seed, duration_s, onset_s,
+                     identification_s);
 }
 
 }  // namespace emadiag

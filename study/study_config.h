@@ -15,13 +15,10 @@
 //   networks = 30                 # per ensemble
 //   epochs = 200
 //   threshold = 0.5               # decision threshold on the outputs
-//   [splits]
-//   names = ["load", "time_blocks"]
-//   [sweeps]
-//   networks = 30                 # per sweep point
-//   tc_bias = [0.0, 0.2, ...]     # fraction of the pre-onset peak-to-peak (1.0 = 100 %)
-//   tc_drift = [0.005, ...]       # degF/s
-//   accel_z_scaling = [0.1, ...]  # factor
+//   nominal_reference = "recording"  # or "training": where TD's range and DI's thresholds come
+//   from [splits] names = ["load", "time_blocks"] [sweeps] networks = 30                 # per
+//   sweep point tc_bias = [0.0, 0.2, ...]     # fraction of the pre-onset peak-to-peak (1.0 = 100
+//   %) tc_drift = [0.005, ...]       # degF/s accel_z_scaling = [0.1, ...]  # factor
 //
 // Unknown keys, wrong types and impossible values are InputErrors naming the key.
 #include <cstdint>
@@ -51,6 +48,10 @@ struct StudyConfig {
   int networks = 30, epochs = 200;
   double threshold = 0.5;
   std::vector<std::string> splits = {"load", "time_blocks"};
+  /// Where TD's nominal temperature range and DI's slope thresholds come from: "recording" (the
+  /// windows of the run's own fault-free calibration segment, as the observer bank calibrates) or
+  /// "training" (every nominal training window: one reference for all conditions).
+  std::string nominal_reference = "recording";
   int sweep_networks = 30;
   std::map<std::string, std::vector<double>> sweeps;  ///< fault -> levels (config units)
 
@@ -62,7 +63,11 @@ struct StudyConfig {
   static StudyConfig from_toml(const std::string& path, StudyConfig base = defaults());
   /// Checks the whole configuration (impossible splits, empty sets); InputError naming the key.
   void validate() const;
-  /// A string that changes whenever the simulated data would (for the cache).
+  /// The fault-free start of every run that calibrates the observer bank and TD's range [s]:
+  /// min(40 s, 0.8 onset).
+  double calibration_s() const;
+  /// A string that changes whenever a branch's simulated data would (for the cache; which branches
+  /// a condition needs is checked by name).
   std::string data_key() const;
 };
 

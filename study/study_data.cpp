@@ -23,9 +23,15 @@ namespace {
 
 constexpr const char* kWindowParameterNames[] = {"efficiency_drive", "efficiency_back",
                                                  "viscous_friction", "coulomb_friction"};
-constexpr const char* kPaperStatisticNames[] = {
-    "temp_nut_mean", "temp_motor_mean", "temp_nut_slope", "temp_motor_slope", "sd_x",
-    "sd_y",          "sd_z",            "lpi",            "fi"};
+constexpr const char* kPaperStatisticNames[] = {"temp_nut_mean",
+                                                "temp_motor_mean",
+                                                "temp_nut_slope",
+                                                "temp_motor_slope",
+                                                "sd_x",
+                                                "sd_y",
+                                                "sd_z",
+                                                "lpi",
+                                                "fi"};
 
 /// A branch of a run: which sensor faults its stream gets.
 struct BranchSpec {
@@ -51,8 +57,8 @@ std::vector<BranchSpec> nominal_run_branches(const StudyConfig& c, const TestCon
   for (const auto& [fault, levels] : c.sweeps)
     for (double v : levels) {
       const std::string label = fmt::format("@{}={}", fault, v);
-      out.push_back({base + fault + label, fault, fault, v, {sweep_fault(fault, v, c.onset_s)},
-                     label});
+      out.push_back(
+          {base + fault + label, fault, fault, v, {sweep_fault(fault, v, c.onset_s)}, label});
     }
   return out;
 }
@@ -75,8 +81,7 @@ BranchWindows collect(const BranchSpec& spec, BranchSinks& s, std::vector<std::s
   const std::vector<std::string> these = hybrid_feature_names(r.residuals);
   if (names.empty()) names = these;
   EMADIAG_CHECK(names == these, "every branch of a study has the same residuals");
-  const std::size_t n =
-      std::min({b.paper.size(), r.windows.size(), s.params.windows().size()});
+  const std::size_t n = std::min({b.paper.size(), r.windows.size(), s.params.windows().size()});
   b.paper.resize(n);
   for (std::size_t w = 0; w < n; ++w) {
     EMADIAG_CHECK(std::abs(r.window_end_s[w] - b.paper[w].end_s) < 1e-9 &&
@@ -101,11 +106,18 @@ std::vector<std::string> hybrid_feature_names(const std::vector<std::string>& re
   return out;
 }
 
+std::vector<std::string> condition_branch_names(const StudyConfig& c, const TestCondition& cond) {
+  std::vector<std::string> out;
+  for (const BranchSpec& b : nominal_run_branches(c, cond)) out.push_back(b.name);
+  for (const char* f : {"ball_jam", "spall"}) out.push_back(cond.name() + "-" + f);
+  return out;
+}
+
 ConditionData generate_condition(const StudyConfig& c, const TestCondition& cond,
                                  const EmaModel& identified) {
   const auto t0 = std::chrono::steady_clock::now();
   ObserverBankOptions bank_options;
-  bank_options.residuals.calibration_s = std::min(40.0, 0.8 * c.onset_s);
+  bank_options.residuals.calibration_s = c.calibration_s();
   ConditionData data;
   data.condition = cond;
   const auto run = [&](const std::string& fault, const std::vector<BranchSpec>& specs) {
@@ -126,8 +138,7 @@ ConditionData generate_condition(const StudyConfig& c, const TestCondition& cond
       data.branches.push_back(collect(specs[k], *sinks[k], data.hybrid_names));
   };
   run("nominal", nominal_run_branches(c, cond));
-  for (const char* f : {"ball_jam", "spall"})
-    run(f, {{cond.name() + "-" + f, f, "", 0, {}, ""}});
+  for (const char* f : {"ball_jam", "spall"}) run(f, {{cond.name() + "-" + f, f, "", 0, {}, ""}});
   data.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return data;
 }
@@ -149,29 +160,30 @@ EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
   const std::vector<std::string> free = {"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
                                          "viscous_friction_Nm_s_rad"};
   for (const auto& p : start.parameters().all())
-    if (std::find(free.begin(), free.end(), p.name) == free.end())
-      options.fixed.push_back(p.name);
+    if (std::find(free.begin(), free.end(), p.name) == free.end()) options.fixed.push_back(p.name);
   const IdentificationResult r = identify_parameters(start, recordings, options);
   if (!r.converged())
-    throw InputError(fmt::format("identifying the study's model did not converge: {}",
-                                 r.summary.message));
+    throw InputError(
+        fmt::format("identifying the study's model did not converge: {}", r.summary.message));
   if (summary) {
     std::string values;
     for (const auto& p : r.parameters)
-      if (!p.fixed) values += fmt::format(" {}={:.6g}(+-{:.2g})", p.name, p.value, p.standard_error);
-    *summary = fmt::format("identified on {} nominal low-load runs x {} s in {:.1f} s, {} "
-                           "iterations:{}",
-                           recordings.size(), c.identification_s, r.summary.seconds,
-                           r.summary.iterations, values);
+      if (!p.fixed)
+        values += fmt::format(" {}={:.6g}(+-{:.2g})", p.name, p.value, p.standard_error);
+    *summary = fmt::format(
+        "identified on {} nominal low-load runs x {} s in {:.1f} s, {} "
+        "iterations:{}",
+        recordings.size(), c.identification_s, r.summary.seconds, r.summary.iterations, values);
   }
   return r.model;
 }
 
 void write_condition_cache(const std::string& path, const std::string& key,
                            const ConditionData& d) {
-  std::string out = fmt::format("# emadiag study cache\n# key: {}\n# condition: {}\n# seconds: {}\n"
-                                "# hybrid: {}\n",
-                                key, d.condition.name(), d.seconds, fmt::join(d.hybrid_names, ","));
+  std::string out = fmt::format(
+      "# emadiag study cache\n# key: {}\n# condition: {}\n# seconds: {}\n"
+      "# hybrid: {}\n",
+      key, d.condition.name(), d.seconds, fmt::join(d.hybrid_names, ","));
   for (std::size_t k = 0; k < d.branches.size(); ++k) {
     const BranchWindows& b = d.branches[k];
     out += fmt::format("# branch: {},{},{},{},{}\n", k, b.name, b.fault,
@@ -191,7 +203,8 @@ void write_condition_cache(const std::string& path, const std::string& key,
   write_file_atomically(path, out);
 }
 
-std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key) {
+std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key,
+                                                  const std::vector<std::string>& wanted) {
   std::ifstream in(path);
   if (!in) return std::nullopt;
   ConditionData d;
@@ -211,7 +224,8 @@ std::optional<ConditionData> read_condition_cache(const std::string& path, const
     double v = 0;
     const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
     if (r.ec != std::errc() || r.ptr != s.data() + s.size())
-      throw InputError(fmt::format("{}: '{}' is not a number (a damaged cache: delete it)", path, s));
+      throw InputError(
+          fmt::format("{}: '{}' is not a number (a damaged cache: delete it)", path, s));
     return v;
   };
   bool key_ok = false;
@@ -232,15 +246,22 @@ std::optional<ConditionData> read_condition_cache(const std::string& path, const
   while (std::getline(in, line)) {
     const auto p = split(line);
     if (p.size() != columns)
-      throw InputError(fmt::format("{}: row {} has {} columns, expected {} (a damaged cache: "
-                                   "delete it)",
-                                   path, rows + 1, p.size(), columns));
+      throw InputError(
+          fmt::format("{}: row {} has {} columns, expected {} (a damaged cache: "
+                      "delete it)",
+                      path, rows + 1, p.size(), columns));
     const auto k = static_cast<std::size_t>(number(p[0]));
     if (k >= d.branches.size()) throw InputError(fmt::format("{}: unknown branch {}", path, k));
     PaperWindowStatistics s;
-    double* fields[] = {&s.end_s,         &s.temp_nut_mean,   &s.temp_motor_mean,
-                        &s.temp_nut_slope, &s.temp_motor_slope, &s.sd_x,
-                        &s.sd_y,          &s.sd_z,           &s.lpi,
+    double* fields[] = {&s.end_s,
+                        &s.temp_nut_mean,
+                        &s.temp_motor_mean,
+                        &s.temp_nut_slope,
+                        &s.temp_motor_slope,
+                        &s.sd_x,
+                        &s.sd_y,
+                        &s.sd_z,
+                        &s.lpi,
                         &s.fi};
     for (std::size_t f = 0; f < 10; ++f) *fields[f] = number(p[f + 1]);
     std::vector<double> h;
@@ -249,6 +270,14 @@ std::optional<ConditionData> read_condition_cache(const std::string& path, const
     d.branches[k].hybrid.push_back(std::move(h));
     ++rows;
   }
+  std::vector<BranchWindows> kept;
+  for (const std::string& name : wanted) {
+    auto it = std::find_if(d.branches.begin(), d.branches.end(),
+                           [&](const BranchWindows& b) { return b.name == name; });
+    if (it == d.branches.end()) return std::nullopt;  // generated for fewer sweep points
+    kept.push_back(std::move(*it));
+  }
+  d.branches = std::move(kept);
   return d;
 }
 

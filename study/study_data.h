@@ -50,9 +50,15 @@ ConditionData generate_condition(const StudyConfig& config, const TestCondition&
 /// from the datasheet (the catalog's values). `summary` gets a line of what happened.
 EmaModel identify_study_model(const StudyConfig& config, std::string* summary);
 
-/// Cache: DIR/<condition>.windows.csv, valid while its key matches. Written atomically.
+/// The branch names a condition has under `config`, in generation order.
+std::vector<std::string> condition_branch_names(const StudyConfig& config,
+                                                const TestCondition& condition);
+
+/// Cache: DIR/<condition>.windows.csv, valid while its key matches. Written atomically. Reading
+/// keeps the branches of `wanted` (in that order) and returns nothing when one is missing.
 void write_condition_cache(const std::string& path, const std::string& key,
                            const ConditionData& data);
-std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key);
+std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key,
+                                                  const std::vector<std::string>& wanted);
 
 }  // namespace emadiag

@@ -1,7 +1,188 @@
 #include "study/study_html.h"
 
-namespace emadiag {
+#include <fmt/format.h>
 
-std::string study_report_html(const StudyResult&) { return "<!doctype html><html></html>\n"; }
+#include "lib/report/svg_plot.h"
+
+namespace emadiag {
+namespace {
+
+constexpr const char* kDataDrivenColor = "#1f77b4";
+constexpr const char* kHybridColor = "#d62728";
+constexpr const char* kPaperColor = "#7f7f7f";
+constexpr const char* kMetricNames[] = {"fp", "fn", "mc", "ni"};
+constexpr double kPapers[] = {0.0346, 0.0121, 0.0029, 0.038};
+
+std::string percent(const Spread& s) {
+  return fmt::format("{:.2f} % <span class=\"ci\">&plusmn;{:.2f} [{:.2f}, {:.2f}]</span>",
+                     100 * s.mean, 100 * s.sd, 100 * s.ci_lo, 100 * s.ci_hi);
+}
+
+/// "better", "worse" or "no different" by the two 95 % intervals (lower is better).
+std::string compare(const Spread& hybrid, const Spread& dd) {
+  if (hybrid.ci_hi < dd.ci_lo) return "better";
+  if (hybrid.ci_lo > dd.ci_hi) return "worse";
+  return "not significantly different";
+}
+
+std::string verdict(const ExperimentResult& e) {
+  auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+  std::string s = fmt::format("<p class=\"verdict\">Split <b>{}</b>: the hybrid pipeline is ",
+                              html_escape(e.split));
+  std::vector<std::string> parts;
+  const char* words[] = {"false positives", "false negatives", "misclassification",
+                         "non-identification"};
+  for (int k = 0; k < 4; ++k)
+    parts.push_back(fmt::format("<b>{}</b> in {} ({:.2f} % vs {:.2f} %)",
+                                compare(hy[kMetricNames[k]], dd[kMetricNames[k]]), words[k],
+                                100 * hy[kMetricNames[k]].mean, 100 * dd[kMetricNames[k]].mean));
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    s += (k == 0 ? "" : k + 1 == parts.size() ? " and " : ", ") + parts[k];
+  return s + " than the data-driven one (95 % intervals over the networks).</p>";
+}
+
+std::string metrics_table(const ExperimentResult& e) {
+  auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+  std::string s =
+      "<table><tr><th>metric</th><th>data-driven</th><th>hybrid</th><th>papers (seed 001)</th>"
+      "</tr>";
+  const char* labels[] = {"FP", "FN", "MC", "NI"};
+  for (int k = 0; k < 4; ++k)
+    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f} %</td></tr>", labels[k],
+                     percent(dd[kMetricNames[k]]), percent(hy[kMetricNames[k]]), 100 * kPapers[k]);
+  for (const char* k : {"isolation_component", "isolation_sensor", "accuracy", "undetected"})
+    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td></td></tr>", k, percent(dd[k]),
+                     percent(hy[k]));
+  s += fmt::format(
+      "<tr><td>detection delay</td><td>{:.2f} s &plusmn;{:.2f}</td><td>{:.2f} s "
+      "&plusmn;{:.2f}</td><td></td></tr>",
+      dd["delay_s"].mean, dd["delay_s"].sd, hy["delay_s"].mean, hy["delay_s"].sd);
+  s += fmt::format(
+      "<tr><td>windows (train / test)</td><td>{} / {}</td><td>{} / {}</td><td></td>"
+      "</tr><tr><td>inputs</td><td>{}</td><td>{}</td><td></td></tr></table>",
+      e.data_driven.train_windows, e.data_driven.test_windows, e.hybrid.train_windows,
+      e.hybrid.test_windows, e.data_driven.features.size(), e.hybrid.features.size());
+  return s;
+}
+
+std::string metric_bars(const ExperimentResult& e) {
+  auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+  PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
+  PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
+  PlotSeries p{"papers", {}, {}, {}, {}, kPaperColor};
+  for (int k = 0; k < 4; ++k) {
+    const Spread& x = dd[kMetricNames[k]];
+    const Spread& y = hy[kMetricNames[k]];
+    a.y.push_back(100 * x.mean), a.lo.push_back(100 * x.ci_lo), a.hi.push_back(100 * x.ci_hi);
+    b.y.push_back(100 * y.mean), b.lo.push_back(100 * y.ci_lo), b.hi.push_back(100 * y.ci_hi);
+    p.y.push_back(100 * kPapers[k]);
+  }
+  PlotAxes axes{"FP, FN, MC, NI: " + e.split + " split", "", "% of windows"};
+  axes.y_min = 0;
+  return svg_bar_chart(axes, {"FP", "FN", "MC", "NI"}, {a, b, p});
+}
+
+std::string confusion(const PipelineResult& p, const std::string& title) {
+  const ConfusionMatrix t = p.total();
+  const double n = std::max<double>(1, static_cast<double>(p.per_network.size()));
+  std::vector<std::string> rows, cols;
+  std::vector<std::vector<double>> v;
+  for (const char* c : kDiagnosisClassNames) rows.push_back(c), cols.push_back(c);
+  cols.push_back("NI");
+  for (const auto& r : t.count) {
+    std::vector<double> row;
+    for (double x : r) row.push_back(x / n);
+    v.push_back(row);
+  }
+  return svg_heat_map(title + " (windows per network, rows: truth)", rows, cols, v, 0);
+}
+
+std::string class_rates(const ExperimentResult& e) {
+  std::vector<std::string> cats;
+  PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
+  PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
+  const ConfusionMatrix ta = e.data_driven.total(), tb = e.hybrid.total();
+  for (int i = 0; i < kDiagnosisClasses; ++i) {
+    cats.push_back(kDiagnosisClassNames[static_cast<std::size_t>(i)]);
+    const auto u = static_cast<std::size_t>(i);
+    a.y.push_back(100 * ta.count[u][u] / std::max(1.0, ta.row_total(i)));
+    b.y.push_back(100 * tb.count[u][u] / std::max(1.0, tb.row_total(i)));
+  }
+  PlotAxes axes{"windows named right, per class: " + e.split + " split", "", "%"};
+  axes.y_min = 0, axes.y_max = 100, axes.width = 640;
+  return svg_bar_chart(axes, cats, {a, b});
+}
+
+std::string sweep_plots(const StudyResult& r) {
+  std::string s;
+  const std::map<std::string, std::string> units = {{"tc_bias", "bias [fraction of peak-to-peak]"},
+                                                    {"tc_drift", "drift [degF/s]"},
+                                                    {"accel_z_scaling", "scaling factor"}};
+  std::map<std::string, std::vector<const ExperimentResult*>> by_fault;
+  for (const auto& e : r.sweeps) by_fault[e.sweep_fault].push_back(&e);
+  for (const auto& [fault, points] : by_fault) {
+    s += fmt::format("<h3>{}</h3><div class=\"row\">", html_escape(fault));
+    for (const char* m : {"fp_i", "fn_i", "mc_i", "ni_i"}) {
+      PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
+      PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
+      for (const ExperimentResult* e : points) {
+        auto dd = e->data_driven.metrics(fault), hy = e->hybrid.metrics(fault);
+        for (auto [series, spreadv] : {std::pair{&a, dd[m]}, std::pair{&b, hy[m]}}) {
+          series->x.push_back(e->level);
+          series->y.push_back(spreadv.mean);
+          series->lo.push_back(std::max(0.0, spreadv.ci_lo));
+          series->hi.push_back(spreadv.ci_hi);
+        }
+      }
+      std::string name = std::string(m).substr(0, 2);
+      for (char& c : name) c = static_cast<char>(std::toupper(c));
+      PlotAxes axes{name + " of " + fault, units.at(fault), "rate"};
+      axes.y_min = 0, axes.width = 300, axes.height = 220;
+      axes.log_x = fault == "tc_drift";
+      s += svg_line_plot(axes, {a, b});
+    }
+    s += "</div>";
+  }
+  return s;
+}
+
+}  // namespace
+
+std::string study_report_html(const StudyResult& r) {
+  std::string s =
+      "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>emadiag study: "
+      "hybrid vs data-driven</title><style>body{font-family:sans-serif;max-width:1400px;margin:"
+      "1em auto;color:#222}table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid "
+      "#ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}.ci{color:#888;font-size:0.85"
+      "em}.row{display:flex;flex-wrap:wrap;gap:8px}.verdict{background:#f7f7e8;padding:6px}"
+      "</style></head><body><h1>Hybrid vs data-driven EMA diagnosis</h1>";
+  const StudyConfig& c = r.config;
+  s += fmt::format(
+      "<p>{} conditions x 7 cases, {} s runs with the fault from {} s; {} networks of 9 tansig "
+      "&rarr; 5 logsig &rarr; 7 logsig per ensemble, {} RPROP epochs, decision threshold {}; "
+      "study seed {}. Identified model: {}.</p>",
+      c.conditions.size(), c.duration_s, c.onset_s, c.networks, c.epochs, c.threshold, c.seed,
+      html_escape(r.identification));
+  std::string timing;
+  for (const auto& [k, v] : r.seconds) timing += fmt::format("{} {:.1f} s; ", k, v);
+  s += fmt::format("<p>Wall time: {}peak memory {:.0f} MB.</p>", timing, r.peak_memory_mb);
+  for (const auto& e : r.splits) {
+    s += fmt::format("<h2>Split: {}</h2>", html_escape(e.split));
+    s += verdict(e) + metrics_table(e);
+    s += "<div class=\"row\">" + metric_bars(e) + class_rates(e) + "</div>";
+    s += "<div class=\"row\">" + confusion(e.data_driven, "data-driven: " + e.split) +
+         confusion(e.hybrid, "hybrid: " + e.split) + "</div>";
+  }
+  if (!r.sweeps.empty()) {
+    s += "<h2>Sensitivity sweeps (seed 000 Table 6)</h2><p>Each point retrains both pipelines "
+         "with the swept fault at that level in training and test data; rates of the swept fault "
+         "f<sub>i</sub> as seed 000 defines them (FP: f<sub>i</sub> named when there is no fault; "
+         "FN: no fault named when f<sub>i</sub> is present; MC: a component fault for "
+         "f<sub>i</sub> or f<sub>i</sub> for a component fault; NI: f<sub>i</sub> present, no "
+         "single class), with 95 % intervals over the networks.</p>";
+    s += sweep_plots(r);
+  }
+  return s + "</body></html>\n";
+}
 
 }  // namespace emadiag

@@ -63,9 +63,10 @@ nlohmann::json study_summary_json(const StudyResult& r) {
     j["splits"][e.split] = {{"data_driven", pipeline_json(e.data_driven)},
                             {"hybrid", pipeline_json(e.hybrid)}};
   for (const auto& e : r.sweeps)
-    j["sweeps"][e.sweep_fault].push_back({{"level", e.level},
-                                          {"data_driven", pipeline_json(e.data_driven, e.sweep_fault)},
-                                          {"hybrid", pipeline_json(e.hybrid, e.sweep_fault)}});
+    j["sweeps"][e.sweep_fault].push_back(
+        {{"level", e.level},
+         {"data_driven", pipeline_json(e.data_driven, e.sweep_fault)},
+         {"hybrid", pipeline_json(e.hybrid, e.sweep_fault)}});
   j["papers_reference"] = {{"fp", 0.0346}, {"fn", 0.0121}, {"mc", 0.0029}, {"ni", 0.038}};
   j["identification"] = r.identification;
   j["seconds"] = r.seconds;
@@ -74,9 +75,15 @@ nlohmann::json study_summary_json(const StudyResult& r) {
   const StudyConfig& c = r.config;
   std::vector<std::string> conditions;
   for (const auto& cond : c.conditions) conditions.push_back(cond.name());
-  j["config"] = {{"seed", c.seed},         {"conditions", conditions}, {"duration_s", c.duration_s},
-                 {"onset_s", c.onset_s},   {"networks", c.networks},   {"epochs", c.epochs},
-                 {"threshold", c.threshold}, {"splits", c.splits},     {"sweeps", c.sweeps},
+  j["config"] = {{"seed", c.seed},
+                 {"conditions", conditions},
+                 {"duration_s", c.duration_s},
+                 {"onset_s", c.onset_s},
+                 {"networks", c.networks},
+                 {"epochs", c.epochs},
+                 {"threshold", c.threshold},
+                 {"splits", c.splits},
+                 {"sweeps", c.sweeps},
                  {"sweep_networks", c.sweep_networks}};
   return j;
 }
@@ -89,9 +96,9 @@ void write_study_report(const StudyResult& r, const std::string& dir) {
   for (const auto& e : r.splits)
     for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
       for (const auto& [k, s] : p->metrics())
-        metrics += csv_row({e.split, p->pipeline, k, fmt::format("{}", s.mean),
-                            fmt::format("{}", s.sd), fmt::format("{}", s.ci_lo),
-                            fmt::format("{}", s.ci_hi)});
+        metrics +=
+            csv_row({e.split, p->pipeline, k, fmt::format("{}", s.mean), fmt::format("{}", s.sd),
+                     fmt::format("{}", s.ci_lo), fmt::format("{}", s.ci_hi)});
       const ConfusionMatrix t = p->total();
       for (int i = 0; i < kDiagnosisClasses; ++i) {
         std::vector<std::string> row = {e.split, p->pipeline,
@@ -100,13 +107,14 @@ void write_study_report(const StudyResult& r, const std::string& dir) {
         confusion += csv_row(row);
       }
     }
-  std::string sweeps = csv_row({"fault", "level", "pipeline", "fp_i", "fn_i", "mc_i", "ni_i", "fp",
-                                "fn", "mc", "ni"});
+  std::string sweeps = csv_row(
+      {"fault", "level", "pipeline", "fp_i", "fn_i", "mc_i", "ni_i", "fp", "fn", "mc", "ni"});
   for (const auto& e : r.sweeps)
     for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
       auto m = p->metrics(e.sweep_fault);
       std::vector<std::string> row = {e.sweep_fault, fmt::format("{}", e.level), p->pipeline};
-      for (const char* k : {"fp_i", "fn_i", "mc_i", "ni_i"}) row.push_back(fmt::format("{}", m[k].mean));
+      for (const char* k : {"fp_i", "fn_i", "mc_i", "ni_i"})
+        row.push_back(fmt::format("{}", m[k].mean));
       for (const char* k : kHeadline) row.push_back(fmt::format("{}", m[k].mean));
       sweeps += csv_row(row);
     }

@@ -1,6 +1,7 @@
 #pragma once
 // What a study writes (interfaces.md section 3), each file whole or not at all:
-//   DIR/summary.json   {"data_driven": {"fp", "fn", "mc", "ni", ...}, "hybrid": {...}} for the papers'
+//   DIR/summary.json   {"data_driven": {"fp", "fn", "mc", "ni", ...}, "hybrid": {...}} for the
+//   papers'
 //                      split (fractions, means over the networks), then every split and sweep point
 //                      with spreads and confidence intervals, timings, the identified model
 //   DIR/metrics.csv    split, pipeline, metric, mean, sd, ci_lo, ci_hi

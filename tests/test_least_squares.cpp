@@ -207,7 +207,8 @@ class BrokenBeyondTwo : public LeastSquaresProblem {
   int residual_count() const override { return 3; }
   bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const override {
     if (p[0] > 2.0) return false;
-    r = Eigen::Vector3d(p[0] - 3.0, 0.5 * (p[0] - 3.0), 0.1);
+    r.resize(3);
+    r << p[0] - 3.0, 0.5 * (p[0] - 3.0), 0.1;
     return true;
   }
 };

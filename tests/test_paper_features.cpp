@@ -47,15 +47,25 @@ std::vector<PaperWindowStatistics> extract(const Signals& s, double seconds) {
 }
 
 constexpr double kA = 0.025, kW = 2 * M_PI * 0.5;  // +-25 mm at 0.5 Hz
-double sine_position(double t) { return kA * std::sin(kW * t); }
+double sine_position(double t) {
+  return kA * std::sin(kW * t);
+}
 double triangle_position(double t) {  // same amplitude and period
   const double p = std::fmod(t * 0.5 + 0.25, 1.0);
   return kA * (p < 0.5 ? 4 * p - 1 : 3 - 4 * p);
 }
-double constant_load(double) { return -4000.0; }
-double spring_load(double t) { return 1.6e5 * sine_position(t); }
-double warming(double t) { return 300.0 + 0.01 * t; }
-double steady(double) { return 320.0; }
+double constant_load(double) {
+  return -4000.0;
+}
+double spring_load(double t) {
+  return 1.6e5 * sine_position(t);
+}
+double warming(double t) {
+  return 300.0 + 0.01 * t;
+}
+double steady(double) {
+  return 320.0;
+}
 
 TEST(PaperFeatures, ClosedFormsOfEveryStatistic) {
   const auto w = extract({warming, steady, sine_position, constant_load}, 10.0);
