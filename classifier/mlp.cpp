@@ -91,49 +91,68 @@ Eigen::MatrixXd Mlp::predict(const Eigen::MatrixXd& X) const {
   return A;
 }
 
-double Mlp::loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
-                              Eigen::VectorXd& gradient) const {
-  Workspace w;
-  return loss_and_gradient(X, T, gradient, w);
+Mlp::SampleRows Mlp::SampleRows::from_columns(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T) {
+  EMADIAG_CHECK(X.cols() == T.cols(), "one target per sample");
+  return {X.transpose(), T.transpose()};
 }
 
 double Mlp::loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
-                              Eigen::VectorXd& gradient, Workspace& ws) const {
-  EMADIAG_CHECK(X.rows() == shape_.inputs && T.rows() == outputs() && T.cols() == X.cols(),
+                              Eigen::VectorXd& gradient) const {
+  Workspace w;
+  return loss_and_gradient(SampleRows::from_columns(X, T), gradient, w);
+}
+
+double Mlp::loss_and_gradient(const SampleRows& data, Eigen::VectorXd& gradient,
+                              Workspace& ws) const {
+  const Eigen::MatrixXd &X = data.X, &T = data.T;
+  EMADIAG_CHECK(X.cols() == shape_.inputs && T.cols() == outputs() && T.rows() == X.rows(),
                 "inputs and targets");
+  // Blocks of samples small enough for the first-level cache; per block the forward pass, the
+  // backward pass and the gradient's share. Products are coefficient-based (lazyProduct): with 5-9
+  // neurons a blocked GEMM would spend more time packing than multiplying.
+  constexpr Eigen::Index kBlock = 256;
   const std::size_t L = shape_.layers.size();
-  ws.A.resize(L + 1);
-  const auto input = [&](std::size_t l) -> const Eigen::MatrixXd& { return l == 0 ? X : ws.A[l]; };
-  for (std::size_t l = 0; l < L; ++l) {
-    Eigen::MatrixXd& Z = ws.A[l + 1];
-    Z.resize(shape_.layers[l], X.cols());
-    Z.noalias() = W(l) * input(l);
-    Z.colwise() += b(l);
-    activate(shape_.activations[l], Z);
-  }
+  const Eigen::Index N = X.rows();
   const double scale = 1.0 / static_cast<double>(T.size());
-  ws.delta.resize(T.rows(), T.cols());
-  ws.delta.noalias() = ws.A[L] - T;
-  const double loss = scale * ws.delta.squaredNorm();
-  ws.delta *= 2.0 * scale;
-  gradient.resize(theta_.size());
-  for (std::size_t l = L; l-- > 0;) {
-    const Eigen::MatrixXd& a = ws.A[l + 1];
-    if (shape_.activations[l] == Activation::kTansig)
-      ws.delta.array() *= 1.0 - a.array().square();
-    else
-      ws.delta.array() *= a.array() * (1.0 - a.array());
-    Eigen::Map<Eigen::MatrixXd>(gradient.data() + offset_W(l), shape_.layers[l], layer_inputs(l))
-        .noalias() = ws.delta * input(l).transpose();
-    Eigen::Map<Eigen::VectorXd>(gradient.data() + offset_b(l), shape_.layers[l]) =
-        ws.delta.rowwise().sum();
-    if (l > 0) {
-      ws.next.resize(layer_inputs(l), X.cols());
-      ws.next.noalias() = W(l).transpose() * ws.delta;
-      ws.delta.swap(ws.next);
+  ws.A.resize(L + 1);
+  gradient.setZero(theta_.size());
+  double loss = 0;
+  for (Eigen::Index first = 0; first < N; first += kBlock) {
+    const Eigen::Index B = std::min(kBlock, N - first);
+    const auto input = [&](std::size_t l) -> Eigen::Ref<const Eigen::MatrixXd> {
+      if (l == 0) return X.middleRows(first, B);
+      return ws.A[l];
+    };
+    for (std::size_t l = 0; l < L; ++l) {
+      Eigen::MatrixXd& Z = ws.A[l + 1];
+      Z.resize(B, shape_.layers[l]);
+      Z.noalias() = input(l).lazyProduct(W(l).transpose());
+      Z.rowwise() += b(l).transpose();
+      activate(shape_.activations[l], Z);
+    }
+    ws.delta.resize(B, outputs());
+    ws.delta.noalias() = ws.A[L] - T.middleRows(first, B);
+    loss += ws.delta.squaredNorm();
+    ws.delta *= 2.0 * scale;
+    for (std::size_t l = L; l-- > 0;) {
+      const Eigen::MatrixXd& a = ws.A[l + 1];
+      if (shape_.activations[l] == Activation::kTansig)
+        ws.delta.array() *= 1.0 - a.array().square();
+      else
+        ws.delta.array() *= a.array() * (1.0 - a.array());
+      Eigen::Map<Eigen::MatrixXd>(gradient.data() + offset_W(l), shape_.layers[l],
+                                  layer_inputs(l))
+          .noalias() += ws.delta.transpose().lazyProduct(input(l));
+      Eigen::Map<Eigen::VectorXd>(gradient.data() + offset_b(l), shape_.layers[l]) +=
+          ws.delta.colwise().sum().transpose();
+      if (l > 0) {
+        ws.next.resize(B, layer_inputs(l));
+        ws.next.noalias() = ws.delta.lazyProduct(W(l));
+        ws.delta.swap(ws.next);
+      }
     }
   }
-  return loss;
+  return scale * loss;
 }
 
 }  // namespace emadiag

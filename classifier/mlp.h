@@ -49,16 +49,23 @@ class Mlp {
 
   /// Outputs (outputs x N) for inputs X (inputs x N).
   Eigen::MatrixXd predict(const Eigen::MatrixXd& X) const;
+  /// Training data with samples as rows (N x inputs, N x outputs): the layout the gradient kernel
+  /// streams, blocks of samples at a time, each neuron's values contiguous.
+  struct SampleRows {
+    Eigen::MatrixXd X, T;
+    static SampleRows from_columns(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T);
+  };
   /// Buffers of one forward/backward pass, kept between calls so an epoch allocates nothing.
   struct Workspace {
-    std::vector<Eigen::MatrixXd> A;  ///< activations per layer (A[0] unused: X itself)
+    std::vector<Eigen::MatrixXd> A;  ///< activations per layer of one block (B x neurons)
     Eigen::MatrixXd delta, next;
+    Eigen::VectorXd gradient;
   };
   /// The mse E and its gradient dE/dtheta (resized to theta's size) for targets T.
   double loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
                            Eigen::VectorXd& gradient) const;
-  double loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
-                           Eigen::VectorXd& gradient, Workspace& workspace) const;
+  double loss_and_gradient(const SampleRows& data, Eigen::VectorXd& gradient,
+                           Workspace& workspace) const;
 
  private:
   Eigen::Index offset_W(std::size_t l) const { return offsets_[l]; }

@@ -19,9 +19,10 @@ RpropSummary train_rprop(Mlp& net, const Eigen::MatrixXd& X, const Eigen::Matrix
   Eigen::ArrayXd g_prev = Eigen::ArrayXd::Zero(n);
   Eigen::VectorXd g;
   Mlp::Workspace workspace;
+  const Mlp::SampleRows data = Mlp::SampleRows::from_columns(X, T);
   RpropSummary summary;
   for (int e = 1; e <= o.epochs; ++e) {
-    const double loss = net.loss_and_gradient(X, T, g, workspace);
+    const double loss = net.loss_and_gradient(data, g, workspace);
     summary.loss.push_back(loss);
     Eigen::ArrayXd ga = g.array();
     for (Eigen::Index i = 0; i < n; ++i) {

@@ -19,7 +19,7 @@ namespace emadiag {
 namespace {
 
 /// Bumped whenever the features, labels or metrics change meaning: cached results are recomputed.
-constexpr const char* kResultsVersion = "results-v2";
+constexpr const char* kResultsVersion = "results-v3";
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
@@ -130,20 +130,27 @@ Eigen::MatrixXd inputs(const WindowSet& s, FeatureReferences& ref, bool hybrid) 
   return X;
 }
 
-/// Per network: mean detection delay over the test fault runs (first window named right after the
-/// onset, measured at the window's end) and the fraction of runs never named.
+/// Per network: mean detection delay over the test fault runs and the fraction of runs never
+/// named. The delay runs from the start of the run's first fault window in the test set (the onset
+/// itself under the load split; the next test block under time_blocks) to the end of the first
+/// window named right: when the decision is available.
 void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>& decided,
-                      double onset_s, PipelineResult& r) {
+                      PipelineResult& r) {
+  std::map<const BranchWindows*, double> from;
+  for (std::size_t j = 0; j < test.branch.size(); ++j)
+    if (test.label[j] != 0) {
+      const double start = test.branch[j]->paper[test.window[j]].end_s - 1.0;
+      auto [it, fresh] = from.emplace(test.branch[j], start);
+      if (!fresh) it->second = std::min(it->second, start);
+    }
   for (const auto& d : decided) {
     std::map<const BranchWindows*, double> first;
-    for (std::size_t j = 0; j < test.branch.size(); ++j) {
-      if (test.label[j] == 0) continue;
-      first.emplace(test.branch[j], INFINITY);
-      if (d[j] == test.label[j]) {
+    for (const auto& [b, t] : from) first[b] = INFINITY;
+    for (std::size_t j = 0; j < test.branch.size(); ++j)
+      if (test.label[j] != 0 && d[j] == test.label[j]) {
         double& t = first[test.branch[j]];
-        t = std::min(t, test.branch[j]->paper[test.window[j]].end_s - onset_s);
+        t = std::min(t, test.branch[j]->paper[test.window[j]].end_s - from[test.branch[j]]);
       }
-    }
     double sum = 0, named = 0;
     for (const auto& [b, t] : first)
       if (std::isfinite(t)) sum += t, named += 1;
@@ -180,7 +187,7 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
     for (std::size_t j = 0; j < d.size(); ++j) m.add(test.label[j], d[j]);
     r.per_network.push_back(m);
   }
-  detection_delays(test, decided, c.onset_s, r);
+  detection_delays(test, decided, r);
   r.train_windows = train.branch.size();
   r.test_windows = test.branch.size();
   r.train_seconds = since(t0);

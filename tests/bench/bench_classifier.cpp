@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   if (peer) {
     const std::string cmd = std::string("/usr/bin/python3 ") + EMADIAG_SOURCE_DIR +
                             "/tests/bench/torch_ensemble_peer.py " + std::to_string(n) + " 1";
+    std::fflush(stdout);
     if (std::system(cmd.c_str()) != 0) std::printf("(the PyTorch peer needs python3-torch)\n");
   }
 }

@@ -1,0 +1,110 @@
+// The study: configuration errors name their key, the quick study's metrics are pinned, a rerun
+// resumes from the cache with the same numbers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lib/error.h"
+#include "study/study.h"
+#include "study/study_report.h"
+#include "test_helpers.h"
+
+namespace emadiag {
+namespace {
+
+using testing::TempDir;
+
+std::string config_error(const std::string& toml) {
+  TempDir dir("study-config");
+  const std::string path = dir.file("bad.toml");
+  std::ofstream(path) << toml;
+  try {
+    StudyConfig::from_toml(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StudyConfig, BadKeysAndValuesAreNamed) {
+  EXPECT_NE(config_error("[classifier]\nnetwork = 3\n").find("'classifier.network': unknown key"),
+            std::string::npos);
+  EXPECT_NE(config_error("[classifier]\nnetworks = 0\n").find("'classifier.networks'"),
+            std::string::npos);
+  EXPECT_NE(config_error("[data]\nconditions = [\"sine-constant-low\"]\n").find("'splits.names'"),
+            std::string::npos);  // the load split needs high-load conditions too
+  EXPECT_NE(config_error("[data]\nconditions = [\"sine-constant-medium\"]\n").find("data.conditions"),
+            std::string::npos);
+  EXPECT_NE(config_error("[splits]\nnames = [\"random\"]\n").find("unknown split 'random'"),
+            std::string::npos);
+  EXPECT_NE(config_error("[sweeps]\ntc_drift = [0.02, -1]\n").find("'sweeps.tc_drift'"),
+            std::string::npos);
+  EXPECT_NE(config_error("seed = \"one\"\n").find("'seed': expected an integer"), std::string::npos);
+  EXPECT_NE(config_error("[classifier\n").find("bad.toml:"), std::string::npos);
+  EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
+}
+
+// The quick study (4 conditions of 60 s, 5 networks of 100 epochs), end to end. Golden means from
+// this configuration; the tolerance is 3 standard errors of the 5-network mean (floored at 0.01):
+// the study is bit-for-bit repeatable on one machine, while another instruction set may round
+// differently, move RPROP's signs and so draw other networks from the same distribution.
+TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
+  TempDir dir("study-quick");
+  const StudyConfig c = StudyConfig::quick();
+  const StudyResult r = run_study(c, dir.path().string());
+  ASSERT_EQ(r.splits.size(), 2u);
+  ASSERT_EQ(r.sweeps.size(), 6u);
+  EXPECT_EQ(r.conditions_cached, 0);
+  struct Golden {
+    const char* split;
+    bool hybrid;
+    double fp, fn, mc, ni;
+  };
+  const Golden golden[] = {
+      {"load", false, 0.3186, 0.0155, 0.0395, 0.2380},
+      {"load", true, 0.0273, 0.0218, 0.0110, 0.0781},
+      {"time_blocks", false, 0.0073, 0.0000, 0.0218, 0.0388},
+      {"time_blocks", true, 0.0261, 0.0000, 0.0092, 0.0165},
+  };
+  for (const Golden& g : golden) {
+    const ExperimentResult& e = r.splits[std::string(g.split) == "load" ? 0 : 1];
+    ASSERT_EQ(e.split, g.split);
+    auto m = (g.hybrid ? e.hybrid : e.data_driven).metrics();
+    const double expected[] = {g.fp, g.fn, g.mc, g.ni};
+    const char* names[] = {"fp", "fn", "mc", "ni"};
+    for (int k = 0; k < 4; ++k) {
+      const Spread& s = m[names[k]];
+      const double tolerance = std::max(0.01, 3 * s.sd / std::sqrt(5.0));
+      EXPECT_NEAR(s.mean, expected[k], tolerance) << g.split << (g.hybrid ? " hybrid " : " dd ")
+                                                  << names[k];
+      std::printf("%s %s %s = %.4f (sd %.4f)\n", g.split, g.hybrid ? "hybrid" : "data_driven",
+                  names[k], s.mean, s.sd);
+    }
+  }
+  // the sweep's own metrics exist for the swept fault
+  EXPECT_TRUE(r.sweeps.front().data_driven.metrics(r.sweeps.front().sweep_fault).count("fn_i"));
+
+  // rerun: everything from the cache, the same numbers
+  const StudyResult again = run_study(c, dir.path().string());
+  EXPECT_EQ(again.conditions_cached, 4);
+  EXPECT_EQ(again.experiments_cached, 8);
+  EXPECT_EQ(study_summary_json(again)["data_driven"]["fp"], study_summary_json(r)["data_driven"]["fp"]);
+  EXPECT_EQ(study_summary_json(again)["hybrid"]["ni"], study_summary_json(r)["hybrid"]["ni"]);
+
+  // the report files, whole
+  write_study_report(r, dir.path().string());
+  for (const char* f : {"summary.json", "report.html", "metrics.csv", "confusion.csv", "sweeps.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
+  const std::string html = testing::read_text(dir.file("report.html"));
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("http"), count("xmlns=\"http://www.w3.org/2000/svg\""));  // nothing fetched
+}
+
+}  // namespace
+}  // namespace emadiag
