@@ -74,5 +74,18 @@ expect_status 1 "identify with an unknown fixed parameter" "$emadiag" identify -
 expect_in "$dir/err" "unknown parameter 'warp_factor'" "unknown parameter named"
 expect_status 1 "identify --add twice" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --add spall --add spall --out "$dir/id/x.toml"
 
+printf '[classifier]\nnetworks = 0\n' > "$dir/zero.toml"
+expect_status 1 "study with zero networks" "$emadiag" study --config "$dir/zero.toml" --out "$dir/study-bad"
+expect_in "$dir/err" "'classifier.networks'" "the bad study key is named"
+[ ! -e "$dir/study-bad" ] && echo "ok: nothing written for a bad study config" || { echo "FAIL: study wrote on a bad config"; failures=$((failures + 1)); }
+printf '[splits]\nnames = ["load"]\n[data]\nconditions = ["sine-constant-low", "triangle-spring-low"]\n' > "$dir/split.toml"
+expect_status 1 "study with an impossible split" "$emadiag" study --config "$dir/split.toml" --out "$dir/study-bad"
+expect_in "$dir/err" "need both levels" "the impossible split is explained"
+expect_status 0 "quick study" "$emadiag" study --quick --out "$dir/study"
+expect_in "$dir/study/summary.json" '"data_driven"' "study summary has the data-driven pipeline"
+expect_in "$dir/study/summary.json" '"hybrid"' "study summary has the hybrid pipeline"
+expect_in "$dir/study/report.html" "<svg" "study report has plots"
+expect_in "$dir/out" "papers (seed 001)" "study prints the table beside the papers"
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

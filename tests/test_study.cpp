@@ -34,13 +34,15 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(config_error("[data]\nconditions = [\"sine-constant-low\"]\n").find("'splits.names'"),
             std::string::npos);  // the load split needs high-load conditions too
-  EXPECT_NE(config_error("[data]\nconditions = [\"sine-constant-medium\"]\n").find("data.conditions"),
-            std::string::npos);
+  EXPECT_NE(
+      config_error("[data]\nconditions = [\"sine-constant-medium\"]\n").find("data.conditions"),
+      std::string::npos);
   EXPECT_NE(config_error("[splits]\nnames = [\"random\"]\n").find("unknown split 'random'"),
             std::string::npos);
   EXPECT_NE(config_error("[sweeps]\ntc_drift = [0.02, -1]\n").find("'sweeps.tc_drift'"),
             std::string::npos);
-  EXPECT_NE(config_error("seed = \"one\"\n").find("'seed': expected an integer"), std::string::npos);
+  EXPECT_NE(config_error("seed = \"one\"\n").find("'seed': expected an integer"),
+            std::string::npos);
   EXPECT_NE(config_error("[classifier\n").find("bad.toml:"), std::string::npos);
   EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
 }
@@ -76,8 +78,8 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
     for (int k = 0; k < 4; ++k) {
       const Spread& s = m[names[k]];
       const double tolerance = std::max(0.01, 3 * s.sd / std::sqrt(5.0));
-      EXPECT_NEAR(s.mean, expected[k], tolerance) << g.split << (g.hybrid ? " hybrid " : " dd ")
-                                                  << names[k];
+      EXPECT_NEAR(s.mean, expected[k], tolerance)
+          << g.split << (g.hybrid ? " hybrid " : " dd ") << names[k];
       std::printf("%s %s %s = %.4f (sd %.4f)\n", g.split, g.hybrid ? "hybrid" : "data_driven",
                   names[k], s.mean, s.sd);
     }
@@ -89,12 +91,14 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   const StudyResult again = run_study(c, dir.path().string());
   EXPECT_EQ(again.conditions_cached, 4);
   EXPECT_EQ(again.experiments_cached, 8);
-  EXPECT_EQ(study_summary_json(again)["data_driven"]["fp"], study_summary_json(r)["data_driven"]["fp"]);
+  EXPECT_EQ(study_summary_json(again)["data_driven"]["fp"],
+            study_summary_json(r)["data_driven"]["fp"]);
   EXPECT_EQ(study_summary_json(again)["hybrid"]["ni"], study_summary_json(r)["hybrid"]["ni"]);
 
   // the report files, whole
   write_study_report(r, dir.path().string());
-  for (const char* f : {"summary.json", "report.html", "metrics.csv", "confusion.csv", "sweeps.csv"})
+  for (const char* f :
+       {"summary.json", "report.html", "metrics.csv", "confusion.csv", "sweeps.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
   const std::string html = testing::read_text(dir.file("report.html"));
   EXPECT_NE(html.find("<svg"), std::string::npos);

@@ -178,7 +178,7 @@ std::string svg_bar_chart(const PlotAxes& a, const std::vector<std::string>& cat
 std::string svg_heat_map(const std::string& title, const std::vector<std::string>& rows,
                          const std::vector<std::string>& columns,
                          const std::vector<std::vector<double>>& v, int decimals) {
-  const int cw = 58, ch = 22, left = 110, top = 44;
+  const int cw = 88, ch = 22, left = 110, top = 44;
   const int w = left + cw * static_cast<int>(columns.size()) + 8;
   const int h = top + ch * static_cast<int>(rows.size()) + 8;
   std::string s = fmt::format(
