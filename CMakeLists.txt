@@ -51,6 +51,7 @@ add_subdirectory(observers)
 add_subdirectory(estimation)
 add_subdirectory(classifier)
 add_subdirectory(study)
+add_subdirectory(workbench)
 add_subdirectory(apps)
 
 if(EMADIAG_BUILD_TESTS)

@@ -1,6 +1,7 @@
 // emadiag identify --data REC.csv [--data ...] --model M [--add EFFECT]... [--fix NAME=VALUE]...
 //                  --out NEW.toml [--json OUT]
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "apps/cli_support.h"
 #include "apps/commands.h"
@@ -8,6 +9,7 @@
 #include "lib/error.h"
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
+#include "workbench/model_ledger.h"
 
 namespace emadiag::cli {
 namespace {
@@ -99,8 +101,21 @@ void run_identify(const IdentifyOptions& o) {
     throw InputError(
         fmt::format("identification did not converge ({}); the best point so far is above{}",
                     s.message, o.json.empty() ? "" : " and in " + o.json));
+  // the ledger first: a failure there leaves no model without its history
+  const Comparison after = compare_model(result.model, recordings);
+  const nlohmann::json ledger = append_model_version(o.model, o.out, result, after);
   save_model(result.model, o.out);
-  fmt::print("identified model written to {}\n", o.out);
+  fmt::print("identified model written to {}; its ledger ({} versions) to {}\n", o.out,
+             ledger.size(), ledger_path(o.out));
+  for (const auto& v : ledger) {
+    std::string fits;
+    for (const auto& [ch, f] : v["fit_percent"].items())
+      fits += fmt::format(" {} {:.3f} %{}", ch, f.get<double>(),
+                          v["white"][ch].get<bool>() ? " (white)" : "");
+    fmt::print("  v{} [{}] BIC {:.1f}:{}\n", v["version"].get<int>(),
+               fmt::join(v["effects"].get<std::vector<std::string>>(), " "), v["bic"].get<double>(),
+               fits);
+  }
 }
 
 }  // namespace

@@ -12,5 +12,6 @@ void add_simulate(CLI::App& app);
 void add_residuals(CLI::App& app);
 void add_identify(CLI::App& app);
 void add_study(CLI::App& app);
+void add_workbench(CLI::App& app);
 
 }  // namespace emadiag::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   emadiag::cli::add_residuals(app);
   emadiag::cli::add_identify(app);
   emadiag::cli::add_study(app);
+  emadiag::cli::add_workbench(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -1,4 +1,5 @@
 #include "estimation/ema_identification.h"
+#include "estimation/model_fit.h"
 
 #include <fmt/format.h>
 
@@ -92,6 +93,8 @@ class EmaOutputError : public LeastSquaresProblem {
     return static_cast<std::size_t>(
         std::count_if(data_.begin(), data_.end(), [](const Series& s) { return s.has_thermal; }));
   }
+  /// The operating point of every residual row, in row order.
+  std::vector<ResidualRow> row_info() const;
   /// Simulated outputs at the identified point, for fit figures: per recording, per channel.
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> predictions(
       const Eigen::VectorXd& q) const;
@@ -329,6 +332,39 @@ EmaOutputError::predictions(const Eigen::VectorXd& q) const {
   return out;
 }
 
+std::vector<ResidualRow> EmaOutputError::row_info() const {
+  std::vector<ResidualRow> out;
+  out.reserve(static_cast<std::size_t>(residual_count_));
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
+    const Series& s = data_[s_index];
+    const std::size_t L = segment_length(s), n = s.w.size();
+    const auto at = [&](const char* channel, std::size_t k) {
+      const std::size_t a = k > 0 ? k - 1 : k, b = std::min(n - 1, k + 1);
+      return ResidualRow{channel,
+                         s_index,
+                         static_cast<double>(k) * s.h,
+                         s.w[k],
+                         (s.w[b] - s.w[a]) / (static_cast<double>(b - a) * s.h),
+                         s.f[k],
+                         s.i[k],
+                         s.has_thermal ? s.tn[k] : NAN,
+                         s.has_x ? s.x[k] : NAN};
+    };
+    for (std::size_t k0 = 0; k0 + L <= n; k0 += segment_stride(s))
+      for (std::size_t j = 1; j < L; ++j) {
+        out.push_back(at("velocity", k0 + j));
+        if (s.has_x) out.push_back(at("position", k0 + j));
+      }
+    if (!s.has_thermal) continue;
+    const std::size_t B = block_length(s), blocks = n / B;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      out.push_back(at("temp_motor", b * B + B / 2));
+      out.push_back(at("temp_nut", b * B + B / 2));
+    }
+  }
+  return out;
+}
+
 double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat) {
   double mean = 0;
   for (double v : y) mean += v;
@@ -474,8 +510,11 @@ IdentificationResult identify_parameters(const EmaModel& start,
             e.value, p.min, p.max));
       if (!(e.standard_error <= options.max_relative_stderr * std::abs(e.value)))
         e.flags.push_back(
-            fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value",
-                        e.standard_error, 100.0 * e.standard_error / std::abs(e.value)));
+            e.standard_error > 1e4 * std::abs(e.value) || !std::isfinite(e.standard_error)
+                ? std::string("not determined at all by this recording (standard error beyond "
+                              "10^4 times the value)")
+                : fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value",
+                              e.standard_error, 100.0 * e.standard_error / std::abs(e.value)));
       for (std::size_t g = 0; g < free.size(); ++g)
         if (static_cast<Eigen::Index>(g) != f && s.correlation.size() &&
             std::abs(s.correlation(f, static_cast<Eigen::Index>(g))) > options.max_correlation)
@@ -526,6 +565,48 @@ IdentificationResult identify_parameters(const EmaModel& start,
     result.noise_sigma["temp_nut"] = problem.sigma_tn(0);
   }
   return result;
+}
+
+ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>& recordings,
+                            const std::vector<std::string>& parameters,
+                            const IdentificationOptions& options) {
+  const std::vector<Series> data = series_of(recordings);
+  const ParameterSet& ps = model.parameters();
+  // 1. the nuisance: initial temperatures with every model parameter held
+  const EmaOutputError nuisance(model, data, {}, options);
+  Eigen::VectorXd t0, lo, hi;
+  std::vector<std::string> names;
+  start_and_bounds(model, data, {}, t0, lo, hi, names);
+  Eigen::VectorXd temps = t0;
+  if (t0.size() > 0) {
+    LeastSquaresOptions o = options.solver;
+    o.global_start = false;
+    o.print_level = 0;
+    temps = solve_least_squares(nuisance, t0, lo, hi, o).parameters;
+  }
+  // 2. residuals and the Jacobian of the asked-for parameters and the nuisance
+  std::vector<int> free;
+  for (const std::string& p : parameters) free.push_back(static_cast<int>(ps.index(p)));
+  const EmaOutputError problem(model, data, free, options);
+  ModelFit fit;
+  Eigen::VectorXd q0;
+  fit.columns.clear();
+  start_and_bounds(model, data, free, q0, lo, hi, fit.columns);
+  q0.tail(temps.size()) = temps;
+  fit.nuisance_columns = static_cast<std::size_t>(temps.size());
+  if (!problem.jacobian(q0, fit.r, fit.J))
+    throw InputError("the model cannot be evaluated on this recording (non-finite prediction)");
+  fit.cost = 0.5 * fit.r.squaredNorm();
+  fit.rows = problem.row_info();
+  EMADIAG_CHECK(fit.rows.size() == static_cast<std::size_t>(fit.r.size()), "one row per residual");
+  fit.channels = problem.predictions(q0);
+  fit.sigma["velocity"] = problem.sigma_w(0);
+  if (data.front().has_x) fit.sigma["position"] = problem.sigma_x(0);
+  if (data.front().has_thermal) {
+    fit.sigma["temp_motor"] = problem.sigma_tw(0);
+    fit.sigma["temp_nut"] = problem.sigma_tn(0);
+  }
+  return fit;
 }
 
 }  // namespace emadiag

@@ -1,0 +1,164 @@
+// emadiag compare --data REC.csv --model M [--json OUT]
+// emadiag explain --data REC.csv --model M [--json OUT]
+#include <fmt/format.h>
+
+#include <optional>
+
+#include "apps/cli_support.h"
+#include "apps/commands.h"
+#include "lib/error.h"
+#include "lib/io/recording_csv.h"
+#include "lib/model/model_toml.h"
+#include "workbench/explain.h"
+#include "workbench/workbench_report.h"
+
+namespace emadiag::cli {
+namespace {
+
+struct WorkbenchOptions {
+  std::vector<std::string> data;
+  std::string model = "base", json, report, before;
+};
+
+std::vector<Recording> read_recordings(const std::vector<std::string>& paths) {
+  std::vector<Recording> out;
+  for (const std::string& path : paths) {
+    std::vector<std::string> notices;
+    Recording r = read_recording_csv({path}, &notices);
+    for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
+    const RateGroup* g = r.group_of("velocity");
+    if (g && g->duration_s() < 2.0)
+      throw InputError(fmt::format("{}: {:.3f} s of data; the workbench needs at least 2 s", path,
+                                   g->duration_s()));
+    if (g && g->has("velocity")) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (double w : g->channel("velocity").samples) lo = std::min(lo, w), hi = std::max(hi, w);
+      if (hi - lo < 1.0)
+        throw InputError(
+            fmt::format("{}: the shaft barely moves (speed {:.3g} to {:.3g} rad/s): "
+                        "nothing to compare a model of the motion with",
+                        path, lo, hi));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+nlohmann::json comparison_json(const Comparison& c) {
+  nlohmann::json channels = nlohmann::json::object();
+  for (const ChannelComparison& ch : c.channels)
+    channels[ch.channel] = {{"fit_percent", ch.fit_percent},
+                            {"rmse", ch.rmse},
+                            {"unit", ch.unit},
+                            {"white", ch.white},
+                            {"autocorrelation", ch.autocorrelation},
+                            {"band99", ch.band},
+                            {"cross_correlation", ch.cross_correlation}};
+  nlohmann::json regimes = nlohmann::json::array();
+  for (const RegimeBin& b : c.regimes)
+    regimes.push_back(
+        {{"regime", b.regime}, {"bin", b.bin}, {"rows", b.rows}, {"mean", b.mean}, {"rms", b.rms}});
+  nlohmann::json worst = nlohmann::json::array();
+  for (const ResidualWindow& w : c.worst)
+    worst.push_back({{"recording", w.recording + 1},
+                     {"start_s", w.start_s},
+                     {"end_s", w.end_s},
+                     {"rms", w.rms},
+                     {"doing", w.doing}});
+  return {{"channels", channels},
+          {"overall_fit_percent", c.overall_fit_percent},
+          {"regimes", regimes},
+          {"worst_windows", worst}};
+}
+
+void print_comparison(const Comparison& c) {
+  fmt::print("  {:<12} {:>9} {:>12}  {:<6} {}\n", "channel", "fit %", "RMSE", "unit", "residual");
+  for (const ChannelComparison& ch : c.channels)
+    fmt::print("  {:<12} {:>9.3f} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
+               ch.channel, ch.fit_percent, ch.rmse, ch.unit, ch.white ? "white" : "NOT white",
+               100 * ch.outside_fraction);
+  fmt::print("  overall fit {:.3f} %\n  speed residual by regime (normalized; RMS 1 = noise):\n",
+             c.overall_fit_percent);
+  for (const RegimeBin& b : c.regimes)
+    fmt::print("    {:<16} {:<42} RMS {:6.3f}  mean {:+.3f}\n", b.regime, b.bin, b.rms, b.mean);
+  fmt::print("  worst windows:\n");
+  for (const ResidualWindow& w : c.worst)
+    fmt::print("    {:6.1f}-{:<6.1f} s  RMS {:6.3f}  {}\n", w.start_s, w.end_s, w.rms, w.doing);
+}
+
+void run_compare(const WorkbenchOptions& o) {
+  const EmaModel model = load_model(o.model);
+  const std::vector<Recording> recordings = read_recordings(o.data);
+  const Comparison c = compare_model(model, recordings);
+  std::optional<Comparison> before;
+  if (!o.before.empty()) before = compare_model(load_model(o.before), recordings);
+  if (before)
+    for (std::size_t k = 0; k < c.channels.size() && k < before->channels.size(); ++k)
+      fmt::print("  {:<12} fit {:9.3f} % -> {:9.3f} %\n", c.channels[k].channel,
+                 before->channels[k].fit_percent, c.channels[k].fit_percent);
+  print_comparison(c);
+  if (!o.json.empty()) write_json(o.json, comparison_json(c));
+  if (!o.report.empty()) {
+    write_workbench_report(
+        {"emadiag compare: " + o.model, &c, before ? &*before : nullptr, nullptr}, o.report);
+    fmt::print("report written to {}/report.html\n", o.report);
+  }
+}
+
+void run_explain(const WorkbenchOptions& o) {
+  const EmaModel model = load_model(o.model);
+  const Explanation x = explain_residual(model, read_recordings(o.data));
+  fmt::print("  {:<32} {:>10} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "explained");
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const CandidateEffect& c : x.candidates) {
+    fmt::print("  {:<32} {:>10.1f} {:>9} {:>9}\n", c.effect, c.score,
+               c.refitted ? fmt::format("{:+.1f}", c.delta_bic) : "-",
+               c.refitted ? fmt::format("{:.2f} %", 100 * c.explained_fraction) : "-");
+    candidates.push_back(
+        {{"effect", c.effect},
+         {"score", c.score},
+         {"p_value", c.p_value},
+         {"explained_fraction", c.explained_fraction},
+         {"delta_bic", c.refitted ? nlohmann::json(c.delta_bic) : nlohmann::json()},
+         {"evidence", c.evidence}});
+  }
+  fmt::print("verdict: {}\n", x.verdict);
+  if (!o.report.empty()) {
+    write_workbench_report({"emadiag explain: " + o.model, &x.comparison, nullptr, &x}, o.report);
+    fmt::print("report written to {}/report.html\n", o.report);
+  }
+  if (!o.json.empty())
+    write_json(o.json, {{"candidates", candidates},
+                        {"missing_effect",
+                         x.missing_effect ? nlohmann::json(*x.missing_effect) : nlohmann::json()},
+                        {"sensor_fault_channel", x.sensor_fault_channel
+                                                     ? nlohmann::json(*x.sensor_fault_channel)
+                                                     : nlohmann::json()},
+                        {"verdict", x.verdict},
+                        {"comparison", comparison_json(x.comparison)}});
+}
+
+void add_common(CLI::App* cmd, WorkbenchOptions& o) {
+  cmd->add_option("--data", o.data,
+                  "recording CSV (velocity, current, load; + position, "
+                  "temperatures); repeatable")
+      ->required();
+  cmd->add_option("--model", o.model, "model TOML or 'base' (default)");
+  cmd->add_option("--json", o.json, "result JSON (interfaces.md section 3)");
+  cmd->add_option("--report", o.report, "write DIR/report.html (self-contained, SVG plots)");
+}
+
+}  // namespace
+
+void add_workbench(CLI::App& app) {
+  static WorkbenchOptions compare, explain;
+  auto* c = app.add_subcommand("compare", "the model against a recording: fit, whiteness, regimes");
+  add_common(c, compare);
+  c->add_option("--before", compare.before, "the model before a change: before/after view");
+  c->callback([]() { run_compare(compare); });
+  auto* e = app.add_subcommand("explain", "which catalog effect the model is missing, in words");
+  add_common(e, explain);
+  e->callback([]() { run_explain(explain); });
+}
+
+}  // namespace emadiag::cli

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The workbench's hidden-effect confusion table (doc/workbench.md): recordings simulated with one
+# catalog effect in the truth that the starting model (base) lacks, over conditions and seeds, and
+# with nothing missing; `emadiag explain` on each; prints hidden effect vs named effect.
+#   bash scripts/workbench-confusion.sh [SECONDS] [SEEDS] [CONDITIONS]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+emadiag=$here/build/apps/emadiag
+seconds=${1:-10}
+seeds=${2:-"1 2"}
+conditions=${3:-"sine-spring-high sine-spring-low"}
+effects="none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+jobs=()
+for effect in $effects; do
+  for cond in $conditions; do
+    for seed in $seeds; do
+      tag=$effect.$cond.$seed
+      truth=""
+      [ "$effect" != none ] && truth="--truth-effect $effect"
+      (
+        "$emadiag" simulate --scenario "$cond-nominal" --seconds "$seconds" --seed "$seed" $truth \
+          --out "$dir/$tag" > /dev/null
+        "$emadiag" explain --data "$dir/$tag/$cond-nominal.3k.csv" --model base \
+          --json "$dir/$tag.json" > "$dir/$tag.log" 2>&1 || echo "explain failed: $tag" >&2
+      ) &
+      jobs+=($!)
+      if [ ${#jobs[@]} -ge "$(nproc)" ]; then wait "${jobs[0]}"; jobs=("${jobs[@]:1}"); fi
+    done
+  done
+done
+wait
+/usr/bin/python3 - "$dir" $effects <<'PY'
+import json, sys, glob, os, collections
+d, effects = sys.argv[1], sys.argv[2:]
+table = collections.defaultdict(collections.Counter)
+right = total = 0
+for f in sorted(glob.glob(os.path.join(d, "*.json"))):
+    hidden = os.path.basename(f).split(".")[0]
+    named = json.load(open(f)).get("missing_effect") or "none"
+    table[hidden][named] += 1
+    total += 1
+    right += named == hidden
+names = sorted({n for row in table.values() for n in row} | set(effects))
+print("| hidden \\ named | " + " | ".join(names) + " |")
+print("|---" * (len(names) + 1) + "|")
+for h in effects:
+    print(f"| {h} | " + " | ".join(str(table[h][n]) if table[h][n] else "" for n in names) + " |")
+print(f"\n{right} of {total} right ({100 * right / max(1, total):.0f} %)")
+PY

@@ -1,0 +1,8 @@
+# workbench: the model against measurements — compare, where it fails, which effect is missing.
+add_library(emadiag_workbench
+  compare.cpp
+  explain.cpp
+  workbench_report.cpp
+  model_ledger.cpp
+)
+target_link_libraries(emadiag_workbench PUBLIC emadiag_estimation emadiag_lib nlohmann_json::nlohmann_json PRIVATE emadiag_warnings)

@@ -1,0 +1,65 @@
+#pragma once
+// compare: the model against a recording (design.md "The workbench", steps 1-2).
+//
+// Per channel: fit % as MATLAB's compare defines it, 100 (1 - |y - yhat| / |y - mean(y)|), and
+// the RMSE [SI], of the identification's predictions (one-step speed and position from the
+// measured state, thermal blocks from the fitted initial temperatures; estimation/model_fit.h).
+// Whiteness and independence as MATLAB's resid: the normalized residual's autocorrelation at lags
+// 1..max_lag and its cross-correlation with the inputs (current, load) at lags -max_lag..max_lag,
+// against the 99 % band +-2.576 / sqrt(N); a channel is white when at most 5 % of its lags leave
+// it. Where it fails: the speed residual's mean and RMS binned by operating regime (speed sign,
+// near a reversal, acceleration, load sign and magnitude, nut temperature, position along the
+// stroke) and per window over time; the worst windows with what the actuator was doing then.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimation/model_fit.h"
+
+namespace emadiag {
+
+struct CompareOptions {
+  int max_lag = 25;       ///< residual correlation lags [rows]
+  double window_s = 1.0;  ///< the over-time and worst-window statistics
+  int worst_windows = 5;
+  IdentificationOptions identification;  ///< the residuals' formulation (as identify uses)
+};
+
+struct ChannelComparison {
+  std::string channel, unit;
+  double fit_percent = 0, rmse = 0;
+  std::vector<double> autocorrelation;                           ///< lags 0..max_lag
+  std::map<std::string, std::vector<double>> cross_correlation;  ///< input -> lags -M..M
+  double band = 0;                                               ///< 99 % band of both
+  double outside_fraction = 0;  ///< of the autocorrelation lags 1..M outside the band
+  bool white = false;
+};
+
+struct RegimeBin {
+  std::string regime, bin;
+  std::size_t rows = 0;
+  double mean = 0, rms = 0;  ///< of the normalized speed residual
+};
+
+struct ResidualWindow {
+  std::size_t recording = 0;
+  double start_s = 0, end_s = 0, rms = 0;
+  std::string doing;  ///< what the actuator was doing, in words
+};
+
+struct Comparison {
+  std::vector<ChannelComparison> channels;
+  double overall_fit_percent = 0;  ///< mean over channels
+  std::vector<RegimeBin> regimes;
+  std::vector<ResidualWindow> over_time;  ///< every window, in time order
+  std::vector<ResidualWindow> worst;      ///< largest RMS first
+  ModelFit fit;
+};
+
+Comparison compare_model(const EmaModel& model, const std::vector<Recording>& recordings,
+                         const CompareOptions& options = {});
+
+/// Autocorrelation of x at lags 0..max_lag (x's mean removed), normalized by lag 0.
+std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag);
+
+}  // namespace emadiag

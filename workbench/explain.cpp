@@ -1,0 +1,350 @@
+#include "workbench/explain.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+#include "lib/error.h"
+#include "lib/model/effects_catalog.h"
+#include "lib/numerics/chi_square.h"
+
+namespace emadiag {
+namespace {
+
+/// Orthonormal basis of the column space of A (columns scaled to unit norm first; rank-revealing).
+Eigen::MatrixXd orthonormal_columns(const Eigen::MatrixXd& A) {
+  if (A.cols() == 0) return Eigen::MatrixXd(A.rows(), 0);
+  Eigen::MatrixXd S = A;
+  for (Eigen::Index j = 0; j < S.cols(); ++j)
+    if (S.col(j).norm() > 0) S.col(j).normalize();
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(S);
+  qr.setThreshold(1e-9);
+  return qr.householderQ() * Eigen::MatrixXd::Identity(S.rows(), qr.rank());
+}
+
+/// Orthonormal basis of Se's columns with the span of Qb projected out.
+Eigen::MatrixXd projected_basis(const Eigen::MatrixXd& Qb, const Eigen::MatrixXd& Se) {
+  const Eigen::MatrixXd P = Se - Qb * (Qb.transpose() * Se);
+  return orthonormal_columns(P);
+}
+
+bool is_shape(const ParameterSpec& s) {
+  return std::isnan(s.absent_value) && s.name != "backdrive_efficiency";
+}
+
+/// The model's own fitted columns: every parameter but shapes and the lead without position.
+std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f) {
+  std::vector<std::string> out;
+  const bool thermal = f.sigma.count("temp_nut") > 0, position = f.sigma.count("position") > 0;
+  std::vector<std::string> shapes;
+  for (const Effect* e : m.effects())
+    for (const ParameterSpec& s : e->parameters())
+      if (is_shape(s)) shapes.emplace_back(s.name);
+  static const std::vector<std::string> kThermal{"winding_resistance_ohm",
+                                                 "winding_heat_capacity_J_K",
+                                                 "winding_thermal_resistance_K_W",
+                                                 "nut_heat_capacity_J_K",
+                                                 "nut_thermal_resistance_K_W",
+                                                 "ambient_temperature_K",
+                                                 "winding_temperature_coefficient_1_K",
+                                                 "winding_nut_thermal_resistance_K_W"};
+  for (const Parameter& p : m.parameters().all()) {
+    if (std::count(shapes.begin(), shapes.end(), p.name)) continue;
+    if (!position && p.name == "screw_lead_m") continue;
+    if (!thermal && std::count(kThermal.begin(), kThermal.end(), p.name)) continue;
+    out.push_back(p.name);
+  }
+  return out;
+}
+
+/// Model with `effect` added at its absent values and the shape parameters at `shape` values.
+EmaModel with_absent(const EmaModel& m, const Effect& e, const std::vector<double>& shape) {
+  EmaModel out = m;
+  out.add_effect(std::string(e.name()));
+  std::size_t k = 0;
+  for (const ParameterSpec& s : e.parameters()) {
+    const std::string name(s.name);
+    if (is_shape(s)) {
+      if (k < shape.size()) out.parameters().set_value(name, shape[k]);
+      ++k;
+    } else if (std::isnan(s.absent_value)) {
+      out.parameters().set_value(name, m.parameter("efficiency"));  // back-drive = drive
+    } else {
+      out.parameters().set_value(name, s.absent_value);
+    }
+  }
+  return out;
+}
+
+/// The grids of shape values tried in the screen.
+std::vector<std::vector<double>> shape_grid(const Effect& e) {
+  if (e.name() == "stribeck_friction") return {{1.0}, {5.0}, {20.0}};
+  std::vector<double> defaults;
+  for (const ParameterSpec& s : e.parameters())
+    if (is_shape(s)) defaults.push_back(s.default_value);
+  return {defaults};
+}
+
+std::vector<std::string> free_of(const Effect& e) {
+  std::vector<std::string> out;
+  for (const ParameterSpec& s : e.parameters())
+    if (!is_shape(s)) out.emplace_back(s.name);
+  return out;
+}
+
+/// The parameters a refit frees with the candidate: the base parameters it trades off with
+/// (mechanical effects: K_t, J, efficiency, viscous friction; thermal ones: the winding resistance
+/// and the two thermal resistances), so that with and without the effect are fitted alike.
+const std::vector<std::string>& refit_group(const std::string& effect) {
+  static const std::vector<std::string> kMechanical{"torque_constant_Nm_A", "inertia_kg_m2",
+                                                    "efficiency", "viscous_friction_Nm_s_rad"};
+  static const std::vector<std::string> kThermal{
+      "winding_resistance_ohm", "winding_thermal_resistance_K_W", "nut_thermal_resistance_K_W"};
+  return effect == "winding_resistance_temperature" || effect == "thermal_coupling" ? kThermal
+                                                                                    : kMechanical;
+}
+
+/// Identification options freeing only `group` and `own`.
+IdentificationOptions refit_options(const IdentificationOptions& base, const EmaModel& m,
+                                    const std::vector<std::string>& group,
+                                    const std::vector<std::string>& own) {
+  IdentificationOptions o = base;
+  for (const Parameter& p : m.parameters().all())
+    if (!std::count(group.begin(), group.end(), p.name) &&
+        !std::count(own.begin(), own.end(), p.name))
+      o.fixed.push_back(p.name);
+  return o;
+}
+
+double lag1(const ModelFit& f) {
+  std::vector<double> r;
+  for (std::size_t k = 0; k < f.rows.size(); ++k)
+    if (f.rows[k].channel == "velocity") r.push_back(f.r[static_cast<Eigen::Index>(k)]);
+  if (r.size() < 3) return 0.0;
+  return autocorrelation(r, 1)[1];
+}
+
+/// Per channel: the cost above white noise, and the share of it in 1 s window means.
+struct ChannelExcess {
+  std::string channel;
+  double excess = 0, trend_share = 0;
+};
+std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
+  std::map<std::string, std::pair<double, double>> cost_n;
+  std::map<std::pair<std::string, long>, std::pair<double, double>> windows;
+  for (std::size_t k = 0; k < f.rows.size(); ++k) {
+    const double r = f.r[static_cast<Eigen::Index>(k)];
+    auto& c = cost_n[f.rows[k].channel];
+    c.first += r * r, c.second += 1;
+    auto& w = windows[{f.rows[k].channel, static_cast<long>(f.rows[k].time_s) +
+                                              100000L * static_cast<long>(f.rows[k].recording)}];
+    w.first += r, w.second += 1;
+  }
+  std::vector<ChannelExcess> out;
+  for (const auto& [ch, c] : cost_n) {
+    double trend = 0;
+    for (const auto& [key, w] : windows)
+      if (key.first == ch) trend += w.first * w.first / w.second;
+    const double excess = std::max(0.0, c.first - c.second);
+    out.push_back({ch, excess, excess > 0 ? std::min(1.0, trend / c.first) : 0.0});
+  }
+  return out;
+}
+
+std::string regime_evidence(const Comparison& c) {
+  const RegimeBin* worst = nullptr;
+  double overall = 0, rows = 0;
+  for (const RegimeBin& b : c.regimes)
+    if (b.regime == "speed sign")
+      overall += b.rms * b.rms * static_cast<double>(b.rows), rows += static_cast<double>(b.rows);
+  overall = rows > 0 ? std::sqrt(overall / rows) : 0;
+  for (const RegimeBin& b : c.regimes)
+    if (!worst || b.rms > worst->rms) worst = &b;
+  if (!worst || overall <= 0) return "";
+  return fmt::format("the speed residual is largest {} (RMS {:.2f} against {:.2f} overall)",
+                     worst->bin, worst->rms, overall);
+}
+
+}  // namespace
+
+Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
+                             const ExplainOptions& o) {
+  Explanation x;
+  CompareOptions co;
+  co.identification = o.identification;
+  x.comparison = compare_model(model, recordings, co);
+  const ModelFit& f0 = x.comparison.fit;
+  const double rho = std::clamp(lag1(f0), 0.0, 0.99);
+  x.effective_fraction = (1.0 - rho) / (1.0 + rho);
+  const double n = static_cast<double>(f0.r.size());
+  const std::vector<std::string> base = base_columns(model, f0);
+
+  // 1. screen every catalog effect the model lacks
+  struct Screened {
+    CandidateEffect c;
+    Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
+    std::vector<double> shape;  // the shape values of its best screen
+    double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
+  };
+  std::vector<Screened> screened;
+  for (const Effect* e : effects_catalog()) {
+    if (model.has_effect(e->name())) continue;
+    const std::vector<std::string> own = free_of(*e);
+    Screened best{{std::string(e->name()), -1, 1, static_cast<int>(own.size())}, {}, {}, 1};
+    for (const auto& shape : shape_grid(*e)) {
+      const EmaModel m = with_absent(model, *e, shape);
+      std::vector<std::string> cols = base;
+      cols.insert(cols.end(), own.begin(), own.end());
+      const ModelFit f = evaluate_model_fit(m, recordings, cols, o.identification);
+      const Eigen::Index nb = static_cast<Eigen::Index>(base.size()),
+                         ne = static_cast<Eigen::Index>(own.size());
+      Eigen::MatrixXd Sb(f.J.rows(), nb + static_cast<Eigen::Index>(f.nuisance_columns));
+      Sb << f.J.leftCols(nb), f.J.rightCols(static_cast<Eigen::Index>(f.nuisance_columns));
+      // d_e = 1/2 |P[Se_perp] r_perp|^2, with S_b's span projected out of both (one Q_b: the
+      // difference of two projections would carry the rounding of two factorizations)
+      const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
+      const Eigen::VectorXd r_perp = f.r - Qb * (Qb.transpose() * f.r);
+      const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
+      const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
+      const Eigen::MatrixXd Qe = orthonormal_columns(Se_perp);
+      const double d = 0.5 * (Qe.transpose() * r_perp).squaredNorm();
+      const double T = 2.0 * x.effective_fraction * d;
+      if (T > best.c.score) {
+        best.c.score = T;
+        best.c.p_value = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
+        best.basis = Qe;
+        best.shape = shape;
+        best.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
+      }
+    }
+    screened.push_back(std::move(best));
+  }
+  std::sort(screened.begin(), screened.end(),
+            [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
+
+  // 2. confirm the leaders by refitting, each against the model refitted without it alike
+  std::map<const std::vector<std::string>*, IdentificationResult> without;
+  int refitted = 0;
+  for (Screened& sc : screened) {
+    CandidateEffect& c = sc.c;
+    if (refitted >= o.refits) break;
+    if (c.p_value > o.p_screen) continue;
+    ++refitted;
+    const std::vector<std::string>& group = refit_group(c.effect);
+    auto it = without.find(&group);
+    if (it == without.end())
+      it = without
+               .emplace(&group,
+                        identify_parameters(model, recordings,
+                                            refit_options(o.identification, model, group, {})))
+               .first;
+    const double cost0 = it->second.summary.final_cost;
+    // the same start as without: identification weights the rows from its start model's K_t and
+    // J, so only fits from one start have comparable costs
+    EmaModel m = model;
+    m.add_effect(c.effect);
+    std::size_t k_shape = 0;
+    for (const ParameterSpec& spec : find_effect(c.effect).parameters())
+      if (is_shape(spec) && k_shape < sc.shape.size())
+        m.parameters().set_value(std::string(spec.name), sc.shape[k_shape++]);
+    const IdentificationResult with = identify_parameters(
+        m, recordings, refit_options(o.identification, m, group, free_of(find_effect(c.effect))));
+    c.refitted = true;
+    if (std::getenv("EMADIAG_DEBUG"))
+      fmt::print(stderr, "refit {}: without {} ({}), with {} ({}) {}\n", c.effect, cost0,
+                 it->second.summary.message, with.summary.final_cost, with.summary.message,
+                 with.summary.iterations);
+    const double drop = std::max(0.0, cost0 - with.summary.final_cost);
+    c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
+    c.delta_bic = 2.0 * x.effective_fraction * drop -
+                  c.dof * std::log(std::max(2.0, x.effective_fraction * n));
+  }
+  std::stable_sort(screened.begin(), screened.end(), [](const Screened& a, const Screened& b) {
+    if (a.c.refitted != b.c.refitted) return a.c.refitted;
+    return a.c.refitted ? a.c.delta_bic > b.c.delta_bic : a.c.score > b.c.score;
+  });
+  const std::string where = regime_evidence(x.comparison);
+  std::vector<std::string> hidden;  // candidates the base parameters would absorb here
+  for (Screened& sc : screened) {
+    CandidateEffect& c = sc.c;
+    const Effect& e = find_effect(c.effect);
+    if (sc.surviving < o.absorbed) {
+      c.evidence = fmt::format(
+          "{}; this recording cannot show it: {:.0f} % of its signature is "
+          "what the model's own parameters already do (it needs {})",
+          e.summary(), 100 * (1 - sc.surviving), e.excitation());
+      hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
+      x.candidates.push_back(c);
+      continue;
+    }
+    c.evidence = fmt::format("{}; screen chi2 = {:.1f} on {} dof (p = {:.2g})", e.summary(),
+                             c.score, c.dof, c.p_value);
+    if (c.refitted)
+      c.evidence += fmt::format(
+          "; refitted, it removes {:.1f} % of the weighted residual "
+          "variance (dBIC {:+.1f})",
+          100 * c.explained_fraction, c.delta_bic);
+    if (!where.empty()) c.evidence += "; " + where;
+    x.candidates.push_back(c);
+  }
+
+  // 3. verdict
+  const bool named = !x.candidates.empty() && x.candidates[0].refitted &&
+                     x.candidates[0].delta_bic > o.min_delta_bic;
+  const std::vector<ChannelExcess> excess = channel_excess(f0);
+  double total_excess = 0;
+  for (const auto& c : excess) total_excess += c.excess;
+  const ChannelExcess* lead =
+      excess.empty()
+          ? nullptr
+          : &*std::max_element(excess.begin(), excess.end(),
+                               [](const auto& a, const auto& b) { return a.excess < b.excess; });
+  const bool one_channel = lead && total_excess > 0.01 * n && lead->excess > 0.9 * total_excess &&
+                           lead->trend_share > 0.5;
+  if (named) {
+    const CandidateEffect& c = x.candidates[0];
+    x.missing_effect = c.effect;
+    x.verdict = fmt::format("{} is missing: {}.", c.effect, c.evidence);
+    if (x.candidates.size() > 1 && screened.size() > 1) {
+      const Eigen::MatrixXd& a = screened[0].basis;
+      const Eigen::MatrixXd& b = screened[1].basis;
+      if (a.size() && b.size()) {
+        const double cc = Eigen::JacobiSVD<Eigen::MatrixXd>(a.transpose() * b).singularValues()(0);
+        if (cc > o.parallel)
+          x.verdict += fmt::format(
+              " But this recording cannot tell it from {} (their signatures correlate at {:.3f}): "
+              "{} needs {}; {} needs {}.",
+              x.candidates[1].effect, cc, c.effect, find_effect(c.effect).excitation(),
+              x.candidates[1].effect, find_effect(x.candidates[1].effect).excitation());
+      }
+    }
+  } else if (one_channel) {
+    x.sensor_fault_channel = lead->channel;
+    x.verdict = fmt::format(
+        "No catalog effect explains the residual; {:.0f} % of its excess is in {} alone, as a slow "
+        "step or ramp ({:.0f} % of it in 1 s means) that no other channel shows: that looks like a "
+        "sensor fault on {}, not missing physics. Check the sensor before changing the model.",
+        100 * lead->excess / total_excess, lead->channel, 100 * lead->trend_share, lead->channel);
+  } else {
+    x.verdict = "No catalog effect explains a significant part of the residual";
+    if (!x.candidates.empty())
+      x.verdict += fmt::format(" (the best, {}, {})", x.candidates[0].effect,
+                               x.candidates[0].refitted
+                                   ? fmt::format("dBIC {:+.1f}", x.candidates[0].delta_bic)
+                                   : fmt::format("screen p = {:.2g}", x.candidates[0].p_value));
+    x.verdict +=
+        ": the model is complete for this recording, or what is missing is not in the "
+        "catalog.";
+    if (!hidden.empty())
+      x.verdict += fmt::format(" This recording could not show {}.", fmt::join(hidden, "; "));
+  }
+  return x;
+}
+
+}  // namespace emadiag

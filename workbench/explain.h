@@ -1,0 +1,63 @@
+#pragma once
+// explain: which physical effect the model is missing (design.md "The workbench", step 3).
+//
+// 1. Screen (no refit). With the model's weighted residual r, the sensitivities S_b to the
+//    model's own parameters (and the nuisance initial temperatures) and S_e to a candidate's
+//    parameters at their absent values, adding e lowers the cost, to first order, by
+//      d_e = 1/2 (|P[S_b S_e] r|^2 - |P[S_b] r|^2)
+//    (a score test). With rho the lag-1 autocorrelation of the speed residual, the effective
+//    sample fraction is f = (1 - rho) / (1 + rho), and T_e = 2 f d_e is chi-square with dim(e)
+//    degrees of freedom when e is absent. Shape parameters (a Stribeck speed) are held at a small
+//    grid of values and the best taken; a back-drive efficiency starts equal to the drive one.
+// 2. Confirm the leaders (significant at p_screen, at most `refits` of them) by identifying the
+//    model with and without the effect (Ipopt, identify's own settings), and score the change by
+//    BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) - k ln(f n).
+//    explained_fraction = (cost_without - cost_with) / cost_without.
+// 3. Verdict: the refitted leader with dBIC > min_delta_bic names the missing effect; when two
+//    leaders' projected sensitivities are nearly parallel (largest canonical correlation above
+//    0.98) it says the recording cannot tell them apart and what excitation would. When no effect
+//    qualifies and one channel carries most of the excess residual as a step or ramp that the
+//    others do not show, it says that looks like a sensor fault on that channel, not physics.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "workbench/compare.h"
+
+namespace emadiag {
+
+struct ExplainOptions {
+  double p_screen = 1e-3;  ///< screen significance for a refit
+  int refits = 4;          ///< leaders confirmed by refitting
+  /// A candidate whose signature keeps less than this fraction of its norm once the model's own
+  /// sensitivities are projected out cannot be shown by the recording (said, not scored).
+  double absorbed = 0.05;
+  double min_delta_bic = 10.0;  ///< "strong" evidence (Kass & Raftery)
+  double parallel = 0.98;       ///< canonical correlation above which two effects look alike
+  IdentificationOptions identification;
+};
+
+struct CandidateEffect {
+  std::string effect;
+  double score = 0;    ///< T_e of the screen
+  double p_value = 1;  ///< of the screen
+  int dof = 0;
+  bool refitted = false;
+  double explained_fraction = 0;  ///< from the refit (0 when not refitted)
+  double delta_bic = 0;           ///< from the refit
+  std::string evidence;
+};
+
+struct Explanation {
+  std::vector<CandidateEffect> candidates;  ///< best first (refitted by dBIC, then by score)
+  std::optional<std::string> missing_effect;
+  std::optional<std::string> sensor_fault_channel;
+  std::string verdict;
+  double effective_fraction = 1;  ///< f
+  Comparison comparison;          ///< of the model as given
+};
+
+Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
+                             const ExplainOptions& options = {});
+
+}  // namespace emadiag

@@ -1,0 +1,142 @@
+#include "workbench/workbench_report.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "lib/io/atomic_file.h"
+#include "lib/report/svg_plot.h"
+
+namespace emadiag {
+namespace {
+
+/// At most `n` evenly spaced samples of a series, for plotting.
+void thin(const std::vector<double>& y, std::size_t n, std::vector<double>& x,
+          std::vector<double>& out) {
+  const std::size_t step = std::max<std::size_t>(1, y.size() / n);
+  for (std::size_t k = 0; k < y.size(); k += step)
+    x.push_back(static_cast<double>(k)), out.push_back(y[k]);
+}
+
+std::string channel_plots(const Comparison& c) {
+  std::string s = "<div class=\"row\">";
+  for (const auto& [name, yy] : c.fit.channels) {
+    PlotSeries measured{"measured", {}, {}, {}, {}, "#444"};
+    PlotSeries model{"model", {}, {}, {}, {}, "#d62728", true};
+    const std::size_t n = std::min<std::size_t>(yy.first.size(), 2000);
+    std::vector<double> head(yy.first.begin(), yy.first.begin() + static_cast<long>(n));
+    std::vector<double> mhead(yy.second.begin(), yy.second.begin() + static_cast<long>(n));
+    thin(head, 400, measured.x, measured.y);
+    thin(mhead, 400, model.x, model.y);
+    PlotAxes a{"measured vs model: " + name, "row (first " + std::to_string(n) + ")", name};
+    s += svg_line_plot(a, {measured, model});
+    PlotSeries r{"residual", {}, {}, {}, {}, "#1f77b4"};
+    std::vector<double> res;
+    for (std::size_t k = 0; k < yy.first.size(); ++k) res.push_back(yy.second[k] - yy.first[k]);
+    thin(res, 600, r.x, r.y);
+    PlotAxes b{"residual (model - measured): " + name, "row", name};
+    s += svg_line_plot(b, {r});
+  }
+  return s + "</div>";
+}
+
+std::string fit_table(const Comparison& now, const Comparison* before) {
+  std::string s = "<table><tr><th>channel</th>";
+  if (before) s += "<th>fit % before</th>";
+  s += "<th>fit %</th><th>RMSE</th><th>unit</th><th>residual</th></tr>";
+  for (const ChannelComparison& ch : now.channels) {
+    s += fmt::format("<tr><td>{}</td>", html_escape(ch.channel));
+    if (before)
+      for (const ChannelComparison& b : before->channels)
+        if (b.channel == ch.channel) s += fmt::format("<td>{:.3f}</td>", b.fit_percent);
+    s += fmt::format(
+        "<td>{:.3f}</td><td>{:.4g}</td><td>{}</td><td>{}</td></tr>", ch.fit_percent, ch.rmse,
+        html_escape(ch.unit),
+        ch.white ? "white"
+                 : fmt::format("not white ({:.0f} % of lags outside)", 100 * ch.outside_fraction));
+  }
+  return s + "</table>";
+}
+
+std::string regime_plot(const Comparison& now, const Comparison* before) {
+  std::vector<std::string> cats;
+  PlotSeries a{"now", {}, {}, {}, {}, "#d62728"};
+  PlotSeries b{"before", {}, {}, {}, {}, "#7f7f7f"};
+  for (const RegimeBin& r : now.regimes) {
+    cats.push_back(r.bin.substr(0, 14));
+    a.y.push_back(r.rms);
+    if (before)
+      for (const RegimeBin& q : before->regimes)
+        if (q.regime == r.regime && q.bin == r.bin) b.y.push_back(q.rms);
+  }
+  PlotAxes axes{"speed residual RMS by regime (1 = noise)", "", "RMS"};
+  axes.y_min = 0, axes.width = std::max<int>(640, 56 * static_cast<int>(cats.size()));
+  std::vector<PlotSeries> series = {a};
+  if (before) series.push_back(b);
+  return svg_bar_chart(axes, cats, series);
+}
+
+std::string time_plot(const Comparison& now, const Comparison* before) {
+  PlotSeries a{"now", {}, {}, {}, {}, "#d62728"};
+  PlotSeries b{"before", {}, {}, {}, {}, "#7f7f7f", true};
+  for (const ResidualWindow& w : now.over_time) a.x.push_back(w.start_s), a.y.push_back(w.rms);
+  if (before)
+    for (const ResidualWindow& w : before->over_time)
+      b.x.push_back(w.start_s), b.y.push_back(w.rms);
+  PlotAxes axes{"speed residual RMS per window, over time", "time [s]", "RMS"};
+  axes.y_min = 0, axes.width = 640;
+  std::vector<PlotSeries> series = {a};
+  if (before) series.push_back(b);
+  return svg_line_plot(axes, series);
+}
+
+std::string ranking(const Explanation& x) {
+  std::vector<std::string> cats;
+  PlotSeries s{"screen chi2", {}, {}, {}, {}, "#1f77b4"};
+  std::string table =
+      "<table><tr><th>effect</th><th>screen chi2</th><th>dBIC</th><th>explained"
+      "</th><th>evidence</th></tr>";
+  for (const CandidateEffect& c : x.candidates) {
+    cats.push_back(c.effect.substr(0, 12));
+    s.y.push_back(std::log10(1.0 + c.score));
+    table += fmt::format(
+        "<tr><td>{}</td><td>{:.1f}</td><td>{}</td><td>{}</td><td style=\"text-"
+        "align:left\">{}</td></tr>",
+        c.effect, c.score, c.refitted ? fmt::format("{:+.1f}", c.delta_bic) : "-",
+        c.refitted ? fmt::format("{:.2f} %", 100 * c.explained_fraction) : "-",
+        html_escape(c.evidence));
+  }
+  PlotAxes axes{"candidate effects: screen score", "", "log10(1 + chi2)"};
+  axes.y_min = 0, axes.width = 720;
+  return fmt::format("<p class=\"verdict\">{}</p>", html_escape(x.verdict)) +
+         svg_bar_chart(axes, cats, {s}) + table + "</table>";
+}
+
+}  // namespace
+
+void write_workbench_report(const WorkbenchReport& r, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::string s =
+      "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
+      html_escape(r.title) +
+      "</title><style>body{font-family:sans-serif;max-width:1400px;margin:1em auto}table{border-"
+      "collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}.row{"
+      "display:flex;flex-wrap:wrap;gap:8px}.verdict{background:#f7f7e8;padding:6px}</style>"
+      "</head><body><h1>" +
+      html_escape(r.title) + "</h1>";
+  s += "<h2>Fit per channel</h2>" + fit_table(*r.now, r.before);
+  if (r.explanation) s += "<h2>Which effect is missing</h2>" + ranking(*r.explanation);
+  s += "<h2>Where it fails</h2><div class=\"row\">" + regime_plot(*r.now, r.before) +
+       time_plot(*r.now, r.before) +
+       "</div><table><tr><th>worst window</th><th>RMS</th><th>what "
+       "the actuator was doing</th></tr>";
+  for (const ResidualWindow& w : r.now->worst)
+    s += fmt::format(
+        "<tr><td>{:.1f}-{:.1f} s</td><td>{:.3f}</td><td style=\"text-align:left\">{}"
+        "</td></tr>",
+        w.start_s, w.end_s, w.rms, html_escape(w.doing));
+  s += "</table><h2>Measured vs model</h2>" + channel_plots(*r.now);
+  write_file_atomically(dir + "/report.html", s + "</body></html>\n");
+}
+
+}  // namespace emadiag
