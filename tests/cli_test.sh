@@ -87,5 +87,21 @@ expect_in "$dir/study/summary.json" '"hybrid"' "study summary has the hybrid pip
 expect_in "$dir/study/report.html" "<svg" "study report has plots"
 expect_in "$dir/out" "papers (seed 001)" "study prints the table beside the papers"
 
+expect_status 0 "simulate for the workbench" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 3 --truth-effect cogging_torque --out "$dir/wb"
+expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --json "$dir/wb/cmp.json" --report "$dir/wb/rep"
+expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
+expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
+expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
+awk 'BEGIN { print "time_s,velocity_rad_s,current_A,load_N"; for (k = 0; k <= 9000; k++) printf "%.9f,0.01,0.1,10\n", k / 3000 }' > "$dir/wb/still.csv"
+expect_status 1 "compare on a recording with no motion" "$emadiag" compare --data "$dir/wb/still.csv" --model base --json "$dir/wb/still.json"
+expect_in "$dir/err" "barely moves" "no motion is said"
+[ ! -e "$dir/wb/still.json" ] && echo "ok: nothing written for no motion" || { echo "FAIL: JSON written for no motion"; failures=$((failures + 1)); }
+head -n 3000 "$dir/wb/still.csv" > "$dir/wb/short.csv"
+expect_status 1 "explain on too short a recording" "$emadiag" explain --data "$dir/wb/short.csv" --model base
+expect_in "$dir/err" "at least 2 s" "too short is said"
+expect_status 1 "identify --add an unknown effect" "$emadiag" identify --data "$dir/wb/sine-spring-high-nominal.3k.csv" --add warp_drive --out "$dir/wb/x.toml"
+expect_in "$dir/err" "warp_drive" "the unknown effect is named"
+[ ! -e "$dir/wb/x.toml" ] && echo "ok: no model written for an unknown effect" || { echo "FAIL: model written"; failures=$((failures + 1)); }
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

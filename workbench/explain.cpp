@@ -28,12 +28,6 @@ Eigen::MatrixXd orthonormal_columns(const Eigen::MatrixXd& A) {
   return qr.householderQ() * Eigen::MatrixXd::Identity(S.rows(), qr.rank());
 }
 
-/// Orthonormal basis of Se's columns with the span of Qb projected out.
-Eigen::MatrixXd projected_basis(const Eigen::MatrixXd& Qb, const Eigen::MatrixXd& Se) {
-  const Eigen::MatrixXd P = Se - Qb * (Qb.transpose() * Se);
-  return orthonormal_columns(P);
-}
-
 bool is_shape(const ParameterSpec& s) {
   return std::isnan(s.absent_value) && s.name != "backdrive_efficiency";
 }
@@ -196,7 +190,10 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   for (const Effect* e : effects_catalog()) {
     if (model.has_effect(e->name())) continue;
     const std::vector<std::string> own = free_of(*e);
-    Screened best{{std::string(e->name()), -1, 1, static_cast<int>(own.size())}, {}, {}, 1};
+    Screened best;
+    best.c.effect = std::string(e->name());
+    best.c.score = -1;
+    best.c.dof = static_cast<int>(own.size());
     for (const auto& shape : shape_grid(*e)) {
       const EmaModel m = with_absent(model, *e, shape);
       std::vector<std::string> cols = base;
@@ -294,9 +291,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     x.candidates.push_back(c);
   }
 
-  // 3. verdict
-  const bool named = !x.candidates.empty() && x.candidates[0].refitted &&
-                     x.candidates[0].delta_bic > o.min_delta_bic;
+  // 3. verdict. A candidate the recording cannot show is never named; a residual that sits in one
+  // channel as a step or ramp is a sensor fault unless the best effect removes most of it.
   const std::vector<ChannelExcess> excess = channel_excess(f0);
   double total_excess = 0;
   for (const auto& c : excess) total_excess += c.excess;
@@ -307,8 +303,18 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                                [](const auto& a, const auto& b) { return a.excess < b.excess; });
   const bool one_channel = lead && total_excess > 0.01 * n && lead->excess > 0.9 * total_excess &&
                            lead->trend_share > 0.5;
+  const CandidateEffect* best = nullptr;
+  for (const CandidateEffect& c : x.candidates)
+    if (c.refitted && c.delta_bic > o.min_delta_bic &&
+        c.evidence.find("cannot show") == std::string::npos &&
+        (!best || c.delta_bic > best->delta_bic))
+      best = &c;
+  // the refit's cost drop against the lead channel's excess (cost is half the sum of squares)
+  const bool explains_lead =
+      best && lead && best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess;
+  const bool named = best && (!one_channel || explains_lead);
   if (named) {
-    const CandidateEffect& c = x.candidates[0];
+    const CandidateEffect& c = *best;
     x.missing_effect = c.effect;
     x.verdict = fmt::format("{} is missing: {}.", c.effect, c.evidence);
     if (x.candidates.size() > 1 && screened.size() > 1) {

@@ -1,0 +1,109 @@
+// The workbench on recordings with a hidden effect: compare shows where, explain names it (a fast
+// subset of doc/workbench.md's confusion table), says nothing is missing when nothing is, and calls
+// a step in one sensor a sensor fault; the ledger keeps the versions.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "datasets/scenarios.h"
+#include "datasets/sensor_faults.h"
+#include "test_helpers.h"
+#include "workbench/explain.h"
+#include "workbench/model_ledger.h"
+
+namespace emadiag {
+namespace {
+
+/// 10 s of sine-spring-high (speed and load both swing, back-driving half the time).
+Recording hidden(const std::vector<std::string>& effects, std::uint64_t seed = 1,
+                 std::vector<SensorFaultSpec> faults = {}) {
+  const Scenario s = parse_scenario("sine-spring-high-nominal");
+  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, seed, effects, faults);
+  return simulate_recording(c);
+}
+
+const RegimeBin& bin(const Comparison& c, const std::string& regime, int k) {
+  std::vector<const RegimeBin*> v;
+  for (const RegimeBin& b : c.regimes)
+    if (b.regime == regime) v.push_back(&b);
+  return *v.at(static_cast<std::size_t>(k));
+}
+
+TEST(Compare, NothingMissingGivesWhiteResidualsAndNoRegimeBias) {
+  const Comparison c = compare_model(EmaModel(), {hidden({})});
+  for (const ChannelComparison& ch : c.channels)
+    if (ch.channel == "velocity") {
+      EXPECT_TRUE(ch.white) << ch.outside_fraction;
+      EXPECT_GT(ch.fit_percent, 99.5);
+      EXPECT_EQ(ch.unit, "rad_s");
+    }
+  EXPECT_LT(std::abs(bin(c, "speed sign", 0).mean), 0.1);
+  EXPECT_LT(std::abs(bin(c, "speed sign", 1).mean), 0.1);
+  EXPECT_NEAR(bin(c, "speed sign", 0).rms, 1.0, 0.1);  // normalized: noise has RMS 1
+  EXPECT_EQ(c.worst.size(), 5u);
+  EXPECT_GE(c.worst.front().rms, c.worst.back().rms);
+}
+
+TEST(Compare, HiddenCoulombFrictionShowsWithTheSignOfTheSpeed) {
+  const Comparison c = compare_model(EmaModel(), {hidden({"coulomb_friction"})});
+  const double up = bin(c, "speed sign", 0).mean, down = bin(c, "speed sign", 1).mean;
+  EXPECT_GT(up, 0.3);
+  EXPECT_LT(down, -0.3);
+  for (const ChannelComparison& ch : c.channels)
+    if (ch.channel == "velocity") {
+      EXPECT_FALSE(ch.white);
+    }
+}
+
+// A fast subset of the confusion table: two hidden effects and the nominal case.
+TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
+  for (const char* effect : {"cogging_torque", "efficiency_asymmetry"}) {
+    const Explanation x = explain_residual(EmaModel(), {hidden({effect})});
+    ASSERT_TRUE(x.missing_effect.has_value()) << effect << ": " << x.verdict;
+    EXPECT_EQ(*x.missing_effect, effect) << x.verdict;
+    EXPECT_NE(x.verdict.find(effect), std::string::npos);
+    EXPECT_GT(x.candidates.front().explained_fraction, 0.0);
+  }
+  const Explanation none = explain_residual(EmaModel(), {hidden({})});
+  EXPECT_FALSE(none.missing_effect.has_value()) << none.verdict;
+  EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
+}
+
+TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
+  SensorFaultSpec bias;
+  bias.kind = SensorFaultKind::kBias;
+  bias.channel = "temp_nut";
+  bias.onset_s = 5.0;
+  bias.amount = 1.0;  // K
+  const Explanation x = explain_residual(EmaModel(), {hidden({}, 1, {bias})});
+  EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
+  ASSERT_TRUE(x.sensor_fault_channel.has_value()) << x.verdict;
+  EXPECT_EQ(*x.sensor_fault_channel, "temp_nut");
+}
+
+TEST(Ledger, KeepsEveryVersionFromTheStartingModel) {
+  testing::TempDir dir("ledger");
+  const Recording r = hidden({"cogging_torque"});
+  IdentificationOptions o;
+  const EmaModel base;
+  for (const Parameter& p : base.parameters().all())
+    if (p.name != "inertia_kg_m2" && p.name != "viscous_friction_Nm_s_rad")
+      o.fixed.push_back(p.name);
+  const IdentificationResult v1 = identify_parameters(base, {r}, o);
+  const std::string m1 = dir.file("m1.toml"), m2 = dir.file("m2.toml");
+  append_model_version("base", m1, v1, compare_model(v1.model, {r}));
+  EmaModel with = v1.model;
+  with.add_effect("cogging_torque");
+  const IdentificationResult v2 = identify_parameters(with, {r}, o);
+  const auto ledger = append_model_version(m1, m2, v2, compare_model(v2.model, {r}));
+  ASSERT_EQ(ledger.size(), 2u);
+  EXPECT_EQ(ledger[0]["effects"].size(), 0u);
+  EXPECT_EQ(ledger[1]["effects"][0], "cogging_torque");
+  EXPECT_EQ(ledger[1]["started_from"], m1);
+  EXPECT_LT(ledger[1]["cost"].get<double>(), ledger[0]["cost"].get<double>());
+  EXPECT_TRUE(std::filesystem::exists(ledger_path(m2)));
+}
+
+}  // namespace
+}  // namespace emadiag
