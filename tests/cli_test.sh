@@ -92,11 +92,11 @@ expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-no
 expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
 expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
-awk 'BEGIN { print "time_s,velocity_rad_s,current_A,load_N"; for (k = 0; k <= 9000; k++) printf "%.9f,0.01,0.1,10\n", k / 3000 }' > "$dir/wb/still.csv"
+awk 'BEGIN { print "time_s,velocity_rad_s,current_A,load_N"; for (k = 0; k <= 3000; k++) printf "%.3f,0.01,0.1,10\n", k / 1000 }' > "$dir/wb/still.csv"
 expect_status 1 "compare on a recording with no motion" "$emadiag" compare --data "$dir/wb/still.csv" --model base --json "$dir/wb/still.json"
 expect_in "$dir/err" "barely moves" "no motion is said"
 [ ! -e "$dir/wb/still.json" ] && echo "ok: nothing written for no motion" || { echo "FAIL: JSON written for no motion"; failures=$((failures + 1)); }
-head -n 3000 "$dir/wb/still.csv" > "$dir/wb/short.csv"
+head -n 1000 "$dir/wb/still.csv" > "$dir/wb/short.csv"
 expect_status 1 "explain on too short a recording" "$emadiag" explain --data "$dir/wb/short.csv" --model base
 expect_in "$dir/err" "at least 2 s" "too short is said"
 expect_status 1 "identify --add an unknown effect" "$emadiag" identify --data "$dir/wb/sine-spring-high-nominal.3k.csv" --add warp_drive --out "$dir/wb/x.toml"
