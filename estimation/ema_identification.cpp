@@ -572,17 +572,23 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
                             const IdentificationOptions& options) {
   const std::vector<Series> data = series_of(recordings);
   const ParameterSet& ps = model.parameters();
-  // 1. the nuisance: initial temperatures with every model parameter held
-  const EmaOutputError nuisance(model, data, {}, options);
-  Eigen::VectorXd t0, lo, hi;
-  std::vector<std::string> names;
-  start_and_bounds(model, data, {}, t0, lo, hi, names);
-  Eigen::VectorXd temps = t0;
-  if (t0.size() > 0) {
-    LeastSquaresOptions o = options.solver;
-    o.global_start = false;
-    o.print_level = 0;
-    temps = solve_least_squares(nuisance, t0, lo, hi, o).parameters;
+  // 1. the nuisance: initial temperatures, from each recording's first thermal block (its mean
+  // holds the sensor noise to sigma / sqrt(block); fitting them by Ipopt cost 4x the whole
+  // comparison and moved the fit by less than the noise)
+  Eigen::VectorXd temps(0), lo, hi;
+  {
+    std::vector<double> t;
+    for (const Series& s : data)
+      if (s.has_thermal) {
+        const std::size_t B = std::max<std::size_t>(
+            1, std::min(s.tw.size(),
+                        static_cast<std::size_t>(std::llround(options.thermal_step_s / s.h))));
+        double tw = 0, tn = 0;
+        for (std::size_t k = 0; k < B; ++k)
+          tw += s.tw[k] / static_cast<double>(B), tn += s.tn[k] / static_cast<double>(B);
+        t.push_back(tw), t.push_back(tn);
+      }
+    temps = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
   }
   // 2. residuals and the Jacobian of the asked-for parameters and the nuisance
   std::vector<int> free;
@@ -594,7 +600,9 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
   start_and_bounds(model, data, free, q0, lo, hi, fit.columns);
   q0.tail(temps.size()) = temps;
   fit.nuisance_columns = static_cast<std::size_t>(temps.size());
-  if (!problem.jacobian(q0, fit.r, fit.J))
+  const bool ok =
+      parameters.empty() ? problem.residuals(q0, fit.r) : problem.jacobian(q0, fit.r, fit.J);
+  if (!ok)
     throw InputError("the model cannot be evaluated on this recording (non-finite prediction)");
   fit.cost = 0.5 * fit.r.squaredNorm();
   fit.rows = problem.row_info();

@@ -185,6 +185,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
     std::vector<double> shape;  // the shape values of its best screen
     double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
+    bool blind = false;         // S_e = 0: the residuals do not depend on it at all
   };
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
@@ -218,6 +219,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         best.basis = Qe;
         best.shape = shape;
         best.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
+        best.blind = Se.norm() == 0.0;
       }
     }
     screened.push_back(std::move(best));
@@ -271,6 +273,15 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   for (Screened& sc : screened) {
     CandidateEffect& c = sc.c;
     const Effect& e = find_effect(c.effect);
+    if (sc.blind) {
+      c.evidence = fmt::format(
+          "{}; the residuals do not depend on it (its term acts on a state the "
+          "one-step predictions take from the measurements): explain cannot "
+          "test it on any recording",
+          e.summary());
+      x.candidates.push_back(c);
+      continue;
+    }
     if (sc.surviving < o.absorbed) {
       c.evidence = fmt::format(
           "{}; this recording cannot show it: {:.0f} % of its signature is "
