@@ -92,6 +92,12 @@ expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-no
 expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
 expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
+if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, count the plots
+  chromium --headless --no-sandbox --disable-gpu --dump-dom "file://$dir/wb/rep/report.html" > "$dir/wb/dom.html" 2>/dev/null
+  [ "$(grep -o '<svg' "$dir/wb/dom.html" | wc -l)" -ge 4 ] && echo "ok: chromium renders the report's plots" || { echo "FAIL: chromium render"; failures=$((failures + 1)); }
+else
+  echo "skip: chromium not installed, the report was not rendered"
+fi
 awk 'BEGIN { print "time_s,velocity_rad_s,current_A,load_N"; for (k = 0; k <= 3000; k++) printf "%.3f,0.01,0.1,10\n", k / 1000 }' > "$dir/wb/still.csv"
 expect_status 1 "compare on a recording with no motion" "$emadiag" compare --data "$dir/wb/still.csv" --model base --json "$dir/wb/still.json"
 expect_in "$dir/err" "barely moves" "no motion is said"
