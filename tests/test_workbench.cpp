@@ -8,6 +8,8 @@
 
 #include "datasets/scenarios.h"
 #include "datasets/sensor_faults.h"
+#include "lib/io/recording_csv.h"
+#include "lib/io/recording_sink.h"
 #include "test_helpers.h"
 #include "workbench/explain.h"
 #include "workbench/model_ledger.h"
@@ -80,6 +82,33 @@ TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
   ASSERT_TRUE(x.sensor_fault_channel.has_value()) << x.verdict;
   EXPECT_EQ(*x.sensor_fault_channel, "temp_nut");
+}
+
+// Recordings from elsewhere: the same run written in the papers' units (lbf, in, degF) and at 6 kHz
+// instead of 3 kHz, through the CSV reader; explain names the same hidden effect.
+Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag) {
+  const Scenario s = parse_scenario("sine-spring-high-nominal");
+  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"cogging_torque"});
+  c.slow_decimation = slow_decimation;
+  testing::TempDir dir(tag);
+  CsvRecordingSink sink(dir.file(""), tag, test_stand_csv_formats(paper_units));
+  simulate_test_stand(c, sink);
+  return read_recording_csv({sink.paths()[0]});  // the 3 kHz-class group alone
+}
+
+TEST(Explain, OtherUnitsAndRatesGiveTheSameAnswer) {
+  const Comparison si = compare_model(EmaModel(), {from_csv(8, false, "wb-si")});
+  const Comparison paper = compare_model(EmaModel(), {from_csv(8, true, "wb-paper")});
+  ASSERT_EQ(si.channels.size(), paper.channels.size());
+  for (std::size_t k = 0; k < si.channels.size(); ++k) {
+    EXPECT_EQ(si.channels[k].unit, paper.channels[k].unit);  // reported in SI either way
+    // the written decimals differ (about 1/50 of each sensor's noise): fits agree to 0.2 points
+    EXPECT_NEAR(si.channels[k].fit_percent, paper.channels[k].fit_percent, 0.2)
+        << si.channels[k].channel;
+  }
+  const Explanation fast = explain_residual(EmaModel(), {from_csv(4, true, "wb-6k")});
+  ASSERT_TRUE(fast.missing_effect.has_value()) << fast.verdict;
+  EXPECT_EQ(*fast.missing_effect, "cogging_torque") << fast.verdict;
 }
 
 TEST(Ledger, KeepsEveryVersionFromTheStartingModel) {
