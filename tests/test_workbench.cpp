@@ -111,6 +111,37 @@ TEST(Explain, OtherUnitsAndRatesGiveTheSameAnswer) {
   EXPECT_EQ(*fast.missing_effect, "cogging_torque") << fast.verdict;
 }
 
+// An actuator far from our defaults (inside the bounds): twice the inertia, 1.6x the torque
+// constant, 0.8 efficiency, 3x the viscous friction; explain starts from the defaults all the same.
+TEST(Explain, AnActuatorFarFromTheDefaults) {
+  const Scenario s = parse_scenario("sine-spring-high-nominal");
+  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, 3, {"cogging_torque"});
+  ParameterSet& p = c.truth.parameters();
+  p.set_value("inertia_kg_m2", 4e-4);
+  p.set_value("torque_constant_Nm_A", 0.8);
+  p.set_value("efficiency", 0.8);
+  p.set_value("viscous_friction_Nm_s_rad", 3e-3);
+  const Recording r = simulate_recording(c);
+  // from the defaults: the model is off, and explain says so rather than blame a sensor
+  const Explanation off = explain_residual(EmaModel(), {r});
+  if (!off.missing_effect) {
+    EXPECT_NE(off.verdict.find("Identify the model"), std::string::npos) << off.verdict;
+  }
+  EXPECT_FALSE(off.sensor_fault_channel.has_value()) << off.verdict;
+  // identified first (the mechanics; thermal and lead from the datasheet), it names the effect
+  IdentificationOptions o;
+  const EmaModel defaults;
+  for (const Parameter& q : defaults.parameters().all())
+    if (q.name != "inertia_kg_m2" && q.name != "torque_constant_Nm_A" && q.name != "efficiency" &&
+        q.name != "viscous_friction_Nm_s_rad")
+      o.fixed.push_back(q.name);
+  const IdentificationResult id = identify_parameters(defaults, {r}, o);
+  ASSERT_TRUE(id.converged()) << id.summary.message;
+  const Explanation x = explain_residual(id.model, {r});
+  ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
+  EXPECT_EQ(*x.missing_effect, "cogging_torque") << x.verdict;
+}
+
 TEST(Ledger, KeepsEveryVersionFromTheStartingModel) {
   testing::TempDir dir("ledger");
   const Recording r = hidden({"cogging_torque"});

@@ -229,6 +229,27 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
 
   // 2. confirm the leaders by refitting, each against the model refitted without it alike
   std::map<const std::vector<std::string>*, IdentificationResult> without;
+  // the model's own mechanical parameters refitted alone: how far off the model is here
+  const std::vector<std::string>& mechanical = refit_group("coulomb_friction");
+  const IdentificationResult& base_refit =
+      without
+          .emplace(&mechanical,
+                   identify_parameters(model, recordings,
+                                       refit_options(o.identification, model, mechanical, {})))
+          .first->second;
+  // on the mechanical rows: the refit also refits the initial temperatures, which a step in a
+  // thermometer would credit to it
+  const auto mechanical_cost = [](const ModelFit& f) {
+    double c = 0;
+    for (std::size_t k = 0; k < f.rows.size(); ++k)
+      if (f.rows[k].channel == "velocity" || f.rows[k].channel == "position")
+        c += 0.5 * f.r[static_cast<Eigen::Index>(k)] * f.r[static_cast<Eigen::Index>(k)];
+    return c;
+  };
+  const double mech0 = mechanical_cost(f0);
+  const double mech1 =
+      mechanical_cost(evaluate_model_fit(base_refit.model, recordings, {}, o.identification));
+  const double base_gain = mech0 > 0 ? std::max(0.0, 1.0 - mech1 / mech0) : 0.0;
   int refitted = 0;
   for (Screened& sc : screened) {
     CandidateEffect& c = sc.c;
@@ -341,6 +362,14 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
               x.candidates[1].effect, find_effect(x.candidates[1].effect).excitation());
       }
     }
+  } else if (base_gain > 0.3) {
+    x.verdict = fmt::format(
+        "The model's own parameters do not fit this recording: refitting the torque constant, "
+        "inertia, efficiency and viscous friction alone removes {:.0f} % of the speed and position "
+        "residual. Identify "
+        "the model on it first (emadiag identify), then ask again: no missing effect can be judged "
+        "against a model that is off.",
+        100 * base_gain);
   } else if (one_channel) {
     x.sensor_fault_channel = lead->channel;
     x.verdict = fmt::format(
