@@ -28,6 +28,7 @@ struct SimulateOptions {
   double seconds = 0.0, onset = -1.0;
   std::uint64_t seed = 1;
   int threads = 1;
+  bool cold_start = false;
   std::vector<std::string> truth_effects, sensor_faults;
 };
 
@@ -78,6 +79,7 @@ void run_simulate(const SimulateOptions& o) {
         for (const std::string& f : o.sensor_faults)
           extra.push_back(parse_sensor_fault(f, chosen[k].onset_s));
         TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects, extra);
+        config.warm_start = !o.cold_start;
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall =
@@ -127,6 +129,8 @@ void add_simulate(CLI::App& app) {
       "--sensor-fault", o.sensor_faults,
       "extra sensor fault from the onset (repeatable): KIND:CHANNEL[:AMOUNT[:UNIT]], e.g. "
       "drift:temp_nut:0.05:F/s, bias:load:50:lbf, bias:temp_nut:200:%pp, dead:accel_y");
+  cmd->add_flag("--cold-start", o.cold_start,
+                "start at ambient temperature (default: warmed up, at the condition's steady state)");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
   cmd->callback([]() { run_simulate(o); });
 }
