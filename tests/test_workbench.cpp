@@ -82,6 +82,15 @@ TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
   ASSERT_TRUE(x.sensor_fault_channel.has_value()) << x.verdict;
   EXPECT_EQ(*x.sensor_fault_channel, "temp_nut");
+  // and a ramp: the thermocouple drifting at 0.1 K/s from 3 s; the model is not "fixed" to fit it
+  SensorFaultSpec drift = bias;
+  drift.kind = SensorFaultKind::kDrift;
+  drift.onset_s = 3.0;
+  drift.amount = 0.1;  // K/s
+  const Explanation y = explain_residual(EmaModel(), {hidden({}, 1, {drift})});
+  EXPECT_FALSE(y.missing_effect.has_value()) << y.verdict;
+  ASSERT_TRUE(y.sensor_fault_channel.has_value()) << y.verdict;
+  EXPECT_EQ(*y.sensor_fault_channel, "temp_nut");
 }
 
 // Recordings from elsewhere: the same run written in the papers' units (lbf, in, degF) and at 6 kHz
