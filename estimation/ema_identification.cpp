@@ -85,19 +85,22 @@ class EmaOutputError : public LeastSquaresProblem {
     return evaluate(q, r, &J);
   }
 
-  double sigma_w(std::size_t k) const { return sigma_w_[k]; }
-  double sigma_x(std::size_t k) const { return sigma_x_[k]; }
-  double sigma_tw(std::size_t k) const { return sigma_tw_[k]; }
-  double sigma_tn(std::size_t k) const { return sigma_tn_[k]; }
   std::size_t thermal_count() const {
     return static_cast<std::size_t>(
         std::count_if(data_.begin(), data_.end(), [](const Series& s) { return s.has_thermal; }));
   }
   /// The operating point of every residual row, in row order.
   std::vector<ResidualRow> row_info() const;
-  /// Simulated outputs at the identified point, for fit figures: per recording, per channel.
+  /// Measured and modelled outputs per channel, from the weighted residuals r at a point.
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> predictions(
-      const Eigen::VectorXd& q) const;
+      const Eigen::VectorXd& r) const;
+  /// The weights' sigma per channel present (those of the first recording).
+  std::map<std::string, double> channel_sigmas() const {
+    std::map<std::string, double> out{{"velocity", sigma_w_[0]}};
+    if (data_.front().has_x) out["position"] = sigma_x_[0];
+    if (data_.front().has_thermal) out["temp_motor"] = sigma_tw_[0], out["temp_nut"] = sigma_tn_[0];
+    return out;
+  }
 
  private:
   // Samples per shooting segment: 2 is one-step-ahead prediction from the measured state.
@@ -297,11 +300,9 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
 }
 
 std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>
-EmaOutputError::predictions(const Eigen::VectorXd& q) const {
+EmaOutputError::predictions(const Eigen::VectorXd& r) const {
   // Measured and modelled values, concatenated over recordings: undo the weights of the residuals
   // (projected mechanics: the re-anchored segment predictions).
-  Eigen::VectorXd r;
-  evaluate(q, r, nullptr);
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> out;
   int row = 0;
   for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
@@ -365,16 +366,6 @@ std::vector<ResidualRow> EmaOutputError::row_info() const {
   return out;
 }
 
-double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat) {
-  double mean = 0;
-  for (double v : y) mean += v;
-  mean /= static_cast<double>(y.size());
-  double e = 0, d = 0;
-  for (std::size_t k = 0; k < y.size(); ++k)
-    e += (y[k] - yhat[k]) * (y[k] - yhat[k]), d += (y[k] - mean) * (y[k] - mean);
-  return d > 0 ? 100.0 * (1.0 - std::sqrt(e / d)) : NAN;
-}
-
 }  // namespace
 
 namespace {
@@ -390,14 +381,7 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
       std::any_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
   const ParameterSet& ps = start.parameters();
   std::vector<int> free;
-  static const std::vector<std::string> kThermalOnly{"winding_resistance_ohm",
-                                                     "winding_heat_capacity_J_K",
-                                                     "winding_thermal_resistance_K_W",
-                                                     "nut_heat_capacity_J_K",
-                                                     "nut_thermal_resistance_K_W",
-                                                     "ambient_temperature_K",
-                                                     "winding_temperature_coefficient_1_K",
-                                                     "winding_nut_thermal_resistance_K_W"};
+  const std::vector<std::string>& kThermalOnly = thermal_only_parameters();
   for (const std::string& name : options.fixed) ps.index(name);  // unknown names fail here
   for (std::size_t j = 0; j < ps.size(); ++j) {
     const std::string& name = ps.all()[j].name;
@@ -460,6 +444,29 @@ void start_and_bounds(const EmaModel& start, const std::vector<Series>& data,
 }
 
 }  // namespace
+
+const std::vector<std::string>& thermal_only_parameters() {
+  static const std::vector<std::string> names{"winding_resistance_ohm",
+                                              "winding_heat_capacity_J_K",
+                                              "winding_thermal_resistance_K_W",
+                                              "nut_heat_capacity_J_K",
+                                              "nut_thermal_resistance_K_W",
+                                              "ambient_temperature_K",
+                                              "winding_temperature_coefficient_1_K",
+                                              "winding_nut_thermal_resistance_K_W"};
+  return names;
+}
+
+double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat) {
+  EMADIAG_CHECK(y.size() == yhat.size(), "one prediction per measurement");
+  double mean = 0;
+  for (double v : y) mean += v;
+  mean /= static_cast<double>(y.size());
+  double e = 0, d = 0;
+  for (std::size_t k = 0; k < y.size(); ++k)
+    e += (y[k] - yhat[k]) * (y[k] - yhat[k]), d += (y[k] - mean) * (y[k] - mean);
+  return d > 0 ? 100.0 * (1.0 - std::sqrt(e / d)) : NAN;
+}
 
 DerivativeCheck check_identification_derivatives(const EmaModel& start,
                                                  const std::vector<Recording>& recordings,
@@ -556,14 +563,11 @@ IdentificationResult identify_parameters(const EmaModel& start,
                       fmt::join(up, ", "), fmt::join(down, ", "), advice));
     }
   }
-  const auto pred = problem.predictions(s.parameters);
-  for (const auto& [name, yy] : pred) result.fit_percent[name] = fit_percent(yy.first, yy.second);
-  result.noise_sigma["velocity"] = problem.sigma_w(0);
-  if (data.front().has_x) result.noise_sigma["position"] = problem.sigma_x(0);
-  if (data.front().has_thermal) {
-    result.noise_sigma["temp_motor"] = problem.sigma_tw(0);
-    result.noise_sigma["temp_nut"] = problem.sigma_tn(0);
-  }
+  Eigen::VectorXd r;
+  problem.residuals(s.parameters, r);
+  for (const auto& [name, yy] : problem.predictions(r))
+    result.fit_percent[name] = fit_percent(yy.first, yy.second);
+  result.noise_sigma = problem.channel_sigmas();
   return result;
 }
 
@@ -607,13 +611,8 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
   fit.cost = 0.5 * fit.r.squaredNorm();
   fit.rows = problem.row_info();
   EMADIAG_CHECK(fit.rows.size() == static_cast<std::size_t>(fit.r.size()), "one row per residual");
-  fit.channels = problem.predictions(q0);
-  fit.sigma["velocity"] = problem.sigma_w(0);
-  if (data.front().has_x) fit.sigma["position"] = problem.sigma_x(0);
-  if (data.front().has_thermal) {
-    fit.sigma["temp_motor"] = problem.sigma_tw(0);
-    fit.sigma["temp_nut"] = problem.sigma_tn(0);
-  }
+  fit.channels = problem.predictions(fit.r);  // from the residuals just computed
+  fit.sigma = problem.channel_sigmas();
   return fit;
 }
 

@@ -69,6 +69,12 @@ struct IdentificationResult {
   bool converged() const { return summary.converged; }
 };
 
+/// Parameters only the temperatures inform (held when a recording has none).
+const std::vector<std::string>& thermal_only_parameters();
+
+/// MATLAB compare's NRMSE fit: 100 (1 - |y - yhat| / |y - mean(y)|) [%]; NaN for a constant y.
+double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat);
+
 /// The derivative check: the exact (automatic-differentiation) Jacobian of the identification's
 /// weighted residuals against central finite differences, at the start model's free parameters.
 struct DerivativeCheck {

@@ -14,14 +14,10 @@ namespace {
 
 constexpr double kBand99 = 2.5758;
 
-double fit_of(const std::vector<double>& y, const std::vector<double>& yhat, double& rmse) {
-  double mean = 0;
-  for (double v : y) mean += v / static_cast<double>(y.size());
-  double e = 0, d = 0;
-  for (std::size_t k = 0; k < y.size(); ++k)
-    e += (y[k] - yhat[k]) * (y[k] - yhat[k]), d += (y[k] - mean) * (y[k] - mean);
-  rmse = std::sqrt(e / static_cast<double>(std::max<std::size_t>(1, y.size())));
-  return d > 0 ? 100.0 * (1.0 - std::sqrt(e / d)) : NAN;
+double rmse_of(const std::vector<double>& y, const std::vector<double>& yhat) {
+  double e = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) e += (y[k] - yhat[k]) * (y[k] - yhat[k]);
+  return std::sqrt(e / static_cast<double>(std::max<std::size_t>(1, y.size())));
 }
 
 std::vector<double> standardized(std::vector<double> x) {
@@ -149,7 +145,8 @@ Comparison compare_model(const EmaModel& model, const std::vector<Recording>& re
     ChannelComparison ch;
     ch.channel = name;
     ch.unit = std::string(si_unit(find_canonical_channel(name)->dimension).suffix);
-    ch.fit_percent = fit_of(yy.first, yy.second, ch.rmse);
+    ch.fit_percent = fit_percent(yy.first, yy.second);
+    ch.rmse = rmse_of(yy.first, yy.second);
     std::vector<double> r, current, load;
     for (std::size_t k = 0; k < f.rows.size(); ++k)
       if (f.rows[k].channel == name) {

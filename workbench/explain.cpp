@@ -40,14 +40,7 @@ std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f) {
   for (const Effect* e : m.effects())
     for (const ParameterSpec& s : e->parameters())
       if (is_shape(s)) shapes.emplace_back(s.name);
-  static const std::vector<std::string> kThermal{"winding_resistance_ohm",
-                                                 "winding_heat_capacity_J_K",
-                                                 "winding_thermal_resistance_K_W",
-                                                 "nut_heat_capacity_J_K",
-                                                 "nut_thermal_resistance_K_W",
-                                                 "ambient_temperature_K",
-                                                 "winding_temperature_coefficient_1_K",
-                                                 "winding_nut_thermal_resistance_K_W"};
+  const std::vector<std::string>& kThermal = thermal_only_parameters();
   for (const Parameter& p : m.parameters().all()) {
     if (std::count(shapes.begin(), shapes.end(), p.name)) continue;
     if (!position && p.name == "screw_lead_m") continue;
