@@ -5,7 +5,6 @@
 
 #include <toml++/toml.h>
 #include <algorithm>
-#include <set>
 
 #include "datasets/scenarios.h"
 #include "lib/error.h"
@@ -31,7 +30,7 @@ class TableReader {
     throw InputError(fmt::format("{}: '{}{}': {}", path_, prefix_, key, what));
   }
   const toml::node* get(const std::string& key) {
-    seen_.insert(key);
+    if (std::find(asked_.begin(), asked_.end(), key) == asked_.end()) asked_.push_back(key);
     return table_.get(key);
   }
   double number(const std::string& key, double value) {
@@ -47,49 +46,43 @@ class TableReader {
     fail(key, "expected an integer");
   }
   std::vector<std::string> strings(const std::string& key, std::vector<std::string> value) {
-    const toml::node* n = get(key);
-    if (!n) return value;
-    const toml::array* a = n->as_array();
-    if (!a) fail(key, "expected an array of strings");
-    value.clear();
-    for (const auto& e : *a) {
-      const auto s = e.value<std::string>();
-      if (!s) fail(key, "expected an array of strings");
-      value.push_back(*s);
-    }
-    return value;
+    return array_of(key, std::move(value), "strings");
   }
   std::vector<double> numbers(const std::string& key, std::vector<double> value) {
-    const toml::node* n = get(key);
-    if (!n) return value;
-    const toml::array* a = n->as_array();
-    if (!a) fail(key, "expected an array of numbers");
-    value.clear();
-    for (const auto& e : *a) {
-      const auto v = e.value<double>();
-      if (!v) fail(key, "expected an array of numbers");
-      value.push_back(*v);
-    }
-    return value;
+    return array_of(key, std::move(value), "numbers");
   }
   const toml::table* table(const std::string& key) {
     const toml::node* n = get(key);
     if (n && !n->is_table()) fail(key, "expected a table");
     return n ? n->as_table() : nullptr;
   }
-  /// Every key not read is unknown.
-  void finish(const std::vector<std::string>& allowed) const {
+  /// Every key not asked for is unknown; the message lists the ones asked for, in that order.
+  void finish() const {
     for (const auto& [k, v] : table_) {
       const std::string key(k.str());
-      if (!seen_.count(key))
-        fail(key, fmt::format("unknown key (expected one of: {})", fmt::join(allowed, ", ")));
+      if (std::find(asked_.begin(), asked_.end(), key) == asked_.end())
+        fail(key, fmt::format("unknown key (expected one of: {})", fmt::join(asked_, ", ")));
     }
   }
 
  private:
+  template <class T>
+  std::vector<T> array_of(const std::string& key, std::vector<T> value, const char* what) {
+    const toml::node* n = get(key);
+    if (!n) return value;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, fmt::format("expected an array of {}", what));
+    value.clear();
+    for (const auto& e : *a) {
+      const auto v = e.value<T>();
+      if (!v) fail(key, fmt::format("expected an array of {}", what));
+      value.push_back(*v);
+    }
+    return value;
+  }
   const toml::table& table_;
   std::string path_, prefix_;
-  std::set<std::string> seen_;
+  std::vector<std::string> asked_;  // in the order asked
 };
 
 }  // namespace
@@ -143,12 +136,12 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
     }
     c.duration_s = r.number("duration_s", c.duration_s);
     c.onset_s = r.number("onset_s", c.onset_s);
-    r.finish({"conditions", "duration_s", "onset_s"});
+    r.finish();
   }
   if (const toml::table* t = top.table("identification")) {
     TableReader r(*t, path, "identification.");
     c.identification_s = r.number("seconds", c.identification_s);
-    r.finish({"seconds"});
+    r.finish();
   }
   if (const toml::table* t = top.table("classifier")) {
     TableReader r(*t, path, "classifier.");
@@ -161,20 +154,20 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
         r.fail("nominal_reference", "expected \"recording\" or \"training\"");
       c.nominal_reference = *v;
     }
-    r.finish({"networks", "epochs", "threshold", "nominal_reference"});
+    r.finish();
   }
   if (const toml::table* t = top.table("splits")) {
     TableReader r(*t, path, "splits.");
     c.splits = r.strings("names", c.splits);
-    r.finish({"names"});
+    r.finish();
   }
   if (const toml::table* t = top.table("sweeps")) {
     TableReader r(*t, path, "sweeps.");
     c.sweep_networks = static_cast<int>(r.integer("networks", c.sweep_networks));
     for (const char* f : kSweepFaults) c.sweeps[f] = r.numbers(f, c.sweeps[f]);
-    r.finish({"networks", "tc_bias", "tc_drift", "accel_z_scaling"});
+    r.finish();
   }
-  top.finish({"seed", "threads", "data", "identification", "classifier", "splits", "sweeps"});
+  top.finish();
   try {
     c.validate();
   } catch (const InputError& e) {
