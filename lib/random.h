@@ -39,9 +39,13 @@ class Rng {
   /// A child generator whose stream depends only on this seed and `label` (FNV-1a hashed), so that
   /// independent parts (a sensor, a scenario) draw the same numbers whatever else runs.
   static Rng derive(std::uint64_t seed, std::string_view label) {
+    return Rng(seed ^ (fnv1a(label) * 0x9E3779B97F4A7C15ull));
+  }
+  /// 64-bit FNV-1a of a text: stable across platforms (labels, cache keys).
+  static std::uint64_t fnv1a(std::string_view text) {
     std::uint64_t h = 1469598103934665603ull;
-    for (char c : label) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-    return Rng(seed ^ (h * 0x9E3779B97F4A7C15ull));
+    for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    return h;
   }
 
  private:

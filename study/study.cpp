@@ -14,6 +14,7 @@
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
 #include "lib/model/model_toml.h"
+#include "lib/random.h"
 
 namespace emadiag {
 namespace {
@@ -27,9 +28,7 @@ double since(Clock::time_point t0) {
 }
 
 std::string hash_text(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return fmt::format("{:016x}", h);
+  return fmt::format("{:016x}", Rng::fnv1a(text));
 }
 
 double peak_memory_mb() {
