@@ -30,11 +30,7 @@ void run_study_command(const StudyOptions& o) {
     std::fprintf(stderr, "%s\n", line.c_str());
     std::fflush(stderr);
   });
-  const auto t1 = std::chrono::steady_clock::now();
   write_study_report(r, o.out);
-  r.seconds["report"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  write_study_report(r, o.out);  // with the report's own time
   for (const ExperimentResult& e : r.splits) {
     auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
     fmt::print("split {:<12} {:>12} {:>8} {:>8} {:>8}\n", e.split, "FP", "FN", "MC", "NI");

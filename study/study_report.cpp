@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
+
 #include "lib/io/atomic_file.h"
 #include "study/study_html.h"
 
@@ -88,7 +90,8 @@ nlohmann::json study_summary_json(const StudyResult& r) {
   return j;
 }
 
-void write_study_report(const StudyResult& r, const std::string& dir) {
+void write_study_report(StudyResult r, const std::string& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
   std::string metrics = csv_row({"split", "pipeline", "metric", "mean", "sd", "ci_lo", "ci_hi"});
   std::string confusion = "split,pipeline,true_class";
   for (const char* n : kDiagnosisClassNames) confusion += std::string(",") + n;
@@ -122,6 +125,9 @@ void write_study_report(const StudyResult& r, const std::string& dir) {
   write_file_atomically(dir + "/confusion.csv", confusion);
   write_file_atomically(dir + "/sweeps.csv", sweeps);
   write_file_atomically(dir + "/report.html", study_report_html(r));
+  // last, with the time of everything before it
+  r.seconds["report"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_file_atomically(dir + "/summary.json", study_summary_json(r).dump(2) + "\n");
 }
 

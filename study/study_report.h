@@ -17,6 +17,7 @@
 namespace emadiag {
 
 nlohmann::json study_summary_json(const StudyResult& result);
-void write_study_report(const StudyResult& result, const std::string& out_dir);
+/// Writes every file above; summary.json last, with seconds.report (the other files' time).
+void write_study_report(StudyResult result, const std::string& out_dir);
 
 }  // namespace emadiag
