@@ -59,7 +59,6 @@ class Mlp {
   struct Workspace {
     std::vector<Eigen::MatrixXd> A;  ///< activations per layer of one block (B x neurons)
     Eigen::MatrixXd delta, next;
-    Eigen::VectorXd gradient;
   };
   /// The mse E and its gradient dE/dtheta (resized to theta's size) for targets T.
   double loss_and_gradient(const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,

@@ -7,7 +7,6 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <map>
 
 #include "lib/error.h"
@@ -88,13 +87,14 @@ std::vector<std::string> free_of(const Effect& e) {
 /// The parameters a refit frees with the candidate: the base parameters it trades off with
 /// (mechanical effects: K_t, J, efficiency, viscous friction; thermal ones: the winding resistance
 /// and the two thermal resistances), so that with and without the effect are fitted alike.
+const std::vector<std::string> kMechanicalGroup{"torque_constant_Nm_A", "inertia_kg_m2",
+                                                "efficiency", "viscous_friction_Nm_s_rad"};
+const std::vector<std::string> kThermalGroup{
+    "winding_resistance_ohm", "winding_thermal_resistance_K_W", "nut_thermal_resistance_K_W"};
 const std::vector<std::string>& refit_group(const std::string& effect) {
-  static const std::vector<std::string> kMechanical{"torque_constant_Nm_A", "inertia_kg_m2",
-                                                    "efficiency", "viscous_friction_Nm_s_rad"};
-  static const std::vector<std::string> kThermal{
-      "winding_resistance_ohm", "winding_thermal_resistance_K_W", "nut_thermal_resistance_K_W"};
-  return effect == "winding_resistance_temperature" || effect == "thermal_coupling" ? kThermal
-                                                                                    : kMechanical;
+  return effect == "winding_resistance_temperature" || effect == "thermal_coupling"
+             ? kThermalGroup
+             : kMechanicalGroup;
 }
 
 /// Identification options freeing only `group` and `own`.
@@ -223,7 +223,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   // 2. confirm the leaders by refitting, each against the model refitted without it alike
   std::map<const std::vector<std::string>*, IdentificationResult> without;
   // the model's own mechanical parameters refitted alone: how far off the model is here
-  const std::vector<std::string>& mechanical = refit_group("coulomb_friction");
+  const std::vector<std::string>& mechanical = kMechanicalGroup;
   const IdentificationResult& base_refit =
       without
           .emplace(&mechanical,
@@ -269,10 +269,6 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     const IdentificationResult with = identify_parameters(
         m, recordings, refit_options(o.identification, m, group, free_of(find_effect(c.effect))));
     c.refitted = true;
-    if (std::getenv("EMADIAG_DEBUG"))
-      fmt::print(stderr, "refit {}: without {} ({}), with {} ({}) {}\n", c.effect, cost0,
-                 it->second.summary.message, with.summary.final_cost, with.summary.message,
-                 with.summary.iterations);
     const double drop = std::max(0.0, cost0 - with.summary.final_cost);
     c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
     c.delta_bic = 2.0 * x.effective_fraction * drop -
