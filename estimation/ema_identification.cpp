@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "lib/error.h"
 
@@ -52,8 +53,8 @@ Series series_of(const Recording& rec, std::size_t index) {
   return s;
 }
 
-// Residual rows with derivatives, built by one templated pass for double-free (nuisance-only)
-// evaluation and full Jacobians alike.
+// Residual rows, built by one pass templated on the scalar: double when nothing is differentiated,
+// Dual for Jacobians and for the projected segments' nuisance directions.
 class EmaOutputError : public LeastSquaresProblem {
  public:
   EmaOutputError(const EmaModel& model, std::vector<Series> data, std::vector<int> free,
@@ -129,6 +130,16 @@ class EmaOutputError : public LeastSquaresProblem {
   }
 
   bool evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+  template <class S>
+  bool evaluate_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J,
+                     bool projected) const;
+  template <class S>
+  bool mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm, double ta,
+                       int n_main, int nd_mech, bool projected, Eigen::VectorXd& r,
+                       Eigen::MatrixXd* J, int& row) const;
+  template <class S>
+  void thermal_rows(const Series& s, std::size_t s_index, const std::vector<S>& pt, double ta,
+                    int nd, S tw, S tn, Eigen::VectorXd& r, Eigen::MatrixXd* J, int& row) const;
 
   const EmaModel& model_;
   std::vector<Series> data_;
@@ -138,92 +149,141 @@ class EmaOutputError : public LeastSquaresProblem {
   int residual_count_ = 0;
 };
 
-// Model parameter vector as Duals: free ones seeded with their direction (when with_free).
-std::vector<Dual> dual_parameters(const EmaModel& m, const Eigen::VectorXd& q,
-                                  const std::vector<int>& free, int nd, bool with_free) {
+// A scalar of the pass: double where nothing is differentiated, a Dual with nd zero directions
+// (a fixed-width Dual has all its N).
+template <class S>
+S constant(double v, int nd) {
+  if constexpr (std::is_same_v<S, double>) {
+    return v;
+  } else {
+    using D = typename S::DerType;
+    if constexpr (D::SizeAtCompileTime == Eigen::Dynamic)
+      return S(v, D::Zero(nd));
+    else
+      return S(v, D::Zero());
+  }
+}
+
+// Model parameter vector as scalars: free ones seeded with their direction (when with_free).
+template <class S>
+std::vector<S> pass_parameters(const EmaModel& m, const Eigen::VectorXd& q,
+                               const std::vector<int>& free, int nd, bool with_free) {
   std::vector<double> values = m.parameters().values();
   for (std::size_t j = 0; j < free.size(); ++j)
     values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
-  std::vector<Dual> p;
-  for (double v : values) p.emplace_back(v, DualVector::Zero(nd));
-  if (with_free)
-    for (std::size_t j = 0; j < free.size(); ++j)
-      p[static_cast<std::size_t>(free[j])].derivatives()[static_cast<Eigen::Index>(j)] = 1.0;
+  std::vector<S> p;
+  for (double v : values) p.push_back(constant<S>(v, nd));
+  if constexpr (!std::is_same_v<S, double>)
+    if (with_free)
+      for (std::size_t j = 0; j < free.size(); ++j)
+        p[static_cast<std::size_t>(free[j])].derivatives()[static_cast<Eigen::Index>(j)] = 1.0;
   return p;
 }
 
 bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
                               Eigen::MatrixXd* J) const {
-  const int nf = static_cast<int>(free_.size());
+  // The two per-segment nuisance directions exist only where segments are projected (longer than
+  // one step); without them and without a Jacobian nothing needs a derivative, and the pass in
+  // double is several times cheaper than the same arithmetic carried in Duals.
+  const bool projected = std::any_of(data_.begin(), data_.end(),
+                                     [&](const Series& d) { return segment_length(d) > 2; });
+  if (!J && !projected) return evaluate_pass<double>(q, r, nullptr, false);
+  const int width = std::max((J ? parameter_count() : 0) + (projected ? 2 : 0), J ? 1 : 0);
+  if (width <= 8) return evaluate_pass<Dual8>(q, r, J, projected);
+  if (width <= 16) return evaluate_pass<Dual16>(q, r, J, projected);
+  return evaluate_pass<Dual>(q, r, J, projected);
+}
+
+template <class S>
+bool EmaOutputError::evaluate_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J,
+                                   bool projected) const {
+  constexpr bool kDual = !std::is_same_v<S, double>;
   const int np = parameter_count();
   // Directions: the free parameters and initial temperatures (only with a Jacobian), then the two
   // per-segment nuisances (initial angle and speed corrections).
   const int n_main = J ? np : 0;
-  // The two nuisance directions exist only where segments are projected (longer than one step).
-  const bool projected = std::any_of(data_.begin(), data_.end(),
-                                     [&](const Series& d) { return segment_length(d) > 2; });
   const int nd_mech = n_main + (projected ? 2 : 0);
   if (nd_mech > kMaxDualDirections)
     throw InputError(
         fmt::format("identification: {} free parameters exceed {}", np, kMaxDualDirections - 2));
   r.resize(residual_count_);
   if (J) J->setZero(residual_count_, np);
-  const std::vector<Dual> pm = dual_parameters(model_, q, free_, nd_mech, J != nullptr);
-  const double ta = pm[kAmbientTemperature].value();
+  const std::vector<S> pm = pass_parameters<S>(model_, q, free_, nd_mech, J != nullptr);
+  const double ta = value_of(pm[kAmbientTemperature]);
   int row = 0;
   std::size_t thermal_index = 0;
   for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
     const Series& s = data_[s_index];
-    const Dual rpr = pm[kScrewLead] / (2.0 * M_PI);
-    const std::size_t L = segment_length(s);
-    const int rows_per_step = s.has_x ? 2 : 1;
-    Eigen::MatrixXd seg_d((L - 1) * rows_per_step, nd_mech);
-    Eigen::VectorXd seg_r((L - 1) * rows_per_step);
-    auto f = [&](const Dual& theta, const Dual& omega, double i, double force, Dual& d_theta,
-                 Dual& d_omega) {
-      const auto rr = model_.rates<Dual, RatesScope::kMechanics>(
-          pm, EmaState<Dual>{theta, omega, Dual(ta), Dual(ta)},
-          EmaInputs<Dual>{Dual(i), Dual(force)});
-      d_theta = rr.derivative.theta;
-      d_omega = rr.derivative.omega;
-    };
-    for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += segment_stride(s)) {
-      Dual theta = (s.has_x ? s.x[k0] : 0.0) / rpr, omega(s.w[k0], DualVector::Zero(nd_mech));
+    if (!mechanical_rows<S>(s, s_index, pm, ta, n_main, nd_mech, projected, r, J, row))
+      return false;
+    if (!s.has_thermal) continue;
+    const int nd = J ? np : 1;
+    const std::vector<S> pt = pass_parameters<S>(model_, q, free_, nd, J != nullptr);
+    const Eigen::Index t0 = static_cast<Eigen::Index>(free_.size() + 2 * thermal_index);
+    S tw = constant<S>(q[t0], nd), tn = constant<S>(q[t0 + 1], nd);
+    if constexpr (kDual)
+      if (J) tw.derivatives()[t0] = 1.0, tn.derivatives()[t0 + 1] = 1.0;
+    thermal_rows<S>(s, s_index, pt, ta, nd, tw, tn, r, J, row);
+    ++thermal_index;
+  }
+  return r.allFinite() && (!J || J->allFinite());
+}
+
+template <class S>
+bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm,
+                                     double ta, int n_main, int nd_mech, bool projected,
+                                     Eigen::VectorXd& r, Eigen::MatrixXd* J, int& row) const {
+  constexpr bool kDual = !std::is_same_v<S, double>;
+  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
+  const std::size_t L = segment_length(s);
+  const int rows_per_step = s.has_x ? 2 : 1;
+  const Eigen::Index n_rows = static_cast<Eigen::Index>((L - 1) * rows_per_step);
+  Eigen::MatrixXd seg_d(kDual ? n_rows : 0, nd_mech);
+  Eigen::VectorXd seg_r(n_rows);
+  auto f = [&](const S& theta, const S& omega, double i, double force, S& d_theta, S& d_omega) {
+    const auto rr = model_.rates<S, RatesScope::kMechanics>(
+        pm, EmaState<S>{theta, omega, S(ta), S(ta)}, EmaInputs<S>{S(i), S(force)});
+    d_theta = rr.derivative.theta;
+    d_omega = rr.derivative.omega;
+  };
+  const double h = s.h;
+  for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += segment_stride(s)) {
+    S theta = (s.has_x ? s.x[k0] : 0.0) / rpr, omega = constant<S>(s.w[k0], nd_mech);
+    if constexpr (kDual)
       if (projected) {
         theta.derivatives()[n_main] += 1.0;
         omega.derivatives()[n_main + 1] = 1.0;
       }
-      const double h = s.h;
-      for (std::size_t j = 1; j < L; ++j) {
-        const std::size_t k = k0 + j - 1;
-        const double i0 = s.i[k], i1 = s.i[k + 1], f0 = s.f[k], f1 = s.f[k + 1];
-        // Mid-step inputs by cubic (Catmull-Rom) interpolation: the current moves within a sample
-        // (1 kHz loop) and a straight line between samples would bias the inertia.
-        const std::size_t km = k > 0 ? k - 1 : k, kp = std::min(k + 2, s.i.size() - 1);
-        const double im = (-s.i[km] + 9.0 * i0 + 9.0 * i1 - s.i[kp]) / 16.0;
-        const double fm = (-s.f[km] + 9.0 * f0 + 9.0 * f1 - s.f[kp]) / 16.0;
-        Dual a1, b1, a2, b2, a3, b3, a4, b4;
-        f(theta, omega, i0, f0, a1, b1);
-        f(theta + 0.5 * h * a1, omega + 0.5 * h * b1, im, fm, a2, b2);
-        f(theta + 0.5 * h * a2, omega + 0.5 * h * b2, im, fm, a3, b3);
-        f(theta + h * a3, omega + h * b3, i1, f1, a4, b4);
-        theta = theta + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-        omega = omega + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
-        const Eigen::Index rw = static_cast<Eigen::Index>((j - 1) * rows_per_step);
-        const Dual ew = (omega - s.w[k0 + j]) / sigma_w_[s_index];
-        seg_r[rw] = ew.value();
-        seg_d.row(rw) = ew.derivatives().head(nd_mech).transpose();
-        if (s.has_x) {
-          const Dual ex = (rpr * theta - s.x[k0 + j]) / sigma_x_[s_index];
-          seg_r[rw + 1] = ex.value();
-          seg_d.row(rw + 1) = ex.derivatives().head(nd_mech).transpose();
-        }
+    for (std::size_t j = 1; j < L; ++j) {
+      const std::size_t k = k0 + j - 1;
+      const double i0 = s.i[k], i1 = s.i[k + 1], f0 = s.f[k], f1 = s.f[k + 1];
+      // Mid-step inputs by cubic (Catmull-Rom) interpolation: the current moves within a sample
+      // (1 kHz loop) and a straight line between samples would bias the inertia.
+      const std::size_t km = k > 0 ? k - 1 : k, kp = std::min(k + 2, s.i.size() - 1);
+      const double im = (-s.i[km] + 9.0 * i0 + 9.0 * i1 - s.i[kp]) / 16.0;
+      const double fm = (-s.f[km] + 9.0 * f0 + 9.0 * f1 - s.f[kp]) / 16.0;
+      S a1, b1, a2, b2, a3, b3, a4, b4;
+      f(theta, omega, i0, f0, a1, b1);
+      f(theta + 0.5 * h * a1, omega + 0.5 * h * b1, im, fm, a2, b2);
+      f(theta + 0.5 * h * a2, omega + 0.5 * h * b2, im, fm, a3, b3);
+      f(theta + h * a3, omega + h * b3, i1, f1, a4, b4);
+      theta = theta + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+      omega = omega + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+      const Eigen::Index rw = static_cast<Eigen::Index>((j - 1) * rows_per_step);
+      const S ew = (omega - s.w[k0 + j]) / sigma_w_[s_index];
+      seg_r[rw] = value_of(ew);
+      if constexpr (kDual) seg_d.row(rw) = ew.derivatives().head(nd_mech).transpose();
+      if (s.has_x) {
+        const S ex = (rpr * theta - s.x[k0 + j]) / sigma_x_[s_index];
+        seg_r[rw + 1] = value_of(ex);
+        if constexpr (kDual) seg_d.row(rw + 1) = ex.derivatives().head(nd_mech).transpose();
       }
-      if (!seg_r.allFinite()) return false;
-      // Variable projection of the two initial-state corrections (segments of 3 samples or more;
-      // a one-step segment keeps the measured state as it is).
-      const Eigen::Index n_rows = seg_r.size();
-      bool done = false;
+    }
+    if (!seg_r.allFinite()) return false;
+    // Variable projection of the two initial-state corrections (segments of 3 samples or more;
+    // a one-step segment keeps the measured state as it is).
+    bool done = false;
+    if constexpr (kDual)
       if (projected && L > 2) {
         const Eigen::MatrixXd N = seg_d.rightCols(2);
         const Eigen::Matrix2d NtN = N.transpose() * N;
@@ -237,66 +297,65 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
           done = true;
         }
       }
-      if (!done) {
-        r.segment(row, n_rows) = seg_r;
+    if (!done) {
+      r.segment(row, n_rows) = seg_r;
+      if constexpr (kDual)
         if (J) J->block(row, 0, n_rows, n_main) = seg_d.leftCols(n_main);
-      }
-      row += static_cast<int>(n_rows);
     }
+    row += static_cast<int>(n_rows);
+  }
+  return true;
+}
 
-    if (!s.has_thermal) continue;
-    // Thermal: blocks of B samples; losses averaged over each block at the measured load and speed.
-    const std::size_t B = block_length(s), blocks = s.w.size() / B;
-    const int nd = J ? np : 1;
-    const std::vector<Dual> pt = dual_parameters(model_, q, free_, nd, J != nullptr);
-    const Eigen::Index t0 = static_cast<Eigen::Index>(nf + 2 * thermal_index);
-    Dual tw(q[t0], DualVector::Zero(nd)), tn(q[t0 + 1], DualVector::Zero(nd));
-    if (J) tw.derivatives()[t0] = 1.0, tn.derivatives()[t0 + 1] = 1.0;
-    const double step = static_cast<double>(B) * s.h;
-    for (std::size_t b = 0; b < blocks; ++b) {
-      Dual heat(0.0, DualVector::Zero(nd));
-      double i2 = 0.0, mean_tw = 0.0, mean_tn = 0.0;
-      for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
-        const auto rr =
-            model_.rates<Dual>(pt, EmaState<Dual>{Dual(0.0), Dual(s.w[k]), Dual(ta), Dual(ta)},
-                               EmaInputs<Dual>{Dual(0.0), Dual(s.f[k])});
-        heat += rr.power.screw_loss + rr.power.friction_loss;
-        i2 += s.i[k] * s.i[k];
-        mean_tw += s.tw[k];
-        mean_tn += s.tn[k];
-      }
-      heat /= static_cast<double>(B);
-      const double i_rms = std::sqrt(i2 / static_cast<double>(B));
-      auto g = [&](const Dual& a, const Dual& c, Dual& da, Dual& dc) {
-        const auto rr = model_.rates<Dual>(pt, EmaState<Dual>{Dual(0.0), Dual(0.0), a, c},
-                                           EmaInputs<Dual>{Dual(i_rms), Dual(0.0)});
-        da = rr.derivative.winding_temperature;
-        dc = rr.derivative.nut_temperature + heat / pt[kNutHeatCapacity];
-      };
-      Dual a1, c1, a2, c2, a3, c3, a4, c4;
-      g(tw, tn, a1, c1);
-      g(tw + 0.5 * step * a1, tn + 0.5 * step * c1, a2, c2);
-      g(tw + 0.5 * step * a2, tn + 0.5 * step * c2, a3, c3);
-      g(tw + step * a3, tn + step * c3, a4, c4);
-      const Dual tw1 = tw + (step / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-      const Dual tn1 = tn + (step / 6.0) * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
-      // The block's mean reading against the model's mean over the block (trapezoid).
-      const double scale = std::sqrt(static_cast<double>(B));
-      const Dual ew = (0.5 * (tw + tw1) - mean_tw / B) * (scale / sigma_tw_[s_index]);
-      const Dual en = (0.5 * (tn + tn1) - mean_tn / B) * (scale / sigma_tn_[s_index]);
-      r[row] = ew.value();
-      r[row + 1] = en.value();
+// Thermal: blocks of B samples; losses averaged over each block at the measured load and speed.
+template <class S>
+void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const std::vector<S>& pt,
+                                  double ta, int nd, S tw, S tn, Eigen::VectorXd& r,
+                                  Eigen::MatrixXd* J, int& row) const {
+  const int np = parameter_count();
+  const std::size_t B = block_length(s), blocks = s.w.size() / B;
+  const double step = static_cast<double>(B) * s.h;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    S heat = constant<S>(0.0, nd);
+    double i2 = 0.0, mean_tw = 0.0, mean_tn = 0.0;
+    for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
+      const auto rr = model_.rates<S>(pt, EmaState<S>{S(0.0), S(s.w[k]), S(ta), S(ta)},
+                                      EmaInputs<S>{S(0.0), S(s.f[k])});
+      heat += rr.power.screw_loss + rr.power.friction_loss;
+      i2 += s.i[k] * s.i[k];
+      mean_tw += s.tw[k];
+      mean_tn += s.tn[k];
+    }
+    heat /= static_cast<double>(B);
+    const double i_rms = std::sqrt(i2 / static_cast<double>(B));
+    auto g = [&](const S& a, const S& c, S& da, S& dc) {
+      const auto rr =
+          model_.rates<S>(pt, EmaState<S>{S(0.0), S(0.0), a, c}, EmaInputs<S>{S(i_rms), S(0.0)});
+      da = rr.derivative.winding_temperature;
+      dc = rr.derivative.nut_temperature + heat / pt[kNutHeatCapacity];
+    };
+    S a1, c1, a2, c2, a3, c3, a4, c4;
+    g(tw, tn, a1, c1);
+    g(tw + 0.5 * step * a1, tn + 0.5 * step * c1, a2, c2);
+    g(tw + 0.5 * step * a2, tn + 0.5 * step * c2, a3, c3);
+    g(tw + step * a3, tn + step * c3, a4, c4);
+    const S tw1 = tw + (step / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    const S tn1 = tn + (step / 6.0) * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
+    // The block's mean reading against the model's mean over the block (trapezoid).
+    const double scale = std::sqrt(static_cast<double>(B));
+    const S ew = (0.5 * (tw + tw1) - mean_tw / B) * (scale / sigma_tw_[s_index]);
+    const S en = (0.5 * (tn + tn1) - mean_tn / B) * (scale / sigma_tn_[s_index]);
+    r[row] = value_of(ew);
+    r[row + 1] = value_of(en);
+    if constexpr (!std::is_same_v<S, double>)
       if (J) {
         J->row(row) = ew.derivatives().head(np).transpose();
         J->row(row + 1) = en.derivatives().head(np).transpose();
       }
-      row += 2;
-      tw = tw1;
-      tn = tn1;
-    }
-    ++thermal_index;
+    row += 2;
+    tw = tw1;
+    tn = tn1;
   }
-  return r.allFinite() && (!J || J->allFinite());
 }
 
 std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>

@@ -299,15 +299,19 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   app->Options()->SetStringValue(
       "hessian_approximation",
       options.hessian == HessianApproximation::kGaussNewton ? "exact" : "limited-memory");
-  app->Options()->SetStringValue("mu_strategy", "adaptive");
   if (options.acceptable_cost_change > 0.0) {
-    // Bounds mostly inactive: start the barrier small, and stop once the cost stops moving.
+    // Bounds mostly inactive: start the barrier small and keep it there (the adaptive rule picks
+    // mu ~ 1 from the first iterate and spends a dozen iterations climbing back down), and stop
+    // once the cost stops moving.
+    app->Options()->SetStringValue("mu_strategy", "monotone");
     app->Options()->SetNumericValue("mu_init", 1e-6);
     app->Options()->SetNumericValue("bound_push", 1e-6);
     app->Options()->SetNumericValue("bound_frac", 1e-6);
     app->Options()->SetNumericValue("acceptable_tol", 1e-6);
     app->Options()->SetIntegerValue("acceptable_iter", 3);
     app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_cost_change);
+  } else {
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
   }
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     s.status = "Ipopt_Initialize_Failed";

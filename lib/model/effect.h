@@ -25,6 +25,13 @@ namespace emadiag {
 inline constexpr int kMaxDualDirections = 40;
 using DualVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDualDirections, 1>;
 using Dual = Eigen::AutoDiffScalar<DualVector>;
+/// Dual numbers of a fixed width: every operation is N-wide and unrolled, several times cheaper
+/// than Dual's runtime width where the directions fit (identification picks the smallest that
+/// holds its free parameters; unused directions stay zero).
+template <int N>
+using FixedDual = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+using Dual8 = FixedDual<8>;
+using Dual16 = FixedDual<16>;
 
 /// What an effect may read at one instant (SI).
 template <class T>
@@ -64,10 +71,14 @@ class Effect {
                      EmaTerms<double>& terms) const = 0;
   virtual void apply(std::span<const Dual> p, const EmaOperatingPoint<Dual>& x,
                      EmaTerms<Dual>& terms) const = 0;
+  virtual void apply(std::span<const Dual8> p, const EmaOperatingPoint<Dual8>& x,
+                     EmaTerms<Dual8>& terms) const = 0;
+  virtual void apply(std::span<const Dual16> p, const EmaOperatingPoint<Dual16>& x,
+                     EmaTerms<Dual16>& terms) const = 0;
 };
 
 /// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams)
-/// and one template `contribute<T>` that serves both apply() overloads.
+/// and one template `contribute<T>` that serves every apply() overload.
 template <class Derived>
 class EffectImpl : public Effect {
  public:
@@ -81,6 +92,14 @@ class EffectImpl : public Effect {
   }
   void apply(std::span<const Dual> p, const EmaOperatingPoint<Dual>& x,
              EmaTerms<Dual>& terms) const override {
+    Derived::contribute(p, x, terms);
+  }
+  void apply(std::span<const Dual8> p, const EmaOperatingPoint<Dual8>& x,
+             EmaTerms<Dual8>& terms) const override {
+    Derived::contribute(p, x, terms);
+  }
+  void apply(std::span<const Dual16> p, const EmaOperatingPoint<Dual16>& x,
+             EmaTerms<Dual16>& terms) const override {
     Derived::contribute(p, x, terms);
   }
 };

@@ -53,7 +53,8 @@ enum class RatesScope { kFull, kMechanics };
 inline double value_of(double x) {
   return x;
 }
-inline double value_of(const Dual& x) {
+template <class D>
+double value_of(const Eigen::AutoDiffScalar<D>& x) {
   return x.value();
 }
 
