@@ -19,9 +19,10 @@ namespace {
 
 /// 10 s of sine-spring-high (speed and load both swing, back-driving half the time).
 Recording hidden(const std::vector<std::string>& effects, std::uint64_t seed = 1,
-                 std::vector<SensorFaultSpec> faults = {}) {
+                 std::vector<SensorFaultSpec> faults = {}, double seconds = 10.0) {
   const Scenario s = parse_scenario("sine-spring-high-nominal");
-  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, seed, effects, faults);
+  TestStandConfig c =
+      scenario_config({s.condition, "nominal", seconds, 5.0}, seed, effects, faults);
   return simulate_recording(c);
 }
 
@@ -70,6 +71,22 @@ TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   const Explanation none = explain_residual(EmaModel(), {hidden({})});
   EXPECT_FALSE(none.missing_effect.has_value()) << none.verdict;
   EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
+}
+
+TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
+  // 30 s with Coulomb friction hidden: over 95 % of its signature is what the efficiency and the
+  // viscous term already do, yet its refit (against those refitted from the same start) clears
+  // dBIC 10 and beats Stribeck friction, the look-alike that would otherwise be named.
+  const Explanation x = explain_residual(EmaModel(), {hidden({"coulomb_friction"}, 1, {}, 30.0)});
+  ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
+  EXPECT_EQ(*x.missing_effect, "coulomb_friction") << x.verdict;
+  const CandidateEffect& first = x.candidates.at(0);
+  const CandidateEffect& second = x.candidates.at(1);
+  EXPECT_EQ(first.effect, "coulomb_friction");
+  EXPECT_NE(first.evidence.find("already do"), std::string::npos) << first.evidence;
+  EXPECT_EQ(second.effect, "stribeck_friction");
+  EXPECT_GT(second.delta_bic, 10.0);
+  EXPECT_GT(first.delta_bic, second.delta_bic + 10.0);
 }
 
 TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {

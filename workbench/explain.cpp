@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "lib/error.h"
@@ -244,10 +245,14 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
       mechanical_cost(evaluate_model_fit(base_refit.model, recordings, {}, o.identification));
   const double base_gain = mech0 > 0 ? std::max(0.0, 1.0 - mech1 / mech0) : 0.0;
   int refitted = 0;
+  double best_bic = -std::numeric_limits<double>::infinity();
   for (Screened& sc : screened) {
     CandidateEffect& c = sc.c;
     if (refitted >= o.refits) break;
     if (c.p_value > o.p_screen) continue;
+    // the screen is the refit's first-order cost drop (2 f d_e >= dBIC to first order): far below
+    // a confirmed leader, a refit cannot overtake it
+    if (c.score < o.outscored * best_bic) continue;
     ++refitted;
     const std::vector<std::string>& group = refit_group(c.effect);
     auto it = without.find(&group);
@@ -273,6 +278,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
     c.delta_bic = 2.0 * x.effective_fraction * drop -
                   c.dof * std::log(std::max(2.0, x.effective_fraction * n));
+    best_bic = std::max(best_bic, c.delta_bic);
   }
   std::stable_sort(screened.begin(), screened.end(), [](const Screened& a, const Screened& b) {
     if (a.c.refitted != b.c.refitted) return a.c.refitted;
@@ -292,7 +298,10 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
       x.candidates.push_back(c);
       continue;
     }
-    if (sc.surviving < o.absorbed) {
+    // Mostly absorbed but confirmed by the refit (against the model's own parameters refitted
+    // from the same start): what survives is real, and the effect can be named.
+    const bool confirmed = c.refitted && c.delta_bic > o.min_delta_bic;
+    if (sc.surviving < o.absorbed && !confirmed) {
       c.evidence = fmt::format(
           "{}; this recording cannot show it: {:.0f} % of its signature is "
           "what the model's own parameters already do (it needs {})",
@@ -303,6 +312,11 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     }
     c.evidence = fmt::format("{}; screen chi2 = {:.1f} on {} dof (p = {:.2g})", e.summary(),
                              c.score, c.dof, c.p_value);
+    if (sc.surviving < o.absorbed)
+      c.evidence += fmt::format(
+          "; {:.0f} % of its signature is what the model's own parameters already do, the rest "
+          "is significant here",
+          100 * (1 - sc.surviving));
     if (c.refitted)
       c.evidence += fmt::format(
           "; refitted, it removes {:.1f} % of the weighted residual "

@@ -29,8 +29,12 @@ namespace emadiag {
 struct ExplainOptions {
   double p_screen = 1e-3;  ///< screen significance for a refit
   int refits = 4;          ///< leaders confirmed by refitting
+  /// A leader is not refitted when its screen statistic is below this fraction of the best dBIC
+  /// confirmed so far: the screen is the refit's first-order gain, so it cannot overtake.
+  double outscored = 0.25;
   /// A candidate whose signature keeps less than this fraction of its norm once the model's own
-  /// sensitivities are projected out cannot be shown by the recording (said, not scored).
+  /// sensitivities are projected out cannot be shown by the recording (said, not named) unless
+  /// its refit clears min_delta_bic: the refit compares with those parameters refitted too.
   double absorbed = 0.05;
   double min_delta_bic = 10.0;  ///< "strong" evidence (Kass & Raftery)
   double parallel = 0.98;       ///< canonical correlation above which two effects look alike
