@@ -9,13 +9,14 @@
 //
 // Integrating states. Driven by the measured current, the shaft speed is an open-loop integrator of
 // the torque balance: any torque error accumulates without bound, so a plain output-error fit over
-// a whole recording drifts. emadiag uses multiple shooting with re-anchoring and variable
-// projection: the record is cut into segments of segment_s (default 0.05 s); each segment starts at
-// the measured speed and position, and its two initial-state corrections (speed, angle) are
-// eliminated per segment by projecting the residual and the Jacobian onto the orthogonal complement
-// of their sensitivities (Golub-Pereyra, with Kaufman's Jacobian). The parameters then see every
-// segment's dynamics, never an accumulated drift, and the initial states' measurement noise does
-// not bias them. The thermal states are stable, so they are simulated over the whole recording
+// a whole recording drifts. By default (segment_s = 0) emadiag predicts speed and position one
+// step ahead from each measured state (doc/decisions.md §19: the measured state re-anchors every
+// step, and the row's variance carries the start's noise). With segment_s > 0 it uses multiple
+// shooting with re-anchoring and variable projection instead: the record is cut into segments of
+// segment_s; each starts at the measured speed and position, and its two initial-state
+// corrections (speed, angle) are eliminated per segment by projecting the residual and the
+// Jacobian onto the orthogonal complement of their sensitivities (Golub-Pereyra, with Kaufman's
+// Jacobian). Either way the parameters see the dynamics, never an accumulated drift. The thermal states are stable, so they are simulated over the whole recording
 // (at thermal_step_s, driven by block means of the losses at the measured load and speed) from
 // initial temperatures estimated per recording.
 //
