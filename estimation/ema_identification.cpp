@@ -543,6 +543,41 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
           static_cast<int>(Ja.cols())};
 }
 
+namespace {
+
+// Steps where the current or the load jumps within one sample (its third difference above
+// kUnresolvedStep times the difference's noise, sqrt(20) sigma): the one-step prediction's
+// mid-step inputs cannot follow them. Smooth recordings have one such step, the start from rest;
+// a constant load reversing with a triangle's speed has one or two per reversal.
+constexpr double kUnresolvedStep = 30.0;
+constexpr std::size_t kUnresolvedAllowed = 5;
+
+void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::string>& warnings) {
+  for (std::size_t r = 0; r < data.size(); ++r) {
+    const Series& s = data[r];
+    std::size_t count = 0;
+    double first = -1;
+    for (const std::vector<double>* u : {&s.i, &s.f}) {
+      const double level = kUnresolvedStep * std::sqrt(20.0) * noise_sigma(*u);
+      for (std::size_t k = 1; k + 2 < u->size(); ++k) {
+        const std::vector<double>& v = *u;
+        if (std::abs(v[k + 2] - 3.0 * v[k + 1] + 3.0 * v[k] - v[k - 1]) <= level) continue;
+        ++count;
+        if (first < 0 || k * s.h < first) first = static_cast<double>(k) * s.h;
+      }
+    }
+    if (count > kUnresolvedAllowed)
+      warnings.push_back(fmt::format(
+          "recording {}: the current or load jumps within one sample at {} steps (the first at "
+          "{:.3f} s; e.g. a constant load reversing with the speed): the one-step prediction "
+          "does not resolve them, so expect the inertia and friction to be biased, and "
+          "spurious effects named near those instants (doc/identification.md, known limits)",
+          r + 1, count, first));
+  }
+}
+
+}  // namespace
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
@@ -550,6 +585,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
   IdentificationResult result;
   result.model = start;
   const ParameterSet& ps = start.parameters();
+  warn_unresolved_inputs(data, result.warnings);
   const std::vector<int> free = free_parameters(start, data, options, result.warnings);
   EmaOutputError problem(start, data, free, options);
   Eigen::VectorXd q0, lo, hi;

@@ -2,6 +2,8 @@
 // data, flags when the data cannot tell, failure paths, and units/rates from elsewhere.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "datasets/scenarios.h"
 #include "estimation/ema_identification.h"
 #include "lib/io/recording_csv.h"
@@ -173,6 +175,23 @@ TEST(Identification, SixKilohertzRecordingIdentifiesTheMechanics) {
     std::printf("%-28s 6 kHz %.7g (truth %.6g, %+.2f %%)\n", n.c_str(), v, t, 100 * (v / t - 1));
     EXPECT_NEAR(v, t, (n == "inertia_kg_m2" ? 0.03 : 0.02) * t) << n;
   }
+}
+
+TEST(Identification, WarnsWhereTheInputsJumpWithinASample) {
+  // A constant load flips with a triangle's speed at every reversal (1 s apart), faster than the
+  // samples; a spring load on a sine does not, and the start from rest is one step only.
+  const auto warned = [](const std::string& scenario) {
+    IdentificationOptions o;
+    o.solver.max_iterations = 1;  // the warning comes from the data, before the solver
+    const IdentificationResult r =
+        identify_parameters(EmaModel(), {simulate(scenario, 4.0, {}, false)}, o);
+    return std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+      return w.find("jumps within one sample") != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(warned("triangle-constant-high-nominal"));
+  EXPECT_FALSE(warned("sine-spring-high-nominal"));
+  EXPECT_FALSE(warned("sine-constant-high-nominal"));
 }
 
 TEST(Identification, MissingChannelIsNamed) {
