@@ -578,6 +578,12 @@ void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::st
 
 }  // namespace
 
+std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings) {
+  std::vector<std::string> warnings;
+  warn_unresolved_inputs(series_of(recordings), warnings);
+  return warnings;
+}
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {

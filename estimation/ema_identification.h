@@ -16,9 +16,10 @@
 // segment_s; each starts at the measured speed and position, and its two initial-state
 // corrections (speed, angle) are eliminated per segment by projecting the residual and the
 // Jacobian onto the orthogonal complement of their sensitivities (Golub-Pereyra, with Kaufman's
-// Jacobian). Either way the parameters see the dynamics, never an accumulated drift. The thermal states are stable, so they are simulated over the whole recording
-// (at thermal_step_s, driven by block means of the losses at the measured load and speed) from
-// initial temperatures estimated per recording.
+// Jacobian). Either way the parameters see the dynamics, never an accumulated drift. The thermal
+// states are stable, so they are simulated over the whole recording (at thermal_step_s, driven by
+// block means of the losses at the measured load and speed) from initial temperatures estimated per
+// recording.
 //
 // Exact derivatives: forward-mode automatic differentiation (Dual numbers) through the same RK4
 // and the same model code as the simulator. Solver: solve_least_squares (Ipopt; NLopt global
@@ -88,6 +89,11 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
 
 /// Identifies the free parameters of `start` from one or more recordings (shared parameters,
 /// per-recording initial temperatures). InputError naming the channel a recording lacks.
+/// What the recordings' inputs do not let a one-step prediction resolve, in words (one warning per
+/// recording whose current or load jumps within a sample at more than a few steps). identify
+/// reports these among its warnings; explain adds them to a verdict that names an effect.
+std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings);
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options = {});

@@ -89,6 +89,25 @@ TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
   EXPECT_GT(first.delta_bic, second.delta_bic + 10.0);
 }
 
+TEST(Explain, ANameOnInputsTheSamplesDoNotResolveComesWithACaution) {
+  // Nominal triangle-constant-high: the constant load flips with the speed at every reversal,
+  // within a sample; the one-step rows there miss, and an effect gets named on nominal data
+  // (doc/workbench.md). The verdict must say why it may be an artefact.
+  const Scenario s = parse_scenario("triangle-constant-high-nominal");
+  const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 10.0, 5.0}, 1));
+  ASSERT_EQ(input_resolution_warnings({r}).size(), 1u);
+  const Explanation x = explain_residual(EmaModel(), {r});
+  // Today an effect is named here (the known false name); were the misfit fixed, the name would
+  // go and only the warning above would remain.
+  if (x.missing_effect) {
+    EXPECT_NE(x.verdict.find("Caution"), std::string::npos) << x.verdict;
+    EXPECT_NE(x.verdict.find("jumps within one sample"), std::string::npos) << x.verdict;
+  }
+  // and none on the smooth recordings: a name there carries no caution
+  const Explanation cog = explain_residual(EmaModel(), {hidden({"cogging_torque"})});
+  EXPECT_EQ(cog.verdict.find("Caution"), std::string::npos) << cog.verdict;
+}
+
 TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   SensorFaultSpec bias;
   bias.kind = SensorFaultKind::kBias;

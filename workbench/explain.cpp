@@ -314,7 +314,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                              c.score, c.dof, c.p_value);
     if (sc.surviving < o.absorbed)
       c.evidence += fmt::format(
-          "; {:.0f} % of its signature is what the model's own parameters already do, the rest "
+          "; {:.1f} % of its signature is what the model's own parameters already do, the rest "
           "is significant here",
           100 * (1 - sc.surviving));
     if (c.refitted)
@@ -352,6 +352,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     const CandidateEffect& c = *best;
     x.missing_effect = c.effect;
     x.verdict = fmt::format("{} is missing: {}.", c.effect, c.evidence);
+    for (const std::string& w : input_resolution_warnings(recordings))
+      x.verdict += fmt::format(" Caution: {}.", w);
     if (x.candidates.size() > 1 && screened.size() > 1) {
       const Eigen::MatrixXd& a = screened[0].basis;
       const Eigen::MatrixXd& b = screened[1].basis;
