@@ -29,6 +29,7 @@ struct Series {
   std::vector<double> w, x, i, f, tw, tn;
   double h = 0;
   bool has_x = false, has_thermal = false;
+  double sigma_i = 0, sigma_f = 0;  // the inputs' noise (noise_sigma), used by weights and checks
 };
 
 Series series_of(const Recording& rec, std::size_t index) {
@@ -44,6 +45,8 @@ Series series_of(const Recording& rec, std::size_t index) {
   s.w = g->channel("velocity").samples;
   s.i = g->channel("current").samples;
   s.f = g->channel("load").samples;
+  s.sigma_i = noise_sigma(s.i);
+  s.sigma_f = noise_sigma(s.f);
   if (g->has("position")) s.x = g->channel("position").samples, s.has_x = true;
   if (g->has("temp_motor") && g->has("temp_nut")) {
     s.tw = g->channel("temp_motor").samples;
@@ -51,6 +54,11 @@ Series series_of(const Recording& rec, std::size_t index) {
     s.has_thermal = true;
   }
   return s;
+}
+
+// Samples per thermal block (the thermal model's step and its averaging window).
+std::size_t thermal_block_length(const Series& s, double thermal_step_s) {
+  return std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(thermal_step_s / s.h)));
 }
 
 // Residual rows, built by one pass templated on the scalar: double when nothing is differentiated,
@@ -66,7 +74,7 @@ class EmaOutputError : public LeastSquaresProblem {
       // start model (fixed weights: parameter-dependent ones would bias a plain least-squares fit).
       const double kt = model.parameter("torque_constant_Nm_A"),
                    J = model.parameter("inertia_kg_m2");
-      const double sw = noise_sigma(s.w), si = noise_sigma(s.i);
+      const double sw = noise_sigma(s.w), si = s.sigma_i;
       const bool one_step = segment_length(s) == 2;
       sigma_w_.push_back(one_step ? std::sqrt(2.0 * sw * sw + std::pow(s.h * kt * si / J, 2)) : sw);
       sigma_x_.push_back(s.has_x ? (one_step ? std::sqrt(2.0) : 1.0) * noise_sigma(s.x) : 1.0);
@@ -115,8 +123,7 @@ class EmaOutputError : public LeastSquaresProblem {
   // doc/identification.md, known limits.)
   std::size_t segment_stride(const Series& s) const { return segment_length(s); }
   std::size_t block_length(const Series& s) const {
-    return std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::llround(options_.thermal_step_s / s.h)));
+    return thermal_block_length(s, options_.thermal_step_s);
   }
   int count_rows() const {
     int rows = 0;
@@ -188,7 +195,7 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
   const bool projected = std::any_of(data_.begin(), data_.end(),
                                      [&](const Series& d) { return segment_length(d) > 2; });
   if (!J && !projected) return evaluate_pass<double>(q, r, nullptr, false);
-  const int width = std::max((J ? parameter_count() : 0) + (projected ? 2 : 0), J ? 1 : 0);
+  const int width = (J ? parameter_count() : 0) + (projected ? 2 : 0);
   if (width <= 8) return evaluate_pass<Dual8>(q, r, J, projected);
   if (width <= 16) return evaluate_pass<Dual16>(q, r, J, projected);
   return evaluate_pass<Dual>(q, r, J, projected);
@@ -557,13 +564,14 @@ void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::st
     const Series& s = data[r];
     std::size_t count = 0;
     double first = -1;
-    for (const std::vector<double>* u : {&s.i, &s.f}) {
-      const double level = kUnresolvedStep * std::sqrt(20.0) * noise_sigma(*u);
-      for (std::size_t k = 1; k + 2 < u->size(); ++k) {
-        const std::vector<double>& v = *u;
+    for (const auto& [u, sigma] : {std::pair{&s.i, s.sigma_i}, std::pair{&s.f, s.sigma_f}}) {
+      const double level = kUnresolvedStep * std::sqrt(20.0) * sigma;
+      const std::vector<double>& v = *u;
+      for (std::size_t k = 1; k + 2 < v.size(); ++k) {
         if (std::abs(v[k + 2] - 3.0 * v[k + 1] + 3.0 * v[k] - v[k - 1]) <= level) continue;
         ++count;
-        if (first < 0 || k * s.h < first) first = static_cast<double>(k) * s.h;
+        const double t = static_cast<double>(k) * s.h;
+        if (first < 0 || t < first) first = t;
       }
     }
     if (count > kUnresolvedAllowed)
@@ -685,9 +693,8 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
     std::vector<double> t;
     for (const Series& s : data)
       if (s.has_thermal) {
-        const std::size_t B = std::max<std::size_t>(
-            1, std::min(s.tw.size(),
-                        static_cast<std::size_t>(std::llround(options.thermal_step_s / s.h))));
+        const std::size_t B =
+            std::min(s.tw.size(), thermal_block_length(s, options.thermal_step_s));
         double tw = 0, tn = 0;
         for (std::size_t k = 0; k < B; ++k)
           tw += s.tw[k] / static_cast<double>(B), tn += s.tn[k] / static_cast<double>(B);

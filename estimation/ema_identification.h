@@ -87,13 +87,13 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
                                                  const std::vector<Recording>& recordings,
                                                  const IdentificationOptions& options = {});
 
-/// Identifies the free parameters of `start` from one or more recordings (shared parameters,
-/// per-recording initial temperatures). InputError naming the channel a recording lacks.
 /// What the recordings' inputs do not let a one-step prediction resolve, in words (one warning per
 /// recording whose current or load jumps within a sample at more than a few steps). identify
 /// reports these among its warnings; explain adds them to a verdict that names an effect.
 std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings);
 
+/// Identifies the free parameters of `start` from one or more recordings (shared parameters,
+/// per-recording initial temperatures). InputError naming the channel a recording lacks.
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options = {});

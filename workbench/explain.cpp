@@ -326,7 +326,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     x.candidates.push_back(c);
   }
 
-  // 3. verdict. A candidate the recording cannot show is never named; a residual that sits in one
+  // 3. verdict. A candidate the recording cannot show is never named (above: "cannot show" is
+  // exactly an absorbed candidate its refit did not confirm); a residual that sits in one
   // channel as a step or ramp is a sensor fault unless the best effect removes most of it.
   const std::vector<ChannelExcess> excess = channel_excess(f0);
   double total_excess = 0;
@@ -340,9 +341,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                            lead->trend_share > 0.5;
   const CandidateEffect* best = nullptr;
   for (const CandidateEffect& c : x.candidates)
-    if (c.refitted && c.delta_bic > o.min_delta_bic &&
-        c.evidence.find("cannot show") == std::string::npos &&
-        (!best || c.delta_bic > best->delta_bic))
+    if (c.refitted && c.delta_bic > o.min_delta_bic && (!best || c.delta_bic > best->delta_bic))
       best = &c;
   // the refit's cost drop against the lead channel's excess (cost is half the sum of squares)
   const bool explains_lead =
