@@ -81,7 +81,16 @@ class EmaOutputError : public LeastSquaresProblem {
       sigma_tw_.push_back(s.has_thermal ? noise_sigma(s.tw) : 1.0);
       sigma_tn_.push_back(s.has_thermal ? noise_sigma(s.tn) : 1.0);
     }
-    residual_count_ = count_rows();
+    lay_out_rows();
+    // The mechanics never read the thermal-only parameters (nor the initial temperatures): their
+    // Jacobian columns are zero in the mechanical rows, which are therefore differentiated in the
+    // other free parameters only (8 directions instead of 16 for the base model).
+    const std::vector<std::string>& thermal = thermal_only_parameters();
+    for (std::size_t j = 0; j < free_.size(); ++j) {
+      const std::string& name = model_.parameters().all()[static_cast<std::size_t>(free_[j])].name;
+      if (std::find(thermal.begin(), thermal.end(), name) == thermal.end())
+        mechanical_columns_.push_back(static_cast<int>(j));
+    }
   }
   int parameter_count() const override {
     return static_cast<int>(free_.size() + 2 * thermal_count());
@@ -125,34 +134,47 @@ class EmaOutputError : public LeastSquaresProblem {
   std::size_t block_length(const Series& s) const {
     return thermal_block_length(s, options_.thermal_step_s);
   }
-  int count_rows() const {
+  // Rows per recording: its mechanical rows, then its thermal rows.
+  void lay_out_rows() {
     int rows = 0;
     for (const Series& s : data_) {
       const std::size_t L = segment_length(s);
       const std::size_t segments = s.w.size() >= L ? (s.w.size() - L) / segment_stride(s) + 1 : 0;
+      mechanical_row_.push_back(rows);
       rows += static_cast<int>(segments * (L - 1) * (s.has_x ? 2 : 1));
+      thermal_row_.push_back(rows);
       if (s.has_thermal) rows += static_cast<int>(2 * (s.w.size() / block_length(s)));
     }
-    return rows;
+    residual_count_ = rows;
   }
 
   bool evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
   template <class S>
-  bool evaluate_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J,
-                     bool projected) const;
+  bool mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J,
+                       bool projected) const;
+  template <class S>
+  void thermal_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
   template <class S>
   bool mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm, double ta,
                        int n_main, int nd_mech, bool projected, Eigen::VectorXd& r,
-                       Eigen::MatrixXd* J, int& row) const;
+                       Eigen::MatrixXd* J) const;
+  // Mean heat into the nut per thermal block [W] (screw and friction losses at the measured speed
+  // and load) and, with_jacobian, its derivatives in the free parameters (blocks x parameters).
+  template <class M>
+  void block_heats(const Series& s, const Eigen::VectorXd& q, bool with_jacobian,
+                   Eigen::VectorXd& heat, Eigen::MatrixXd& derivatives) const;
   template <class S>
-  void thermal_rows(const Series& s, std::size_t s_index, const std::vector<S>& pt, double ta,
-                    int nd, S tw, S tn, Eigen::VectorXd& r, Eigen::MatrixXd* J, int& row) const;
+  void thermal_rows(const Series& s, std::size_t s_index, const Eigen::VectorXd& q,
+                    const std::vector<S>& pt, int nd, S tw, S tn, Eigen::VectorXd& r,
+                    Eigen::MatrixXd* J) const;
 
   const EmaModel& model_;
   std::vector<Series> data_;
   std::vector<int> free_;  // indices into the model's parameter vector
   const IdentificationOptions& options_;
   std::vector<double> sigma_w_, sigma_x_, sigma_tw_, sigma_tn_;
+  std::vector<int> mechanical_row_, thermal_row_;  // first row of each recording's blocks
+  std::vector<int> mechanical_columns_;            // the free parameters the mechanics depend on
   int residual_count_ = 0;
 };
 
@@ -171,20 +193,37 @@ S constant(double v, int nd) {
   }
 }
 
-// Model parameter vector as scalars: free ones seeded with their direction (when with_free).
+// Model parameter vector as scalars, the free ones at q; free parameter columns[d] seeded with
+// direction d.
 template <class S>
 std::vector<S> pass_parameters(const EmaModel& m, const Eigen::VectorXd& q,
-                               const std::vector<int>& free, int nd, bool with_free) {
+                               const std::vector<int>& free, int nd,
+                               const std::vector<int>& columns) {
   std::vector<double> values = m.parameters().values();
   for (std::size_t j = 0; j < free.size(); ++j)
     values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
   std::vector<S> p;
   for (double v : values) p.push_back(constant<S>(v, nd));
   if constexpr (!std::is_same_v<S, double>)
-    if (with_free)
-      for (std::size_t j = 0; j < free.size(); ++j)
-        p[static_cast<std::size_t>(free[j])].derivatives()[static_cast<Eigen::Index>(j)] = 1.0;
+    for (std::size_t d = 0; d < columns.size(); ++d)
+      p[static_cast<std::size_t>(free[static_cast<std::size_t>(columns[d])])]
+          .derivatives()[static_cast<Eigen::Index>(d)] = 1.0;
   return p;
+}
+
+// Calls pass(S{}) with the cheapest scalar that carries `width` derivative directions.
+template <class Pass>
+auto with_directions(int width, Pass pass) {
+  if (width == 0) return pass(0.0);
+  if (width <= 8) return pass(Dual8());
+  if (width <= 16) return pass(Dual16());
+  return pass(Dual());
+}
+
+std::vector<int> all_columns(int n) {
+  std::vector<int> c(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) c[static_cast<std::size_t>(j)] = j;
+  return c;
 }
 
 bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
@@ -194,53 +233,70 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
   // double is several times cheaper than the same arithmetic carried in Duals.
   const bool projected = std::any_of(data_.begin(), data_.end(),
                                      [&](const Series& d) { return segment_length(d) > 2; });
-  if (!J && !projected) return evaluate_pass<double>(q, r, nullptr, false);
-  const int width = (J ? parameter_count() : 0) + (projected ? 2 : 0);
-  if (width <= 8) return evaluate_pass<Dual8>(q, r, J, projected);
-  if (width <= 16) return evaluate_pass<Dual16>(q, r, J, projected);
-  return evaluate_pass<Dual>(q, r, J, projected);
+  r.resize(residual_count_);
+  if (J) J->setZero(residual_count_, parameter_count());
+  const int mechanical_width =
+      (J ? static_cast<int>(mechanical_columns_.size()) : 0) + (projected ? 2 : 0);
+  const bool ok = with_directions(mechanical_width, [&](auto scalar) {
+    return mechanical_pass<decltype(scalar)>(q, r, J, projected);
+  });
+  if (!ok) return false;
+  if (thermal_count() > 0)
+    with_directions(J ? parameter_count() : 0,
+                    [&](auto scalar) { thermal_pass<decltype(scalar)>(q, r, J); });
+  return r.allFinite() && (!J || J->allFinite());
 }
 
 template <class S>
-bool EmaOutputError::evaluate_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J,
-                                   bool projected) const {
-  constexpr bool kDual = !std::is_same_v<S, double>;
-  const int np = parameter_count();
-  // Directions: the free parameters and initial temperatures (only with a Jacobian), then the two
+bool EmaOutputError::mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r,
+                                     Eigen::MatrixXd* J, bool projected) const {
+  // Directions: the free parameters the mechanics depend on (only with a Jacobian), then the two
   // per-segment nuisances (initial angle and speed corrections).
-  const int n_main = J ? np : 0;
-  const int nd_mech = n_main + (projected ? 2 : 0);
-  if (nd_mech > kMaxDualDirections)
-    throw InputError(
-        fmt::format("identification: {} free parameters exceed {}", np, kMaxDualDirections - 2));
-  r.resize(residual_count_);
-  if (J) J->setZero(residual_count_, np);
-  const std::vector<S> pm = pass_parameters<S>(model_, q, free_, nd_mech, J != nullptr);
+  const int n_main = J ? static_cast<int>(mechanical_columns_.size()) : 0;
+  const int nd = n_main + (projected ? 2 : 0);
+  if (nd > kMaxDualDirections)
+    throw InputError(fmt::format("identification: {} free parameters exceed {}", n_main,
+                                 kMaxDualDirections - 2));
+  const std::vector<S> pm =
+      pass_parameters<S>(model_, q, free_, nd, J ? mechanical_columns_ : std::vector<int>{});
   const double ta = value_of(pm[kAmbientTemperature]);
-  int row = 0;
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index)
+    if (!mechanical_rows<S>(data_[s_index], s_index, pm, ta, n_main, nd, projected, r, J))
+      return false;
+  return true;
+}
+
+template <class S>
+void EmaOutputError::thermal_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r,
+                                  Eigen::MatrixXd* J) const {
+  const int np = parameter_count();
+  const int nd = J ? np : 1;
+  const std::vector<S> pt = pass_parameters<S>(
+      model_, q, free_, nd, J ? all_columns(static_cast<int>(free_.size())) : std::vector<int>{});
   std::size_t thermal_index = 0;
   for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
     const Series& s = data_[s_index];
-    if (!mechanical_rows<S>(s, s_index, pm, ta, n_main, nd_mech, projected, r, J, row))
-      return false;
     if (!s.has_thermal) continue;
-    const int nd = J ? np : 1;
-    const std::vector<S> pt = pass_parameters<S>(model_, q, free_, nd, J != nullptr);
     const Eigen::Index t0 = static_cast<Eigen::Index>(free_.size() + 2 * thermal_index);
     S tw = constant<S>(q[t0], nd), tn = constant<S>(q[t0 + 1], nd);
-    if constexpr (kDual)
+    if constexpr (!std::is_same_v<S, double>)
       if (J) tw.derivatives()[t0] = 1.0, tn.derivatives()[t0 + 1] = 1.0;
-    thermal_rows<S>(s, s_index, pt, ta, nd, tw, tn, r, J, row);
+    thermal_rows<S>(s, s_index, q, pt, nd, tw, tn, r, J);
     ++thermal_index;
   }
-  return r.allFinite() && (!J || J->allFinite());
 }
 
 template <class S>
 bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm,
                                      double ta, int n_main, int nd_mech, bool projected,
-                                     Eigen::VectorXd& r, Eigen::MatrixXd* J, int& row) const {
+                                     Eigen::VectorXd& r, Eigen::MatrixXd* J) const {
   constexpr bool kDual = !std::is_same_v<S, double>;
+  int row = mechanical_row_[s_index];
+  // Derivative columns d of a segment's rows go to the Jacobian's column mechanical_columns_[d].
+  const auto put = [&](Eigen::Index n_rows, const Eigen::MatrixXd& D) {
+    for (int d = 0; d < n_main; ++d)
+      J->col(mechanical_columns_[static_cast<std::size_t>(d)]).segment(row, n_rows) = D.col(d);
+  };
   const S rpr = pm[kScrewLead] / (2.0 * M_PI);
   const std::size_t L = segment_length(s);
   const int rows_per_step = s.has_x ? 2 : 1;
@@ -299,7 +355,7 @@ bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const
           r.segment(row, n_rows) = seg_r - N * ldlt.solve(N.transpose() * seg_r);
           if (J) {
             const Eigen::MatrixXd Jm = seg_d.leftCols(n_main);
-            J->block(row, 0, n_rows, n_main) = Jm - N * ldlt.solve(N.transpose() * Jm);
+            put(n_rows, Jm - N * ldlt.solve(N.transpose() * Jm));
           }
           done = true;
         }
@@ -307,7 +363,7 @@ bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const
     if (!done) {
       r.segment(row, n_rows) = seg_r;
       if constexpr (kDual)
-        if (J) J->block(row, 0, n_rows, n_main) = seg_d.leftCols(n_main);
+        if (J) put(n_rows, seg_d.leftCols(n_main));
     }
     row += static_cast<int>(n_rows);
   }
@@ -315,25 +371,57 @@ bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const
 }
 
 // Thermal: blocks of B samples; losses averaged over each block at the measured load and speed.
+template <class M>
+void EmaOutputError::block_heats(const Series& s, const Eigen::VectorXd& q, bool with_jacobian,
+                                 Eigen::VectorXd& heat, Eigen::MatrixXd& derivatives) const {
+  const int n_main = with_jacobian ? static_cast<int>(mechanical_columns_.size()) : 0;
+  const std::vector<M> pm =
+      pass_parameters<M>(model_, q, free_, std::max(n_main, 1),
+                         with_jacobian ? mechanical_columns_ : std::vector<int>{});
+  const double ta = value_of(pm[kAmbientTemperature]);
+  const std::size_t B = block_length(s), blocks = s.w.size() / B;
+  heat.resize(static_cast<Eigen::Index>(blocks));
+  derivatives.setZero(with_jacobian ? heat.size() : 0, parameter_count());
+  for (std::size_t b = 0; b < blocks; ++b) {
+    M sum = constant<M>(0.0, std::max(n_main, 1));
+    for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
+      const auto rr = model_.rates<M>(pm, EmaState<M>{M(0.0), M(s.w[k]), M(ta), M(ta)},
+                                      EmaInputs<M>{M(0.0), M(s.f[k])});
+      sum += rr.power.screw_loss + rr.power.friction_loss;
+    }
+    const Eigen::Index row = static_cast<Eigen::Index>(b);
+    heat[row] = value_of(sum) / static_cast<double>(B);
+    if constexpr (!std::is_same_v<M, double>)
+      for (int d = 0; d < n_main; ++d)
+        derivatives(row, mechanical_columns_[static_cast<std::size_t>(d)]) =
+            sum.derivatives()[d] / static_cast<double>(B);
+  }
+}
+
 template <class S>
-void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const std::vector<S>& pt,
-                                  double ta, int nd, S tw, S tn, Eigen::VectorXd& r,
-                                  Eigen::MatrixXd* J, int& row) const {
+void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Eigen::VectorXd& q,
+                                  const std::vector<S>& pt, int nd, S tw, S tn, Eigen::VectorXd& r,
+                                  Eigen::MatrixXd* J) const {
   const int np = parameter_count();
+  int row = thermal_row_[s_index];
   const std::size_t B = block_length(s), blocks = s.w.size() / B;
   const double step = static_cast<double>(B) * s.h;
+  // The heat depends on the mechanical parameters only: computed with their directions alone.
+  Eigen::VectorXd heats;
+  Eigen::MatrixXd heat_derivatives;
+  with_directions(J ? static_cast<int>(mechanical_columns_.size()) : 0, [&](auto scalar) {
+    block_heats<decltype(scalar)>(s, q, J != nullptr, heats, heat_derivatives);
+  });
   for (std::size_t b = 0; b < blocks; ++b) {
-    S heat = constant<S>(0.0, nd);
+    S heat = constant<S>(heats[static_cast<Eigen::Index>(b)], nd);
+    if constexpr (!std::is_same_v<S, double>)
+      if (J) heat.derivatives().head(np) = heat_derivatives.row(static_cast<Eigen::Index>(b));
     double i2 = 0.0, mean_tw = 0.0, mean_tn = 0.0;
     for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
-      const auto rr = model_.rates<S>(pt, EmaState<S>{S(0.0), S(s.w[k]), S(ta), S(ta)},
-                                      EmaInputs<S>{S(0.0), S(s.f[k])});
-      heat += rr.power.screw_loss + rr.power.friction_loss;
       i2 += s.i[k] * s.i[k];
       mean_tw += s.tw[k];
       mean_tn += s.tn[k];
     }
-    heat /= static_cast<double>(B);
     const double i_rms = std::sqrt(i2 / static_cast<double>(B));
     auto g = [&](const S& a, const S& c, S& da, S& dc) {
       const auto rr =

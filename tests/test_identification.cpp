@@ -51,6 +51,23 @@ TEST(Identification, ExactDerivativesMatchFiniteDifferences) {
   EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
 }
 
+// The mechanical rows are differentiated in the mechanical parameters alone (the thermal-only
+// ones cannot move them): checked with the thermal effects in the model. (Projected segments use
+// Kaufman's approximate Jacobian, which finite differences do not reproduce.)
+TEST(Identification, ExactDerivativesMatchFiniteDifferencesWithThermalEffects) {
+  const std::vector<std::string> effects{"coulomb_friction", "winding_resistance_temperature",
+                                         "thermal_coupling"};
+  const Recording r = simulate("sine-spring-high-nominal", 1.0, effects, false);
+  EmaModel m(effects);
+  m.parameters().set_value("inertia_kg_m2", 2.4e-4);
+  m.parameters().set_value("nut_heat_capacity_J_K", 600.0);
+  const DerivativeCheck c = check_identification_derivatives(m, {r}, {});
+  std::printf("derivative check: %d x %d, max |exact - fd| %.3e of max entry %.3e\n", c.rows,
+              c.columns, c.max_abs_difference, c.max_abs_entry);
+  EXPECT_EQ(c.columns, 16);  // 11 base parameters, 3 of the effects, 2 initial temperatures
+  EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
+}
+
 TEST(Identification, RecoversTheMechanicsFrom20RandomStartsWithTheGlobalStart) {
   const Recording r = simulate("sine-spring-high-nominal", 10.0);
   const EmaModel truth;

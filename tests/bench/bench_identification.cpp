@@ -36,8 +36,9 @@ EmaModel perturbed(double factor) {
 }
 
 void row(const char* what, const IdentificationResult& r) {
-  fmt::print("| {} | {} | {} | {:.6g} | {:.2f} |\n", what, r.summary.converged ? "yes" : "no",
-             r.summary.iterations, r.summary.final_cost, r.summary.seconds);
+  fmt::print("| {} | {} | {} | {} / {} | {:.6g} | {:.2f} |\n", what,
+             r.summary.converged ? "yes" : "no", r.summary.iterations, r.summary.cost_evaluations,
+             r.summary.jacobian_evaluations, r.summary.final_cost, r.summary.seconds);
 }
 
 }  // namespace
@@ -45,13 +46,19 @@ void row(const char* what, const IdentificationResult& r) {
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : ".";
   const bool long_run = argc <= 2 || std::string(argv[2]) != "--skip-60s";
-  fmt::print("| run | converged | iterations | final cost | seconds |\n|---|---|---|---|---|\n");
+  fmt::print(
+      "| run | converged | iterations | residual / Jacobian evaluations | final cost | seconds "
+      "|\n|---|---|---|---|---|---|\n");
   if (long_run) {
     const Recording r = simulate(60.0, false);
     IdentificationOptions o;
     o.fixed = {"winding_resistance_ohm"};
     row("base model, 60 s of 3 kHz (cold start), exact derivatives, Gauss-Newton",
         identify_parameters(perturbed(1.2), {r}, o));
+    IdentificationOptions fd = o;
+    fd.solver.derivatives = Derivatives::kFiniteDifference;
+    row("the same, finite-difference Jacobian (central)",
+        identify_parameters(perturbed(1.2), {r}, fd));
   }
   // The mechanics alone: the temperature channels dropped, so that the problem is exactly the
   // peer's (no thermal residuals, no initial temperatures).
