@@ -305,7 +305,7 @@ bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const
   Eigen::VectorXd seg_r(n_rows);
   auto f = [&](const S& theta, const S& omega, double i, double force, S& d_theta, S& d_omega) {
     const auto rr = model_.rates<S, RatesScope::kMechanics>(
-        pm, EmaState<S>{theta, omega, S(ta), S(ta)}, EmaInputs<S>{S(i), S(force)});
+        pm, EmaState<S>{theta, omega, S(ta), S(ta)}, EmaInputs<double>{i, force});
     d_theta = rr.derivative.theta;
     d_omega = rr.derivative.omega;
   };
@@ -385,8 +385,8 @@ void EmaOutputError::block_heats(const Series& s, const Eigen::VectorXd& q, bool
   for (std::size_t b = 0; b < blocks; ++b) {
     M sum = constant<M>(0.0, std::max(n_main, 1));
     for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
-      const auto rr = model_.rates<M>(pm, EmaState<M>{M(0.0), M(s.w[k]), M(ta), M(ta)},
-                                      EmaInputs<M>{M(0.0), M(s.f[k])});
+      const auto rr = model_.rates<M, RatesScope::kLosses>(
+          pm, EmaState<M>{M(0.0), M(s.w[k]), M(ta), M(ta)}, EmaInputs<double>{0.0, s.f[k]});
       sum += rr.power.screw_loss + rr.power.friction_loss;
     }
     const Eigen::Index row = static_cast<Eigen::Index>(b);
@@ -425,7 +425,7 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
     const double i_rms = std::sqrt(i2 / static_cast<double>(B));
     auto g = [&](const S& a, const S& c, S& da, S& dc) {
       const auto rr =
-          model_.rates<S>(pt, EmaState<S>{S(0.0), S(0.0), a, c}, EmaInputs<S>{S(i_rms), S(0.0)});
+          model_.rates<S>(pt, EmaState<S>{S(0.0), S(0.0), a, c}, EmaInputs<double>{i_rms, 0.0});
       da = rr.derivative.winding_temperature;
       dc = rr.derivative.nut_temperature + heat / pt[kNutHeatCapacity];
     };

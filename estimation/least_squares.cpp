@@ -111,8 +111,11 @@ class LeastSquaresNlp : public Ipopt::TNLP {
     }
     if (!evaluate(n, x, new_x, true)) return false;
     // Gauss-Newton: J' J in the scaled variables.
-    const Eigen::MatrixXd Js = J_ * scale_.asDiagonal();
-    const Eigen::MatrixXd H = Js.transpose() * Js;
+    Eigen::MatrixXd H(n, n);
+    H.setZero();
+    H.selfadjointView<Eigen::Lower>().rankUpdate(J_.transpose());
+    H = scale_.asDiagonal() * H.selfadjointView<Eigen::Lower>().toDenseMatrix() *
+        scale_.asDiagonal();
     Ipopt::Index k = 0;
     for (Ipopt::Index i = 0; i < n; ++i)
       for (Ipopt::Index j = 0; j <= i; ++j) values[k++] = obj_factor * H(i, j);

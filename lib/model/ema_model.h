@@ -48,7 +48,9 @@ std::span<const ParameterSpec> base_parameter_specs();
 /// Smoothing power of the driving/back-driven switch [W]: well below the test loads' power.
 inline constexpr double kPowerFlowSmoothing = 1.0;
 
-enum class RatesScope { kFull, kMechanics };
+/// What EmaModel::rates computes: everything; the mechanics (theta', omega' and the torques); or
+/// only the torques and the losses that heat the nut (screw and friction).
+enum class RatesScope { kFull, kMechanics, kLosses };
 
 inline double value_of(double x) {
   return x;
@@ -114,9 +116,11 @@ class EmaModel {
 
   /// Rates and power flows with parameter vector p (in parameters() order). With
   /// RatesScope::kMechanics only theta', omega' and the torques are computed (the power flows and
-  /// thermal rates are left unset): identification's hot loop needs no more.
-  template <class T, RatesScope kScope = RatesScope::kFull>
-  EmaRates<T> rates(std::span<const T> p, const EmaState<T>& x, const EmaInputs<T>& u) const;
+  /// thermal rates are left unset): identification's hot loop needs no more. The inputs may be
+  /// double while T is a Dual (measured inputs carry no derivative; products with them are
+  /// cheaper).
+  template <class T, RatesScope kScope = RatesScope::kFull, class U = T>
+  EmaRates<T> rates(std::span<const T> p, const EmaState<T>& x, const EmaInputs<U>& u) const;
   EmaRates<double> rates(const EmaState<double>& x, const EmaInputs<double>& u) const;
 
  private:
@@ -126,57 +130,72 @@ class EmaModel {
   ParameterSet parameters_;
 };
 
-template <class T, RatesScope kScope>
+template <class T, RatesScope kScope, class U>
 EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
-                            const EmaInputs<T>& u) const {
+                            const EmaInputs<U>& u) const {
   using std::exp;
-  const EmaOperatingPoint<T> op{x.theta,
-                                x.omega,
-                                u.current,
-                                u.load_force,
-                                x.winding_temperature,
-                                x.nut_temperature,
-                                p[kAmbientTemperature]};
   EmaTerms<T> terms{p[kEfficiency], p[kEfficiency],        p[kViscousFriction] * x.omega,
                     T(0.0),         p[kWindingResistance], T(0.0)};
-  for (std::size_t k = 0; k < effects_.size(); ++k)
-    effects_[k]->apply(p.subspan(offsets_[k], counts_[k]), op, terms);
-
-  const T tau_s = p[kScrewLead] / (2.0 * M_PI) * u.load_force;
-  // w* makes the loss vanish exactly where tau_s omega changes sign; the logistic blend keeps the
-  // sign of the loss equal to the sign of tau_s omega (so the loss is never negative).
-  const T eta_d = terms.efficiency_drive, eta_b = terms.efficiency_backdrive;
-  // w = 1 / (1 + exp(-(s + logit(w*)))), with exp(-logit(w*)) = (1 - w*) / w* (no log needed);
-  // written per sign of s so that neither the value nor its derivative overflows.
-  const T w_star = (1.0 - eta_b) / (1.0 / eta_d - eta_b);
-  const T s = tau_s * x.omega / kPowerFlowSmoothing;
-  const T c = (1.0 - w_star) / w_star;
-  T w;
-  if (value_of(s) >= 0.0) {
-    w = 1.0 / (1.0 + c * exp(-s));
-  } else {
-    const T e = exp(s);
-    w = e / (e + c);
+  if (!effects_.empty()) {
+    const EmaOperatingPoint<T> op{x.theta,
+                                  x.omega,
+                                  T(u.current),
+                                  T(u.load_force),
+                                  x.winding_temperature,
+                                  x.nut_temperature,
+                                  p[kAmbientTemperature]};
+    for (std::size_t k = 0; k < effects_.size(); ++k)
+      effects_[k]->apply(p.subspan(offsets_[k], counts_[k]), op, terms);
   }
-  const T tau_screw = tau_s * (w / eta_d + (1.0 - w) * eta_b);
+
+  const T tau_s = p[kScrewLead] * (u.load_force / (2.0 * M_PI));
+  // The blend w = 1 / (1 + c exp(-s)) of the driving (w = 1) and back-driven (w = 0) torques, with
+  // s = tau_s omega / P_eps and c = (1 - w*) / w* = (1 / eta_d - 1) / (1 - eta_b): w* makes the
+  // loss vanish exactly where tau_s omega changes sign, and the blend keeps the sign of the loss
+  // equal to the sign of tau_s omega (so the loss is never negative). Written per sign of s so that
+  // neither the value nor its derivative overflows. Beyond |s| = 50 the blend is 0 or 1 to the
+  // last bit (c e^-50 < 1e-16 for c < 5e5; c = 1 / eta with equal efficiencies) and the exp, the
+  // dearest part of the rate, is skipped.
+  const T eta_d = terms.efficiency_drive, eta_b = terms.efficiency_backdrive;
+  const T inv_eta_d = 1.0 / eta_d;
+  const T s = tau_s * x.omega / kPowerFlowSmoothing;
+  T tau_screw;
+  if (value_of(s) > 50.0) {
+    tau_screw = tau_s * inv_eta_d;
+  } else if (value_of(s) < -50.0) {
+    tau_screw = tau_s * eta_b;
+  } else {
+    const T c = (inv_eta_d - 1.0) / (1.0 - eta_b);
+    T w;
+    if (value_of(s) >= 0.0) {
+      w = 1.0 / (1.0 + c * exp(-s));
+    } else {
+      const T e = exp(s);
+      w = e / (e + c);
+    }
+    tau_screw = tau_s * (w * inv_eta_d + (1.0 - w) * eta_b);
+  }
 
   EmaRates<T> r;
   r.backlash_gap = terms.backlash_gap;
   r.screw_torque = tau_screw;
   r.friction_torque = terms.friction_torque;
-  const T i = u.current;
+  EmaPower<T>& pw = r.power;
+  if constexpr (kScope != RatesScope::kMechanics) {
+    pw.screw_loss = (tau_screw - tau_s) * x.omega;
+    pw.friction_loss = terms.friction_torque * x.omega;
+    if constexpr (kScope == RatesScope::kLosses) return r;
+  }
+  const U i = u.current;
   const T motor_torque = p[kTorqueConstant] * i;
   const T omega_dot =
       (motor_torque - tau_screw - terms.friction_torque - terms.conservative_torque) / p[kInertia];
   r.derivative.theta = x.omega;
   r.derivative.omega = omega_dot;
   if constexpr (kScope == RatesScope::kMechanics) return r;
-  EmaPower<T>& pw = r.power;
   pw.copper_loss = i * i * terms.winding_resistance;
   pw.electrical = pw.copper_loss + motor_torque * x.omega;
   pw.mechanical = tau_s * x.omega;
-  pw.screw_loss = (tau_screw - tau_s) * x.omega;
-  pw.friction_loss = terms.friction_torque * x.omega;
   pw.kinetic_rate = p[kInertia] * x.omega * omega_dot;
   pw.conservative = terms.conservative_torque * x.omega;
   pw.winding_to_ambient =
