@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <type_traits>
 
@@ -59,6 +60,32 @@ Series series_of(const Recording& rec, std::size_t index) {
 // Samples per thermal block (the thermal model's step and its averaging window).
 std::size_t thermal_block_length(const Series& s, double thermal_step_s) {
   return std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(thermal_step_s / s.h)));
+}
+
+// The inputs of one RK4 step from sample k: at its start, its middle and its end. Mid-step inputs
+// by cubic (Catmull-Rom) interpolation: the current moves within a sample (1 kHz loop) and a
+// straight line between samples would bias the inertia.
+template <class In>
+struct StepInputs {
+  In i0, im, i1, f0, fm, f1;
+};
+
+StepInputs<double> step_inputs(const Series& s, std::size_t k) {
+  const std::size_t km = k > 0 ? k - 1 : k, kp = std::min(k + 2, s.i.size() - 1);
+  const auto mid = [&](const std::vector<double>& y) {
+    return (-y[km] + 9.0 * y[k] + 9.0 * y[k + 1] - y[kp]) / 16.0;
+  };
+  return {s.i[k], mid(s.i), s.i[k + 1], s.f[k], mid(s.f), s.f[k + 1]};
+}
+
+// Four steps' inputs side by side, step l from sample k[l].
+StepInputs<Lanes> step_inputs(const Series& s, const std::array<std::size_t, 4>& k) {
+  StepInputs<Lanes> u;
+  for (int l = 0; l < 4; ++l) {
+    const StepInputs<double> a = step_inputs(s, k[static_cast<std::size_t>(l)]);
+    u.i0[l] = a.i0, u.im[l] = a.im, u.i1[l] = a.i1, u.f0[l] = a.f0, u.fm[l] = a.fm, u.f1[l] = a.f1;
+  }
+  return u;
 }
 
 // Residual rows, built by one pass templated on the scalar: double when nothing is differentiated,
@@ -154,10 +181,20 @@ class EmaOutputError : public LeastSquaresProblem {
                        bool projected) const;
   template <class S>
   void thermal_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+  // One RK4 step of the shaft (theta, omega) under inputs u.
+  template <class S, class In>
+  void rk4_step(const std::vector<S>& pm, double ta, const StepInputs<In>& u, double h, S& theta,
+                S& omega) const;
+  // The mechanical rows of recording s_index from its segment first_segment on.
   template <class S>
   bool mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm, double ta,
-                       int n_main, int nd_mech, bool projected, Eigen::VectorXd& r,
-                       Eigen::MatrixXd* J) const;
+                       int n_main, int nd_mech, bool projected, std::size_t first_segment,
+                       Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+  // One-step rows four segments at a time, N directions (the mechanical columns, or none): the
+  // base model only. Sets done to the segments computed (a multiple of 4).
+  template <int N>
+  bool mechanical_rows_in_lanes(const Series& s, std::size_t s_index, const Eigen::VectorXd& q,
+                                Eigen::VectorXd& r, Eigen::MatrixXd* J, std::size_t& done) const;
   // Mean heat into the nut per thermal block [W] (screw and friction losses at the measured speed
   // and load) and, with_jacobian, its derivatives in the free parameters (blocks x parameters).
   template <class M>
@@ -182,8 +219,8 @@ class EmaOutputError : public LeastSquaresProblem {
 // (a fixed-width Dual has all its N).
 template <class S>
 S constant(double v, int nd) {
-  if constexpr (std::is_same_v<S, double>) {
-    return v;
+  if constexpr (std::is_same_v<S, double> || kIsLaneDual<S>) {
+    return S(v);
   } else {
     using D = typename S::DerType;
     if constexpr (D::SizeAtCompileTime == Eigen::Dynamic)
@@ -204,10 +241,13 @@ std::vector<S> pass_parameters(const EmaModel& m, const Eigen::VectorXd& q,
     values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
   std::vector<S> p;
   for (double v : values) p.push_back(constant<S>(v, nd));
-  if constexpr (!std::is_same_v<S, double>)
-    for (std::size_t d = 0; d < columns.size(); ++d)
-      p[static_cast<std::size_t>(free[static_cast<std::size_t>(columns[d])])]
-          .derivatives()[static_cast<Eigen::Index>(d)] = 1.0;
+  for (std::size_t d = 0; d < columns.size(); ++d) {
+    S& x = p[static_cast<std::size_t>(free[static_cast<std::size_t>(columns[d])])];
+    if constexpr (kIsLaneDual<S>)
+      x.d[d] = Lanes::Ones();
+    else if constexpr (!std::is_same_v<S, double>)
+      x.derivatives()[static_cast<Eigen::Index>(d)] = 1.0;
+  }
   return p;
 }
 
@@ -218,6 +258,18 @@ auto with_directions(int width, Pass pass) {
   if (width <= 8) return pass(Dual8());
   if (width <= 16) return pass(Dual16());
   return pass(Dual());
+}
+
+// Calls f(std::integral_constant<int, n>) for n in [N, 8].
+template <int N = 0, class F>
+bool with_lane_width(int n, F f) {
+  if constexpr (N > 8) {
+    EMADIAG_CHECK(false, "at most 8 lane directions");
+    return false;
+  } else {
+    if (n == N) return f(std::integral_constant<int, N>());
+    return with_lane_width<N + 1>(n, f);
+  }
 }
 
 std::vector<int> all_columns(int n) {
@@ -260,9 +312,78 @@ bool EmaOutputError::mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& 
   const std::vector<S> pm =
       pass_parameters<S>(model_, q, free_, nd, J ? mechanical_columns_ : std::vector<int>{});
   const double ta = value_of(pm[kAmbientTemperature]);
-  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index)
-    if (!mechanical_rows<S>(data_[s_index], s_index, pm, ta, n_main, nd, projected, r, J))
-      return false;
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
+    const Series& s = data_[s_index];
+    // One-step rows of the base model go four at a time; what is left (fewer than four segments,
+    // effects in the model, projected segments) goes one by one.
+    std::size_t done = 0;
+    if (model_.effects().empty() && !projected && segment_length(s) == 2 && n_main <= 8) {
+      const bool ok = with_lane_width(n_main, [&](auto width) {
+        return mechanical_rows_in_lanes<decltype(width)::value>(s, s_index, q, r, J, done);
+      });
+      if (!ok) return false;
+    }
+    if (!mechanical_rows<S>(s, s_index, pm, ta, n_main, nd, projected, done, r, J)) return false;
+  }
+  return true;
+}
+
+template <class S, class In>
+void EmaOutputError::rk4_step(const std::vector<S>& pm, double ta, const StepInputs<In>& u,
+                              double h, S& theta, S& omega) const {
+  // The stage states are built in place (copies of Duals cost as much as their arithmetic).
+  auto f = [&](const EmaState<S>& x, const In& i, const In& force, S& d_theta, S& d_omega) {
+    const auto rr = model_.rates<S, RatesScope::kMechanics>(pm, x, EmaInputs<In>{i, force});
+    d_theta = rr.derivative.theta;
+    d_omega = rr.derivative.omega;
+  };
+  S a1, b1, a2, b2, a3, b3, a4, b4;
+  f({theta, omega, S(ta), S(ta)}, u.i0, u.f0, a1, b1);
+  f({theta + 0.5 * h * a1, omega + 0.5 * h * b1, S(ta), S(ta)}, u.im, u.fm, a2, b2);
+  f({theta + 0.5 * h * a2, omega + 0.5 * h * b2, S(ta), S(ta)}, u.im, u.fm, a3, b3);
+  f({theta + h * a3, omega + h * b3, S(ta), S(ta)}, u.i1, u.f1, a4, b4);
+  theta = theta + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  omega = omega + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+}
+
+template <int N>
+bool EmaOutputError::mechanical_rows_in_lanes(const Series& s, std::size_t s_index,
+                                              const Eigen::VectorXd& q, Eigen::VectorXd& r,
+                                              Eigen::MatrixXd* J, std::size_t& done) const {
+  using S = LaneDual<N>;
+  const std::vector<S> pm =
+      pass_parameters<S>(model_, q, free_, N, J ? mechanical_columns_ : std::vector<int>{});
+  const double ta = pm[kAmbientTemperature].v[0];
+  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
+  const int rows_per_step = s.has_x ? 2 : 1;
+  const std::size_t segments = s.w.size() >= 2 ? (s.w.size() - 2) / 2 + 1 : 0;
+  // Lane l's residual e goes to row `row + l rows_per_step`, its derivatives to the Jacobian.
+  const auto put = [&](const S& e, Eigen::Index row) {
+    for (int l = 0; l < 4; ++l) {
+      r[row + l * rows_per_step] = e.v[l];
+      if (J)
+        for (int d = 0; d < N; ++d)
+          (*J)(row + l * rows_per_step, mechanical_columns_[static_cast<std::size_t>(d)]) =
+              e.d[static_cast<std::size_t>(d)][l];
+    }
+  };
+  for (done = 0; done + 4 <= segments; done += 4) {
+    std::array<std::size_t, 4> k;
+    Lanes w0, w1, x0 = Lanes::Zero(), x1 = Lanes::Zero();
+    for (int l = 0; l < 4; ++l) {
+      k[static_cast<std::size_t>(l)] = 2 * (done + static_cast<std::size_t>(l));
+      w0[l] = s.w[k[l]], w1[l] = s.w[k[l] + 1];
+      if (s.has_x) x0[l] = s.x[k[l]], x1[l] = s.x[k[l] + 1];
+    }
+    S theta = x0 / rpr, omega = S(w0);
+    rk4_step(pm, ta, step_inputs(s, k), s.h, theta, omega);
+    const Eigen::Index row =
+        mechanical_row_[s_index] + static_cast<Eigen::Index>(done) * rows_per_step;
+    const S ew = (omega - w1) / sigma_w_[s_index];
+    if (!ew.v.allFinite()) return false;
+    put(ew, row);
+    if (s.has_x) put((rpr * theta - x1) / sigma_x_[s_index], row + 1);
+  }
   return true;
 }
 
@@ -289,28 +410,23 @@ void EmaOutputError::thermal_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r,
 template <class S>
 bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm,
                                      double ta, int n_main, int nd_mech, bool projected,
-                                     Eigen::VectorXd& r, Eigen::MatrixXd* J) const {
+                                     std::size_t first_segment, Eigen::VectorXd& r,
+                                     Eigen::MatrixXd* J) const {
   constexpr bool kDual = !std::is_same_v<S, double>;
-  int row = mechanical_row_[s_index];
+  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
+  const std::size_t L = segment_length(s);
+  const int rows_per_step = s.has_x ? 2 : 1;
+  const Eigen::Index n_rows = static_cast<Eigen::Index>((L - 1) * rows_per_step);
+  int row = mechanical_row_[s_index] + static_cast<int>(first_segment * n_rows);
   // Derivative columns d of a segment's rows go to the Jacobian's column mechanical_columns_[d].
   const auto put = [&](Eigen::Index n_rows, const Eigen::MatrixXd& D) {
     for (int d = 0; d < n_main; ++d)
       J->col(mechanical_columns_[static_cast<std::size_t>(d)]).segment(row, n_rows) = D.col(d);
   };
-  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
-  const std::size_t L = segment_length(s);
-  const int rows_per_step = s.has_x ? 2 : 1;
-  const Eigen::Index n_rows = static_cast<Eigen::Index>((L - 1) * rows_per_step);
   Eigen::MatrixXd seg_d(kDual ? n_rows : 0, nd_mech);
   Eigen::VectorXd seg_r(n_rows);
-  auto f = [&](const S& theta, const S& omega, double i, double force, S& d_theta, S& d_omega) {
-    const auto rr = model_.rates<S, RatesScope::kMechanics>(
-        pm, EmaState<S>{theta, omega, S(ta), S(ta)}, EmaInputs<double>{i, force});
-    d_theta = rr.derivative.theta;
-    d_omega = rr.derivative.omega;
-  };
-  const double h = s.h;
-  for (std::size_t k0 = 0; k0 + L <= s.w.size(); k0 += segment_stride(s)) {
+  for (std::size_t k0 = first_segment * segment_stride(s); k0 + L <= s.w.size();
+       k0 += segment_stride(s)) {
     S theta = (s.has_x ? s.x[k0] : 0.0) / rpr, omega = constant<S>(s.w[k0], nd_mech);
     if constexpr (kDual)
       if (projected) {
@@ -318,20 +434,7 @@ bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const
         omega.derivatives()[n_main + 1] = 1.0;
       }
     for (std::size_t j = 1; j < L; ++j) {
-      const std::size_t k = k0 + j - 1;
-      const double i0 = s.i[k], i1 = s.i[k + 1], f0 = s.f[k], f1 = s.f[k + 1];
-      // Mid-step inputs by cubic (Catmull-Rom) interpolation: the current moves within a sample
-      // (1 kHz loop) and a straight line between samples would bias the inertia.
-      const std::size_t km = k > 0 ? k - 1 : k, kp = std::min(k + 2, s.i.size() - 1);
-      const double im = (-s.i[km] + 9.0 * i0 + 9.0 * i1 - s.i[kp]) / 16.0;
-      const double fm = (-s.f[km] + 9.0 * f0 + 9.0 * f1 - s.f[kp]) / 16.0;
-      S a1, b1, a2, b2, a3, b3, a4, b4;
-      f(theta, omega, i0, f0, a1, b1);
-      f(theta + 0.5 * h * a1, omega + 0.5 * h * b1, im, fm, a2, b2);
-      f(theta + 0.5 * h * a2, omega + 0.5 * h * b2, im, fm, a3, b3);
-      f(theta + h * a3, omega + h * b3, i1, f1, a4, b4);
-      theta = theta + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-      omega = omega + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+      rk4_step(pm, ta, step_inputs(s, k0 + j - 1), s.h, theta, omega);
       const Eigen::Index rw = static_cast<Eigen::Index>((j - 1) * rows_per_step);
       const S ew = (omega - s.w[k0 + j]) / sigma_w_[s_index];
       seg_r[rw] = value_of(ew);

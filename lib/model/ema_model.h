@@ -21,9 +21,11 @@
 #include <string>
 #include <vector>
 
+#include "lib/error.h"
 #include "lib/model/effect.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/model/parameter.h"
+#include "lib/numerics/lane_dual.h"
 
 namespace emadiag {
 
@@ -58,6 +60,39 @@ inline double value_of(double x) {
 template <class D>
 double value_of(const Eigen::AutoDiffScalar<D>& x) {
   return x.value();
+}
+
+/// x > bound (every lane of a LaneDual).
+template <class T>
+bool everywhere_above(const T& x, double bound) {
+  if constexpr (kIsLaneDual<T>)
+    return (x.v > bound).all();
+  else
+    return value_of(x) > bound;
+}
+/// x < bound (every lane of a LaneDual).
+template <class T>
+bool everywhere_below(const T& x, double bound) {
+  if constexpr (kIsLaneDual<T>)
+    return (x.v < bound).all();
+  else
+    return value_of(x) < bound;
+}
+
+/// w = 1 / (1 + c exp(-s)), written per sign of s so that neither the value nor its derivative
+/// overflows (LaneDual: per lane, from exp(-|s|)).
+template <class T>
+T power_flow_blend(const T& s, const T& c) {
+  using std::exp;
+  if constexpr (kIsLaneDual<T>) {
+    const T e = exp(-abs(s));
+    return where(s.v >= 0.0, 1.0 / (1.0 + c * e), e / (e + c));
+  } else if (value_of(s) >= 0.0) {
+    return 1.0 / (1.0 + c * exp(-s));
+  } else {
+    const T e = exp(s);
+    return e / (e + c);
+  }
 }
 
 template <class T>
@@ -134,9 +169,17 @@ template <class T, RatesScope kScope, class U>
 EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
                             const EmaInputs<U>& u) const {
   using std::exp;
-  EmaTerms<T> terms{p[kEfficiency], p[kEfficiency],        p[kViscousFriction] * x.omega,
-                    T(0.0),         p[kWindingResistance], T(0.0)};
-  if (!effects_.empty()) {
+  // Member by member: a braced initializer has the compiler zero the whole struct first.
+  EmaTerms<T> terms;
+  terms.efficiency_drive = p[kEfficiency];
+  terms.efficiency_backdrive = p[kEfficiency];
+  terms.friction_torque = p[kViscousFriction] * x.omega;
+  terms.conservative_torque = T(0.0);
+  terms.winding_resistance = p[kWindingResistance];
+  terms.winding_nut_conductance = T(0.0);
+  if constexpr (kIsLaneDual<T>) {
+    EMADIAG_CHECK(effects_.empty(), "four-lane rates serve the base model only");
+  } else if (!effects_.empty()) {
     const EmaOperatingPoint<T> op{x.theta,
                                   x.omega,
                                   T(u.current),
@@ -152,27 +195,19 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   // The blend w = 1 / (1 + c exp(-s)) of the driving (w = 1) and back-driven (w = 0) torques, with
   // s = tau_s omega / P_eps and c = (1 - w*) / w* = (1 / eta_d - 1) / (1 - eta_b): w* makes the
   // loss vanish exactly where tau_s omega changes sign, and the blend keeps the sign of the loss
-  // equal to the sign of tau_s omega (so the loss is never negative). Written per sign of s so that
-  // neither the value nor its derivative overflows. Beyond |s| = 50 the blend is 0 or 1 to the
-  // last bit (c e^-50 < 1e-16 for c < 5e5; c = 1 / eta with equal efficiencies) and the exp, the
-  // dearest part of the rate, is skipped.
-  const T eta_d = terms.efficiency_drive, eta_b = terms.efficiency_backdrive;
+  // equal to the sign of tau_s omega (so the loss is never negative). Beyond |s| = 50 the blend is
+  // 0 or 1 to the last bit (c e^-50 < 1e-16 for c < 5e5; c = 1 / eta with equal efficiencies) and
+  // the exp, the dearest part of the rate, is skipped.
+  const T &eta_d = terms.efficiency_drive, &eta_b = terms.efficiency_backdrive;
   const T inv_eta_d = 1.0 / eta_d;
   const T s = tau_s * x.omega / kPowerFlowSmoothing;
   T tau_screw;
-  if (value_of(s) > 50.0) {
+  if (everywhere_above(s, 50.0)) {
     tau_screw = tau_s * inv_eta_d;
-  } else if (value_of(s) < -50.0) {
+  } else if (everywhere_below(s, -50.0)) {
     tau_screw = tau_s * eta_b;
   } else {
-    const T c = (inv_eta_d - 1.0) / (1.0 - eta_b);
-    T w;
-    if (value_of(s) >= 0.0) {
-      w = 1.0 / (1.0 + c * exp(-s));
-    } else {
-      const T e = exp(s);
-      w = e / (e + c);
-    }
+    const T w = power_flow_blend<T>(s, (inv_eta_d - 1.0) / (1.0 - eta_b));
     tau_screw = tau_s * (w * inv_eta_d + (1.0 - w) * eta_b);
   }
 

@@ -1,7 +1,7 @@
 // Identification figures (issue 4), printed as a table: the base model from 60 s of 3 kHz data,
 // exact derivatives vs finite differences, Gauss-Newton vs limited-memory Hessian. Writes the
 // mechanics problem's data to DIR/identification_peer.csv for
-// tests/bench/scipy_identification_peer.py.
+// tests/bench/scipy_identification_peer.py. Times are the best of kRepeats runs.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -35,8 +35,16 @@ EmaModel perturbed(double factor) {
   return m;
 }
 
-void row(const char* what, const IdentificationResult& r) {
-  fmt::print("| {} | {} | {} | {} / {} | {:.6g} | {:.2f} |\n", what,
+// One table row: the identification run kRepeats times (the same result each time), its best
+// wall time, because a shared machine's noise only ever adds time.
+constexpr int kRepeats = 5;
+void row(const char* what, const EmaModel& start, const std::vector<Recording>& data,
+         const IdentificationOptions& o) {
+  IdentificationResult r = identify_parameters(start, data, o);
+  for (int k = 1; k < kRepeats; ++k)
+    r.summary.seconds =
+        std::min(r.summary.seconds, identify_parameters(start, data, o).summary.seconds);
+  fmt::print("| {} | {} | {} | {} / {} | {:.6g} | {:.3f} |\n", what,
              r.summary.converged ? "yes" : "no", r.summary.iterations, r.summary.cost_evaluations,
              r.summary.jacobian_evaluations, r.summary.final_cost, r.summary.seconds);
 }
@@ -53,12 +61,11 @@ int main(int argc, char** argv) {
     const Recording r = simulate(60.0, false);
     IdentificationOptions o;
     o.fixed = {"winding_resistance_ohm"};
-    row("base model, 60 s of 3 kHz (cold start), exact derivatives, Gauss-Newton",
-        identify_parameters(perturbed(1.2), {r}, o));
+    row("base model, 60 s of 3 kHz (cold start), exact derivatives, Gauss-Newton", perturbed(1.2),
+        {r}, o);
     IdentificationOptions fd = o;
     fd.solver.derivatives = Derivatives::kFiniteDifference;
-    row("the same, finite-difference Jacobian (central)",
-        identify_parameters(perturbed(1.2), {r}, fd));
+    row("the same, finite-difference Jacobian (central)", perturbed(1.2), {r}, fd);
   }
   // The mechanics alone: the temperature channels dropped, so that the problem is exactly the
   // peer's (no thermal residuals, no initial temperatures).
@@ -75,18 +82,17 @@ int main(int argc, char** argv) {
   IdentificationOptions o;
   for (const Parameter& p : start.parameters().all())
     if (std::find(mech.begin(), mech.end(), p.name) == mech.end()) o.fixed.push_back(p.name);
-  row("mechanics, 10 s, exact derivatives, Gauss-Newton", identify_parameters(start, {r}, o));
+  row("mechanics, 10 s, exact derivatives, Gauss-Newton", start, {r}, o);
   IdentificationOptions fd = o;
   fd.solver.derivatives = Derivatives::kFiniteDifference;
-  row("mechanics, 10 s, finite differences, Gauss-Newton", identify_parameters(start, {r}, fd));
+  row("mechanics, 10 s, finite differences, Gauss-Newton", start, {r}, fd);
   IdentificationOptions lbfgs = o;
   lbfgs.solver.hessian = HessianApproximation::kLimitedMemory;
   lbfgs.solver.max_iterations = 300;
-  row("mechanics, 10 s, exact derivatives, limited-memory Hessian",
-      identify_parameters(start, {r}, lbfgs));
+  row("mechanics, 10 s, exact derivatives, limited-memory Hessian", start, {r}, lbfgs);
   IdentificationOptions global = o;
   global.solver.global_start = true;
-  row("mechanics, 10 s, NLopt global start + Ipopt", identify_parameters(start, {r}, global));
+  row("mechanics, 10 s, NLopt global start + Ipopt", start, {r}, global);
   // The peer's data: the same 10 s, SI.
   write_rate_group_csv(dir + "/identification_peer.csv", r.groups[0], Metadata());
   fmt::print("\npeer data written to {}/identification_peer.csv\n", dir);

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 P_EPS = 1.0  # kPowerFlowSmoothing [W]
+REPEATS = 5
 
 
 def noise_sigma(y):
@@ -64,12 +65,14 @@ def main(path):
         om1 = om + h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
         return np.concatenate([(om1 - w[k + 1]) / sigma_w, (rpr * th1 - x[k + 1]) / sigma_x])
 
-    t0 = time.perf_counter()
-    fit = least_squares(residuals, start, bounds=(lower, upper), x_scale=np.abs(start), method="trf",
-                        xtol=1e-12, ftol=1e-12, gtol=1e-10)
-    wall = time.perf_counter() - t0
+    wall = float("inf")
+    for _ in range(REPEATS):  # the best of REPEATS runs, as bench_identification reports
+        t0 = time.perf_counter()
+        fit = least_squares(residuals, start, bounds=(lower, upper), x_scale=np.abs(start),
+                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-10)
+        wall = min(wall, time.perf_counter() - t0)
     print(f"scipy least_squares (trf, 2-point Jacobian): {fit.message}")
-    print(f"  {fit.nfev} residual evaluations, final cost {fit.cost:.6g}, {wall:.2f} s")
+    print(f"  {fit.nfev} residual evaluations, {fit.njev} Jacobians ({len(start)} more each), final cost {fit.cost:.6g}, {wall:.3f} s (best of {REPEATS})")
     for name, v in zip(["screw_lead_m", "torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
                         "viscous_friction_Nm_s_rad"], fit.x):
         print(f"  {name:28s} {v:.7g}")
