@@ -260,6 +260,31 @@ auto with_directions(int width, Pass pass) {
   return pass(Dual());
 }
 
+// The value of a parameter scalar (the same in every lane of a LaneDual).
+template <class S>
+double parameter_value(const S& x) {
+  if constexpr (kIsLaneDual<S>)
+    return x.v[0];
+  else
+    return value_of(x);
+}
+
+// A sum's value and derivative d (over the four lanes of a LaneDual).
+template <class S>
+double total_value(const S& x) {
+  if constexpr (kIsLaneDual<S>)
+    return x.v.sum();
+  else
+    return value_of(x);
+}
+template <class S>
+double total_derivative(const S& x, int d) {
+  if constexpr (kIsLaneDual<S>)
+    return x.d[static_cast<std::size_t>(d)].sum();
+  else
+    return x.derivatives()[d];
+}
+
 // Calls f(std::integral_constant<int, n>) for n in [N, 8].
 template <int N = 0, class F>
 bool with_lane_width(int n, F f) {
@@ -353,7 +378,7 @@ bool EmaOutputError::mechanical_rows_in_lanes(const Series& s, std::size_t s_ind
   using S = LaneDual<N>;
   const std::vector<S> pm =
       pass_parameters<S>(model_, q, free_, N, J ? mechanical_columns_ : std::vector<int>{});
-  const double ta = pm[kAmbientTemperature].v[0];
+  const double ta = parameter_value(pm[kAmbientTemperature]);
   const S rpr = pm[kScrewLead] / (2.0 * M_PI);
   const int rows_per_step = s.has_x ? 2 : 1;
   const std::size_t segments = s.w.size() >= 2 ? (s.w.size() - 2) / 2 + 1 : 0;
@@ -481,23 +506,36 @@ void EmaOutputError::block_heats(const Series& s, const Eigen::VectorXd& q, bool
   const std::vector<M> pm =
       pass_parameters<M>(model_, q, free_, std::max(n_main, 1),
                          with_jacobian ? mechanical_columns_ : std::vector<int>{});
-  const double ta = value_of(pm[kAmbientTemperature]);
+  const double ta = parameter_value(pm[kAmbientTemperature]);
   const std::size_t B = block_length(s), blocks = s.w.size() / B;
   heat.resize(static_cast<Eigen::Index>(blocks));
   derivatives.setZero(with_jacobian ? heat.size() : 0, parameter_count());
   for (std::size_t b = 0; b < blocks; ++b) {
     M sum = constant<M>(0.0, std::max(n_main, 1));
-    for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
-      const auto rr = model_.rates<M, RatesScope::kLosses>(
-          pm, EmaState<M>{M(0.0), M(s.w[k]), M(ta), M(ta)}, EmaInputs<double>{0.0, s.f[k]});
-      sum += rr.power.screw_loss + rr.power.friction_loss;
+    const std::size_t end = (b + 1) * B;
+    if constexpr (kIsLaneDual<M>) {
+      // Four samples at a time; lanes past the block's end are masked out.
+      for (std::size_t k = b * B; k < end; k += 4) {
+        Lanes w = Lanes::Zero(), f = Lanes::Zero(), in_block = Lanes::Zero();
+        for (std::size_t l = 0; l < 4 && k + l < end; ++l)
+          w[l] = s.w[k + l], f[l] = s.f[k + l], in_block[l] = 1.0;
+        const auto rr = model_.rates<M, RatesScope::kLosses>(
+            pm, EmaState<M>{M(0.0), M(w), M(ta), M(ta)}, EmaInputs<Lanes>{Lanes::Zero(), f});
+        sum = sum + (rr.power.screw_loss + rr.power.friction_loss) * in_block;
+      }
+    } else {
+      for (std::size_t k = b * B; k < end; ++k) {
+        const auto rr = model_.rates<M, RatesScope::kLosses>(
+            pm, EmaState<M>{M(0.0), M(s.w[k]), M(ta), M(ta)}, EmaInputs<double>{0.0, s.f[k]});
+        sum += rr.power.screw_loss + rr.power.friction_loss;
+      }
     }
     const Eigen::Index row = static_cast<Eigen::Index>(b);
-    heat[row] = value_of(sum) / static_cast<double>(B);
+    heat[row] = total_value(sum) / static_cast<double>(B);
     if constexpr (!std::is_same_v<M, double>)
       for (int d = 0; d < n_main; ++d)
         derivatives(row, mechanical_columns_[static_cast<std::size_t>(d)]) =
-            sum.derivatives()[d] / static_cast<double>(B);
+            total_derivative(sum, d) / static_cast<double>(B);
   }
 }
 
@@ -512,9 +550,16 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
   // The heat depends on the mechanical parameters only: computed with their directions alone.
   Eigen::VectorXd heats;
   Eigen::MatrixXd heat_derivatives;
-  with_directions(J ? static_cast<int>(mechanical_columns_.size()) : 0, [&](auto scalar) {
-    block_heats<decltype(scalar)>(s, q, J != nullptr, heats, heat_derivatives);
-  });
+  const int n_main = J ? static_cast<int>(mechanical_columns_.size()) : 0;
+  if (model_.effects().empty() && n_main <= 8)
+    with_lane_width(n_main, [&](auto width) {
+      block_heats<LaneDual<decltype(width)::value>>(s, q, J != nullptr, heats, heat_derivatives);
+      return true;
+    });
+  else
+    with_directions(n_main, [&](auto scalar) {
+      block_heats<decltype(scalar)>(s, q, J != nullptr, heats, heat_derivatives);
+    });
   for (std::size_t b = 0; b < blocks; ++b) {
     S heat = constant<S>(heats[static_cast<Eigen::Index>(b)], nd);
     if constexpr (!std::is_same_v<S, double>)

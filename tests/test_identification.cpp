@@ -6,6 +6,7 @@
 
 #include "datasets/scenarios.h"
 #include "estimation/ema_identification.h"
+#include "estimation/model_fit.h"
 #include "lib/io/recording_csv.h"
 #include "lib/random.h"
 #include "test_helpers.h"
@@ -65,6 +66,44 @@ TEST(Identification, ExactDerivativesMatchFiniteDifferencesWithThermalEffects) {
   std::printf("derivative check: %d x %d, max |exact - fd| %.3e of max entry %.3e\n", c.rows,
               c.columns, c.max_abs_difference, c.max_abs_entry);
   EXPECT_EQ(c.columns, 16);  // 11 base parameters, 3 of the effects, 2 initial temperatures
+  EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
+}
+
+// The base model's rows are computed four segments (and four samples of each thermal block) at a
+// time; a model with an effect goes one by one. With the effect at zero both must give the same
+// residuals and Jacobian. 1.0011 s leaves a segment over; 0.01 s blocks (30 samples) leave
+// samples over in each group of four.
+TEST(Identification, FourLaneRowsEqualTheOneByOneRows) {
+  const Recording r = simulate("sine-spring-high-nominal", 1.0011, {}, false);
+  EmaModel with_zero_effect({"coulomb_friction"});
+  with_zero_effect.parameters().set_value("coulomb_friction_Nm", 0.0);
+  IdentificationOptions o;
+  o.thermal_step_s = 0.01;
+  const std::vector<std::string> columns{
+      "screw_lead_m", "torque_constant_Nm_A",      "inertia_kg_m2",
+      "efficiency",   "viscous_friction_Nm_s_rad", "nut_heat_capacity_J_K"};
+  const ModelFit lanes = evaluate_model_fit(EmaModel(), {r}, columns, o);
+  const ModelFit one_by_one = evaluate_model_fit(with_zero_effect, {r}, columns, o);
+  ASSERT_EQ(lanes.r.size(), one_by_one.r.size());
+  ASSERT_EQ(lanes.J.cols(), one_by_one.J.cols());
+  const double r_difference = (lanes.r - one_by_one.r).cwiseAbs().maxCoeff();
+  const double J_difference = (lanes.J - one_by_one.J).cwiseAbs().maxCoeff();
+  std::printf("max |r| %.3e, difference %.3e; max |J| %.3e, difference %.3e\n",
+              lanes.r.cwiseAbs().maxCoeff(), r_difference, lanes.J.cwiseAbs().maxCoeff(),
+              J_difference);
+  EXPECT_LT(r_difference, 1e-10 * lanes.r.cwiseAbs().maxCoeff());
+  EXPECT_LT(J_difference, 1e-10 * lanes.J.cwiseAbs().maxCoeff());
+}
+
+TEST(Identification, ExactDerivativesOfTheBaseModelMatchFiniteDifferences) {
+  const Recording r = simulate("sine-spring-high-nominal", 1.0011, {}, false);
+  EmaModel m;
+  m.parameters().set_value("inertia_kg_m2", 2.4e-4);
+  m.parameters().set_value("efficiency", 0.85);
+  const DerivativeCheck c = check_identification_derivatives(m, {r}, {});
+  std::printf("derivative check: %d x %d, max |exact - fd| %.3e of max entry %.3e\n", c.rows,
+              c.columns, c.max_abs_difference, c.max_abs_entry);
+  EXPECT_EQ(c.columns, 13);  // 11 base parameters, 2 initial temperatures
   EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
 }
 
