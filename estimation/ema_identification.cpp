@@ -107,6 +107,7 @@ class EmaOutputError : public LeastSquaresProblem {
       sigma_x_.push_back(s.has_x ? (one_step ? std::sqrt(2.0) : 1.0) * noise_sigma(s.x) : 1.0);
       sigma_tw_.push_back(s.has_thermal ? noise_sigma(s.tw) : 1.0);
       sigma_tn_.push_back(s.has_thermal ? noise_sigma(s.tn) : 1.0);
+      blocks_.push_back(s.has_thermal ? thermal_blocks(s) : ThermalBlocks{});
     }
     lay_out_rows();
     // The mechanics never read the thermal-only parameters (nor the initial temperatures): their
@@ -129,6 +130,9 @@ class EmaOutputError : public LeastSquaresProblem {
   bool jacobian(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
     return evaluate(q, r, &J);
   }
+  // The mechanical rows are zero outside the mechanical columns: their product is taken over
+  // those columns alone (5 of 12 for the base model).
+  Eigen::MatrixXd normal_matrix(const Eigen::MatrixXd& J) const override;
 
   std::size_t thermal_count() const {
     return static_cast<std::size_t>(
@@ -176,6 +180,17 @@ class EmaOutputError : public LeastSquaresProblem {
   }
 
   bool evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+  // Sizes J and zeroes what the passes do not write: the mechanical rows' columns of the
+  // parameters the mechanics do not depend on (a 180 000 x 12 Jacobian is 17 MB).
+  void zero_unwritten_jacobian(Eigen::MatrixXd& J) const {
+    J.resize(residual_count_, parameter_count());
+    std::vector<bool> written(static_cast<std::size_t>(parameter_count()), false);
+    for (int c : mechanical_columns_) written[static_cast<std::size_t>(c)] = true;
+    for (std::size_t s = 0; s < data_.size(); ++s)
+      for (int c = 0; c < parameter_count(); ++c)
+        if (!written[static_cast<std::size_t>(c)])
+          J.col(c).segment(mechanical_row_[s], thermal_row_[s] - mechanical_row_[s]).setZero();
+  }
   template <class S>
   bool mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J,
                        bool projected) const;
@@ -210,10 +225,58 @@ class EmaOutputError : public LeastSquaresProblem {
   std::vector<int> free_;  // indices into the model's parameter vector
   const IdentificationOptions& options_;
   std::vector<double> sigma_w_, sigma_x_, sigma_tw_, sigma_tn_;
+  // Per thermal block of each recording: the current's rms and the mean temperature readings.
+  struct ThermalBlocks {
+    std::vector<double> i_rms, tw, tn;
+  };
+  ThermalBlocks thermal_blocks(const Series& s) const {
+    ThermalBlocks t;
+    const std::size_t B = block_length(s);
+    for (std::size_t b = 0; b < s.w.size() / B; ++b) {
+      double i2 = 0.0, tw = 0.0, tn = 0.0;
+      for (std::size_t k = b * B; k < (b + 1) * B; ++k)
+        i2 += s.i[k] * s.i[k], tw += s.tw[k], tn += s.tn[k];
+      t.i_rms.push_back(std::sqrt(i2 / static_cast<double>(B)));
+      t.tw.push_back(tw / static_cast<double>(B));
+      t.tn.push_back(tn / static_cast<double>(B));
+    }
+    return t;
+  }
+  std::vector<ThermalBlocks> blocks_;
   std::vector<int> mechanical_row_, thermal_row_;  // first row of each recording's blocks
   std::vector<int> mechanical_columns_;            // the free parameters the mechanics depend on
   int residual_count_ = 0;
 };
+
+Eigen::MatrixXd EmaOutputError::normal_matrix(const Eigen::MatrixXd& J) const {
+  const Eigen::Index n = J.cols(), nm = static_cast<Eigen::Index>(mechanical_columns_.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n), Hm = Eigen::MatrixXd::Zero(nm, nm);
+  const bool contiguous =
+      nm > 0 && mechanical_columns_.back() - mechanical_columns_.front() + 1 == nm;
+  for (std::size_t s = 0; s < data_.size(); ++s) {
+    const Eigen::Index r0 = mechanical_row_[s], rows = thermal_row_[s] - r0;
+    if (contiguous) {
+      Hm.selfadjointView<Eigen::Lower>().rankUpdate(
+          J.block(r0, mechanical_columns_.front(), rows, nm).transpose());
+    } else if (nm > 0) {
+      Eigen::MatrixXd Jm(rows, nm);
+      for (Eigen::Index c = 0; c < nm; ++c)
+        Jm.col(c) = J.col(mechanical_columns_[static_cast<std::size_t>(c)]).segment(r0, rows);
+      Hm.selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
+    }
+    const Eigen::Index t0 = thermal_row_[s];
+    const Eigen::Index t1 = s + 1 < data_.size() ? mechanical_row_[s + 1] : J.rows();
+    if (t1 > t0)
+      H.selfadjointView<Eigen::Lower>().rankUpdate(J.middleRows(t0, t1 - t0).transpose());
+  }
+  Eigen::MatrixXd full = H.selfadjointView<Eigen::Lower>();
+  const Eigen::MatrixXd mechanical = Hm.selfadjointView<Eigen::Lower>();
+  for (Eigen::Index a = 0; a < nm; ++a)
+    for (Eigen::Index b = 0; b < nm; ++b)
+      full(mechanical_columns_[static_cast<std::size_t>(a)],
+           mechanical_columns_[static_cast<std::size_t>(b)]) += mechanical(a, b);
+  return full;
+}
 
 // A scalar of the pass: double where nothing is differentiated, a Dual with nd zero directions
 // (a fixed-width Dual has all its N).
@@ -285,6 +348,14 @@ double total_derivative(const S& x, int d) {
     return x.derivatives()[d];
 }
 
+// f() with everything it calls inlined into it (GCC's flatten). The LaneDual arithmetic of a
+// Jacobian pass inlined into one loop runs twice as fast; the plain pass (no directions) runs
+// 10 % slower so (both measured, doc/performance.md), and is called as it is.
+template <class F>
+[[gnu::flatten]] bool flattened(const F& f) {
+  return f();
+}
+
 // Calls f(std::integral_constant<int, n>) for n in [N, 8].
 template <int N = 0, class F>
 bool with_lane_width(int n, F f) {
@@ -311,7 +382,7 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
   const bool projected = std::any_of(data_.begin(), data_.end(),
                                      [&](const Series& d) { return segment_length(d) > 2; });
   r.resize(residual_count_);
-  if (J) J->setZero(residual_count_, parameter_count());
+  if (J) zero_unwritten_jacobian(*J);
   const int mechanical_width =
       (J ? static_cast<int>(mechanical_columns_.size()) : 0) + (projected ? 2 : 0);
   const bool ok = with_directions(mechanical_width, [&](auto scalar) {
@@ -321,7 +392,7 @@ bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
   if (thermal_count() > 0)
     with_directions(J ? parameter_count() : 0,
                     [&](auto scalar) { thermal_pass<decltype(scalar)>(q, r, J); });
-  return r.allFinite() && (!J || J->allFinite());
+  return r.allFinite();  // a non-finite Jacobian is the caller's to check (it is 17 MB here)
 }
 
 template <class S>
@@ -344,7 +415,12 @@ bool EmaOutputError::mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& 
     std::size_t done = 0;
     if (model_.effects().empty() && !projected && segment_length(s) == 2 && n_main <= 8) {
       const bool ok = with_lane_width(n_main, [&](auto width) {
-        return mechanical_rows_in_lanes<decltype(width)::value>(s, s_index, q, r, J, done);
+        constexpr int N = decltype(width)::value;
+        const auto rows = [&] { return mechanical_rows_in_lanes<N>(s, s_index, q, r, J, done); };
+        if constexpr (N > 0)
+          return flattened(rows);
+        else
+          return rows();
       });
       if (!ok) return false;
     }
@@ -553,8 +629,15 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
   const int n_main = J ? static_cast<int>(mechanical_columns_.size()) : 0;
   if (model_.effects().empty() && n_main <= 8)
     with_lane_width(n_main, [&](auto width) {
-      block_heats<LaneDual<decltype(width)::value>>(s, q, J != nullptr, heats, heat_derivatives);
-      return true;
+      constexpr int N = decltype(width)::value;
+      const auto heat = [&] {
+        block_heats<LaneDual<N>>(s, q, J != nullptr, heats, heat_derivatives);
+        return true;
+      };
+      if constexpr (N > 0)
+        return flattened(heat);
+      else
+        return heat();
     });
   else
     with_directions(n_main, [&](auto scalar) {
@@ -564,13 +647,7 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
     S heat = constant<S>(heats[static_cast<Eigen::Index>(b)], nd);
     if constexpr (!std::is_same_v<S, double>)
       if (J) heat.derivatives().head(np) = heat_derivatives.row(static_cast<Eigen::Index>(b));
-    double i2 = 0.0, mean_tw = 0.0, mean_tn = 0.0;
-    for (std::size_t k = b * B; k < (b + 1) * B; ++k) {
-      i2 += s.i[k] * s.i[k];
-      mean_tw += s.tw[k];
-      mean_tn += s.tn[k];
-    }
-    const double i_rms = std::sqrt(i2 / static_cast<double>(B));
+    const double i_rms = blocks_[s_index].i_rms[b];
     auto g = [&](const S& a, const S& c, S& da, S& dc) {
       const auto rr =
           model_.rates<S>(pt, EmaState<S>{S(0.0), S(0.0), a, c}, EmaInputs<double>{i_rms, 0.0});
@@ -586,8 +663,8 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
     const S tn1 = tn + (step / 6.0) * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
     // The block's mean reading against the model's mean over the block (trapezoid).
     const double scale = std::sqrt(static_cast<double>(B));
-    const S ew = (0.5 * (tw + tw1) - mean_tw / B) * (scale / sigma_tw_[s_index]);
-    const S en = (0.5 * (tn + tn1) - mean_tn / B) * (scale / sigma_tn_[s_index]);
+    const S ew = (0.5 * (tw + tw1) - blocks_[s_index].tw[b]) * (scale / sigma_tw_[s_index]);
+    const S en = (0.5 * (tn + tn1) - blocks_[s_index].tn[b]) * (scale / sigma_tn_[s_index]);
     r[row] = value_of(ew);
     r[row + 1] = value_of(en);
     if constexpr (!std::is_same_v<S, double>)
@@ -622,9 +699,7 @@ EmaOutputError::predictions(const Eigen::VectorXd& r) const {
     if (!s.has_thermal) continue;
     const std::size_t B = block_length(s), blocks = s.w.size() / B;
     for (std::size_t b = 0; b < blocks; ++b) {
-      double mw = 0, mn = 0;
-      for (std::size_t k = b * B; k < (b + 1) * B; ++k) mw += s.tw[k], mn += s.tn[k];
-      mw /= B, mn /= B;
+      const double mw = blocks_[s_index].tw[b], mn = blocks_[s_index].tn[b];
       const double scale = std::sqrt(static_cast<double>(B));
       out["temp_motor"].first.push_back(mw);
       out["temp_motor"].second.push_back(mw + r[row++] * sigma_tw_[s_index] / scale);
@@ -782,8 +857,10 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
   Eigen::MatrixXd Ja, Jf;
   problem.jacobian(q0, r1, Ja);
   problem.finite_difference_jacobian(q0, r2, Jf);
-  return {(Ja - Jf).cwiseAbs().maxCoeff(), Jf.cwiseAbs().maxCoeff(), static_cast<int>(Ja.rows()),
-          static_cast<int>(Ja.cols())};
+  const Eigen::MatrixXd H = problem.normal_matrix(Ja), dense = Ja.transpose() * Ja;
+  return {(Ja - Jf).cwiseAbs().maxCoeff(),   Jf.cwiseAbs().maxCoeff(),
+          static_cast<int>(Ja.rows()),       static_cast<int>(Ja.cols()),
+          (H - dense).cwiseAbs().maxCoeff(), dense.cwiseAbs().maxCoeff()};
 }
 
 namespace {
@@ -950,7 +1027,7 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
   fit.nuisance_columns = static_cast<std::size_t>(temps.size());
   const bool ok =
       parameters.empty() ? problem.residuals(q0, fit.r) : problem.jacobian(q0, fit.r, fit.J);
-  if (!ok)
+  if (!ok || !fit.J.allFinite())
     throw InputError("the model cannot be evaluated on this recording (non-finite prediction)");
   fit.cost = 0.5 * fit.r.squaredNorm();
   fit.rows = problem.row_info();

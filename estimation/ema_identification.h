@@ -82,6 +82,9 @@ double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat
 struct DerivativeCheck {
   double max_abs_difference = 0, max_abs_entry = 0;
   int rows = 0, columns = 0;
+  /// The Gauss-Newton matrix J'J as the problem forms it (skipping known zero blocks) against the
+  /// dense product: max |difference| and max |entry|.
+  double max_normal_matrix_difference = 0, max_normal_matrix_entry = 0;
 };
 DerivativeCheck check_identification_derivatives(const EmaModel& start,
                                                  const std::vector<Recording>& recordings,

@@ -31,12 +31,29 @@ bool LeastSquaresProblem::finite_difference_jacobian(const Eigen::VectorXd& p, E
   return true;
 }
 
+Eigen::MatrixXd LeastSquaresProblem::normal_matrix(const Eigen::MatrixXd& J) const {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(J.cols(), J.cols());
+  H.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+  return H.selfadjointView<Eigen::Lower>();
+}
+
 bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
                                    Eigen::MatrixXd& J) const {
   return finite_difference_jacobian(p, r, J);
 }
 
 namespace {
+
+// S J' J S with S = diag(scale): the Gauss-Newton Hessian in the scaled variables, without a
+// scaled copy of J.
+Eigen::MatrixXd scaled_normal_matrix(const LeastSquaresProblem& problem, const Eigen::MatrixXd& J,
+                                     const Eigen::VectorXd& scale) {
+  return scale.asDiagonal() * problem.normal_matrix(J) * scale.asDiagonal();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 constexpr double kInfinity = 1e20;  // Ipopt's "no bound" is anything beyond 1e19
 
@@ -89,7 +106,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   }
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* g) override {
     if (!evaluate(n, x, new_x, true)) return false;
-    const Eigen::VectorXd grad = (J_.transpose() * r_).cwiseProduct(scale_);
+    const Eigen::VectorXd grad = gradient_.cwiseProduct(scale_);
     for (Ipopt::Index j = 0; j < n; ++j) g[j] = grad[j];
     return true;
   }
@@ -111,11 +128,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
     }
     if (!evaluate(n, x, new_x, true)) return false;
     // Gauss-Newton: J' J in the scaled variables.
-    Eigen::MatrixXd H(n, n);
-    H.setZero();
-    H.selfadjointView<Eigen::Lower>().rankUpdate(J_.transpose());
-    H = scale_.asDiagonal() * H.selfadjointView<Eigen::Lower>().toDenseMatrix() *
-        scale_.asDiagonal();
+    const Eigen::MatrixXd H = scaled_normal_matrix(problem_, J_, scale_);
     Ipopt::Index k = 0;
     for (Ipopt::Index i = 0; i < n; ++i)
       for (Ipopt::Index j = 0; j <= i; ++j) values[k++] = obj_factor * H(i, j);
@@ -135,6 +148,14 @@ class LeastSquaresNlp : public Ipopt::TNLP {
 
   const Eigen::VectorXd& best() const { return best_; }
   double best_cost() const { return best_cost_; }
+  /// Hands over the last residuals and Jacobian when they were evaluated at p, else false.
+  bool take_jacobian_at(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) {
+    if (!have_j_ || p_.size() != p.size() || p_ != p) return false;
+    r.swap(r_);
+    J.swap(J_);
+    have_r_ = have_j_ = false;
+    return true;
+  }
 
  private:
   bool evaluate(Ipopt::Index n, const Ipopt::Number* x, bool new_x, bool need_jacobian) {
@@ -144,16 +165,25 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       for (Ipopt::Index j = 0; j < n; ++j) p_[j] = x[j] * scale_[j];
     }
     if (need_jacobian && !have_j_) {
+      const auto t0 = std::chrono::steady_clock::now();
       const bool ok = options_.derivatives == Derivatives::kExact
                           ? problem_.jacobian(p_, r_, J_)
                           : problem_.finite_difference_jacobian(p_, r_, J_);
+      summary_.jacobian_seconds += seconds_since(t0);
       ++summary_.jacobian_evaluations;
-      if (!ok || !r_.allFinite() || !J_.allFinite()) return false;
+      // A non-finite entry of J makes its column's gradient entry non-finite (r is finite):
+      // checking J' r saves a pass over J, which is memory-bound at this size.
+      if (!ok || !r_.allFinite()) return false;
+      gradient_.noalias() = J_.transpose() * r_;
+      if (!gradient_.allFinite()) return false;
       have_j_ = have_r_ = true;
       record();
     } else if (!have_r_) {
       ++summary_.cost_evaluations;
-      if (!problem_.residuals(p_, r_) || !r_.allFinite()) return false;
+      const auto t0 = std::chrono::steady_clock::now();
+      const bool ok = problem_.residuals(p_, r_);
+      summary_.residual_seconds += seconds_since(t0);
+      if (!ok || !r_.allFinite()) return false;
       have_r_ = true;
       record();
     }
@@ -170,7 +200,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   const LeastSquaresOptions& options_;
   LeastSquaresSummary& summary_;
   int n_;
-  Eigen::VectorXd p_, r_, best_;
+  Eigen::VectorXd p_, r_, best_, gradient_;  // gradient_ = J' r at p_ (with J_)
   Eigen::MatrixXd J_;
   double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
   bool have_r_ = false, have_j_ = false;
@@ -330,14 +360,15 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   s.parameters = nlp->best();
   s.final_cost = nlp->best_cost();
 
-  // Uncertainty at the best point.
+  // Uncertainty at the best point (usually the last iterate, whose Jacobian Ipopt already has).
   Eigen::MatrixXd J;
-  if (problem.jacobian(s.parameters, r, J) && J.allFinite()) {
+  if ((nlp->take_jacobian_at(s.parameters, r, J) || problem.jacobian(s.parameters, r, J)) &&
+      J.allFinite()) {
     const int m = static_cast<int>(r.size());
     s.degrees_of_freedom = m - n;
     s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
-    const Eigen::MatrixXd Js = J * scale.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Js.transpose() * Js);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(
+        scaled_normal_matrix(problem, J, scale));
     s.jtj_eigenvalues = eig.eigenvalues();
     s.jtj_eigenvectors = eig.eigenvectors();
     // Pseudo-inverse: directions below 1e-12 of the largest eigenvalue carry no information.

@@ -26,6 +26,9 @@ class LeastSquaresProblem {
   virtual bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const = 0;
   /// r(p) and J = dr/dp (m x n). The default is central finite differences of residuals().
   virtual bool jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) const;
+  /// J' J (n x n), the Gauss-Newton Hessian. The default is the dense product; a problem whose
+  /// Jacobian has known zero blocks may skip them.
+  virtual Eigen::MatrixXd normal_matrix(const Eigen::MatrixXd& J) const;
   /// Finite differences whatever jacobian() does (for comparisons and checks).
   bool finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
                                   Eigen::MatrixXd& J) const;
@@ -59,8 +62,10 @@ struct LeastSquaresSummary {
   int iterations = 0;
   int cost_evaluations = 0, jacobian_evaluations = 0, global_evaluations = 0;
   double initial_cost = 0, global_cost = 0, final_cost = 0;  ///< f = 1/2 |r|^2
-  double seconds = 0;
-  Eigen::VectorXd parameters;  ///< the best point found (also when not converged)
+  double seconds = 0;                                        ///< wall time of the solve
+  double residual_seconds = 0;  ///< of it, in the problem's residuals()
+  double jacobian_seconds = 0;  ///< of it, in the problem's jacobian() (or finite differences)
+  Eigen::VectorXd parameters;   ///< the best point found (also when not converged)
   Eigen::VectorXd standard_errors;
   Eigen::MatrixXd correlation;
   Eigen::VectorXd jtj_eigenvalues;   ///< of the scaled J'J, ascending (identifiability)

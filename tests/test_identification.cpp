@@ -50,6 +50,7 @@ TEST(Identification, ExactDerivativesMatchFiniteDifferences) {
               c.columns, c.max_abs_difference, c.max_abs_entry);
   EXPECT_EQ(c.columns, 13);  // 10 free base parameters, coulomb friction, 2 initial temperatures
   EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
+  EXPECT_LT(c.max_normal_matrix_difference, 1e-12 * c.max_normal_matrix_entry);
 }
 
 // The mechanical rows are differentiated in the mechanical parameters alone (the thermal-only
@@ -67,6 +68,7 @@ TEST(Identification, ExactDerivativesMatchFiniteDifferencesWithThermalEffects) {
               c.columns, c.max_abs_difference, c.max_abs_entry);
   EXPECT_EQ(c.columns, 16);  // 11 base parameters, 3 of the effects, 2 initial temperatures
   EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
+  EXPECT_LT(c.max_normal_matrix_difference, 1e-12 * c.max_normal_matrix_entry);
 }
 
 // The base model's rows are computed four segments (and four samples of each thermal block) at a
@@ -105,6 +107,7 @@ TEST(Identification, ExactDerivativesOfTheBaseModelMatchFiniteDifferences) {
               c.columns, c.max_abs_difference, c.max_abs_entry);
   EXPECT_EQ(c.columns, 13);  // 11 base parameters, 2 initial temperatures
   EXPECT_LT(c.max_abs_difference, 1e-5 * c.max_abs_entry);
+  EXPECT_LT(c.max_normal_matrix_difference, 1e-12 * c.max_normal_matrix_entry);
 }
 
 TEST(Identification, RecoversTheMechanicsFrom20RandomStartsWithTheGlobalStart) {

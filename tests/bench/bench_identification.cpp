@@ -41,12 +41,14 @@ constexpr int kRepeats = 5;
 void row(const char* what, const EmaModel& start, const std::vector<Recording>& data,
          const IdentificationOptions& o) {
   IdentificationResult r = identify_parameters(start, data, o);
-  for (int k = 1; k < kRepeats; ++k)
-    r.summary.seconds =
-        std::min(r.summary.seconds, identify_parameters(start, data, o).summary.seconds);
-  fmt::print("| {} | {} | {} | {} / {} | {:.6g} | {:.3f} |\n", what,
+  for (int k = 1; k < kRepeats; ++k) {
+    const IdentificationResult again = identify_parameters(start, data, o);
+    if (again.summary.seconds < r.summary.seconds) r = again;
+  }
+  fmt::print("| {} | {} | {} | {} / {} | {:.6g} | {:.3f} | {:.3f} / {:.3f} |\n", what,
              r.summary.converged ? "yes" : "no", r.summary.iterations, r.summary.cost_evaluations,
-             r.summary.jacobian_evaluations, r.summary.final_cost, r.summary.seconds);
+             r.summary.jacobian_evaluations, r.summary.final_cost, r.summary.seconds,
+             r.summary.residual_seconds, r.summary.jacobian_seconds);
 }
 
 }  // namespace
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
   const bool long_run = argc <= 2 || std::string(argv[2]) != "--skip-60s";
   fmt::print(
       "| run | converged | iterations | residual / Jacobian evaluations | final cost | seconds "
-      "|\n|---|---|---|---|---|---|\n");
+      "| of which in residuals / Jacobians |\n|---|---|---|---|---|---|---|\n");
   if (long_run) {
     const Recording r = simulate(60.0, false);
     IdentificationOptions o;
