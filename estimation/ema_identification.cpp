@@ -304,12 +304,16 @@ std::vector<S> pass_parameters(const EmaModel& m, const Eigen::VectorXd& q,
     values[static_cast<std::size_t>(free[j])] = q[static_cast<Eigen::Index>(j)];
   std::vector<S> p;
   for (double v : values) p.push_back(constant<S>(v, nd));
+  if constexpr (kIsLaneDual<S>)
+    EMADIAG_CHECK(columns.size() <= static_cast<std::size_t>(S::kDirections),
+                  "one lane direction per seeded parameter");
   for (std::size_t d = 0; d < columns.size(); ++d) {
     S& x = p[static_cast<std::size_t>(free[static_cast<std::size_t>(columns[d])])];
-    if constexpr (kIsLaneDual<S>)
-      x.d[d] = Lanes::Ones();
-    else if constexpr (!std::is_same_v<S, double>)
+    if constexpr (kIsLaneDual<S>) {
+      if constexpr (S::kDirections > 0) x.d[d] = Lanes::Ones();
+    } else if constexpr (!std::is_same_v<S, double>) {
       x.derivatives()[static_cast<Eigen::Index>(d)] = 1.0;
+    }
   }
   return p;
 }
