@@ -21,9 +21,10 @@
 // block means of the losses at the measured load and speed) from initial temperatures estimated per
 // recording.
 //
-// Exact derivatives: forward-mode automatic differentiation (Dual numbers) through the same RK4
-// and the same model code as the simulator. Solver: solve_least_squares (Ipopt; NLopt global
-// start). Parameters that the data cannot tell apart are flagged with the reason in words.
+// Exact derivatives: forward-mode automatic differentiation (Dual numbers; four segments at once
+// in LaneDual for the base model) through the same RK4 and the same model code as the simulator.
+// Solver: solve_least_squares (Ipopt; NLopt global start). Parameters that the data cannot tell
+// apart are flagged with the reason in words.
 #include <map>
 #include <string>
 #include <vector>
