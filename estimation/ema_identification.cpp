@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "lib/error.h"
+#include "lib/numerics/runge_kutta.h"
 
 namespace emadiag {
 namespace {
@@ -88,6 +89,21 @@ StepInputs<Lanes> step_inputs(const Series& s, const std::array<std::size_t, 4>&
   return u;
 }
 
+// Two states stepped together by rk4_step (lib/numerics/runge_kutta.h): the winding and nut
+// temperatures.
+template <class S>
+struct StatePair {
+  S first, second;
+};
+template <class S>
+StatePair<S> operator+(const StatePair<S>& x, const StatePair<S>& y) {
+  return {x.first + y.first, x.second + y.second};
+}
+template <class S>
+StatePair<S> operator*(double c, const StatePair<S>& x) {
+  return {c * x.first, c * x.second};
+}
+
 // Residual rows, built by one pass templated on the scalar: double when nothing is differentiated,
 // Dual for Jacobians and for the projected segments' nuisance directions.
 class EmaOutputError : public LeastSquaresProblem {
@@ -162,6 +178,10 @@ class EmaOutputError : public LeastSquaresProblem {
   // 2.4 % — a sign that the current's representation between samples limits the inertia; see
   // doc/identification.md, known limits.)
   std::size_t segment_stride(const Series& s) const { return segment_length(s); }
+  std::size_t segment_count(const Series& s) const {
+    const std::size_t L = segment_length(s);
+    return s.w.size() >= L ? (s.w.size() - L) / segment_stride(s) + 1 : 0;
+  }
   std::size_t block_length(const Series& s) const {
     return thermal_block_length(s, options_.thermal_step_s);
   }
@@ -169,10 +189,8 @@ class EmaOutputError : public LeastSquaresProblem {
   void lay_out_rows() {
     int rows = 0;
     for (const Series& s : data_) {
-      const std::size_t L = segment_length(s);
-      const std::size_t segments = s.w.size() >= L ? (s.w.size() - L) / segment_stride(s) + 1 : 0;
       mechanical_row_.push_back(rows);
-      rows += static_cast<int>(segments * (L - 1) * (s.has_x ? 2 : 1));
+      rows += static_cast<int>(segment_count(s) * (segment_length(s) - 1) * (s.has_x ? 2 : 1));
       thermal_row_.push_back(rows);
       if (s.has_thermal) rows += static_cast<int>(2 * (s.w.size() / block_length(s)));
     }
@@ -198,13 +216,15 @@ class EmaOutputError : public LeastSquaresProblem {
   void thermal_pass(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
   // One RK4 step of the shaft (theta, omega) under inputs u.
   template <class S, class In>
-  void rk4_step(const std::vector<S>& pm, double ta, const StepInputs<In>& u, double h, S& theta,
-                S& omega) const;
+  void shaft_step(const std::vector<S>& pm, double ta, const StepInputs<In>& u, double h, S& theta,
+                  S& omega) const;
   // The mechanical rows of recording s_index from its segment first_segment on.
   template <class S>
   bool mechanical_rows(const Series& s, std::size_t s_index, const std::vector<S>& pm, double ta,
                        int n_main, int nd_mech, bool projected, std::size_t first_segment,
                        Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+  // Four-lane evaluation serves the base model (effects branch on values) with up to 8 directions.
+  bool in_lanes(int directions) const { return model_.effects().empty() && directions <= 8; }
   // One-step rows four segments at a time, N directions (the mechanical columns, or none): the
   // base model only. Sets done to the segments computed (a multiple of 4).
   template <int N>
@@ -352,23 +372,27 @@ double total_derivative(const S& x, int d) {
     return x.derivatives()[d];
 }
 
-// f() with everything it calls inlined into it (GCC's flatten). The LaneDual arithmetic of a
-// Jacobian pass inlined into one loop runs twice as fast; the plain pass (no directions) runs
-// 10 % slower so (both measured, doc/performance.md), and is called as it is.
+// f() with everything it calls inlined into it (GCC's flatten).
 template <class F>
 [[gnu::flatten]] bool flattened(const F& f) {
   return f();
 }
 
-// Calls f(std::integral_constant<int, n>) for n in [N, 8].
+// Calls f(std::integral_constant<int, n>) for n in [N, 8]. With directions (n > 0) the call is
+// flattened: the LaneDual arithmetic of a Jacobian pass inlined into one loop runs twice as fast;
+// the plain pass (n = 0) runs 10 % slower so (both measured, doc/performance.md), and is not.
 template <int N = 0, class F>
 bool with_lane_width(int n, F f) {
   if constexpr (N > 8) {
     EMADIAG_CHECK(false, "at most 8 lane directions");
     return false;
   } else {
-    if (n == N) return f(std::integral_constant<int, N>());
-    return with_lane_width<N + 1>(n, f);
+    if (n != N) return with_lane_width<N + 1>(n, f);
+    const auto call = [&] { return f(std::integral_constant<int, N>()); };
+    if constexpr (N > 0)
+      return flattened(call);
+    else
+      return call();
   }
 }
 
@@ -417,14 +441,9 @@ bool EmaOutputError::mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& 
     // One-step rows of the base model go four at a time; what is left (fewer than four segments,
     // effects in the model, projected segments) goes one by one.
     std::size_t done = 0;
-    if (model_.effects().empty() && !projected && segment_length(s) == 2 && n_main <= 8) {
+    if (in_lanes(n_main) && !projected && segment_length(s) == 2) {
       const bool ok = with_lane_width(n_main, [&](auto width) {
-        constexpr int N = decltype(width)::value;
-        const auto rows = [&] { return mechanical_rows_in_lanes<N>(s, s_index, q, r, J, done); };
-        if constexpr (N > 0)
-          return flattened(rows);
-        else
-          return rows();
+        return mechanical_rows_in_lanes<decltype(width)::value>(s, s_index, q, r, J, done);
       });
       if (!ok) return false;
     }
@@ -434,9 +453,11 @@ bool EmaOutputError::mechanical_pass(const Eigen::VectorXd& q, Eigen::VectorXd& 
 }
 
 template <class S, class In>
-void EmaOutputError::rk4_step(const std::vector<S>& pm, double ta, const StepInputs<In>& u,
-                              double h, S& theta, S& omega) const {
-  // The stage states are built in place (copies of Duals cost as much as their arithmetic).
+void EmaOutputError::shaft_step(const std::vector<S>& pm, double ta, const StepInputs<In>& u,
+                                double h, S& theta, S& omega) const {
+  // RK4 as rk4_step (lib/numerics/runge_kutta.h) computes it, written out: the stage states built
+  // in place, because on this hot path copies of Duals cost as much as their arithmetic (through
+  // rk4_step's temporaries the 60 s base-model fit took 40 % longer).
   auto f = [&](const EmaState<S>& x, const In& i, const In& force, S& d_theta, S& d_omega) {
     const auto rr = model_.rates<S, RatesScope::kMechanics>(pm, x, EmaInputs<In>{i, force});
     d_theta = rr.derivative.theta;
@@ -461,7 +482,7 @@ bool EmaOutputError::mechanical_rows_in_lanes(const Series& s, std::size_t s_ind
   const double ta = parameter_value(pm[kAmbientTemperature]);
   const S rpr = pm[kScrewLead] / (2.0 * M_PI);
   const int rows_per_step = s.has_x ? 2 : 1;
-  const std::size_t segments = s.w.size() >= 2 ? (s.w.size() - 2) / 2 + 1 : 0;
+  const std::size_t segments = segment_count(s);  // one-step: two samples each, tiling
   // Lane l's residual e goes to row `row + l rows_per_step`, its derivatives to the Jacobian.
   const auto put = [&](const S& e, Eigen::Index row) {
     for (int l = 0; l < 4; ++l) {
@@ -481,7 +502,7 @@ bool EmaOutputError::mechanical_rows_in_lanes(const Series& s, std::size_t s_ind
       if (s.has_x) x0[l] = s.x[k[l]], x1[l] = s.x[k[l] + 1];
     }
     S theta = x0 / rpr, omega = S(w0);
-    rk4_step(pm, ta, step_inputs(s, k), s.h, theta, omega);
+    shaft_step(pm, ta, step_inputs(s, k), s.h, theta, omega);
     const Eigen::Index row =
         mechanical_row_[s_index] + static_cast<Eigen::Index>(done) * rows_per_step;
     const S ew = (omega - w1) / sigma_w_[s_index];
@@ -539,7 +560,7 @@ bool EmaOutputError::mechanical_rows(const Series& s, std::size_t s_index, const
         omega.derivatives()[n_main + 1] = 1.0;
       }
     for (std::size_t j = 1; j < L; ++j) {
-      rk4_step(pm, ta, step_inputs(s, k0 + j - 1), s.h, theta, omega);
+      shaft_step(pm, ta, step_inputs(s, k0 + j - 1), s.h, theta, omega);
       const Eigen::Index rw = static_cast<Eigen::Index>((j - 1) * rows_per_step);
       const S ew = (omega - s.w[k0 + j]) / sigma_w_[s_index];
       seg_r[rw] = value_of(ew);
@@ -631,17 +652,10 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
   Eigen::VectorXd heats;
   Eigen::MatrixXd heat_derivatives;
   const int n_main = J ? static_cast<int>(mechanical_columns_.size()) : 0;
-  if (model_.effects().empty() && n_main <= 8)
+  if (in_lanes(n_main))
     with_lane_width(n_main, [&](auto width) {
-      constexpr int N = decltype(width)::value;
-      const auto heat = [&] {
-        block_heats<LaneDual<N>>(s, q, J != nullptr, heats, heat_derivatives);
-        return true;
-      };
-      if constexpr (N > 0)
-        return flattened(heat);
-      else
-        return heat();
+      block_heats<LaneDual<decltype(width)::value>>(s, q, J != nullptr, heats, heat_derivatives);
+      return true;
     });
   else
     with_directions(n_main, [&](auto scalar) {
@@ -652,19 +666,14 @@ void EmaOutputError::thermal_rows(const Series& s, std::size_t s_index, const Ei
     if constexpr (!std::is_same_v<S, double>)
       if (J) heat.derivatives().head(np) = heat_derivatives.row(static_cast<Eigen::Index>(b));
     const double i_rms = blocks_[s_index].i_rms[b];
-    auto g = [&](const S& a, const S& c, S& da, S& dc) {
-      const auto rr =
-          model_.rates<S>(pt, EmaState<S>{S(0.0), S(0.0), a, c}, EmaInputs<double>{i_rms, 0.0});
-      da = rr.derivative.winding_temperature;
-      dc = rr.derivative.nut_temperature + heat / pt[kNutHeatCapacity];
+    const auto f = [&](double, const StatePair<S>& x) {
+      const auto rr = model_.rates<S>(pt, EmaState<S>{S(0.0), S(0.0), x.first, x.second},
+                                      EmaInputs<double>{i_rms, 0.0});
+      return StatePair<S>{rr.derivative.winding_temperature,
+                          rr.derivative.nut_temperature + heat / pt[kNutHeatCapacity]};
     };
-    S a1, c1, a2, c2, a3, c3, a4, c4;
-    g(tw, tn, a1, c1);
-    g(tw + 0.5 * step * a1, tn + 0.5 * step * c1, a2, c2);
-    g(tw + 0.5 * step * a2, tn + 0.5 * step * c2, a3, c3);
-    g(tw + step * a3, tn + step * c3, a4, c4);
-    const S tw1 = tw + (step / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-    const S tn1 = tn + (step / 6.0) * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
+    const StatePair<S> x1 = rk4_step(f, 0.0, StatePair<S>{tw, tn}, step);
+    const S &tw1 = x1.first, &tn1 = x1.second;
     // The block's mean reading against the model's mean over the block (trapezoid).
     const double scale = std::sqrt(static_cast<double>(B));
     const S ew = (0.5 * (tw + tw1) - blocks_[s_index].tw[b]) * (scale / sigma_tw_[s_index]);
