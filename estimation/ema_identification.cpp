@@ -11,6 +11,7 @@
 
 #include "lib/error.h"
 #include "lib/numerics/runge_kutta.h"
+#include "lib/numerics/tall_gram.h"
 
 namespace emadiag {
 namespace {
@@ -79,14 +80,38 @@ StepInputs<double> step_inputs(const Series& s, std::size_t k) {
   return {s.i[k], mid(s.i), s.i[k + 1], s.f[k], mid(s.f), s.f[k + 1]};
 }
 
-// Four steps' inputs side by side, step l from sample k[l].
-StepInputs<Lanes> step_inputs(const Series& s, const std::array<std::size_t, 4>& k) {
-  StepInputs<Lanes> u;
-  for (int l = 0; l < 4; ++l) {
-    const StepInputs<double> a = step_inputs(s, k[static_cast<std::size_t>(l)]);
-    u.i0[l] = a.i0, u.im[l] = a.im, u.i1[l] = a.i1, u.f0[l] = a.f0, u.fm[l] = a.fm, u.f1[l] = a.f1;
+// y[k], y[k + 2], y[k + 4], y[k + 6]: a sample of four consecutive one-step segments side by
+// side, loaded as one vector. (Lanes written one by one and read back whole stall the CPU's store
+// forwarding: the plain pass took 10 % longer so.)
+Lanes every_other(const std::vector<double>& y, std::size_t k) {
+  return Eigen::Map<const Lanes, Eigen::Unaligned, Eigen::InnerStride<2>>(y.data() + k);
+}
+
+// The inputs of four one-step segments side by side, from samples k, k + 2, k + 4, k + 6: as
+// step_inputs(s, k) lane by lane, where the interpolation reaches past the record's ends.
+StepInputs<Lanes> step_inputs_every_other(const Series& s, std::size_t k) {
+  if (k == 0 || k + 8 >= s.i.size()) {
+    StepInputs<Lanes> u;
+    for (int l = 0; l < 4; ++l) {
+      const StepInputs<double> a = step_inputs(s, k + 2 * static_cast<std::size_t>(l));
+      u.i0[l] = a.i0, u.im[l] = a.im, u.i1[l] = a.i1, u.f0[l] = a.f0, u.fm[l] = a.fm,
+      u.f1[l] = a.f1;
+    }
+    return u;
   }
-  return u;
+  const auto mid = [&](const std::vector<double>& y) -> Lanes {
+    return (-every_other(y, k - 1) + 9.0 * every_other(y, k) + 9.0 * every_other(y, k + 1) -
+            every_other(y, k + 2)) /
+           16.0;
+  };
+  return {every_other(s.i, k), mid(s.i), every_other(s.i, k + 1),
+          every_other(s.f, k), mid(s.f), every_other(s.f, k + 1)};
+}
+
+std::vector<int> all_columns(int n) {
+  std::vector<int> c(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) c[static_cast<std::size_t>(j)] = j;
+  return c;
 }
 
 // Two states stepped together by rk4_step (lib/numerics/runge_kutta.h): the winding and nut
@@ -269,33 +294,15 @@ class EmaOutputError : public LeastSquaresProblem {
 };
 
 Eigen::MatrixXd EmaOutputError::normal_matrix(const Eigen::MatrixXd& J) const {
-  const Eigen::Index n = J.cols(), nm = static_cast<Eigen::Index>(mechanical_columns_.size());
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n), Hm = Eigen::MatrixXd::Zero(nm, nm);
-  const bool contiguous =
-      nm > 0 && mechanical_columns_.back() - mechanical_columns_.front() + 1 == nm;
+  const std::vector<int> all = all_columns(static_cast<int>(J.cols()));
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(J.cols(), J.cols());
   for (std::size_t s = 0; s < data_.size(); ++s) {
-    const Eigen::Index r0 = mechanical_row_[s], rows = thermal_row_[s] - r0;
-    if (contiguous) {
-      Hm.selfadjointView<Eigen::Lower>().rankUpdate(
-          J.block(r0, mechanical_columns_.front(), rows, nm).transpose());
-    } else if (nm > 0) {
-      Eigen::MatrixXd Jm(rows, nm);
-      for (Eigen::Index c = 0; c < nm; ++c)
-        Jm.col(c) = J.col(mechanical_columns_[static_cast<std::size_t>(c)]).segment(r0, rows);
-      Hm.selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
-    }
-    const Eigen::Index t0 = thermal_row_[s];
+    const Eigen::Index r0 = mechanical_row_[s], t0 = thermal_row_[s];
     const Eigen::Index t1 = s + 1 < data_.size() ? mechanical_row_[s + 1] : J.rows();
-    if (t1 > t0)
-      H.selfadjointView<Eigen::Lower>().rankUpdate(J.middleRows(t0, t1 - t0).transpose());
+    add_tall_gram(J.middleRows(r0, t0 - r0), mechanical_columns_, H);
+    add_tall_gram(J.middleRows(t0, t1 - t0), all, H);
   }
-  Eigen::MatrixXd full = H.selfadjointView<Eigen::Lower>();
-  const Eigen::MatrixXd mechanical = Hm.selfadjointView<Eigen::Lower>();
-  for (Eigen::Index a = 0; a < nm; ++a)
-    for (Eigen::Index b = 0; b < nm; ++b)
-      full(mechanical_columns_[static_cast<std::size_t>(a)],
-           mechanical_columns_[static_cast<std::size_t>(b)]) += mechanical(a, b);
-  return full;
+  return H;
 }
 
 // A scalar of the pass: double where nothing is differentiated, a Dual with nd zero directions
@@ -396,12 +403,6 @@ bool with_lane_width(int n, F f) {
   }
 }
 
-std::vector<int> all_columns(int n) {
-  std::vector<int> c(static_cast<std::size_t>(n));
-  for (int j = 0; j < n; ++j) c[static_cast<std::size_t>(j)] = j;
-  return c;
-}
-
 bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
                               Eigen::MatrixXd* J) const {
   // The two per-segment nuisance directions exist only where segments are projected (longer than
@@ -494,15 +495,12 @@ bool EmaOutputError::mechanical_rows_in_lanes(const Series& s, std::size_t s_ind
     }
   };
   for (done = 0; done + 4 <= segments; done += 4) {
-    std::array<std::size_t, 4> k;
-    Lanes w0, w1, x0 = Lanes::Zero(), x1 = Lanes::Zero();
-    for (int l = 0; l < 4; ++l) {
-      k[static_cast<std::size_t>(l)] = 2 * (done + static_cast<std::size_t>(l));
-      w0[l] = s.w[k[l]], w1[l] = s.w[k[l] + 1];
-      if (s.has_x) x0[l] = s.x[k[l]], x1[l] = s.x[k[l] + 1];
-    }
-    S theta = x0 / rpr, omega = S(w0);
-    shaft_step(pm, ta, step_inputs(s, k), s.h, theta, omega);
+    const std::size_t k = 2 * done;  // segment done + l runs from sample k + 2 l
+    const Lanes w1 = every_other(s.w, k + 1);
+    const Lanes x0 = s.has_x ? every_other(s.x, k) : Lanes::Zero();
+    const Lanes x1 = s.has_x ? every_other(s.x, k + 1) : Lanes::Zero();
+    S theta = x0 / rpr, omega = S(every_other(s.w, k));
+    shaft_step(pm, ta, step_inputs_every_other(s, k), s.h, theta, omega);
     const Eigen::Index row =
         mechanical_row_[s_index] + static_cast<Eigen::Index>(done) * rows_per_step;
     const S ew = (omega - w1) / sigma_w_[s_index];

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "lib/error.h"
+#include "lib/numerics/tall_gram.h"
 
 namespace emadiag {
 
@@ -32,9 +33,7 @@ bool LeastSquaresProblem::finite_difference_jacobian(const Eigen::VectorXd& p, E
 }
 
 Eigen::MatrixXd LeastSquaresProblem::normal_matrix(const Eigen::MatrixXd& J) const {
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(J.cols(), J.cols());
-  H.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
-  return H.selfadjointView<Eigen::Lower>();
+  return tall_gram(J);
 }
 
 bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
@@ -146,6 +145,13 @@ class LeastSquaresNlp : public Ipopt::TNLP {
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {}
 
+  /// Evaluates the start (the NLP's cache keeps it for Ipopt); false when it is not finite.
+  bool evaluate_start(double& cost) {
+    const Eigen::VectorXd z = start_.cwiseQuotient(scale_);
+    if (!evaluate(n_, z.data(), true, false)) return false;
+    cost = cost_;
+    return true;
+  }
   const Eigen::VectorXd& best() const { return best_; }
   double best_cost() const { return best_cost_; }
   /// Hands over the last residuals and Jacobian when they were evaluated at p, else false.
@@ -158,13 +164,30 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   }
 
  private:
+  // Ipopt's new_x says "another vector", not "another point": at the start it asks twice for
+  // the gradient at the same x with new_x set. The cache is kept when the point is the same.
   bool evaluate(Ipopt::Index n, const Ipopt::Number* x, bool new_x, bool need_jacobian) {
     if (new_x || !have_r_) {
-      have_r_ = have_j_ = false;
-      p_.resize(n);
-      for (Ipopt::Index j = 0; j < n; ++j) p_[j] = x[j] * scale_[j];
+      Eigen::VectorXd p(n);
+      for (Ipopt::Index j = 0; j < n; ++j) p[j] = x[j] * scale_[j];
+      if (!have_r_ || p != p_) {
+        // The previous point was a trial point if it came first by cost; it was accepted if Ipopt
+        // then asked for its gradient.
+        if (trial_point_) speculate_ = jacobian_asked_;
+        trial_point_ = !need_jacobian;
+        jacobian_asked_ = false;
+        have_r_ = have_j_ = false;
+        p_.swap(p);
+      }
     }
-    if (need_jacobian && !have_j_) {
+    jacobian_asked_ = jacobian_asked_ || need_jacobian;
+    // A Gauss-Newton step is usually accepted whole, and then Ipopt asks for the Jacobian at the
+    // trial point right after its cost: while trial points keep being accepted, the cost comes
+    // from an exact Jacobian pass (which yields r too), saving the residual-only pass.
+    const bool speculative = !need_jacobian && !have_r_ && speculate_ &&
+                             options_.derivatives == Derivatives::kExact &&
+                             options_.hessian == HessianApproximation::kGaussNewton;
+    if ((need_jacobian || speculative) && !have_j_) {
       const auto t0 = std::chrono::steady_clock::now();
       const bool ok = options_.derivatives == Derivatives::kExact
                           ? problem_.jacobian(p_, r_, J_)
@@ -173,26 +196,27 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       ++summary_.jacobian_evaluations;
       // A non-finite entry of J makes its column's gradient entry non-finite (r is finite):
       // checking J' r saves a pass over J, which is memory-bound at this size.
-      if (!ok || !r_.allFinite()) return false;
+      if (!ok || !take_cost()) return false;
       gradient_.noalias() = J_.transpose() * r_;
-      if (!gradient_.allFinite()) return false;
-      have_j_ = have_r_ = true;
-      record();
+      have_j_ = gradient_.allFinite();
+      if (!have_j_ && need_jacobian) return false;
     } else if (!have_r_) {
       ++summary_.cost_evaluations;
       const auto t0 = std::chrono::steady_clock::now();
       const bool ok = problem_.residuals(p_, r_);
       summary_.residual_seconds += seconds_since(t0);
-      if (!ok || !r_.allFinite()) return false;
-      have_r_ = true;
-      record();
+      if (!ok || !take_cost()) return false;
     }
-    cost_ = 0.5 * r_.squaredNorm();
     return true;
   }
-  void record() {
-    const double c = 0.5 * r_.squaredNorm();
-    if (c < best_cost_) best_cost_ = c, best_ = p_;
+  // The cost of the new residuals (a non-finite r gives a non-finite cost: no separate check),
+  // and the best point so far.
+  bool take_cost() {
+    cost_ = 0.5 * r_.squaredNorm();
+    if (!std::isfinite(cost_)) return false;
+    have_r_ = true;
+    if (cost_ < best_cost_) best_cost_ = cost_, best_ = p_;
+    return true;
   }
 
   const LeastSquaresProblem& problem_;
@@ -204,6 +228,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   Eigen::MatrixXd J_;
   double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
   bool have_r_ = false, have_j_ = false;
+  bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };
 
 std::string status_words(Ipopt::ApplicationReturnStatus s) {
@@ -305,13 +330,16 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     scale[j] = std::max(std::abs(start[j]), bounded ? 1e-3 * (upper[j] - lower[j]) : 1e-12);
     if (!(scale[j] > 0)) scale[j] = 1.0;
   }
+  // The start's cost through the NLP's cache: with exact Gauss-Newton that is a Jacobian pass,
+  // and the Jacobian is the first thing Ipopt asks for.
   Eigen::VectorXd x0 = start.cwiseMax(lower).cwiseMin(upper), r;
-  if (!problem.residuals(x0, r) || !r.allFinite()) {
+  Ipopt::SmartPtr<LeastSquaresNlp> nlp =
+      new LeastSquaresNlp(problem, x0, lower, upper, scale, options, s);
+  if (!nlp->evaluate_start(s.initial_cost)) {
     s.status = "Invalid_Start";
     s.message = "failed: the model gave a non-finite value at the starting point";
     return s;
   }
-  s.initial_cost = 0.5 * r.squaredNorm();
   if (options.global_start) {
     const bool box =
         (lower.array().abs() < kInfinity).all() && (upper.array().abs() < kInfinity).all();
@@ -320,7 +348,8 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
           "least squares: the NLopt global start needs finite bounds on every parameter");
     Eigen::VectorXd g = x0;
     s.global_cost = global_search(problem, g, lower, upper, scale, options, s.global_evaluations);
-    if (s.global_cost < s.initial_cost) x0 = g;
+    if (s.global_cost < s.initial_cost)
+      nlp = new LeastSquaresNlp(problem, g, lower, upper, scale, options, s);
   }
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -343,6 +372,9 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     app->Options()->SetNumericValue("acceptable_tol", 1e-6);
     app->Options()->SetIntegerValue("acceptable_iter", 3);
     app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_cost_change);
+    // Solves of the small (n x n) step system are accurate without Ipopt's residual checks and
+    // iterative refinement, each of which is a call into MUMPS.
+    app->Options()->SetStringValue("fast_step_computation", "yes");
   } else {
     app->Options()->SetStringValue("mu_strategy", "adaptive");
   }
@@ -351,8 +383,6 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     s.message = "failed: Ipopt could not initialize";
     return s;
   }
-  Ipopt::SmartPtr<LeastSquaresNlp> nlp =
-      new LeastSquaresNlp(problem, x0, lower, upper, scale, options, s);
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   s.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   s.status = fmt::format("{}", static_cast<int>(status));

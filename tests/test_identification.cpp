@@ -141,6 +141,24 @@ TEST(Identification, RecoversTheMechanicsFrom20RandomStartsWithTheGlobalStart) {
   EXPECT_GE(successes, 18);
 }
 
+TEST(Identification, AcceptedGaussNewtonStepsCostOneJacobianPassEach) {
+  // The benchmark's mechanics fit (doc/performance.md): 10 s, the five mechanical parameters from
+  // 20 % off. Every full step is accepted, so every trial point's cost comes from the Jacobian
+  // pass its acceptance needs anyway (least_squares.cpp): one pass per point, none residual-only.
+  const Recording rec = simulate("sine-spring-high-nominal", 10.0);
+  EmaModel start;
+  for (const char* n : {"torque_constant_Nm_A", "inertia_kg_m2", "viscous_friction_Nm_s_rad"})
+    start.parameters().set_value(n, 1.2 * start.parameter(n));
+  start.parameters().set_value("efficiency", 0.85);
+  const IdentificationResult res =
+      identify_parameters(start, {rec}, fitting_only(start, kMechanics));
+  ASSERT_TRUE(res.converged()) << res.summary.message;
+  std::printf("%d iterations, %d residual-only and %d Jacobian passes\n", res.summary.iterations,
+              res.summary.cost_evaluations, res.summary.jacobian_evaluations);
+  EXPECT_EQ(res.summary.cost_evaluations, 0);
+  EXPECT_EQ(res.summary.jacobian_evaluations, res.summary.iterations + 1);
+}
+
 TEST(Identification, CoulombFrictionRecoveredWithin5Percent) {
   EmaModel truth({"coulomb_friction"});
   truth.parameters().set_value("coulomb_friction_Nm", 0.2);

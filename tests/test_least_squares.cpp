@@ -10,6 +10,7 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "estimation/least_squares.h"
+#include "lib/numerics/tall_gram.h"
 #include "reference_data.h"
 
 namespace emadiag {
@@ -243,6 +244,80 @@ TEST(LeastSquaresFailures, NonFiniteModelNeverCrashes) {
                           Eigen::VectorXd::Constant(1, -10.0), Eigen::VectorXd::Constant(1, 10.0));
   EXPECT_FALSE(bad_start.converged);
   EXPECT_NE(bad_start.message.find("non-finite"), std::string::npos) << bad_start.message;
+}
+
+// Counts the passes Ipopt's requests turn into, and the points they are at.
+class CountingProblem : public LeastSquaresProblem {
+ public:
+  explicit CountingProblem(const LeastSquaresProblem& p) : p_(p) {}
+  int parameter_count() const override { return p_.parameter_count(); }
+  int residual_count() const override { return p_.residual_count(); }
+  bool residuals(const Eigen::VectorXd& b, Eigen::VectorXd& r) const override {
+    ++residual_passes;
+    return p_.residuals(b, r);
+  }
+  bool jacobian(const Eigen::VectorXd& b, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
+    jacobian_points.push_back(b);
+    return p_.jacobian(b, r, J);
+  }
+  mutable int residual_passes = 0;
+  mutable std::vector<Eigen::VectorXd> jacobian_points;
+
+ private:
+  const LeastSquaresProblem& p_;
+};
+
+// The NLP's cache: Ipopt asks twice for the gradient at the start, with new_x set both times,
+// and for cost and gradient at every accepted point; each of these is one pass, never two in a
+// row at one point. The summary's counts are the problem's passes (less the one Jacobian for
+// the uncertainty when the best point is not the last one evaluated).
+TEST(LeastSquaresEvaluations, NoPassIsRepeatedAtOnePointAndTheSummaryCountsThem) {
+  const NistProblem p = read_nist("Misra1a");
+  const NistRegression misra(
+      p, [](const std::vector<Ad>& b, double x) -> Ad { return b[0] * (1.0 - exp(-b[1] * x)); });
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(2, -1e20),
+                        hi = Eigen::VectorXd::Constant(2, 1e20);
+  for (int start = 0; start < 2; ++start) {
+    const CountingProblem counted(misra);
+    const LeastSquaresSummary s =
+        solve_least_squares(counted, p.starts.row(start).transpose(), lo, hi);
+    const int jacobians = static_cast<int>(counted.jacobian_points.size());
+    std::printf("Misra1a start %d: %d iterations, %d residual and %d Jacobian passes\n", start + 1,
+                s.iterations, counted.residual_passes, jacobians);
+    ASSERT_TRUE(s.converged) << s.message;
+    EXPECT_EQ(s.cost_evaluations, counted.residual_passes);
+    EXPECT_GE(jacobians, s.jacobian_evaluations);
+    EXPECT_LE(jacobians, s.jacobian_evaluations + 1);
+    for (std::size_t a = 1; a < counted.jacobian_points.size(); ++a)
+      EXPECT_NE(counted.jacobian_points[a], counted.jacobian_points[a - 1]) << "pass " << a;
+  }
+}
+
+TEST(NormalMatrix, TallGramEqualsTheDenseProduct) {
+  // Rows not a multiple of the kernel's 2048-row blocks; a block with an outer stride; a subset
+  // of columns added onto a matrix that is not zero.
+  Eigen::MatrixXd A(5000, 7);
+  for (Eigen::Index i = 0; i < A.rows(); ++i)
+    for (Eigen::Index j = 0; j < A.cols(); ++j)
+      A(i, j) = std::sin(0.37 * static_cast<double>(i) + 1.3 * static_cast<double>(j)) + 0.1 * j;
+  const Eigen::MatrixXd dense = A.transpose() * A;
+  EXPECT_LT((tall_gram(A) - dense).cwiseAbs().maxCoeff(), 1e-12 * dense.cwiseAbs().maxCoeff());
+  const Eigen::MatrixXd B = A.block(100, 2, 4321, 3);
+  const Eigen::MatrixXd dense_b = B.transpose() * B;
+  EXPECT_LT((tall_gram(A.block(100, 2, 4321, 3)) - dense_b).cwiseAbs().maxCoeff(),
+            1e-12 * dense_b.cwiseAbs().maxCoeff());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(7, 7);
+  const std::vector<int> columns{1, 4, 6};
+  add_tall_gram(A.middleRows(10, 3000), columns, H);
+  for (int a = 0; a < 7; ++a)
+    for (int b = 0; b < 7; ++b) {
+      const bool listed = std::count(columns.begin(), columns.end(), a) > 0 &&
+                          std::count(columns.begin(), columns.end(), b) > 0;
+      const double expected =
+          (a == b ? 1.0 : 0.0) +
+          (listed ? A.col(a).segment(10, 3000).dot(A.col(b).segment(10, 3000)) : 0.0);
+      EXPECT_NEAR(H(a, b), expected, 1e-12 * std::max(1.0, std::abs(expected))) << a << ", " << b;
+    }
 }
 
 TEST(LeastSquaresFailures, InfeasibleBoundsAreReported) {
