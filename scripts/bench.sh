@@ -7,7 +7,8 @@ bash "$here/scripts/build.sh"
 "$here/build/tests/bench/bench_simulator"
 "$here/build/tests/bench/bench_observers"
 "$here/build/tests/bench/observer_bank_table" --table
-"$here/build/tests/bench/bench_identification" "$(mktemp -d)"
+"$here/build/tests/bench/bench_identification" "$(mktemp -d)"  # with the scipy peer
+"$here/build/tests/bench/bench_classifier"  # with the PyTorch peer
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 echo "emadiag simulate --scenario faults --threads 2 (CSV written to $out):"

@@ -10,3 +10,4 @@ target_link_libraries(bench_identification PRIVATE emadiag_estimation emadiag_da
 add_executable(bench_classifier bench_classifier.cpp)
 target_link_libraries(bench_classifier PRIVATE emadiag_classifier emadiag_lib emadiag_warnings)
 target_compile_definitions(bench_classifier PRIVATE EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(bench_identification PRIVATE EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,10 +1,11 @@
 // Identification figures (issue 4), printed as a table: the base model from 60 s of 3 kHz data,
 // exact derivatives vs finite differences, Gauss-Newton vs limited-memory Hessian. Writes the
-// mechanics problem's data to DIR/identification_peer.csv for
-// tests/bench/scipy_identification_peer.py. Times are the best of kRepeats runs.
+// mechanics problem's data to DIR/identification_peer.csv and runs
+// tests/bench/scipy_identification_peer.py on it. Times are the best of kRepeats runs.
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <string>
 
 #include "datasets/scenarios.h"
@@ -95,7 +96,12 @@ int main(int argc, char** argv) {
   IdentificationOptions global = o;
   global.solver.global_start = true;
   row("mechanics, 10 s, NLopt global start + Ipopt", start, {r}, global);
-  // The peer's data: the same 10 s, SI.
+  // The peer, in the same run: scipy on the same 10 s (SI), its time set against ours above.
   write_rate_group_csv(dir + "/identification_peer.csv", r.groups[0], Metadata());
   fmt::print("\npeer data written to {}/identification_peer.csv\n", dir);
+  const std::string cmd = std::string("/usr/bin/python3 ") + EMADIAG_SOURCE_DIR +
+                          "/tests/bench/scipy_identification_peer.py " + dir +
+                          "/identification_peer.csv";
+  std::fflush(stdout);
+  if (std::system(cmd.c_str()) != 0) fmt::print("(the scipy peer needs python3-scipy)\n");
 }
