@@ -5,6 +5,7 @@ find_package(NLopt REQUIRED)
 add_library(emadiag_estimation
   least_squares.cpp
   ema_identification.cpp
+  row_influence.cpp
   windowed_parameters.cpp
 )
 target_link_libraries(emadiag_estimation PUBLIC emadiag_lib PRIVATE PkgConfig::IPOPT NLopt::nlopt emadiag_warnings)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "estimation/row_influence.h"
 #include "lib/error.h"
 #include "lib/numerics/runge_kutta.h"
 #include "lib/numerics/tall_gram.h"
@@ -908,6 +909,45 @@ void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::st
   }
 }
 
+// A well-determined estimate (small standard error) that a handful of rows carry: leaving out
+// its 0.1 % most influential rows (1 to 50) moves it by more than 3 standard errors and by more
+// than max_few_rows_shift of its value. The standard error assumes the model right at every row;
+// at such rows it is usually not (inputs the samples do not resolve), so the estimate is less
+// certain than it says.
+void flag_estimates_resting_on_few_rows(const EmaOutputError& problem, const std::vector<int>& free,
+                                        const LeastSquaresSummary& s, double max_shift,
+                                        std::vector<ParameterEstimate>& estimates) {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  if (s.standard_errors.size() == 0 || !problem.jacobian(s.parameters, r, J) || !J.allFinite())
+    return;
+  const int k =
+      std::clamp(static_cast<int>(std::lround(1e-3 * static_cast<double>(r.size()))), 1, 50);
+  if (k >= r.size()) return;
+  const FewRowsInfluence influence = influence_of_few_rows(J, r, problem.normal_matrix(J), k);
+  std::vector<ResidualRow> rows;
+  for (std::size_t f = 0; f < free.size(); ++f) {
+    ParameterEstimate& e = estimates[static_cast<std::size_t>(free[f])];
+    const double shift = influence.shift[static_cast<Eigen::Index>(f)];
+    if (!e.flags.empty() || !(e.standard_error > 0.0) ||
+        std::abs(shift) <= std::max(3.0 * e.standard_error, max_shift * std::abs(e.value)))
+      continue;
+    if (rows.empty()) rows = problem.row_info();
+    const ResidualRow& first = rows[static_cast<std::size_t>(influence.first[f])];
+    const std::string without =
+        std::isfinite(shift)
+            ? fmt::format("would move by {:+.1f} % ({:.0f} standard errors)",
+                          100.0 * shift / std::abs(e.value), std::abs(shift) / e.standard_error)
+            : std::string("would not be determined at all");
+    e.flags.push_back(fmt::format(
+        "rests on a few instants: without its {} most influential of {} rows (the first at "
+        "{:.3f} s, {}) it {}, which its standard error does not show (the model misses there, "
+        "e.g. inputs the samples do not resolve): record more excitation, or fix it from the "
+        "datasheet",
+        k, r.size(), first.time_s, first.channel, without));
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings) {
@@ -966,6 +1006,8 @@ IdentificationResult identify_parameters(const EmaModel& start,
     }
     result.parameters.push_back(e);
   }
+  flag_estimates_resting_on_few_rows(problem, free, s, options.max_few_rows_shift,
+                                     result.parameters);
   // The flattest direction of the scaled J'J, in words: who trades off against whom.
   if (s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
       s.jtj_eigenvalues[0] < 1e-8 * s.jtj_eigenvalues.maxCoeff()) {

@@ -52,6 +52,9 @@ struct IdentificationOptions {
   double max_relative_stderr = 0.2;
   double max_correlation = 0.99;
   double bound_tolerance = 1e-4;
+  /// Flag: leaving out the 0.1 % most influential rows (1 to 50) of a parameter moves it by more
+  /// than 3 standard errors and more than this fraction of its value (estimation/row_influence.h).
+  double max_few_rows_shift = 0.02;
 };
 
 struct ParameterEstimate {

@@ -401,14 +401,17 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
         scaled_normal_matrix(problem, J, scale));
     s.jtj_eigenvalues = eig.eigenvalues();
     s.jtj_eigenvectors = eig.eigenvectors();
-    // Pseudo-inverse: directions below 1e-12 of the largest eigenvalue carry no information.
+    // Pseudo-inverse: directions below 1e-12 of the largest eigenvalue carry no information, and
+    // the parameters that take part in one get a standard error of ~1e150 (correlations of +-1
+    // among them). Components of such a direction below 1e-6 are the eigensolver's round-off, not
+    // a part: kept, they gave every parameter of a fit with one undetermined pair that error.
     const double cut = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
-    Eigen::VectorXd inv = eig.eigenvalues();
-    for (Eigen::Index k = 0; k < inv.size(); ++k) inv[k] = inv[k] > cut ? 1.0 / inv[k] : INFINITY;
     Eigen::MatrixXd cov_s = Eigen::MatrixXd::Zero(n, n);
-    for (Eigen::Index k = 0; k < inv.size(); ++k) {
-      const double w = std::isfinite(inv[k]) ? inv[k] : 1e300;
-      cov_s += w * eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double l = eig.eigenvalues()[k];
+      Eigen::VectorXd v = eig.eigenvectors().col(k);
+      if (!(l > cut)) v = (v.array().abs() >= 1e-6).select(v, 0.0);
+      cov_s += (l > cut ? 1.0 / l : 1e300) * v * v.transpose();
     }
     const Eigen::MatrixXd cov =
         s.residual_variance * scale.asDiagonal() * cov_s * scale.asDiagonal();

@@ -1,5 +1,6 @@
 // Identification of the EMA model: exact derivatives, recovery of known parameters from simulated
 // data, flags when the data cannot tell, failure paths, and units/rates from elsewhere.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -242,15 +243,31 @@ TEST(Identification, PaperUnitsIdentifyTheSameParametersAsSi) {
   }
 }
 
-TEST(Identification, SixKilohertzRecordingIdentifiesTheMechanics) {
-  // Known limit (doc/identification.md): from 6 kHz data the inertia comes out ~2.5 % high, a bias
-  // of the one-step predictor against the sampled current loop that we have not removed; the other
-  // parameters meet the 2 % of the 3 kHz case.
-  const IdentificationResult r = identify_from_csv(4, true, "sixk");
-  for (const std::string& n : kMechanics) {
-    const double v = r.model.parameter(n), t = EmaModel().parameter(n);
-    std::printf("%-28s 6 kHz %.7g (truth %.6g, %+.2f %%)\n", n.c_str(), v, t, 100 * (v / t - 1));
-    EXPECT_NEAR(v, t, (n == "inertia_kg_m2" ? 0.03 : 0.02) * t) << n;
+TEST(Identification, OtherRatesIdentifyTheMechanicsAndFlagTheInertiaWhereItRestsOnAFewSteps) {
+  // 1, 2, 4, 6 (paper units) and 8 kHz; 3 kHz is the case above. The lead, torque constant,
+  // efficiency and viscous friction meet the 2 % at every rate. The inertia does not (doc/
+  // identification.md, known limits: -27 % at 1 kHz, +3.4 % at 8 kHz): on this recording its
+  // information is in the first few milliseconds from rest, where the current rises within a
+  // sample, and that is what the flag says whenever the inertia misses the 2 %.
+  for (const int decimation : {24, 12, 6, 4, 3}) {
+    const double rate = 24000.0 / decimation;
+    const IdentificationResult r =
+        identify_from_csv(decimation, decimation == 4, fmt::format("rate{}", decimation));
+    for (const ParameterEstimate& e : r.parameters) {
+      if (e.fixed) continue;
+      const double t = EmaModel().parameter(e.name);
+      const bool flagged = std::any_of(e.flags.begin(), e.flags.end(), [](const std::string& f) {
+        return f.find("rests on a few instants") != std::string::npos;
+      });
+      std::printf("%5.0f Hz  %-28s %.7g (truth %.6g, %+.2f %%)%s\n", rate, e.name.c_str(), e.value,
+                  t, 100 * (e.value / t - 1), flagged ? "  flagged: rests on a few instants" : "");
+      if (e.name == "inertia_kg_m2") {
+        EXPECT_TRUE(flagged || std::abs(e.value - t) <= 0.02 * t) << rate << " Hz";
+      } else if (std::find(kMechanics.begin(), kMechanics.end(), e.name) != kMechanics.end()) {
+        EXPECT_NEAR(e.value, t, 0.02 * t) << e.name << " at " << rate << " Hz";
+        EXPECT_FALSE(flagged) << e.name << " at " << rate << " Hz";
+      }
+    }
   }
 }
 

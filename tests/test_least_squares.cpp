@@ -4,12 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
+#include <Eigen/QR>
 #include <fstream>
 #include <functional>
 #include <regex>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "estimation/least_squares.h"
+#include "estimation/row_influence.h"
 #include "lib/numerics/tall_gram.h"
 #include "reference_data.h"
 
@@ -318,6 +321,75 @@ TEST(NormalMatrix, TallGramEqualsTheDenseProduct) {
           (listed ? A.col(a).segment(10, 3000).dot(A.col(b).segment(10, 3000)) : 0.0);
       EXPECT_NEAR(H(a, b), expected, 1e-12 * std::max(1.0, std::abs(expected))) << a << ", " << b;
     }
+}
+
+TEST(RowInfluence, TheShiftOfALinearFitIsTheRefitWithoutThoseRows) {
+  // y = 2 + 3 x on x in [0, 1) with a small deterministic scatter, and two far points (x = 5, 6)
+  // that pull the line: they are the most influential rows for both parameters, and for a linear
+  // fit the shift is exact.
+  const int m = 200;
+  Eigen::MatrixXd J(m, 2);
+  Eigen::VectorXd y(m);
+  for (int i = 0; i < m; ++i) {
+    const double x = i < m - 2 ? i / static_cast<double>(m - 2) : 5.0 + (i - (m - 2));
+    J(i, 0) = 1.0, J(i, 1) = x;
+    y[i] = 2.0 + 3.0 * x + 0.01 * std::sin(7.0 * i) + (i >= m - 2 ? 4.0 : 0.0);
+  }
+  const Eigen::VectorXd p = J.colPivHouseholderQr().solve(y);
+  const Eigen::VectorXd r = J * p - y;  // model - measured, as LeastSquaresProblem's r
+  const FewRowsInfluence influence = influence_of_few_rows(J, r, tall_gram(J), 2);
+  const Eigen::VectorXd without = J.topRows(m - 2).colPivHouseholderQr().solve(y.head(m - 2));
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_GE(influence.first[static_cast<std::size_t>(j)], m - 2);
+    EXPECT_NEAR(influence.shift[j], without[j] - p[j], 1e-9 * std::abs(without[j] - p[j])) << j;
+  }
+  // A parameter the remaining rows cannot determine: the slope from the far points alone.
+  Eigen::MatrixXd K = J;
+  K.col(1).head(m - 2).setZero();
+  const Eigen::VectorXd q = K.colPivHouseholderQr().solve(y);
+  const FewRowsInfluence alone = influence_of_few_rows(K, K * q - y, tall_gram(K), 2);
+  EXPECT_TRUE(std::isnan(alone.shift[1]));
+}
+
+// Only a + b and c enter: the pair is undetermined, c is not, and its standard error is that of
+// the linear fit in (a + b, c). (Coupled rows, so that the eigensolver leaves round-off on c in
+// the undetermined direction.)
+class UndeterminedPair : public LeastSquaresProblem {
+ public:
+  int parameter_count() const override { return 3; }
+  int residual_count() const override { return 100; }
+  bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const override {
+    r.resize(100);
+    for (int i = 0; i < 50; ++i) r[i] = p[0] + p[1] - (3.0 + 0.1 * std::sin(1.0 + i));
+    for (int i = 0; i < 50; ++i)
+      r[50 + i] = p[2] * x(i) + 0.3 * (p[0] + p[1]) - (2.0 * x(i) + 1.0 + 0.1 * std::cos(3.0 * i));
+    return true;
+  }
+  bool jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
+    residuals(p, r);
+    J = Eigen::MatrixXd::Zero(100, 3);
+    J.block(0, 0, 50, 2).setOnes();
+    for (int i = 0; i < 50; ++i) J(50 + i, 0) = J(50 + i, 1) = 0.3, J(50 + i, 2) = x(i);
+    return true;
+  }
+  static double x(int i) { return 0.5 + 0.03 * i; }
+};
+
+TEST(LeastSquaresUncertainty, AnUndeterminedPairLeavesTheOtherStandardErrorsAlone) {
+  const UndeterminedPair problem;
+  const LeastSquaresSummary s =
+      solve_least_squares(problem, Eigen::Vector3d(1.0, 1.0, 1.0), Eigen::Vector3d::Constant(-1e20),
+                          Eigen::Vector3d::Constant(1e20));
+  ASSERT_TRUE(s.converged) << s.message;
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(100, 2);  // columns a + b, c
+  X.col(0).head(50).setOnes();
+  for (int i = 0; i < 50; ++i) X(50 + i, 0) = 0.3, X(50 + i, 1) = UndeterminedPair::x(i);
+  const double s2 = 2.0 * s.final_cost / (100 - 3);
+  const double se_c = std::sqrt(s2 * (X.transpose() * X).inverse()(1, 1));
+  EXPECT_NEAR(s.standard_errors[2], se_c, 1e-6 * se_c);
+  EXPECT_GT(s.standard_errors[0], 1e100);
+  EXPECT_GT(s.standard_errors[1], 1e100);
+  EXPECT_NEAR(std::abs(s.correlation(0, 1)), 1.0, 1e-9);
 }
 
 TEST(LeastSquaresFailures, InfeasibleBoundsAreReported) {

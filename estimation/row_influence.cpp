@@ -1,0 +1,67 @@
+#include "estimation/row_influence.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "lib/error.h"
+
+namespace emadiag {
+
+namespace {
+
+// (D H D)^+ with D = diag(H)^-1/2 (columns of very different scales), directions below 1e-12 of
+// the largest eigenvalue left out, back in the unscaled parameters.
+Eigen::MatrixXd scaled_pseudo_inverse(const Eigen::MatrixXd& H, const Eigen::VectorXd& d) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * H * d.asDiagonal());
+  const double cut = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
+  const Eigen::VectorXd inv =
+      eig.eigenvalues().unaryExpr([&](double l) { return l > cut ? 1.0 / l : 0.0; });
+  return d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose() *
+         d.asDiagonal();
+}
+
+}  // namespace
+
+FewRowsInfluence influence_of_few_rows(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                                       const Eigen::MatrixXd& H, int k) {
+  const Eigen::Index m = J.rows(), n = J.cols();
+  EMADIAG_CHECK(r.size() == m && H.rows() == n && H.cols() == n && k >= 1 && k < m,
+                "influence: sizes");
+  const Eigen::VectorXd d =
+      H.diagonal().unaryExpr([](double h) { return h > 0.0 ? 1.0 / std::sqrt(h) : 1.0; });
+  const Eigen::MatrixXd JG = J * scaled_pseudo_inverse(H, d);
+  const Eigen::VectorXd leverage = JG.cwiseProduct(J).rowwise().sum();
+  FewRowsInfluence out;
+  out.rows = k;
+  out.shift = Eigen::VectorXd::Constant(n, NAN);
+  out.first.assign(static_cast<std::size_t>(n), 0);
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(m));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto dfbeta = [&](Eigen::Index i) {
+      return std::abs(JG(i, j) * r[i] / std::max(1.0 - leverage[i], 1e-12));
+    };
+    std::iota(order.begin(), order.end(), Eigen::Index{0});
+    std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                      [&](Eigen::Index a, Eigen::Index b) { return dfbeta(a) > dfbeta(b); });
+    out.first[static_cast<std::size_t>(j)] = order[0];
+    Eigen::MatrixXd HS = H;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    for (int s = 0; s < k; ++s) {
+      const Eigen::Index i = order[static_cast<std::size_t>(s)];
+      HS.noalias() -= J.row(i).transpose() * J.row(i);
+      g += J.row(i).transpose() * r[i];
+    }
+    // Without S the parameter must still be determined: H_S positive definite (scaled).
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(d.asDiagonal() * HS * d.asDiagonal());
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+        ldlt.vectorD().minCoeff() <= 1e-12 * ldlt.vectorD().maxCoeff())
+      continue;
+    out.shift[j] = (d.asDiagonal() * ldlt.solve(d.asDiagonal() * g))[j];
+  }
+  return out;
+}
+
+}  // namespace emadiag
