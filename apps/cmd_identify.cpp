@@ -75,6 +75,7 @@ void run_identify(const IdentifyOptions& o) {
     fmt::print("  {:<38} {:>14.7g} {:>12}  {}{}\n", e.name, e.value,
                e.fixed ? "fixed" : fmt::format("{:.3g}", e.standard_error), e.unit,
                e.flags.empty() ? "" : "   <- " + e.flags.front());
+    for (std::size_t k = 1; k < e.flags.size(); ++k) fmt::print("  {:>72}<- {}\n", "", e.flags[k]);
     params[e.name] = {
         {"value", e.value},
         {"stderr", e.fixed ? nlohmann::json(nullptr) : nlohmann::json(e.standard_error)},
