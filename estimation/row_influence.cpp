@@ -38,14 +38,13 @@ FewRowsInfluence influence_of_few_rows(const Eigen::MatrixXd& J, const Eigen::Ve
   out.rows = k;
   out.shift = Eigen::VectorXd::Constant(n, NAN);
   out.first.assign(static_cast<std::size_t>(n), 0);
+  const Eigen::ArrayXd damping = (1.0 - leverage.array()).max(1e-12).inverse() * r.array();
   std::vector<Eigen::Index> order(static_cast<std::size_t>(m));
   for (Eigen::Index j = 0; j < n; ++j) {
-    const auto dfbeta = [&](Eigen::Index i) {
-      return std::abs(JG(i, j) * r[i] / std::max(1.0 - leverage[i], 1e-12));
-    };
+    const Eigen::ArrayXd dfbeta = (JG.col(j).array() * damping).abs();
     std::iota(order.begin(), order.end(), Eigen::Index{0});
     std::partial_sort(order.begin(), order.begin() + k, order.end(),
-                      [&](Eigen::Index a, Eigen::Index b) { return dfbeta(a) > dfbeta(b); });
+                      [&](Eigen::Index a, Eigen::Index b) { return dfbeta[a] > dfbeta[b]; });
     out.first[static_cast<std::size_t>(j)] = order[0];
     Eigen::MatrixXd HS = H;
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
