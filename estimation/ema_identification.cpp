@@ -884,29 +884,34 @@ namespace {
 constexpr double kUnresolvedStep = 30.0;
 constexpr std::size_t kUnresolvedAllowed = 5;
 
-void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::string>& warnings) {
+// The unresolved steps' sample indices k (the jump lies between samples k and k + 1), per
+// recording, in increasing order.
+std::vector<std::vector<std::size_t>> unresolved_steps(const std::vector<Series>& data) {
+  std::vector<std::vector<std::size_t>> out(data.size());
   for (std::size_t r = 0; r < data.size(); ++r) {
     const Series& s = data[r];
-    std::size_t count = 0;
-    double first = -1;
     for (const auto& [u, sigma] : {std::pair{&s.i, s.sigma_i}, std::pair{&s.f, s.sigma_f}}) {
       const double level = kUnresolvedStep * std::sqrt(20.0) * sigma;
       const std::vector<double>& v = *u;
-      for (std::size_t k = 1; k + 2 < v.size(); ++k) {
-        if (std::abs(v[k + 2] - 3.0 * v[k + 1] + 3.0 * v[k] - v[k - 1]) <= level) continue;
-        ++count;
-        const double t = static_cast<double>(k) * s.h;
-        if (first < 0 || t < first) first = t;
-      }
+      for (std::size_t k = 1; k + 2 < v.size(); ++k)
+        if (std::abs(v[k + 2] - 3.0 * v[k + 1] + 3.0 * v[k] - v[k - 1]) > level)
+          out[r].push_back(k);
     }
-    if (count > kUnresolvedAllowed)
+    std::sort(out[r].begin(), out[r].end());
+  }
+  return out;
+}
+
+void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::string>& warnings) {
+  const std::vector<std::vector<std::size_t>> steps = unresolved_steps(data);
+  for (std::size_t r = 0; r < data.size(); ++r)
+    if (steps[r].size() > kUnresolvedAllowed)
       warnings.push_back(fmt::format(
           "recording {}: the current or load jumps within one sample at {} steps (the first at "
           "{:.3f} s; e.g. a constant load reversing with the speed): the one-step prediction "
           "does not resolve them, so expect the inertia and friction to be biased, and "
           "spurious effects named near those instants (doc/identification.md, known limits)",
-          r + 1, count, first));
-  }
+          r + 1, steps[r].size(), static_cast<double>(steps[r].front()) * data[r].h));
 }
 
 // A well-determined estimate (small standard error) that a handful of rows carry: leaving out
@@ -949,6 +954,15 @@ void flag_estimates_resting_on_few_rows(const EmaOutputError& problem, const std
 }
 
 }  // namespace
+
+std::vector<std::vector<double>> unresolved_input_times(const std::vector<Recording>& recordings) {
+  const std::vector<Series> data = series_of(recordings);
+  const std::vector<std::vector<std::size_t>> steps = unresolved_steps(data);
+  std::vector<std::vector<double>> out(data.size());
+  for (std::size_t r = 0; r < data.size(); ++r)
+    for (std::size_t k : steps[r]) out[r].push_back(static_cast<double>(k) * data[r].h);
+  return out;
+}
 
 std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings) {
   std::vector<std::string> warnings;

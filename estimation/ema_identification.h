@@ -98,6 +98,9 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
 /// recording whose current or load jumps within a sample at more than a few steps). identify
 /// reports these among its warnings; explain adds them to a verdict that names an effect.
 std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings);
+/// Per recording, the times [s] of the samples after which the current or the load jumps within
+/// one sample (the steps input_resolution_warnings counts).
+std::vector<std::vector<double>> unresolved_input_times(const std::vector<Recording>& recordings);
 
 /// Identifies the free parameters of `start` from one or more recordings (shared parameters,
 /// per-recording initial temperatures). InputError naming the channel a recording lacks.

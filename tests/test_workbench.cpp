@@ -89,22 +89,24 @@ TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
   EXPECT_GT(first.delta_bic, second.delta_bic + 10.0);
 }
 
-TEST(Explain, ANameOnInputsTheSamplesDoNotResolveComesWithACaution) {
+TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
   // Nominal triangle-constant-high: the constant load flips with the speed at every reversal,
-  // within a sample; the one-step rows there miss, and an effect gets named on nominal data
-  // (doc/workbench.md). The verdict must say why it may be an artefact.
+  // within a sample; the one-step rows there miss by tens of sigma, and an effect refitted to
+  // them gains a large dBIC (efficiency asymmetry: +98 here) that is nowhere else in the
+  // recording. It used to be named on these nominal data (doc/workbench.md); the verdict now
+  // says where its gain is.
   const Scenario s = parse_scenario("triangle-constant-high-nominal");
   const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 10.0, 5.0}, 1));
   ASSERT_EQ(input_resolution_warnings({r}).size(), 1u);
   const Explanation x = explain_residual(EmaModel(), {r});
-  // Today an effect is named here (the known false name); were the misfit fixed, the name would
-  // go and only the warning above would remain.
-  if (x.missing_effect) {
-    EXPECT_NE(x.verdict.find("Caution"), std::string::npos) << x.verdict;
-    EXPECT_NE(x.verdict.find("jumps within one sample"), std::string::npos) << x.verdict;
-  }
-  // and none on the smooth recordings: a name there carries no caution
+  EXPECT_FALSE(x.missing_effect) << x.verdict;
+  EXPECT_NE(x.verdict.find("jumps within a sample, which the one-step prediction does not "
+                           "resolve"),
+            std::string::npos)
+      << x.verdict;
+  // and on the smooth recordings the gain is not there: a name carries no caution
   const Explanation cog = explain_residual(EmaModel(), {hidden({"cogging_torque"})});
+  EXPECT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;
   EXPECT_EQ(cog.verdict.find("Caution"), std::string::npos) << cog.verdict;
 }
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
@@ -16,6 +17,32 @@
 
 namespace emadiag {
 namespace {
+
+// The refit's cost drop row by row, 1/2 (r_without^2 - r_with^2), summed over the speed and
+// position rows whose one-step prediction spans a step where the current or the load jumps within
+// a sample (unresolved_input_times). There the base model misses by tens of sigma, and an effect
+// that is not in the truth can buy a large drop at exactly those rows.
+double gain_at_unresolved_steps(const EmaModel& without, const EmaModel& with,
+                                const std::vector<Recording>& recordings,
+                                const IdentificationOptions& o) {
+  const std::vector<std::vector<double>> times = unresolved_input_times(recordings);
+  const ModelFit a = evaluate_model_fit(without, recordings, {}, o);
+  const ModelFit b = evaluate_model_fit(with, recordings, {}, o);
+  double gain = 0;
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    const ResidualRow& row = a.rows[i];
+    if (row.channel != "velocity" && row.channel != "position") continue;
+    const std::vector<double>& t = times[row.recording];
+    const double h = 1.0 / recordings[row.recording].group_of("velocity")->sample_rate_hz();
+    // the step into sample k + 1 reads samples k - 1 .. k + 2: a jump after sample k - 1, k or
+    // k + 1 is in its stencil
+    const auto it = std::lower_bound(t.begin(), t.end(), row.time_s - 2.5 * h);
+    if (it == t.end() || *it > row.time_s - 0.5 * h) continue;
+    const auto e = static_cast<Eigen::Index>(i);
+    gain += 0.5 * (a.r[e] * a.r[e] - b.r[e] * b.r[e]);
+  }
+  return gain;
+}
 
 /// Orthonormal basis of the column space of A (columns scaled to unit norm first; rank-revealing).
 Eigen::MatrixXd orthonormal_columns(const Eigen::MatrixXd& A) {
@@ -276,8 +303,13 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     c.refitted = true;
     const double drop = std::max(0.0, cost0 - with.summary.final_cost);
     c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
-    c.delta_bic = 2.0 * x.effective_fraction * drop -
-                  c.dof * std::log(std::max(2.0, x.effective_fraction * n));
+    const double penalty = c.dof * std::log(std::max(2.0, x.effective_fraction * n));
+    c.delta_bic = 2.0 * x.effective_fraction * drop - penalty;
+    const double unresolved =
+        gain_at_unresolved_steps(it->second.model, with.model, recordings, o.identification);
+    c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
+    c.delta_bic_resolved =
+        2.0 * x.effective_fraction * std::max(0.0, drop - std::max(0.0, unresolved)) - penalty;
     best_bic = std::max(best_bic, c.delta_bic);
   }
   std::stable_sort(screened.begin(), screened.end(), [](const Screened& a, const Screened& b) {
@@ -322,6 +354,11 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
           "; refitted, it removes {:.1f} % of the weighted residual "
           "variance (dBIC {:+.1f})",
           100 * c.explained_fraction, c.delta_bic);
+    if (c.refitted && c.unresolved_share > 0.005)
+      c.evidence += fmt::format(
+          ", {:.0f} % of it at the steps where the current or load jumps within a sample "
+          "(dBIC {:+.1f} on the other rows)",
+          100 * c.unresolved_share, c.delta_bic_resolved);
     if (!where.empty()) c.evidence += "; " + where;
     x.candidates.push_back(c);
   }
@@ -341,7 +378,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                            lead->trend_share > 0.5;
   const CandidateEffect* best = nullptr;
   for (const CandidateEffect& c : x.candidates)
-    if (c.refitted && c.delta_bic > o.min_delta_bic && (!best || c.delta_bic > best->delta_bic))
+    if (c.refitted && c.delta_bic > o.min_delta_bic && c.delta_bic_resolved > o.min_delta_bic &&
+        (!best || c.delta_bic > best->delta_bic))
       best = &c;
   // the refit's cost drop against the lead channel's excess (cost is half the sum of squares)
   const bool explains_lead =
@@ -391,6 +429,15 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     x.verdict +=
         ": the model is complete for this recording, or what is missing is not in the "
         "catalog.";
+    for (const CandidateEffect& c : x.candidates)
+      if (c.refitted && c.delta_bic > o.min_delta_bic && c.delta_bic_resolved <= o.min_delta_bic) {
+        x.verdict += fmt::format(
+            " {}'s gain (dBIC {:+.1f}) is at the steps where the current or load jumps within a "
+            "sample, which the one-step prediction does not resolve ({:+.1f} on the other rows): "
+            "record faster to test it.",
+            c.effect, c.delta_bic, c.delta_bic_resolved);
+        break;
+      }
     if (!hidden.empty())
       x.verdict += fmt::format(" This recording could not show {}.", fmt::join(hidden, "; "));
   }

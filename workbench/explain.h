@@ -13,7 +13,10 @@
 //    model with and without the effect (Ipopt, identify's own settings), and score the change by
 //    BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) - k ln(f n).
 //    explained_fraction = (cost_without - cost_with) / cost_without.
-// 3. Verdict: the refitted leader with dBIC > min_delta_bic names the missing effect; when two
+// 3. Verdict: the refitted leader with dBIC > min_delta_bic names the missing effect, provided
+//    its cost drop on the rows away from steps whose inputs jump within a sample
+//    (unresolved_input_times) clears min_delta_bic too (else the verdict says where the gain
+//    is); when two
 //    leaders' projected sensitivities are nearly parallel (largest canonical correlation above
 //    0.98) it says the recording cannot tell them apart and what excitation would. When no effect
 //    qualifies and one channel carries most of the excess residual as a step or ramp that the
@@ -49,6 +52,9 @@ struct CandidateEffect {
   bool refitted = false;
   double explained_fraction = 0;  ///< from the refit (0 when not refitted)
   double delta_bic = 0;           ///< from the refit
+  /// Of the refit's cost drop, the share at the rows around steps whose inputs jump within a
+  /// sample (unresolved_input_times), and dBIC on the other rows.
+  double unresolved_share = 0, delta_bic_resolved = 0;
   std::string evidence;
 };
 
