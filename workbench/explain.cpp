@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <numeric>
 
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
@@ -18,30 +17,32 @@
 namespace emadiag {
 namespace {
 
-// The refit's cost drop row by row, 1/2 (r_without^2 - r_with^2), summed over the speed and
-// position rows whose one-step prediction spans a step where the current or the load jumps within
-// a sample (unresolved_input_times). There the base model misses by tens of sigma, and an effect
-// that is not in the truth can buy a large drop at exactly those rows.
-double gain_at_unresolved_steps(const EmaModel& without, const EmaModel& with,
-                                const std::vector<Recording>& recordings,
-                                const IdentificationOptions& o) {
+// The speed and position rows (of any fit on these recordings: the row layout is the data's) whose
+// one-step prediction spans a step where the current or the load jumps within a sample
+// (unresolved_input_times). There the base model misses by tens of sigma, and an effect that is
+// not in the truth can buy a large cost drop at exactly those rows.
+std::vector<Eigen::Index> unresolved_rows(const ModelFit& f,
+                                          const std::vector<Recording>& recordings) {
   const std::vector<std::vector<double>> times = unresolved_input_times(recordings);
-  const ModelFit a = evaluate_model_fit(without, recordings, {}, o);
-  const ModelFit b = evaluate_model_fit(with, recordings, {}, o);
-  double gain = 0;
-  for (std::size_t i = 0; i < a.rows.size(); ++i) {
-    const ResidualRow& row = a.rows[i];
+  std::vector<Eigen::Index> out;
+  for (std::size_t i = 0; i < f.rows.size(); ++i) {
+    const ResidualRow& row = f.rows[i];
     if (row.channel != "velocity" && row.channel != "position") continue;
     const std::vector<double>& t = times[row.recording];
     const double h = 1.0 / recordings[row.recording].group_of("velocity")->sample_rate_hz();
     // the step into sample k + 1 reads samples k - 1 .. k + 2: a jump after sample k - 1, k or
     // k + 1 is in its stencil
     const auto it = std::lower_bound(t.begin(), t.end(), row.time_s - 2.5 * h);
-    if (it == t.end() || *it > row.time_s - 0.5 * h) continue;
-    const auto e = static_cast<Eigen::Index>(i);
-    gain += 0.5 * (a.r[e] * a.r[e] - b.r[e] * b.r[e]);
+    if (it != t.end() && *it <= row.time_s - 0.5 * h) out.push_back(static_cast<Eigen::Index>(i));
   }
-  return gain;
+  return out;
+}
+
+// The cost drop from fit a to fit b on the given rows: sum of 1/2 (r_a^2 - r_b^2).
+double cost_drop_on(const std::vector<Eigen::Index>& rows, const ModelFit& a, const ModelFit& b) {
+  double drop = 0;
+  for (Eigen::Index i : rows) drop += 0.5 * (a.r[i] * a.r[i] - b.r[i] * b.r[i]);
+  return drop;
 }
 
 /// Orthonormal basis of the column space of A (columns scaled to unit norm first; rank-revealing).
@@ -271,6 +272,9 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const double mech1 =
       mechanical_cost(evaluate_model_fit(base_refit.model, recordings, {}, o.identification));
   const double base_gain = mech0 > 0 ? std::max(0.0, 1.0 - mech1 / mech0) : 0.0;
+  // the rows where a refit's gain may be an artefact of the sampling (the same rows in every fit)
+  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(f0, recordings);
+  std::map<const std::vector<std::string>*, ModelFit> without_fits;
   int refitted = 0;
   double best_bic = -std::numeric_limits<double>::infinity();
   for (Screened& sc : screened) {
@@ -305,8 +309,15 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
     const double penalty = c.dof * std::log(std::max(2.0, x.effective_fraction * n));
     c.delta_bic = 2.0 * x.effective_fraction * drop - penalty;
+    auto fit_without = without_fits.find(&group);
+    if (fit_without == without_fits.end())
+      fit_without = without_fits
+                        .emplace(&group, evaluate_model_fit(it->second.model, recordings, {},
+                                                            o.identification))
+                        .first;
     const double unresolved =
-        gain_at_unresolved_steps(it->second.model, with.model, recordings, o.identification);
+        cost_drop_on(unresolved_at, fit_without->second,
+                     evaluate_model_fit(with.model, recordings, {}, o.identification));
     c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
     c.delta_bic_resolved =
         2.0 * x.effective_fraction * std::max(0.0, drop - std::max(0.0, unresolved)) - penalty;
