@@ -20,6 +20,8 @@ struct IdentifyOptions {
   bool global = false;
   int max_iterations = 200;
   double seconds = 0.0;
+  bool compensate_input_noise = false;
+  double leave_out_beyond = 0.0;
 };
 
 void run_identify(const IdentifyOptions& o) {
@@ -49,6 +51,8 @@ void run_identify(const IdentifyOptions& o) {
     throw InputError(fmt::format("--derivatives '{}': expected exact or fd", o.derivatives));
   options.solver.global_start = o.global;
   options.solver.max_iterations = o.max_iterations;
+  options.compensate_input_noise = o.compensate_input_noise;
+  options.outlier_sigma = o.leave_out_beyond;
 
   std::vector<Recording> recordings;
   for (const std::string& path : o.data) {
@@ -144,6 +148,13 @@ void add_identify(CLI::App& app) {
   cmd->add_option("--max-iterations", o.max_iterations, "Ipopt iteration limit (default 200)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seconds", o.seconds, "use only the first S seconds of each recording")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--compensate-input-noise", o.compensate_input_noise,
+                "bias-compensate the fit for the current's and load's noise (errors in variables; "
+                "doc/identification.md)");
+  cmd->add_option("--leave-out-beyond", o.leave_out_beyond,
+                  "leave out one-step rows beyond SIGMA robust sigmas and refit (e.g. 4; with "
+                  "--compensate-input-noise)")
       ->check(CLI::PositiveNumber);
   cmd->callback([]() { run_identify(o); });
 }

@@ -166,12 +166,39 @@ class EmaOutputError : public LeastSquaresProblem {
     return static_cast<int>(free_.size() + 2 * thermal_count());
   }
   int residual_count() const override { return residual_count_; }
+  int active_residual_count() const override {
+    return residual_count_ - static_cast<int>(excluded_rows_.size());
+  }
   bool residuals(const Eigen::VectorXd& q, Eigen::VectorXd& r) const override {
-    return evaluate(q, r, nullptr);
+    return evaluate(q, r, nullptr) && (leave_out(r, nullptr), true);
   }
   bool jacobian(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
-    return evaluate(q, r, &J);
+    return evaluate(q, r, &J) && (leave_out(r, &J), true);
   }
+  /// The residuals of every row, the left-out ones too.
+  bool residuals_of_every_row(const Eigen::VectorXd& q, Eigen::VectorXd& r) const {
+    return evaluate(q, r, nullptr);
+  }
+  bool has_cost_term() const override {
+    return options_.compensate_input_noise &&
+           std::any_of(data_.begin(), data_.end(),
+                       [&](const Series& s) { return segment_length(s) == 2; });
+  }
+  double cost_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
+                   Eigen::MatrixXd* hessian) const override;
+
+  /// The one-step rows (speed and position) beyond k robust sigmas of their channel in r (per
+  /// recording: sigma = 1.4826 median |r|), in increasing order; of a channel with more than
+  /// max_fraction of its rows beyond, only that many, the largest (and capped is set).
+  std::vector<int> outlying_rows(const Eigen::VectorXd& r, double k, double max_fraction,
+                                 bool& capped) const;
+  /// Rows set to zero (residual and Jacobian) from now on, out of the fit.
+  void leave_out_rows(std::vector<int> rows) {
+    excluded_rows_ = std::move(rows);
+    excluded_.assign(static_cast<std::size_t>(residual_count_), 0);
+    for (int k : excluded_rows_) excluded_[static_cast<std::size_t>(k)] = 1;
+  }
+  const std::vector<int>& left_out_rows() const { return excluded_rows_; }
   // The mechanical rows are zero outside the mechanical columns: their product is taken over
   // those columns alone (5 of 12 for the base model).
   Eigen::MatrixXd normal_matrix(const Eigen::MatrixXd& J) const override;
@@ -224,6 +251,15 @@ class EmaOutputError : public LeastSquaresProblem {
   }
 
   bool evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd* J) const;
+  void leave_out(Eigen::VectorXd& r, Eigen::MatrixXd* J) const {
+    for (int k : excluded_rows_) {
+      r[k] = 0.0;
+      if (J) J->row(k).setZero();
+    }
+  }
+  template <class S>
+  double input_noise_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
+                          Eigen::MatrixXd* hessian) const;
   // Sizes J and zeroes what the passes do not write: the mechanical rows' columns of the
   // parameters the mechanics do not depend on (a 180 000 x 12 Jacobian is 17 MB).
   void zero_unwritten_jacobian(Eigen::MatrixXd& J) const {
@@ -292,6 +328,8 @@ class EmaOutputError : public LeastSquaresProblem {
   std::vector<int> mechanical_row_, thermal_row_;  // first row of each recording's blocks
   std::vector<int> mechanical_columns_;            // the free parameters the mechanics depend on
   int residual_count_ = 0;
+  std::vector<int> excluded_rows_;  // left out of the fit (outlying one-step rows)
+  std::vector<char> excluded_;      // the same as a mask over the rows (empty: none)
 };
 
 Eigen::MatrixXd EmaOutputError::normal_matrix(const Eigen::MatrixXd& J) const {
@@ -402,6 +440,111 @@ bool with_lane_width(int n, F f) {
     else
       return call();
   }
+}
+
+// Bias compensation of the one-step speed rows for the noise of the measured inputs (errors in
+// variables). Each predicted speed reads the measured current and load, whose noise (sigma_i,
+// sigma_F, white) enters it as h rho (g_i n_i + g_F n_F) with the shaft's input gains g =
+// d omega'/d input (EmaModel::input_gains): E|r|^2 grows with the gains, and plain least squares
+// shrinks them (regression dilution; on sine-constant-high the inertia came out 4-6 % high at
+// every rate from 2 to 10 kHz). Subtracting that expectation,
+//   g(p) = -1/2 sum_k (h rho / sigma_e)^2 (sigma_i^2 g_i^2 + sigma_F^2 g_F^2)   at each step start,
+// gives the cost the expectation it has with noise-free inputs (bias-compensated least squares:
+// T. Söderström, "Errors-in-variables methods in system identification", Automatica 43, 2007).
+// rho^2 = 340/576: RK4's weights (1, 4, 1)/6 on the step's start, middle and end, with the
+// Catmull-Rom middle (-1, 9, 9, -1)/16, weigh samples k-1 .. k+2 by (-1, 13, 13, -1)/24. The
+// speed reading that starts the step is not compensated: its gain is 1 - h (b + ...)/J, whose
+// effect on the friction is below its standard error here.
+// Its Gauss-Newton Hessian: -sum_k a_k (sigma_i^2 dg_i dg_i' + sigma_F^2 dg_F dg_F'), without
+// which the refits after leaving rows out crept to the optimum by a factor 0.55 per iteration.
+double EmaOutputError::cost_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
+                                 Eigen::MatrixXd* hessian) const {
+  const int n_main = gradient ? static_cast<int>(mechanical_columns_.size()) : 0;
+  return with_directions(n_main, [&](auto scalar) {
+    return input_noise_term<decltype(scalar)>(q, gradient, hessian);
+  });
+}
+
+template <class S>
+double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
+                                        Eigen::MatrixXd* hessian) const {
+  constexpr double kRho2 = 340.0 / 576.0;
+  const int n_main = gradient ? static_cast<int>(mechanical_columns_.size()) : 0;
+  const std::vector<S> pm = pass_parameters<S>(model_, q, free_, n_main,
+                                               gradient ? mechanical_columns_ : std::vector<int>{});
+  const S ta = pm[kAmbientTemperature];
+  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
+  S total = constant<S>(0.0, n_main);
+  Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(n_main, n_main);
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
+    const Series& s = data_[s_index];
+    if (segment_length(s) != 2) continue;
+    const int rows_per_step = s.has_x ? 2 : 1;
+    const double vi = s.sigma_i * s.sigma_i, vf = s.sigma_f * s.sigma_f;
+    const double a = -0.5 * kRho2 * std::pow(s.h / sigma_w_[s_index], 2);
+    S sum = constant<S>(0.0, n_main);
+    Eigen::MatrixXd recording_outer = Eigen::MatrixXd::Zero(n_main, n_main);
+    for (std::size_t j = 0; j < segment_count(s); ++j) {
+      const std::size_t row = static_cast<std::size_t>(mechanical_row_[s_index]) +
+                              j * static_cast<std::size_t>(rows_per_step);
+      if (!excluded_.empty() && excluded_[row]) continue;
+      const std::size_t k = 2 * j;
+      const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
+      const EmaInputs<S> g = model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]});
+      sum += vi * g.current * g.current + vf * g.load_force * g.load_force;
+      if constexpr (!std::is_same_v<S, double>) {
+        const auto di = g.current.derivatives().head(n_main);
+        const auto df = g.load_force.derivatives().head(n_main);
+        recording_outer.noalias() += vi * di * di.transpose() + vf * df * df.transpose();
+      }
+    }
+    total += a * sum;
+    outer += (2.0 * a) * recording_outer;
+  }
+  if (gradient) gradient->setZero(parameter_count());
+  if (hessian) hessian->setZero(parameter_count(), parameter_count());
+  if constexpr (!std::is_same_v<S, double>) {
+    for (int d = 0; d < n_main; ++d) {
+      const int c = mechanical_columns_[static_cast<std::size_t>(d)];
+      (*gradient)[c] = total.derivatives()[d];
+      if (hessian)
+        for (int e = 0; e < n_main; ++e)
+          (*hessian)(c, mechanical_columns_[static_cast<std::size_t>(e)]) = outer(d, e);
+    }
+  }
+  return value_of(total);
+}
+
+std::vector<int> EmaOutputError::outlying_rows(const Eigen::VectorXd& r, double k,
+                                               double max_fraction, bool& capped) const {
+  std::vector<int> out;
+  for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
+    const Series& s = data_[s_index];
+    if (segment_length(s) != 2) continue;
+    const int rows_per_step = s.has_x ? 2 : 1;
+    const int r0 = mechanical_row_[s_index], r1 = thermal_row_[s_index];
+    for (int channel = 0; channel < rows_per_step; ++channel) {
+      std::vector<double> a;
+      for (int row = r0 + channel; row < r1; row += rows_per_step) a.push_back(std::abs(r[row]));
+      if (a.empty()) continue;
+      std::vector<double> sorted = a;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      double level = k * 1.4826 * sorted[sorted.size() / 2];
+      const auto allowed = static_cast<std::size_t>(max_fraction * static_cast<double>(a.size()));
+      const auto beyond = static_cast<std::size_t>(
+          std::count_if(a.begin(), a.end(), [&](double v) { return v > level; }));
+      if (beyond > allowed) {
+        capped = true;
+        std::nth_element(sorted.begin(), sorted.end() - static_cast<std::ptrdiff_t>(allowed) - 1,
+                         sorted.end());
+        level = sorted[sorted.size() - allowed - 1];
+      }
+      for (std::size_t j = 0; j < a.size(); ++j)
+        if (a[j] > level) out.push_back(r0 + channel + static_cast<int>(j) * rows_per_step);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 bool EmaOutputError::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& r,
@@ -870,9 +1013,25 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
   problem.jacobian(q0, r1, Ja);
   problem.finite_difference_jacobian(q0, r2, Jf);
   const Eigen::MatrixXd H = problem.normal_matrix(Ja), dense = Ja.transpose() * Ja;
-  return {(Ja - Jf).cwiseAbs().maxCoeff(),   Jf.cwiseAbs().maxCoeff(),
-          static_cast<int>(Ja.rows()),       static_cast<int>(Ja.cols()),
-          (H - dense).cwiseAbs().maxCoeff(), dense.cwiseAbs().maxCoeff()};
+  DerivativeCheck c{(Ja - Jf).cwiseAbs().maxCoeff(),   Jf.cwiseAbs().maxCoeff(),
+                    static_cast<int>(Ja.rows()),       static_cast<int>(Ja.cols()),
+                    (H - dense).cwiseAbs().maxCoeff(), dense.cwiseAbs().maxCoeff()};
+  if (problem.has_cost_term()) {
+    Eigen::VectorXd g, q = q0;
+    problem.cost_term(q0, &g, nullptr);
+    for (Eigen::Index j = 0; j < q0.size(); ++j) {
+      const double h = 1e-6 * std::max(std::abs(q0[j]), 1e-8);
+      q[j] = q0[j] + h;
+      const double up = problem.cost_term(q, nullptr, nullptr);
+      q[j] = q0[j] - h;
+      const double down = problem.cost_term(q, nullptr, nullptr);
+      q[j] = q0[j];
+      c.max_term_gradient_difference =
+          std::max(c.max_term_gradient_difference, std::abs(g[j] - (up - down) / (2.0 * h)));
+      c.max_term_gradient_entry = std::max(c.max_term_gradient_entry, std::abs(g[j]));
+    }
+  }
+  return c;
 }
 
 namespace {
@@ -970,6 +1129,59 @@ std::vector<std::string> input_resolution_warnings(const std::vector<Recording>&
   return warnings;
 }
 
+namespace {
+
+// Refits without the outlying one-step rows until the set of them stays; the summary adds up
+// the solves' iterations, evaluations and time.
+void leave_out_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
+                             const Eigen::VectorXd& hi, const IdentificationOptions& options,
+                             IdentificationResult& result) {
+  if (!(options.outlier_sigma > 0.0)) return;
+  LeastSquaresSummary& s = result.summary;
+  bool capped = false;
+  for (int round = 0; round < options.max_outlier_rounds; ++round) {
+    Eigen::VectorXd r;
+    if (!s.converged || !problem.residuals_of_every_row(s.parameters, r)) break;
+    std::vector<int> rows =
+        problem.outlying_rows(r, options.outlier_sigma, options.max_outlier_fraction, capped);
+    if (rows == problem.left_out_rows()) break;
+    problem.leave_out_rows(std::move(rows));
+    // A refit starts at an optimum of nearly the same cost. There the round-off of the cost
+    // (~1e-14 of it, summed over 10^4-10^5 rows) times the curvature leaves a KKT error that can
+    // exceed 1e-6, and Ipopt kept backtracking to its iteration limit: the refit stops on the
+    // cost change alone, at a KKT error below 1e-4.
+    LeastSquaresOptions refit = options.solver;
+    refit.acceptable_tolerance = std::max(refit.acceptable_tolerance, 1e-4);
+    LeastSquaresSummary next = solve_least_squares(problem, s.parameters, lo, hi, refit);
+    next.iterations += s.iterations;
+    next.cost_evaluations += s.cost_evaluations;
+    next.jacobian_evaluations += s.jacobian_evaluations;
+    next.global_evaluations += s.global_evaluations;
+    next.global_cost = s.global_cost;
+    next.initial_cost = s.initial_cost;
+    next.seconds += s.seconds;
+    next.residual_seconds += s.residual_seconds;
+    next.jacobian_seconds += s.jacobian_seconds;
+    s = std::move(next);
+  }
+  const std::vector<int>& left = problem.left_out_rows();
+  result.left_out_rows = static_cast<int>(left.size());
+  if (left.empty()) return;
+  const std::vector<ResidualRow> rows = problem.row_info();
+  const ResidualRow& first = rows[static_cast<std::size_t>(left.front())];
+  result.warnings.push_back(fmt::format(
+      "left out {} of {} one-step rows beyond {:g} robust sigmas (the first at {:.3f} s, {}): "
+      "steps whose inputs move within a sample, e.g. the start from rest{}",
+      left.size(), problem.residual_count(), options.outlier_sigma, first.time_s, first.channel,
+      capped ? fmt::format("; more rows than {:g} % of a channel lie beyond, so only the largest "
+                           "are left out: the model misses broadly (a missing effect? see "
+                           "emadiag explain)",
+                           100.0 * options.max_outlier_fraction)
+             : std::string()));
+}
+
+}  // namespace
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
@@ -983,6 +1195,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
   Eigen::VectorXd q0, lo, hi;
   start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
   result.summary = solve_least_squares(problem, q0, lo, hi, options.solver);
+  leave_out_outlying_rows(problem, lo, hi, options, result);
   const LeastSquaresSummary& s = result.summary;
 
   // Estimates, then flags in words.
@@ -1053,7 +1266,9 @@ IdentificationResult identify_parameters(const EmaModel& start,
     }
   }
   Eigen::VectorXd r;
-  problem.residuals(s.parameters, r);
+  problem.residuals_of_every_row(s.parameters, r);
+  result.cost_every_row = 0.5 * r.squaredNorm();
+  result.rows = static_cast<int>(r.size());
   for (const auto& [name, yy] : problem.predictions(r))
     result.fit_percent[name] = fit_percent(yy.first, yy.second);
   result.noise_sigma = problem.channel_sigmas();

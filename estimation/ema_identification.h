@@ -55,6 +55,22 @@ struct IdentificationOptions {
   /// Flag: leaving out the 0.1 % most influential rows (1 to 50) of a parameter moves it by more
   /// than 3 standard errors and more than this fraction of its value (estimation/row_influence.h).
   double max_few_rows_shift = 0.02;
+  /// Bias-compensate the one-step speed rows for the noise of the measured current and load
+  /// (errors in variables; the cost term of EmaOutputError, doc/identification.md). Off (the
+  /// default, for now): plain least squares, whose input gains (K_t / J) come out shrunk by the
+  /// inputs' noise. Use it with outlier_sigma: alone it unmasks the bias of the steps below.
+  bool compensate_input_noise = false;
+  /// > 0: one-step rows (speed, position) beyond this many robust sigmas of their channel at the
+  /// solution are left out and the fit repeated, until the set stays (at most
+  /// max_outlier_rounds refits); 0 (the default, for now): every row stays. These are the steps
+  /// whose inputs move within a sample (the start from rest, the power-flow switches): the
+  /// mid-step inputs are wrong there, and at 1 kHz they biased the inertia by -31 %. At most
+  /// max_outlier_fraction of a channel's rows are left out (the largest); more beyond the level
+  /// means the model misses broadly, and a warning says so. 4 with compensate_input_noise is
+  /// what doc/identification.md measures.
+  double outlier_sigma = 0.0;
+  int max_outlier_rounds = 3;
+  double max_outlier_fraction = 0.01;
 };
 
 struct ParameterEstimate {
@@ -72,6 +88,11 @@ struct IdentificationResult {
   std::map<std::string, double> fit_percent;  ///< per channel, NRMSE fit of the identified model
   std::map<std::string, double> noise_sigma;  ///< the weights' sigmas, per channel
   std::vector<std::string> warnings;          ///< identifiability in words
+  /// Rows left out of the fit as outlying (outlier_sigma), of the rows in total.
+  int left_out_rows = 0, rows = 0;
+  /// 1/2 |r|^2 over every row at the estimate, the left-out ones too, without the cost term: the
+  /// cost compare and explain see (summary.final_cost is the objective the solver minimized).
+  double cost_every_row = 0;
   bool converged() const { return summary.converged; }
 };
 
@@ -89,6 +110,9 @@ struct DerivativeCheck {
   /// The Gauss-Newton matrix J'J as the problem forms it (skipping known zero blocks) against the
   /// dense product: max |difference| and max |entry|.
   double max_normal_matrix_difference = 0, max_normal_matrix_entry = 0;
+  /// With compensate_input_noise: the cost term's exact gradient against central differences of
+  /// its value, max |difference| and max |entry|.
+  double max_term_gradient_difference = 0, max_term_gradient_entry = 0;
 };
 DerivativeCheck check_identification_derivatives(const EmaModel& start,
                                                  const std::vector<Recording>& recordings,

@@ -36,6 +36,13 @@ Eigen::MatrixXd LeastSquaresProblem::normal_matrix(const Eigen::MatrixXd& J) con
   return tall_gram(J);
 }
 
+double LeastSquaresProblem::cost_term(const Eigen::VectorXd& p, Eigen::VectorXd* gradient,
+                                      Eigen::MatrixXd* hessian) const {
+  if (gradient) gradient->setZero(p.size());
+  if (hessian) hessian->setZero(p.size(), p.size());
+  return 0.0;
+}
+
 bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
                                    Eigen::MatrixXd& J) const {
   return finite_difference_jacobian(p, r, J);
@@ -126,8 +133,9 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       return true;
     }
     if (!evaluate(n, x, new_x, true)) return false;
-    // Gauss-Newton: J' J in the scaled variables.
-    const Eigen::MatrixXd H = scaled_normal_matrix(problem_, J_, scale_);
+    // Gauss-Newton: J' J (and the cost term's) in the scaled variables.
+    Eigen::MatrixXd H = scaled_normal_matrix(problem_, J_, scale_);
+    if (problem_.has_cost_term()) H += scale_.asDiagonal() * term_hessian_ * scale_.asDiagonal();
     Ipopt::Index k = 0;
     for (Ipopt::Index i = 0; i < n; ++i)
       for (Ipopt::Index j = 0; j <= i; ++j) values[k++] = obj_factor * H(i, j);
@@ -154,6 +162,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   }
   const Eigen::VectorXd& best() const { return best_; }
   double best_cost() const { return best_cost_; }
+  double best_term() const { return best_term_; }
   /// Hands over the last residuals and Jacobian when they were evaluated at p, else false.
   bool take_jacobian_at(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) {
     if (!have_j_ || p_.size() != p.size() || p_ != p) return false;
@@ -196,8 +205,12 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       ++summary_.jacobian_evaluations;
       // A non-finite entry of J makes its column's gradient entry non-finite (r is finite):
       // checking J' r saves a pass over J, which is memory-bound at this size.
-      if (!ok || !take_cost()) return false;
+      Eigen::VectorXd term_gradient;
+      const double term =
+          problem_.has_cost_term() ? problem_.cost_term(p_, &term_gradient, &term_hessian_) : 0.0;
+      if (!ok || !take_cost(term)) return false;
       gradient_.noalias() = J_.transpose() * r_;
+      if (problem_.has_cost_term()) gradient_ += term_gradient;
       have_j_ = gradient_.allFinite();
       if (!have_j_ && need_jacobian) return false;
     } else if (!have_r_) {
@@ -205,17 +218,18 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       const auto t0 = std::chrono::steady_clock::now();
       const bool ok = problem_.residuals(p_, r_);
       summary_.residual_seconds += seconds_since(t0);
-      if (!ok || !take_cost()) return false;
+      const double term = problem_.has_cost_term() ? problem_.cost_term(p_, nullptr, nullptr) : 0.0;
+      if (!ok || !take_cost(term)) return false;
     }
     return true;
   }
-  // The cost of the new residuals (a non-finite r gives a non-finite cost: no separate check),
-  // and the best point so far.
-  bool take_cost() {
-    cost_ = 0.5 * r_.squaredNorm();
+  // The cost of the new residuals plus the problem's term (a non-finite r gives a non-finite
+  // cost: no separate check), and the best point so far.
+  bool take_cost(double term) {
+    cost_ = 0.5 * r_.squaredNorm() + term;
     if (!std::isfinite(cost_)) return false;
     have_r_ = true;
-    if (cost_ < best_cost_) best_cost_ = cost_, best_ = p_;
+    if (cost_ < best_cost_) best_cost_ = cost_, best_ = p_, best_term_ = term;
     return true;
   }
 
@@ -225,8 +239,8 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   LeastSquaresSummary& summary_;
   int n_;
   Eigen::VectorXd p_, r_, best_, gradient_;  // gradient_ = J' r at p_ (with J_)
-  Eigen::MatrixXd J_;
-  double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd J_, term_hessian_;         // term_hessian_: the cost term's, at p_ (with J_)
+  double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity(), best_term_ = 0;
   bool have_r_ = false, have_j_ = false;
   bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };
@@ -286,7 +300,10 @@ double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
         for (unsigned j = 0; j < m; ++j) q[j] = x[j] * (*dd->scale)[j];
         ++*dd->evaluations;
         if (!dd->problem->residuals(q, r) || !r.allFinite()) return 1e300;
-        return 0.5 * r.squaredNorm();
+        const double f =
+            0.5 * r.squaredNorm() +
+            (dd->problem->has_cost_term() ? dd->problem->cost_term(q, nullptr, nullptr) : 0.0);
+        return std::isfinite(f) ? f : 1e300;
       },
       &data);
   double best = 0.0;
@@ -369,7 +386,7 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     app->Options()->SetNumericValue("mu_init", 1e-6);
     app->Options()->SetNumericValue("bound_push", 1e-6);
     app->Options()->SetNumericValue("bound_frac", 1e-6);
-    app->Options()->SetNumericValue("acceptable_tol", 1e-6);
+    app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
     app->Options()->SetIntegerValue("acceptable_iter", 3);
     app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_cost_change);
     // Solves of the small (n x n) step system are accurate without Ipopt's residual checks and
@@ -389,12 +406,13 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   s.message = status_words(status);
   s.parameters = nlp->best();
   s.final_cost = nlp->best_cost();
+  s.final_cost_term = nlp->best_term();
 
   // Uncertainty at the best point (usually the last iterate, whose Jacobian Ipopt already has).
   Eigen::MatrixXd J;
   if ((nlp->take_jacobian_at(s.parameters, r, J) || problem.jacobian(s.parameters, r, J)) &&
       J.allFinite()) {
-    const int m = static_cast<int>(r.size());
+    const int m = problem.active_residual_count();
     s.degrees_of_freedom = m - n;
     s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(

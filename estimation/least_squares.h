@@ -1,13 +1,16 @@
 #pragma once
 // Bounded weighted nonlinear least squares with Ipopt, and NLopt for a global start.
 //
-//   minimize  f(p) = 1/2 |r(p)|^2   subject to  lower <= p <= upper
+//   minimize  f(p) = 1/2 |r(p)|^2 + g(p)   subject to  lower <= p <= upper
 //
-// r is already weighted (each residual divided by its noise sigma). Ipopt (interior point) solves
-// it with the exact gradient J' r and, by default, the Gauss-Newton Hessian J' J (or Ipopt's
-// limited-memory quasi-Newton). Parameters are scaled to O(1) as Ipopt's documentation advises:
-// Ipopt sees z = p / scale. Optionally NLopt first searches the box globally under an evaluation
-// budget (a derivative-free global method), and Ipopt starts from the best point it found.
+// r is already weighted (each residual divided by its noise sigma); g is an optional smooth term
+// of the problem (none by default; the EMA identification's bias compensation is one), whose
+// own Gauss-Newton curvature the problem supplies and the Hessian adds to J' J. Ipopt (interior
+// point) solves it with the exact gradient J' r and, by default, the Gauss-Newton Hessian J' J (or
+// Ipopt's limited-memory quasi-Newton). Parameters are scaled to O(1) as Ipopt's documentation
+// advises: Ipopt sees z = p / scale. Optionally NLopt first searches the box globally under an
+// evaluation budget (a derivative-free global method), and Ipopt starts from the best point it
+// found.
 //
 // Uncertainty at the solution: s^2 = 2 f / (m - n), Cov = s^2 (J' J)^-1 (pseudo-inverse when J'J
 // is singular), standard errors sqrt(diag Cov), correlations Cov_ij / (se_i se_j).
@@ -22,6 +25,9 @@ class LeastSquaresProblem {
   virtual ~LeastSquaresProblem() = default;
   virtual int parameter_count() const = 0;
   virtual int residual_count() const = 0;
+  /// Rows that take part in the fit (a problem that leaves rows out sets them to zero and counts
+  /// them out here, for the degrees of freedom).
+  virtual int active_residual_count() const { return residual_count(); }
   /// r(p); false when the model cannot be evaluated at p (a non-finite simulation).
   virtual bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const = 0;
   /// r(p) and J = dr/dp (m x n). The default is central finite differences of residuals().
@@ -29,6 +35,12 @@ class LeastSquaresProblem {
   /// J' J (n x n), the Gauss-Newton Hessian. The default is the dense product; a problem whose
   /// Jacobian has known zero blocks may skip them.
   virtual Eigen::MatrixXd normal_matrix(const Eigen::MatrixXd& J) const;
+  /// Whether the cost has the extra term g(p) below.
+  virtual bool has_cost_term() const { return false; }
+  /// g(p), and with `gradient` its gradient and its Gauss-Newton Hessian (n x n, added to J' J);
+  /// NaN when it cannot be evaluated at p.
+  virtual double cost_term(const Eigen::VectorXd& p, Eigen::VectorXd* gradient,
+                           Eigen::MatrixXd* hessian) const;
   /// Finite differences whatever jacobian() does (for comparisons and checks).
   bool finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
                                   Eigen::MatrixXd& J) const;
@@ -53,6 +65,9 @@ struct LeastSquaresOptions {
   /// > 0: also stop (as "acceptable") once the relative cost change per iteration falls below
   /// this, with a small initial barrier; for large, well-scaled fits whose bounds are inactive.
   double acceptable_cost_change = 0.0;
+  /// With acceptable_cost_change: the scaled KKT error below which that stop applies (Ipopt's
+  /// acceptable_tol).
+  double acceptable_tolerance = 1e-6;
 };
 
 struct LeastSquaresSummary {
@@ -61,8 +76,9 @@ struct LeastSquaresSummary {
   std::string message;     ///< why it stopped, in words
   int iterations = 0;
   int cost_evaluations = 0, jacobian_evaluations = 0, global_evaluations = 0;
-  double initial_cost = 0, global_cost = 0, final_cost = 0;  ///< f = 1/2 |r|^2
-  double seconds = 0;                                        ///< wall time of the solve
+  double initial_cost = 0, global_cost = 0, final_cost = 0;  ///< f = 1/2 |r|^2 + g
+  double final_cost_term = 0;   ///< g at the best point (0 without a term)
+  double seconds = 0;           ///< wall time of the solve
   double residual_seconds = 0;  ///< of it, in the problem's residuals()
   double jacobian_seconds = 0;  ///< of it, in the problem's jacobian() (or finite differences)
   Eigen::VectorXd parameters;   ///< the best point found (also when not converged)

@@ -57,6 +57,23 @@ TEST(Identification, ExactDerivativesMatchFiniteDifferences) {
 // The mechanical rows are differentiated in the mechanical parameters alone (the thermal-only
 // ones cannot move them): checked with the thermal effects in the model. (Projected segments use
 // Kaufman's approximate Jacobian, which finite differences do not reproduce.)
+// The bias compensation's term (EmaOutputError::cost_term) differentiated exactly, through the
+// power-flow blend of an aiding load and with the effects that change the input gains.
+TEST(Identification, TheInputNoiseTermsGradientMatchesFiniteDifferences) {
+  const std::vector<std::string> effects{"coulomb_friction", "efficiency_asymmetry"};
+  const Recording r = simulate("sine-spring-high-nominal", 1.0, effects, false);
+  EmaModel m(effects);
+  m.parameters().set_value("inertia_kg_m2", 2.4e-4);
+  m.parameters().set_value("backdrive_efficiency", 0.75);
+  IdentificationOptions o;
+  o.compensate_input_noise = true;
+  const DerivativeCheck c = check_identification_derivatives(m, {r}, o);
+  std::printf("cost term gradient: max |exact - fd| %.3e of max entry %.3e\n",
+              c.max_term_gradient_difference, c.max_term_gradient_entry);
+  EXPECT_GT(c.max_term_gradient_entry, 0.0);
+  EXPECT_LT(c.max_term_gradient_difference, 1e-6 * c.max_term_gradient_entry);
+}
+
 TEST(Identification, ExactDerivativesMatchFiniteDifferencesWithThermalEffects) {
   const std::vector<std::string> effects{"coulomb_friction", "winding_resistance_temperature",
                                          "thermal_coupling"};
@@ -269,6 +286,44 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsAndFlagTheInertiaWhereItRests
       }
     }
   }
+}
+
+// The rates must-show with the two remedies of doc/identification.md on: bias compensation for
+// the input noise and the outlying one-step rows left out. On sine-constant-high (the load a
+// square wave, the acceleration a sine: the inertia is in the bulk of the rows) every mechanical
+// parameter comes within 2 % at 1, 4 and 10 kHz. Plain least squares at 4 kHz puts the inertia
+// 4.4 % high (the current's and load's noise, errors in variables): what the compensation removes.
+TEST(Identification, CompensatedFitsIdentifyTheSameMechanicsAt1To10Kilohertz) {
+  const auto identify = [](double fast_hz, int decimation, bool remedies) {
+    Scenario s = parse_scenario("sine-constant-high-nominal");
+    s.duration_s = s.onset_s = 10.0;
+    TestStandConfig c = scenario_config(s, 7);
+    c.fast_rate_hz = fast_hz;
+    c.slow_decimation = decimation;
+    Recording r = simulate_recording(c);
+    r.groups.resize(1);
+    const EmaModel start;
+    IdentificationOptions o = fitting_only(start, kMechanics);
+    o.compensate_input_noise = remedies;
+    o.outlier_sigma = remedies ? 4.0 : 0.0;
+    return identify_parameters(start, {r}, o);
+  };
+  for (const auto& [fast, decimation] :
+       std::vector<std::pair<double, int>>{{24000.0, 24}, {24000.0, 6}, {20000.0, 2}}) {
+    const IdentificationResult res = identify(fast, decimation, true);
+    ASSERT_TRUE(res.converged()) << res.summary.message;
+    for (const std::string& n : kMechanics) {
+      const double v = res.model.parameter(n), t = EmaModel().parameter(n);
+      std::printf("%5.0f Hz  %-28s %+.2f %%  (%d of %d rows left out)\n", fast / decimation,
+                  n.c_str(), 100 * (v / t - 1), res.left_out_rows, res.rows);
+      EXPECT_NEAR(v, t, 0.02 * t) << n << " at " << fast / decimation << " Hz";
+    }
+  }
+  const IdentificationResult plain = identify(24000.0, 6, false);
+  const double J = plain.model.parameter("inertia_kg_m2"),
+               t = EmaModel().parameter("inertia_kg_m2");
+  std::printf("plain least squares at 4 kHz: inertia %+.2f %%\n", 100 * (J / t - 1));
+  EXPECT_GT(J, 1.03 * t);
 }
 
 TEST(Identification, WarnsWhereTheInputsJumpWithinASample) {

@@ -66,6 +66,32 @@ TEST(EmaModel, EffectsKeepCatalogOrderAndValues) {
   EXPECT_NE(twice.find("already"), std::string::npos);
 }
 
+// EmaModel::input_gains (the identification's bias compensation) against central differences of
+// omega' in the current and the load, with every effect of the catalog in the model and an
+// aiding load (different efficiencies by direction): in both power-flow directions and inside
+// the blend around the switch (tau_s omega ~ 1 W).
+TEST(EmaModel, InputGainsAreTheRatesDerivatives) {
+  std::vector<std::string> all;
+  for (const Effect* e : effects_catalog()) all.push_back(std::string(e->name()));
+  EmaModel m(all);
+  m.parameters().set_value("backdrive_efficiency", 0.7);
+  m.parameters().set_value("jam_efficiency_factor", 0.8);
+  const std::vector<double> p = m.parameters().values();
+  for (const auto& [omega, force] : std::vector<std::pair<double, double>>{
+           {40.0, 3000.0}, {40.0, -3000.0}, {-15.0, 2000.0}, {0.3, 2000.0}, {-0.1, -1500.0}}) {
+    const EmaState<double> x{1.3, omega, 330.0, 320.0};
+    const EmaInputs<double> g = m.input_gains<double>(p, x, EmaInputs<double>{4.0, force});
+    const auto omega_dot = [&](double i, double f) {
+      return m.rates<double>(p, x, EmaInputs<double>{i, f}).derivative.omega;
+    };
+    const double di = 1e-4, df = 1e-3;
+    const double fd_i = (omega_dot(4.0 + di, force) - omega_dot(4.0 - di, force)) / (2 * di);
+    const double fd_f = (omega_dot(4.0, force + df) - omega_dot(4.0, force - df)) / (2 * df);
+    EXPECT_NEAR(g.current, fd_i, 1e-7 * std::abs(fd_i)) << omega << " rad/s, " << force << " N";
+    EXPECT_NEAR(g.load_force, fd_f, 1e-6 * std::abs(fd_f)) << omega << " rad/s, " << force << " N";
+  }
+}
+
 TEST(ModelToml, RoundTripIsExact) {
   EmaModel m({"coulomb_friction", "thermal_coupling"});
   m.parameters().set("torque_constant_Nm_A", 0.4123456789012345, 0.01, 10.0);

@@ -47,8 +47,8 @@ nlohmann::json append_model_version(const std::string& start_model, const std::s
                     {"parameters", parameters},
                     {"fit_percent", fit},
                     {"white", white},
-                    {"cost", result.summary.final_cost},
-                    {"bic", 2.0 * result.summary.final_cost + free * std::log(std::max(2.0, n))}});
+                    {"cost", result.cost_every_row},
+                    {"bic", 2.0 * result.cost_every_row + free * std::log(std::max(2.0, n))}});
   write_file_atomically(ledger_path(out_model), ledger.dump(2) + "\n");
   return ledger;
 }

@@ -158,17 +158,28 @@ class EmaModel {
   EmaRates<T> rates(std::span<const T> p, const EmaState<T>& x, const EmaInputs<U>& u) const;
   EmaRates<double> rates(const EmaState<double>& x, const EmaInputs<double>& u) const;
 
+  /// The shaft's gains from its two inputs at (x, u): d omega'/d i = K_t / J [rad/s^2 per A] and
+  /// d omega'/d F = -(d tau_screw / d F) / J [rad/s^2 per N], the latter through the power-flow
+  /// blend (d tau_screw / d tau_s = m + s (1/eta_d - eta_b) w (1 - w), m = w / eta_d + (1 - w)
+  /// eta_b). No effect of the catalog reads the current or the load (the test
+  /// Model.InputGainsAreTheRatesDerivatives holds every effect to that).
+  template <class T>
+  EmaInputs<T> input_gains(std::span<const T> p, const EmaState<T>& x,
+                           const EmaInputs<double>& u) const;
+
  private:
+  // The base terms of p with every effect applied at (x, u).
+  template <class T, class U>
+  EmaTerms<T> terms(std::span<const T> p, const EmaState<T>& x, const EmaInputs<U>& u) const;
   void rebuild_parameters(const ParameterSet* previous);
   std::vector<const Effect*> effects_;
   std::vector<std::size_t> offsets_, counts_;  // first parameter and parameter count of each effect
   ParameterSet parameters_;
 };
 
-template <class T, RatesScope kScope, class U>
-EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
+template <class T, class U>
+EmaTerms<T> EmaModel::terms(std::span<const T> p, const EmaState<T>& x,
                             const EmaInputs<U>& u) const {
-  using std::exp;
   // Member by member: a braced initializer has the compiler zero the whole struct first.
   EmaTerms<T> terms;
   terms.efficiency_drive = p[kEfficiency];
@@ -190,6 +201,34 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
     for (std::size_t k = 0; k < effects_.size(); ++k)
       effects_[k]->apply(p.subspan(offsets_[k], counts_[k]), op, terms);
   }
+  return terms;
+}
+
+template <class T>
+EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
+                                   const EmaInputs<double>& u) const {
+  const EmaTerms<T> t = terms<T>(p, x, u);
+  const T &eta_d = t.efficiency_drive, &eta_b = t.efficiency_backdrive;
+  const T inv_eta_d = 1.0 / eta_d;
+  const T lead = p[kScrewLead] / (2.0 * M_PI);
+  const T s = lead * u.load_force * x.omega / kPowerFlowSmoothing;
+  T slope;  // d tau_screw / d tau_s
+  if (value_of(s) > 50.0) {
+    slope = inv_eta_d;
+  } else if (value_of(s) < -50.0) {
+    slope = eta_b;
+  } else {
+    const T w = power_flow_blend<T>(s, (inv_eta_d - 1.0) / (1.0 - eta_b));
+    slope = w * inv_eta_d + (1.0 - w) * eta_b + s * (inv_eta_d - eta_b) * w * (1.0 - w);
+  }
+  return {p[kTorqueConstant] / p[kInertia], -lead * slope / p[kInertia]};
+}
+
+template <class T, RatesScope kScope, class U>
+EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
+                            const EmaInputs<U>& u) const {
+  using std::exp;
+  const EmaTerms<T> terms = this->terms<T>(p, x, u);
 
   const T tau_s = p[kScrewLead] * (u.load_force / (2.0 * M_PI));
   // The blend w = 1 / (1 + c exp(-s)) of the driving (w = 1) and back-driven (w = 0) torques, with
