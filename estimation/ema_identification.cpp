@@ -1170,7 +1170,8 @@ void leave_out_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
   const std::vector<ResidualRow> rows = problem.row_info();
   const ResidualRow& first = rows[static_cast<std::size_t>(left.front())];
   result.warnings.push_back(fmt::format(
-      "left out {} of {} one-step rows beyond {:g} robust sigmas (the first at {:.3f} s, {}): "
+      "left out {} of {} rows, one-step rows beyond {:g} robust sigmas (the first at {:.3f} s, "
+      "{}): "
       "steps whose inputs move within a sample, e.g. the start from rest{}",
       left.size(), problem.residual_count(), options.outlier_sigma, first.time_s, first.channel,
       capped ? fmt::format("; more rows than {:g} % of a channel lie beyond, so only the largest "
