@@ -170,19 +170,18 @@ class EmaOutputError : public LeastSquaresProblem {
     return residual_count_ - static_cast<int>(excluded_rows_.size());
   }
   bool residuals(const Eigen::VectorXd& q, Eigen::VectorXd& r) const override {
-    return evaluate(q, r, nullptr) && (leave_out(r, nullptr), true);
+    if (!evaluate(q, r, nullptr)) return false;
+    leave_out(r, nullptr);
+    return true;
   }
   bool jacobian(const Eigen::VectorXd& q, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
-    return evaluate(q, r, &J) && (leave_out(r, &J), true);
+    if (!evaluate(q, r, &J)) return false;
+    leave_out(r, &J);
+    return true;
   }
   /// The residuals of every row, the left-out ones too.
   bool residuals_of_every_row(const Eigen::VectorXd& q, Eigen::VectorXd& r) const {
     return evaluate(q, r, nullptr);
-  }
-  bool has_cost_term() const override {
-    return options_.compensate_input_noise &&
-           std::any_of(data_.begin(), data_.end(),
-                       [&](const Series& s) { return segment_length(s) == 2; });
   }
   double cost_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
                    Eigen::MatrixXd* hessian) const override;
@@ -192,12 +191,8 @@ class EmaOutputError : public LeastSquaresProblem {
   /// max_fraction of its rows beyond, only that many, the largest (and capped is set).
   std::vector<int> outlying_rows(const Eigen::VectorXd& r, double k, double max_fraction,
                                  bool& capped) const;
-  /// Rows set to zero (residual and Jacobian) from now on, out of the fit.
-  void leave_out_rows(std::vector<int> rows) {
-    excluded_rows_ = std::move(rows);
-    excluded_.assign(static_cast<std::size_t>(residual_count_), 0);
-    for (int k : excluded_rows_) excluded_[static_cast<std::size_t>(k)] = 1;
-  }
+  /// Rows set to zero (residual and Jacobian) from now on, out of the fit; in increasing order.
+  void leave_out_rows(std::vector<int> rows) { excluded_rows_ = std::move(rows); }
   const std::vector<int>& left_out_rows() const { return excluded_rows_; }
   // The mechanical rows are zero outside the mechanical columns: their product is taken over
   // those columns alone (5 of 12 for the base model).
@@ -328,8 +323,7 @@ class EmaOutputError : public LeastSquaresProblem {
   std::vector<int> mechanical_row_, thermal_row_;  // first row of each recording's blocks
   std::vector<int> mechanical_columns_;            // the free parameters the mechanics depend on
   int residual_count_ = 0;
-  std::vector<int> excluded_rows_;  // left out of the fit (outlying one-step rows)
-  std::vector<char> excluded_;      // the same as a mask over the rows (empty: none)
+  std::vector<int> excluded_rows_;  // left out of the fit (outlying one-step rows), increasing
 };
 
 Eigen::MatrixXd EmaOutputError::normal_matrix(const Eigen::MatrixXd& J) const {
@@ -459,6 +453,7 @@ bool with_lane_width(int n, F f) {
 // which the refits after leaving rows out crept to the optimum by a factor 0.55 per iteration.
 double EmaOutputError::cost_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
                                  Eigen::MatrixXd* hessian) const {
+  if (!options_.compensate_input_noise) return LeastSquaresProblem::cost_term(q, gradient, hessian);
   const int n_main = gradient ? static_cast<int>(mechanical_columns_.size()) : 0;
   return with_directions(n_main, [&](auto scalar) {
     return input_noise_term<decltype(scalar)>(q, gradient, hessian);
@@ -485,9 +480,8 @@ double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorX
     S sum = constant<S>(0.0, n_main);
     Eigen::MatrixXd recording_outer = Eigen::MatrixXd::Zero(n_main, n_main);
     for (std::size_t j = 0; j < segment_count(s); ++j) {
-      const std::size_t row = static_cast<std::size_t>(mechanical_row_[s_index]) +
-                              j * static_cast<std::size_t>(rows_per_step);
-      if (!excluded_.empty() && excluded_[row]) continue;
+      const int row = mechanical_row_[s_index] + static_cast<int>(j) * rows_per_step;
+      if (std::binary_search(excluded_rows_.begin(), excluded_rows_.end(), row)) continue;
       const std::size_t k = 2 * j;
       const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
       const EmaInputs<S> g = model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]});
@@ -1016,21 +1010,11 @@ DerivativeCheck check_identification_derivatives(const EmaModel& start,
   DerivativeCheck c{(Ja - Jf).cwiseAbs().maxCoeff(),   Jf.cwiseAbs().maxCoeff(),
                     static_cast<int>(Ja.rows()),       static_cast<int>(Ja.cols()),
                     (H - dense).cwiseAbs().maxCoeff(), dense.cwiseAbs().maxCoeff()};
-  if (problem.has_cost_term()) {
-    Eigen::VectorXd g, q = q0;
-    problem.cost_term(q0, &g, nullptr);
-    for (Eigen::Index j = 0; j < q0.size(); ++j) {
-      const double h = 1e-6 * std::max(std::abs(q0[j]), 1e-8);
-      q[j] = q0[j] + h;
-      const double up = problem.cost_term(q, nullptr, nullptr);
-      q[j] = q0[j] - h;
-      const double down = problem.cost_term(q, nullptr, nullptr);
-      q[j] = q0[j];
-      c.max_term_gradient_difference =
-          std::max(c.max_term_gradient_difference, std::abs(g[j] - (up - down) / (2.0 * h)));
-      c.max_term_gradient_entry = std::max(c.max_term_gradient_entry, std::abs(g[j]));
-    }
-  }
+  Eigen::VectorXd g;
+  problem.cost_term(q0, &g, nullptr);
+  c.max_term_gradient_difference =
+      (g - problem.finite_difference_cost_term_gradient(q0)).cwiseAbs().maxCoeff();
+  c.max_term_gradient_entry = g.cwiseAbs().maxCoeff();
   return c;
 }
 

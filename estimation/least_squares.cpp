@@ -15,13 +15,22 @@
 
 namespace emadiag {
 
+namespace {
+
+// The central-difference step for a parameter at value v.
+double difference_step(double v) {
+  return 1e-6 * std::max(std::abs(v), 1e-8);
+}
+
+}  // namespace
+
 bool LeastSquaresProblem::finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
                                                      Eigen::MatrixXd& J) const {
   if (!residuals(p, r)) return false;
   J.resize(r.size(), p.size());
   Eigen::VectorXd q = p, rp, rm;
   for (Eigen::Index j = 0; j < p.size(); ++j) {
-    const double h = 1e-6 * std::max(std::abs(p[j]), 1e-8);
+    const double h = difference_step(p[j]);
     q[j] = p[j] + h;
     if (!residuals(q, rp)) return false;
     q[j] = p[j] - h;
@@ -34,6 +43,20 @@ bool LeastSquaresProblem::finite_difference_jacobian(const Eigen::VectorXd& p, E
 
 Eigen::MatrixXd LeastSquaresProblem::normal_matrix(const Eigen::MatrixXd& J) const {
   return tall_gram(J);
+}
+
+Eigen::VectorXd LeastSquaresProblem::finite_difference_cost_term_gradient(
+    const Eigen::VectorXd& p) const {
+  Eigen::VectorXd g(p.size()), q = p;
+  for (Eigen::Index j = 0; j < p.size(); ++j) {
+    const double h = difference_step(p[j]);
+    q[j] = p[j] + h;
+    const double up = cost_term(q, nullptr, nullptr);
+    q[j] = p[j] - h;
+    g[j] = (up - cost_term(q, nullptr, nullptr)) / (2.0 * h);
+    q[j] = p[j];
+  }
+  return g;
 }
 
 double LeastSquaresProblem::cost_term(const Eigen::VectorXd& p, Eigen::VectorXd* gradient,
@@ -134,8 +157,8 @@ class LeastSquaresNlp : public Ipopt::TNLP {
     }
     if (!evaluate(n, x, new_x, true)) return false;
     // Gauss-Newton: J' J (and the cost term's) in the scaled variables.
-    Eigen::MatrixXd H = scaled_normal_matrix(problem_, J_, scale_);
-    if (problem_.has_cost_term()) H += scale_.asDiagonal() * term_hessian_ * scale_.asDiagonal();
+    const Eigen::MatrixXd H = scaled_normal_matrix(problem_, J_, scale_) +
+                              scale_.asDiagonal() * term_hessian_ * scale_.asDiagonal();
     Ipopt::Index k = 0;
     for (Ipopt::Index i = 0; i < n; ++i)
       for (Ipopt::Index j = 0; j <= i; ++j) values[k++] = obj_factor * H(i, j);
@@ -162,7 +185,6 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   }
   const Eigen::VectorXd& best() const { return best_; }
   double best_cost() const { return best_cost_; }
-  double best_term() const { return best_term_; }
   /// Hands over the last residuals and Jacobian when they were evaluated at p, else false.
   bool take_jacobian_at(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) {
     if (!have_j_ || p_.size() != p.size() || p_ != p) return false;
@@ -205,12 +227,11 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       ++summary_.jacobian_evaluations;
       // A non-finite entry of J makes its column's gradient entry non-finite (r is finite):
       // checking J' r saves a pass over J, which is memory-bound at this size.
+      if (!ok) return false;
       Eigen::VectorXd term_gradient;
-      const double term =
-          problem_.has_cost_term() ? problem_.cost_term(p_, &term_gradient, &term_hessian_) : 0.0;
-      if (!ok || !take_cost(term)) return false;
+      if (!take_cost(problem_.cost_term(p_, &term_gradient, &term_hessian_))) return false;
       gradient_.noalias() = J_.transpose() * r_;
-      if (problem_.has_cost_term()) gradient_ += term_gradient;
+      gradient_ += term_gradient;
       have_j_ = gradient_.allFinite();
       if (!have_j_ && need_jacobian) return false;
     } else if (!have_r_) {
@@ -218,8 +239,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
       const auto t0 = std::chrono::steady_clock::now();
       const bool ok = problem_.residuals(p_, r_);
       summary_.residual_seconds += seconds_since(t0);
-      const double term = problem_.has_cost_term() ? problem_.cost_term(p_, nullptr, nullptr) : 0.0;
-      if (!ok || !take_cost(term)) return false;
+      if (!ok || !take_cost(problem_.cost_term(p_, nullptr, nullptr))) return false;
     }
     return true;
   }
@@ -229,7 +249,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
     cost_ = 0.5 * r_.squaredNorm() + term;
     if (!std::isfinite(cost_)) return false;
     have_r_ = true;
-    if (cost_ < best_cost_) best_cost_ = cost_, best_ = p_, best_term_ = term;
+    if (cost_ < best_cost_) best_cost_ = cost_, best_ = p_;
     return true;
   }
 
@@ -240,7 +260,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   int n_;
   Eigen::VectorXd p_, r_, best_, gradient_;  // gradient_ = J' r at p_ (with J_)
   Eigen::MatrixXd J_, term_hessian_;         // term_hessian_: the cost term's, at p_ (with J_)
-  double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity(), best_term_ = 0;
+  double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
   bool have_r_ = false, have_j_ = false;
   bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };
@@ -300,9 +320,7 @@ double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
         for (unsigned j = 0; j < m; ++j) q[j] = x[j] * (*dd->scale)[j];
         ++*dd->evaluations;
         if (!dd->problem->residuals(q, r) || !r.allFinite()) return 1e300;
-        const double f =
-            0.5 * r.squaredNorm() +
-            (dd->problem->has_cost_term() ? dd->problem->cost_term(q, nullptr, nullptr) : 0.0);
+        const double f = 0.5 * r.squaredNorm() + dd->problem->cost_term(q, nullptr, nullptr);
         return std::isfinite(f) ? f : 1e300;
       },
       &data);
@@ -406,7 +424,6 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   s.message = status_words(status);
   s.parameters = nlp->best();
   s.final_cost = nlp->best_cost();
-  s.final_cost_term = nlp->best_term();
 
   // Uncertainty at the best point (usually the last iterate, whose Jacobian Ipopt already has).
   Eigen::MatrixXd J;

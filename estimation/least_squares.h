@@ -12,8 +12,9 @@
 // evaluation budget (a derivative-free global method), and Ipopt starts from the best point it
 // found.
 //
-// Uncertainty at the solution: s^2 = 2 f / (m - n), Cov = s^2 (J' J)^-1 (pseudo-inverse when J'J
-// is singular), standard errors sqrt(diag Cov), correlations Cov_ij / (se_i se_j).
+// Uncertainty at the solution: s^2 = |r|^2 / (m - n) over the m rows that take part, Cov = s^2 (J'
+// J)^-1 (pseudo-inverse when J'J is singular), standard errors sqrt(diag Cov), correlations Cov_ij
+// / (se_i se_j).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -35,15 +36,16 @@ class LeastSquaresProblem {
   /// J' J (n x n), the Gauss-Newton Hessian. The default is the dense product; a problem whose
   /// Jacobian has known zero blocks may skip them.
   virtual Eigen::MatrixXd normal_matrix(const Eigen::MatrixXd& J) const;
-  /// Whether the cost has the extra term g(p) below.
-  virtual bool has_cost_term() const { return false; }
-  /// g(p), and with `gradient` its gradient and its Gauss-Newton Hessian (n x n, added to J' J);
-  /// NaN when it cannot be evaluated at p.
+  /// The extra term g(p) of the cost, and with `gradient` its gradient and its Gauss-Newton
+  /// Hessian (n x n, added to J' J); NaN when it cannot be evaluated at p. The default is none:
+  /// g = 0.
   virtual double cost_term(const Eigen::VectorXd& p, Eigen::VectorXd* gradient,
                            Eigen::MatrixXd* hessian) const;
   /// Finite differences whatever jacobian() does (for comparisons and checks).
   bool finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
                                   Eigen::MatrixXd& J) const;
+  /// The gradient of cost_term() by the same central differences (for checks).
+  Eigen::VectorXd finite_difference_cost_term_gradient(const Eigen::VectorXd& p) const;
 };
 
 enum class HessianApproximation { kGaussNewton, kLimitedMemory };
@@ -77,8 +79,7 @@ struct LeastSquaresSummary {
   int iterations = 0;
   int cost_evaluations = 0, jacobian_evaluations = 0, global_evaluations = 0;
   double initial_cost = 0, global_cost = 0, final_cost = 0;  ///< f = 1/2 |r|^2 + g
-  double final_cost_term = 0;   ///< g at the best point (0 without a term)
-  double seconds = 0;           ///< wall time of the solve
+  double seconds = 0;                                        ///< wall time of the solve
   double residual_seconds = 0;  ///< of it, in the problem's residuals()
   double jacobian_seconds = 0;  ///< of it, in the problem's jacobian() (or finite differences)
   Eigen::VectorXd parameters;   ///< the best point found (also when not converged)
