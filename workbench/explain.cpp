@@ -38,6 +38,11 @@ std::vector<Eigen::Index> unresolved_rows(const ModelFit& f,
   return out;
 }
 
+// A candidate whose refit's gain clears the information criterion.
+bool confirmed_by_refit(const CandidateEffect& c, double min_delta_bic) {
+  return c.refitted && c.delta_bic > min_delta_bic;
+}
+
 // The cost drop from fit a to fit b on the given rows: sum of 1/2 (r_a^2 - r_b^2).
 double cost_drop_on(const std::vector<Eigen::Index>& rows, const ModelFit& a, const ModelFit& b) {
   double drop = 0;
@@ -343,7 +348,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     }
     // Mostly absorbed but confirmed by the refit (against the model's own parameters refitted
     // from the same start): what survives is real, and the effect can be named.
-    const bool confirmed = c.refitted && c.delta_bic > o.min_delta_bic;
+    const bool confirmed = confirmed_by_refit(c, o.min_delta_bic);
     if (sc.surviving < o.absorbed && !confirmed) {
       c.evidence = fmt::format(
           "{}; this recording cannot show it: {:.0f} % of its signature is "
@@ -389,7 +394,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                            lead->trend_share > 0.5;
   const CandidateEffect* best = nullptr;
   for (const CandidateEffect& c : x.candidates)
-    if (c.refitted && c.delta_bic > o.min_delta_bic && c.delta_bic_resolved > o.min_delta_bic &&
+    if (confirmed_by_refit(c, o.min_delta_bic) && c.delta_bic_resolved > o.min_delta_bic &&
         (!best || c.delta_bic > best->delta_bic))
       best = &c;
   // the refit's cost drop against the lead channel's excess (cost is half the sum of squares)
@@ -441,7 +446,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         ": the model is complete for this recording, or what is missing is not in the "
         "catalog.";
     for (const CandidateEffect& c : x.candidates)
-      if (c.refitted && c.delta_bic > o.min_delta_bic && c.delta_bic_resolved <= o.min_delta_bic) {
+      if (confirmed_by_refit(c, o.min_delta_bic) && c.delta_bic_resolved <= o.min_delta_bic) {
         x.verdict += fmt::format(
             " {}'s gain (dBIC {:+.1f}) is at the steps where the current or load jumps within a "
             "sample, which the one-step prediction does not resolve ({:+.1f} on the other rows): "

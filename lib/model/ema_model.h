@@ -162,7 +162,7 @@ class EmaModel {
   /// d omega'/d F = -(d tau_screw / d F) / J [rad/s^2 per N], the latter through the power-flow
   /// blend (d tau_screw / d tau_s = m + s (1/eta_d - eta_b) w (1 - w), m = w / eta_d + (1 - w)
   /// eta_b). No effect of the catalog reads the current or the load (the test
-  /// Model.InputGainsAreTheRatesDerivatives holds every effect to that).
+  /// EmaModel.InputGainsAreTheRatesDerivatives holds every effect to that).
   template <class T>
   EmaInputs<T> input_gains(std::span<const T> p, const EmaState<T>& x,
                            const EmaInputs<double>& u) const;
@@ -213,9 +213,9 @@ EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
   const T lead = p[kScrewLead] / (2.0 * M_PI);
   const T s = lead * u.load_force * x.omega / kPowerFlowSmoothing;
   T slope;  // d tau_screw / d tau_s
-  if (value_of(s) > 50.0) {
+  if (everywhere_above(s, 50.0)) {
     slope = inv_eta_d;
-  } else if (value_of(s) < -50.0) {
+  } else if (everywhere_below(s, -50.0)) {
     slope = eta_b;
   } else {
     const T w = power_flow_blend<T>(s, (inv_eta_d - 1.0) / (1.0 - eta_b));
