@@ -296,6 +296,66 @@ TEST(LeastSquaresEvaluations, NoPassIsRepeatedAtOnePointAndTheSummaryCountsThem)
   }
 }
 
+// A cost term through the solver: a straight line plus the ridge term g = lambda/2 |p - p0|^2
+// (Hessian lambda I). Its minimum is exact: (A'A + lambda I) p = A'y + lambda p0.
+class RidgeLine : public LeastSquaresProblem {
+ public:
+  int parameter_count() const override { return 2; }
+  int residual_count() const override { return 40; }
+  bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const override {
+    r = A() * p - y();
+    return true;
+  }
+  bool jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) const override {
+    residuals(p, r);
+    J = A();
+    return true;
+  }
+  double cost_term(const Eigen::VectorXd& p, Eigen::VectorXd* gradient,
+                   Eigen::MatrixXd* hessian) const override {
+    if (gradient) *gradient = kLambda * (p - p0());
+    if (hessian) *hessian = kLambda * Eigen::MatrixXd::Identity(2, 2);
+    return 0.5 * kLambda * (p - p0()).squaredNorm();
+  }
+  static Eigen::MatrixXd A() {
+    Eigen::MatrixXd a(40, 2);
+    for (int i = 0; i < 40; ++i) a(i, 0) = 1.0, a(i, 1) = 0.1 * i;
+    return a;
+  }
+  static Eigen::VectorXd y() {
+    Eigen::VectorXd v(40);
+    for (int i = 0; i < 40; ++i) v[i] = 1.0 + 2.0 * 0.1 * i + 0.05 * std::sin(3.0 * i);
+    return v;
+  }
+  static Eigen::VectorXd p0() { return (Eigen::VectorXd(2) << 5.0, -1.0).finished(); }
+  static constexpr double kLambda = 30.0;
+};
+
+TEST(LeastSquaresCostTerm, TheSolverMinimizesTheResidualsPlusTheTerm) {
+  const RidgeLine problem;
+  const LeastSquaresSummary s =
+      solve_least_squares(problem, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, -1e20),
+                          Eigen::VectorXd::Constant(2, 1e20));
+  ASSERT_TRUE(s.converged) << s.message;
+  const Eigen::MatrixXd A = RidgeLine::A();
+  const Eigen::VectorXd exact =
+      (A.transpose() * A + RidgeLine::kLambda * Eigen::MatrixXd::Identity(2, 2))
+          .lu()
+          .solve(A.transpose() * RidgeLine::y() + RidgeLine::kLambda * RidgeLine::p0());
+  const Eigen::VectorXd plain = A.colPivHouseholderQr().solve(RidgeLine::y());
+  std::printf("ridge line: %.9f %.9f (exact %.9f %.9f; without the term %.4f %.4f)\n",
+              s.parameters[0], s.parameters[1], exact[0], exact[1], plain[0], plain[1]);
+  EXPECT_NEAR(s.parameters[0], exact[0], 1e-8);
+  EXPECT_NEAR(s.parameters[1], exact[1], 1e-8);
+  EXPECT_GT((exact - plain).norm(), 0.1);  // the term moves the optimum
+  const double f = 0.5 * (A * exact - RidgeLine::y()).squaredNorm() +
+                   0.5 * RidgeLine::kLambda * (exact - RidgeLine::p0()).squaredNorm();
+  EXPECT_NEAR(s.final_cost, f, 1e-9 * f);
+  EXPECT_LE(problem.finite_difference_cost_term_gradient(exact).cwiseAbs().maxCoeff() -
+                (RidgeLine::kLambda * (exact - RidgeLine::p0())).cwiseAbs().maxCoeff(),
+            1e-6);
+}
+
 TEST(NormalMatrix, TallGramEqualsTheDenseProduct) {
   // Rows not a multiple of the kernel's 2048-row blocks; a block with an outer stride; a subset
   // of columns added onto a matrix that is not zero.
@@ -378,8 +438,8 @@ class UndeterminedPair : public LeastSquaresProblem {
 TEST(LeastSquaresUncertainty, AnUndeterminedPairLeavesTheOtherStandardErrorsAlone) {
   const UndeterminedPair problem;
   const LeastSquaresSummary s =
-      solve_least_squares(problem, Eigen::Vector3d(1.0, 1.0, 1.0), Eigen::Vector3d::Constant(-1e20),
-                          Eigen::Vector3d::Constant(1e20));
+      solve_least_squares(problem, Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, -1e20),
+                          Eigen::VectorXd::Constant(3, 1e20));
   ASSERT_TRUE(s.converged) << s.message;
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(100, 2);  // columns a + b, c
   X.col(0).head(50).setOnes();
