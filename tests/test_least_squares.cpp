@@ -107,6 +107,15 @@ struct Case {
   Model f;
 };
 
+// A solve with no bounds (Ipopt's "none" is beyond 1e19).
+LeastSquaresSummary solve_unbounded(const LeastSquaresProblem& problem,
+                                    const Eigen::VectorXd& start,
+                                    const LeastSquaresOptions& o = {}) {
+  const Eigen::Index n = start.size();
+  return solve_least_squares(problem, start, Eigen::VectorXd::Constant(n, -1e20),
+                             Eigen::VectorXd::Constant(n, 1e20), o);
+}
+
 // What a start is held to: the certified answer; or, for the two hard starts a local solver misses
 // (Eckerle4 and MGH09 from start 1), what it does instead, stated in doc/identification.md: it
 // converges to another stationary point, with a higher RSS (and standard errors that say the
@@ -117,18 +126,14 @@ void check_nist(const Case& c, Expect first = Expect::kCertified,
                 Expect second = Expect::kCertified) {
   const NistProblem p = read_nist(c.name);
   const NistRegression problem(p, c.f);
-  const auto n = p.certified.size();
-  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -1e20),
-                        hi = Eigen::VectorXd::Constant(n, 1e20);
   for (int start = 0; start < 2; ++start) {
     const Expect e = start == 0 ? first : second;
     LeastSquaresOptions o;
     o.tolerance = 1e-14;
     o.max_iterations = 500;
-    const LeastSquaresSummary s =
-        solve_least_squares(problem, p.starts.row(start).transpose(), lo, hi, o);
+    const LeastSquaresSummary s = solve_unbounded(problem, p.starts.row(start).transpose(), o);
     double worst = 15.0;
-    for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index j = 0; j < p.certified.size(); ++j) {
       worst = std::min(worst, lre(s.parameters[j], p.certified[j]));
       worst = std::min(worst, lre(s.standard_errors[j], p.certified_sd[j]));
     }
@@ -223,10 +228,7 @@ TEST(LeastSquaresFailures, IterationLimitEndsWithTheBestPointAndSaysSo) {
       p, [](const std::vector<Ad>& b, double x) -> Ad { return b[0] * (1.0 - exp(-b[1] * x)); });
   LeastSquaresOptions o;
   o.max_iterations = 2;
-  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(2, -1e20),
-                        hi = Eigen::VectorXd::Constant(2, 1e20);
-  const LeastSquaresSummary s =
-      solve_least_squares(problem, p.starts.row(0).transpose(), lo, hi, o);
+  const LeastSquaresSummary s = solve_unbounded(problem, p.starts.row(0).transpose(), o);
   EXPECT_FALSE(s.converged);
   EXPECT_NE(s.message.find("iteration limit"), std::string::npos) << s.message;
   EXPECT_LE(s.final_cost, s.initial_cost);
@@ -278,12 +280,9 @@ TEST(LeastSquaresEvaluations, NoPassIsRepeatedAtOnePointAndTheSummaryCountsThem)
   const NistProblem p = read_nist("Misra1a");
   const NistRegression misra(
       p, [](const std::vector<Ad>& b, double x) -> Ad { return b[0] * (1.0 - exp(-b[1] * x)); });
-  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(2, -1e20),
-                        hi = Eigen::VectorXd::Constant(2, 1e20);
   for (int start = 0; start < 2; ++start) {
     const CountingProblem counted(misra);
-    const LeastSquaresSummary s =
-        solve_least_squares(counted, p.starts.row(start).transpose(), lo, hi);
+    const LeastSquaresSummary s = solve_unbounded(counted, p.starts.row(start).transpose());
     const int jacobians = static_cast<int>(counted.jacobian_points.size());
     std::printf("Misra1a start %d: %d iterations, %d residual and %d Jacobian passes\n", start + 1,
                 s.iterations, counted.residual_passes, jacobians);
@@ -333,9 +332,7 @@ class RidgeLine : public LeastSquaresProblem {
 
 TEST(LeastSquaresCostTerm, TheSolverMinimizesTheResidualsPlusTheTerm) {
   const RidgeLine problem;
-  const LeastSquaresSummary s =
-      solve_least_squares(problem, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, -1e20),
-                          Eigen::VectorXd::Constant(2, 1e20));
+  const LeastSquaresSummary s = solve_unbounded(problem, Eigen::VectorXd::Zero(2));
   ASSERT_TRUE(s.converged) << s.message;
   const Eigen::MatrixXd A = RidgeLine::A();
   const Eigen::VectorXd exact =
@@ -437,9 +434,7 @@ class UndeterminedPair : public LeastSquaresProblem {
 
 TEST(LeastSquaresUncertainty, AnUndeterminedPairLeavesTheOtherStandardErrorsAlone) {
   const UndeterminedPair problem;
-  const LeastSquaresSummary s =
-      solve_least_squares(problem, Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, -1e20),
-                          Eigen::VectorXd::Constant(3, 1e20));
+  const LeastSquaresSummary s = solve_unbounded(problem, Eigen::VectorXd::Ones(3));
   ASSERT_TRUE(s.converged) << s.message;
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(100, 2);  // columns a + b, c
   X.col(0).head(50).setOnes();
