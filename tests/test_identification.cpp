@@ -18,17 +18,28 @@ namespace {
 const std::vector<std::string> kMechanics{"screw_lead_m", "torque_constant_Nm_A", "inertia_kg_m2",
                                           "efficiency", "viscous_friction_Nm_s_rad"};
 
-Recording simulate(const std::string& scenario, double seconds,
-                   const std::vector<std::string>& truth_effects = {}, bool warm = true,
-                   std::uint64_t seed = 7) {
+// The stand running `scenario` for `seconds` (its fault, if any, never starting).
+TestStandConfig stand(const std::string& scenario, double seconds,
+                      const std::vector<std::string>& truth_effects = {}, std::uint64_t seed = 7) {
   Scenario s = parse_scenario(scenario);
   s.duration_s = seconds;
   s.onset_s = seconds;
-  TestStandConfig c = scenario_config(s, seed, truth_effects);
-  c.warm_start = warm;
+  return scenario_config(s, seed, truth_effects);
+}
+
+// The stand's recording, its slow group only (identification reads that one).
+Recording slow_group_of(const TestStandConfig& c) {
   Recording r = simulate_recording(c);
-  r.groups.resize(1);  // identification uses the 3 kHz group
+  r.groups.resize(1);
   return r;
+}
+
+Recording simulate(const std::string& scenario, double seconds,
+                   const std::vector<std::string>& truth_effects = {}, bool warm = true,
+                   std::uint64_t seed = 7) {
+  TestStandConfig c = stand(scenario, seconds, truth_effects, seed);
+  c.warm_start = warm;
+  return slow_group_of(c);
 }
 
 // Everything but `free` held fixed.
@@ -54,9 +65,6 @@ TEST(Identification, ExactDerivativesMatchFiniteDifferences) {
   EXPECT_LT(c.max_normal_matrix_difference, 1e-12 * c.max_normal_matrix_entry);
 }
 
-// The mechanical rows are differentiated in the mechanical parameters alone (the thermal-only
-// ones cannot move them): checked with the thermal effects in the model. (Projected segments use
-// Kaufman's approximate Jacobian, which finite differences do not reproduce.)
 // The bias compensation's term (EmaOutputError::cost_term) differentiated exactly, through the
 // power-flow blend of an aiding load and with the effects that change the input gains.
 TEST(Identification, TheInputNoiseTermsGradientMatchesFiniteDifferences) {
@@ -74,6 +82,9 @@ TEST(Identification, TheInputNoiseTermsGradientMatchesFiniteDifferences) {
   EXPECT_LT(c.max_term_gradient_difference, 1e-6 * c.max_term_gradient_entry);
 }
 
+// The mechanical rows are differentiated in the mechanical parameters alone (the thermal-only
+// ones cannot move them): checked with the thermal effects in the model. (Projected segments use
+// Kaufman's approximate Jacobian, which finite differences do not reproduce.)
 TEST(Identification, ExactDerivativesMatchFiniteDifferencesWithThermalEffects) {
   const std::vector<std::string> effects{"coulomb_friction", "winding_resistance_temperature",
                                          "thermal_coupling"};
@@ -181,12 +192,9 @@ TEST(Identification, CoulombFrictionRecoveredWithin5Percent) {
   EmaModel truth({"coulomb_friction"});
   truth.parameters().set_value("coulomb_friction_Nm", 0.2);
   // The simulator's truth has coulomb friction of 0.2 N m (its default is 0.05).
-  Scenario s = parse_scenario("sine-spring-high-nominal");
-  s.duration_s = s.onset_s = 10.0;
-  TestStandConfig c = scenario_config(s, 7);
+  TestStandConfig c = stand("sine-spring-high-nominal", 10.0);
   c.truth = truth;
-  Recording rec = simulate_recording(c);
-  rec.groups.resize(1);
+  const Recording rec = slow_group_of(c);
   EmaModel start({"coulomb_friction"});  // the effect at its default, 0.05 N m
   std::vector<std::string> free = kMechanics;
   free.push_back("coulomb_friction_Nm");
@@ -228,9 +236,7 @@ TEST(Identification, ConstantSpeedCannotSeparateViscousFromCoulombAndSaysSo) {
 
 IdentificationResult identify_from_csv(int slow_decimation, bool paper_units,
                                        const std::string& tag) {
-  Scenario s = parse_scenario("sine-spring-high-nominal");
-  s.duration_s = s.onset_s = 10.0;
-  TestStandConfig c = scenario_config(s, 7);
+  TestStandConfig c = stand("sine-spring-high-nominal", 10.0);
   c.slow_decimation = slow_decimation;
   testing::TempDir dir(tag);
   CsvRecordingSink sink(dir.file(""), tag, test_stand_csv_formats(paper_units));
@@ -295,13 +301,10 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsAndFlagTheInertiaWhereItRests
 // 4.4 % high (the current's and load's noise, errors in variables): what the compensation removes.
 TEST(Identification, CompensatedFitsIdentifyTheSameMechanicsAt1To10Kilohertz) {
   const auto identify = [](double fast_hz, int decimation, bool remedies) {
-    Scenario s = parse_scenario("sine-constant-high-nominal");
-    s.duration_s = s.onset_s = 10.0;
-    TestStandConfig c = scenario_config(s, 7);
+    TestStandConfig c = stand("sine-constant-high-nominal", 10.0);
     c.fast_rate_hz = fast_hz;
     c.slow_decimation = decimation;
-    Recording r = simulate_recording(c);
-    r.groups.resize(1);
+    const Recording r = slow_group_of(c);
     const EmaModel start;
     IdentificationOptions o = fitting_only(start, kMechanics);
     o.compensate_input_noise = remedies;
