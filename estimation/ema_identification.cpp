@@ -1130,11 +1130,13 @@ void leave_out_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
         problem.outlying_rows(r, options.outlier_sigma, options.max_outlier_fraction, capped);
     if (rows == problem.left_out_rows()) break;
     problem.leave_out_rows(std::move(rows));
-    // A refit starts at an optimum of nearly the same cost. There the round-off of the cost
-    // (~1e-14 of it, summed over 10^4-10^5 rows) times the curvature leaves a KKT error that can
-    // exceed 1e-6, and Ipopt kept backtracking to its iteration limit: the refit stops on the
-    // cost change alone, at a KKT error below 1e-4.
+    // A refit starts at an optimum, where the gradient is small and Ipopt's gradient-based rule
+    // leaves the cost unscaled: its tolerances then ask a cost of 10^4 for a gradient the
+    // round-off cannot give, and it backtracked to its iteration limit. The refit's cost is
+    // scaled per row instead (chi^2 / rows ~ 1), and it stops on the cost change at a KKT error
+    // below 1e-4.
     LeastSquaresOptions refit = options.solver;
+    refit.objective_scale = 1.0 / static_cast<double>(problem.active_residual_count());
     refit.acceptable_tolerance = std::max(refit.acceptable_tolerance, 1e-4);
     LeastSquaresSummary next = solve_least_squares(problem, s.parameters, lo, hi, refit);
     next.iterations += s.iterations;

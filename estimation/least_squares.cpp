@@ -396,6 +396,10 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   app->Options()->SetStringValue(
       "hessian_approximation",
       options.hessian == HessianApproximation::kGaussNewton ? "exact" : "limited-memory");
+  if (options.objective_scale > 0.0) {
+    app->Options()->SetStringValue("nlp_scaling_method", "none");
+    app->Options()->SetNumericValue("obj_scaling_factor", options.objective_scale);
+  }
   if (options.acceptable_cost_change > 0.0) {
     // Bounds mostly inactive: start the barrier small and keep it there (the adaptive rule picks
     // mu ~ 1 from the first iterate and spends a dozen iterations climbing back down), and stop

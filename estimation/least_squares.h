@@ -70,6 +70,12 @@ struct LeastSquaresOptions {
   /// With acceptable_cost_change: the scaled KKT error below which that stop applies (Ipopt's
   /// acceptable_tol).
   double acceptable_tolerance = 1e-6;
+  /// > 0: Ipopt's obj_scaling_factor, the objective's scale, fixed; 0: Ipopt's gradient-based
+  /// rule, which scales the cost down only when the start's largest gradient exceeds 100. That
+  /// rule makes the tolerances depend on the start: from far away (gradient 1e10) they are
+  /// relative to the cost, from an optimum (a refit) absolute, and a cost of 10^4 then cannot
+  /// meet them in round-off.
+  double objective_scale = 0.0;
 };
 
 struct LeastSquaresSummary {
