@@ -20,8 +20,8 @@ struct IdentifyOptions {
   bool global = false;
   int max_iterations = 200;
   double seconds = 0.0;
-  bool compensate_input_noise = false;
-  double leave_out_beyond = 0.0;
+  bool compensate_input_noise = IdentificationOptions().compensate_input_noise;
+  double leave_out_beyond = IdentificationOptions().outlier_sigma;
 };
 
 void run_identify(const IdentifyOptions& o) {
@@ -149,13 +149,13 @@ void add_identify(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seconds", o.seconds, "use only the first S seconds of each recording")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--compensate-input-noise", o.compensate_input_noise,
+  cmd->add_flag("--compensate-input-noise,!--no-compensate-input-noise", o.compensate_input_noise,
                 "bias-compensate the fit for the current's and load's noise (errors in variables; "
-                "doc/identification.md)");
+                "on by default; doc/identification.md)");
   cmd->add_option("--leave-out-beyond", o.leave_out_beyond,
-                  "leave out one-step rows beyond SIGMA robust sigmas and refit (e.g. 4; with "
-                  "--compensate-input-noise)")
-      ->check(CLI::PositiveNumber);
+                  "leave out one-step rows beyond SIGMA robust sigmas and refit (default 4; 0 "
+                  "keeps every row)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([]() { run_identify(o); });
 }
 

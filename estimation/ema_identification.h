@@ -56,19 +56,19 @@ struct IdentificationOptions {
   /// than 3 standard errors and more than this fraction of its value (estimation/row_influence.h).
   double max_few_rows_shift = 0.02;
   /// Bias-compensate the one-step speed rows for the noise of the measured current and load
-  /// (errors in variables; the cost term of EmaOutputError, doc/identification.md). Off (the
-  /// default, for now): plain least squares, whose input gains (K_t / J) come out shrunk by the
-  /// inputs' noise. Use it with outlier_sigma: alone it unmasks the bias of the steps below.
-  bool compensate_input_noise = false;
-  /// > 0: one-step rows (speed, position) beyond this many robust sigmas of their channel at the
-  /// solution are left out and the fit repeated, until the set stays (at most
-  /// max_outlier_rounds refits); 0 (the default, for now): every row stays. These are the steps
-  /// whose inputs move within a sample (the start from rest, the power-flow switches): the
-  /// mid-step inputs are wrong there, and at 1 kHz they biased the inertia by -31 %. At most
-  /// max_outlier_fraction of a channel's rows are left out (the largest); more beyond the level
-  /// means the model misses broadly, and a warning says so. 4 with compensate_input_noise is
-  /// what doc/identification.md measures.
-  double outlier_sigma = 0.0;
+  /// (errors in variables; the cost term of EmaOutputError, doc/identification.md). On by
+  /// default: plain least squares shrinks the input gains (K_t / J) by the inputs' noise, J +4 to
+  /// +6 % at 2-10 kHz. Use it with outlier_sigma: alone it unmasks the bias of the steps below.
+  bool compensate_input_noise = true;
+  /// > 0 (default 4): one-step rows (speed, position) beyond this many robust sigmas of their
+  /// channel at the solution are left out and the fit repeated, until the set stays (at most
+  /// max_outlier_rounds refits); 0: every row stays. These are the steps whose inputs move
+  /// within a sample (the start from rest, the power-flow switches): the mid-step inputs are
+  /// wrong there, and at 1 kHz they biased the inertia by -31 %. At most max_outlier_fraction of
+  /// a channel's rows are left out (the largest); more beyond the level means the model misses
+  /// broadly, and a warning says so. An estimate that moves by more than 3 standard errors when
+  /// the rows beyond 3/4 of this level are left out instead is flagged.
+  double outlier_sigma = 4.0;
   int max_outlier_rounds = 3;
   double max_outlier_fraction = 0.01;
 };

@@ -179,8 +179,9 @@ TEST(Identification, AcceptedGaussNewtonStepsCostOneJacobianPassEach) {
   for (const char* n : {"torque_constant_Nm_A", "inertia_kg_m2", "viscous_friction_Nm_s_rad"})
     start.parameters().set_value(n, 1.2 * start.parameter(n));
   start.parameters().set_value("efficiency", 0.85);
-  const IdentificationResult res =
-      identify_parameters(start, {rec}, fitting_only(start, kMechanics));
+  IdentificationOptions o = fitting_only(start, kMechanics);
+  o.outlier_sigma = 0.0;  // one solve: the refits without outlying rows are solves of their own
+  const IdentificationResult res = identify_parameters(start, {rec}, o);
   ASSERT_TRUE(res.converged()) << res.summary.message;
   std::printf("%d iterations, %d residual-only and %d Jacobian passes\n", res.summary.iterations,
               res.summary.cost_evaluations, res.summary.jacobian_evaluations);
@@ -266,12 +267,13 @@ TEST(Identification, PaperUnitsIdentifyTheSameParametersAsSi) {
   }
 }
 
-TEST(Identification, OtherRatesIdentifyTheMechanicsAndFlagTheInertiaWhereItRestsOnAFewSteps) {
-  // 1, 2, 4, 6 (paper units) and 8 kHz; 3 kHz is the case above. The lead, torque constant,
-  // efficiency and viscous friction meet the 2 % at every rate. The inertia does not (doc/
-  // identification.md, known limits: -27 % at 1 kHz, +3.4 % at 8 kHz): on this recording its
-  // information is in the first few milliseconds from rest, where the current rises within a
-  // sample, and that is what the flag says whenever the inertia misses the 2 %.
+TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring) {
+  // 1, 2, 4, 6 (paper units) and 8 kHz; 3 kHz is the case above. The defaults (input-noise
+  // compensation, outlying rows left out) hold the lead, torque constant, efficiency and viscous
+  // friction to 2 % at every rate, and the inertia at 2 to 8 kHz. On a sine with a spring load
+  // the acceleration is proportional to the load, so the inertia's information is in the start
+  // from rest and the power-flow switches, the steps the samples resolve worst: at 1 kHz it comes
+  // out +8.5 % and is flagged as depending on which of those rows are left out.
   for (const int decimation : {24, 12, 6, 4, 3}) {
     const double rate = 24000.0 / decimation;
     const IdentificationResult r =
@@ -280,10 +282,11 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsAndFlagTheInertiaWhereItRests
       if (e.fixed) continue;
       const double t = EmaModel().parameter(e.name);
       const bool flagged = std::any_of(e.flags.begin(), e.flags.end(), [](const std::string& f) {
-        return f.find("rests on a few instants") != std::string::npos;
+        return f.find("rests on a few instants") != std::string::npos ||
+               f.find("depends on which outlying rows are left out") != std::string::npos;
       });
       std::printf("%5.0f Hz  %-28s %.7g (truth %.6g, %+.2f %%)%s\n", rate, e.name.c_str(), e.value,
-                  t, 100 * (e.value / t - 1), flagged ? "  flagged: rests on a few instants" : "");
+                  t, 100 * (e.value / t - 1), flagged ? "  flagged" : "");
       if (e.name == "inertia_kg_m2") {
         EXPECT_TRUE(flagged || std::abs(e.value - t) <= 0.02 * t) << rate << " Hz";
       } else if (std::find(kMechanics.begin(), kMechanics.end(), e.name) != kMechanics.end()) {
@@ -294,12 +297,13 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsAndFlagTheInertiaWhereItRests
   }
 }
 
-// The rates must-show with the two remedies of doc/identification.md on: bias compensation for
-// the input noise and the outlying one-step rows left out. On sine-constant-high (the load a
-// square wave, the acceleration a sine: the inertia is in the bulk of the rows) every mechanical
-// parameter comes within 2 % at 1, 4 and 10 kHz. Plain least squares at 4 kHz puts the inertia
-// 4.4 % high (the current's and load's noise, errors in variables): what the compensation removes.
-TEST(Identification, CompensatedFitsIdentifyTheSameMechanicsAt1To10Kilohertz) {
+// On sine-constant-high (the load a square wave, the acceleration a sine: the inertia is in the
+// bulk of the rows) every mechanical parameter comes within 2 % at 1, 4 and 10 kHz with the
+// defaults, and the inertia unflagged (the lead and the torque constant are flagged as
+// correlated at 4 and 10 kHz: only their ratio is sharp). Plain least squares (no compensation,
+// every row kept) at 4 kHz puts the inertia 4.4 % high, the current's and load's noise (errors in
+// variables): what the compensation removes.
+TEST(Identification, OtherRatesIdentifyTheSameMechanicsOnSineConstant) {
   const auto identify = [](double fast_hz, int decimation, bool remedies) {
     TestStandConfig c = stand("sine-constant-high-nominal", 10.0);
     c.fast_rate_hz = fast_hz;
@@ -307,19 +311,20 @@ TEST(Identification, CompensatedFitsIdentifyTheSameMechanicsAt1To10Kilohertz) {
     const Recording r = slow_group_of(c);
     const EmaModel start;
     IdentificationOptions o = fitting_only(start, kMechanics);
-    o.compensate_input_noise = remedies;
-    o.outlier_sigma = remedies ? 4.0 : 0.0;
+    if (!remedies) o.compensate_input_noise = false, o.outlier_sigma = 0.0;
     return identify_parameters(start, {r}, o);
   };
   for (const auto& [fast, decimation] :
        std::vector<std::pair<double, int>>{{24000.0, 24}, {24000.0, 6}, {20000.0, 2}}) {
     const IdentificationResult res = identify(fast, decimation, true);
     ASSERT_TRUE(res.converged()) << res.summary.message;
-    for (const std::string& n : kMechanics) {
-      const double v = res.model.parameter(n), t = EmaModel().parameter(n);
+    for (const ParameterEstimate& e : res.parameters) {
+      if (e.fixed) continue;
+      const double t = EmaModel().parameter(e.name);
       std::printf("%5.0f Hz  %-28s %+.2f %%  (%d of %d rows left out)\n", fast / decimation,
-                  n.c_str(), 100 * (v / t - 1), res.left_out_rows, res.rows);
-      EXPECT_NEAR(v, t, 0.02 * t) << n << " at " << fast / decimation << " Hz";
+                  e.name.c_str(), 100 * (e.value / t - 1), res.left_out_rows, res.rows);
+      EXPECT_NEAR(e.value, t, 0.02 * t) << e.name << " at " << fast / decimation << " Hz";
+      if (e.name == "inertia_kg_m2") EXPECT_TRUE(e.flags.empty()) << e.flags.front();
     }
   }
   const IdentificationResult plain = identify(24000.0, 6, false);

@@ -131,11 +131,16 @@ const std::vector<std::string>& refit_group(const std::string& effect) {
              : kMechanicalGroup;
 }
 
-/// Identification options freeing only `group` and `own`.
+/// Identification options freeing only `group` and `own`, by plain least squares: dBIC compares
+/// two fits' sums of squares over the same rows, which leaving out outlying rows (each fit its
+/// own, and the misfit a missing effect causes among them) and the input-noise term (not a sum
+/// of squares) would both break.
 IdentificationOptions refit_options(const IdentificationOptions& base, const EmaModel& m,
                                     const std::vector<std::string>& group,
                                     const std::vector<std::string>& own) {
   IdentificationOptions o = base;
+  o.compensate_input_noise = false;
+  o.outlier_sigma = 0.0;
   for (const Parameter& p : m.parameters().all())
     if (!std::count(group.begin(), group.end(), p.name) &&
         !std::count(own.begin(), own.end(), p.name))
