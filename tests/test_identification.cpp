@@ -324,7 +324,9 @@ TEST(Identification, OtherRatesIdentifyTheSameMechanicsOnSineConstant) {
       std::printf("%5.0f Hz  %-28s %+.2f %%  (%d of %d rows left out)\n", fast / decimation,
                   e.name.c_str(), 100 * (e.value / t - 1), res.left_out_rows, res.rows);
       EXPECT_NEAR(e.value, t, 0.02 * t) << e.name << " at " << fast / decimation << " Hz";
-      if (e.name == "inertia_kg_m2") EXPECT_TRUE(e.flags.empty()) << e.flags.front();
+      if (e.name == "inertia_kg_m2") {
+        EXPECT_TRUE(e.flags.empty()) << e.flags.front();
+      }
     }
   }
   const IdentificationResult plain = identify(24000.0, 6, false);
