@@ -267,9 +267,12 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
   return data;
 }
 
-/// The identified model, cached as TOML beside its summary.
+/// The identified model, cached as TOML beside its summary. The key names the identification's
+/// formulation too: a cache from before its defaults changed (v2: input-noise compensation and
+/// outlying rows left out) must not be taken for this one's.
+constexpr const char* kIdentificationVersion = "identification-v2";
 EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::string& summary) {
-  const std::string key = hash_text(c.data_key());
+  const std::string key = hash_text(fmt::format("{} {}", kIdentificationVersion, c.data_key()));
   const std::string toml = cache_dir + "/identified-" + key + ".toml";
   const std::string text = cache_dir + "/identified-" + key + ".txt";
   if (std::filesystem::exists(toml) && std::filesystem::exists(text)) {
