@@ -363,39 +363,5 @@ TEST(Identification, MissingChannelIsNamed) {
   EXPECT_NE(message.find("'load'"), std::string::npos) << message;
 }
 
-
-TEST(Scratch, Durations) {
-  for (double secs : {10.0, 30.0, 60.0}) {
-    for (int rem = 0; rem < 2; ++rem) {
-      const Recording r = simulate("sine-spring-high-nominal", secs, {}, true, 1);
-      const EmaModel start;
-      IdentificationOptions o = fitting_only(start, kMechanics);
-      if (!rem) o.compensate_input_noise = false, o.outlier_sigma = 0;
-      const IdentificationResult res = identify_parameters(start, {r}, o);
-      std::printf("%2.0f s rem %d conv %d left %d |", secs, rem, (int)res.converged(), res.left_out_rows);
-      for (const ParameterEstimate& e : res.parameters) {
-        if (e.fixed) continue;
-        const double t = EmaModel().parameter(e.name);
-        std::printf(" %+6.2f%%(%4.1f)%s", 100 * (e.value - t) / t, std::abs(e.value - t) / e.standard_error, e.flags.empty() ? "" : "F");
-      }
-      std::printf("\n");
-    }
-  }
-  for (int rem = 0; rem < 2; ++rem) {
-    const Recording r = simulate("sine-constant-high-nominal", 60.0, {}, false, 1);
-    EmaModel start;
-    IdentificationOptions o;
-    o.fixed = {"winding_resistance_ohm"};
-    if (!rem) o.compensate_input_noise = false, o.outlier_sigma = 0;
-    const IdentificationResult res = identify_parameters(start, {r}, o);
-    std::printf("cold 60 s rem %d conv %d it %d left %d %.2fs\n", rem, (int)res.converged(), res.summary.iterations, res.left_out_rows, res.summary.seconds);
-    for (const ParameterEstimate& e : res.parameters) {
-      if (e.fixed) continue;
-      const double t = EmaModel().parameter(e.name);
-      std::printf("   %-34s %+7.2f%% (%5.1f se)%s\n", e.name.c_str(), 100 * (e.value - t) / t, std::abs(e.value - t) / e.standard_error, e.flags.empty() ? "" : (" F: " + e.flags.front().substr(0, 60)).c_str());
-    }
-  }
-}
-
 }  // namespace
 }  // namespace emadiag
