@@ -63,7 +63,12 @@ expect_status 1 "residuals with a calibration longer than the data" "$emadiag" r
 
 expect_status 0 "simulate for identification" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 4 --out "$dir/id"
 expect_status 0 "identify" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --model base --fix winding_resistance_ohm --out "$dir/id/m.toml" --json "$dir/id/m.json"
+expect_in "$dir/out" "rows, one-step rows beyond 4 robust sigmas" "identify leaves out the outlying one-step rows by default"
 expect_in "$dir/id/m.json" '"torque_constant_Nm_A"' "identify JSON has the parameters"
+expect_status 0 "identify by plain least squares" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --model base --fix winding_resistance_ohm --no-compensate-input-noise --leave-out-beyond 0 --out "$dir/id/plain.toml"
+! grep -q "robust sigmas" "$dir/out" && echo "ok: plain least squares keeps every row" || { echo "FAIL: rows left out with --leave-out-beyond 0"; failures=$((failures + 1)); }
+cmp -s "$dir/id/m.toml" "$dir/id/plain.toml" && { echo "FAIL: plain least squares gave the defaults' model"; failures=$((failures + 1)); } || echo "ok: plain least squares is another fit"
+expect_status 2 "identify --leave-out-beyond negative" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --leave-out-beyond -1 --out "$dir/id/x.toml"
 expect_in "$dir/id/m.json" '"fit_percent"' "identify JSON has the fits"
 expect_status 0 "the identified model reads back" "$emadiag" model check "$dir/id/m.toml"
 expect_status 1 "identify stopped at the iteration limit" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --max-iterations 1 --out "$dir/id/never.toml" --json "$dir/id/fail.json"

@@ -41,6 +41,9 @@ struct ExplainOptions {
   double absorbed = 0.05;
   double min_delta_bic = 10.0;  ///< "strong" evidence (Kass & Raftery)
   double parallel = 0.98;       ///< canonical correlation above which two effects look alike
+  /// The residuals' formulation and the solver. The refits are plain least squares whatever
+  /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
+  /// same rows.
   IdentificationOptions identification;
 };
 
