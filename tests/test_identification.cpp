@@ -336,6 +336,27 @@ TEST(Identification, OtherRatesIdentifyTheSameMechanicsOnSineConstant) {
   EXPECT_GT(J, 1.03 * t);
 }
 
+TEST(Identification, ALongSteadyRecordingDoesNotDriftTheInertia) {
+  // 30 s of steady sine-spring motion after the start (seed 1, the mechanics): plain least
+  // squares let the inputs' noise into the inertia, +7.0 % (and +17.5 % over 60 s); with the
+  // defaults' compensation it stays within 2 % (+0.6 %).
+  const Recording r = simulate("sine-spring-high-nominal", 30.0, {}, true, 1);
+  const EmaModel start;
+  IdentificationOptions o = fitting_only(start, kMechanics);
+  const double t = start.parameter("inertia_kg_m2");
+  const IdentificationResult defaults = identify_parameters(start, {r}, o);
+  ASSERT_TRUE(defaults.converged()) << defaults.summary.message;
+  o.compensate_input_noise = false;
+  o.outlier_sigma = 0.0;
+  const IdentificationResult plain = identify_parameters(start, {r}, o);
+  const double J = defaults.model.parameter("inertia_kg_m2"),
+               J_plain = plain.model.parameter("inertia_kg_m2");
+  std::printf("inertia over 30 s: defaults %+.2f %%, plain least squares %+.2f %%\n",
+              100 * (J / t - 1), 100 * (J_plain / t - 1));
+  EXPECT_NEAR(J, t, 0.02 * t);
+  EXPECT_GT(J_plain, 1.05 * t);
+}
+
 TEST(Identification, WarnsWhereTheInputsJumpWithinASample) {
   // A constant load flips with a triangle's speed at every reversal (1 s apart), faster than the
   // samples; a spring load on a sine does not, and the start from rest is one step only.
