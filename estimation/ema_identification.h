@@ -38,15 +38,9 @@ namespace emadiag {
 struct IdentificationOptions {
   IdentificationOptions() {
     solver.acceptable_cost_change = 1e-10;
-    solver.acceptable_tolerance = 1e-5;
     solver.tolerance = 1e-8;
   }
-  /// Ipopt / NLopt settings; here: tolerance 1e-8, and a stop once the cost changes by less than
-  /// 1e-10 over 3 iterations at a scaled KKT error below 1e-5. With the input-noise term the
-  /// gradient is the difference of two large parts (J'r and the term's, 1e8 each for the inertia)
-  /// and the last iterations stall near a KKT error of 1e-6 with the cost unchanged; stopping
-  /// there moves the estimates by thousandths of a standard error.
-  LeastSquaresOptions solver;
+  LeastSquaresOptions solver;  ///< Ipopt / NLopt settings (here: tolerance 1e-8, cost change 1e-10)
   /// Mechanical shooting segment [s]; 0 (default): one-step-ahead prediction from each measured
   /// state (see above); longer segments use variable projection of their initial state.
   double segment_s = 0.0;

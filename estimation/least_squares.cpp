@@ -410,11 +410,6 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     app->Options()->SetNumericValue("bound_frac", 1e-6);
     app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
     app->Options()->SetIntegerValue("acceptable_iter", 3);
-    // Ipopt also asks the *unscaled* complementarity to be below 0.01 for that stop. With the
-    // gradient-based objective scale (3.6e-8 on the 60 s base model) mu = 1e-9 is 0.03 unscaled,
-    // so the stop never applied there and a stalled solve backtracked until Ipopt's watchdog;
-    // the scaled error acceptable_tol bounds the complementarity already.
-    app->Options()->SetNumericValue("acceptable_compl_inf_tol", 1e20);
     app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_cost_change);
     // Solves of the small (n x n) step system are accurate without Ipopt's residual checks and
     // iterative refinement, each of which is a call into MUMPS.
