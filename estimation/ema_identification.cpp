@@ -1127,19 +1127,17 @@ LeastSquaresOptions refit_options(const EmaOutputError& problem,
   return refit;
 }
 
-// Refits without the outlying one-step rows until the set of them stays; the summary adds up
-// the solves' iterations, evaluations and time.
-void leave_out_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
-                             const Eigen::VectorXd& hi, const IdentificationOptions& options,
-                             IdentificationResult& result) {
-  if (!(options.outlier_sigma > 0.0)) return;
-  LeastSquaresSummary& s = result.summary;
+// Refits without the outlying one-step rows beyond `sigma` until the set of them stays; s adds up
+// the solves' iterations, evaluations and time. True when a channel had more rows beyond than
+// options.max_outlier_fraction allows (only the largest were left out).
+bool refit_without_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
+                                 const Eigen::VectorXd& hi, const IdentificationOptions& options,
+                                 double sigma, LeastSquaresSummary& s) {
   bool capped = false;
   for (int round = 0; round < options.max_outlier_rounds; ++round) {
     Eigen::VectorXd r;
     if (!s.converged || !problem.residuals_of_every_row(s.parameters, r)) break;
-    std::vector<int> rows =
-        problem.outlying_rows(r, options.outlier_sigma, options.max_outlier_fraction, capped);
+    std::vector<int> rows = problem.outlying_rows(r, sigma, options.max_outlier_fraction, capped);
     if (rows == problem.left_out_rows()) break;
     problem.leave_out_rows(std::move(rows));
     LeastSquaresSummary next =
@@ -1155,6 +1153,16 @@ void leave_out_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
     next.jacobian_seconds += s.jacobian_seconds;
     s = std::move(next);
   }
+  return capped;
+}
+
+// The refits above at options.outlier_sigma, and a warning that says how many rows are out.
+void leave_out_outlying_rows(EmaOutputError& problem, const Eigen::VectorXd& lo,
+                             const Eigen::VectorXd& hi, const IdentificationOptions& options,
+                             IdentificationResult& result) {
+  if (!(options.outlier_sigma > 0.0)) return;
+  const bool capped =
+      refit_without_outlying_rows(problem, lo, hi, options, options.outlier_sigma, result.summary);
   const std::vector<int>& left = problem.left_out_rows();
   result.left_out_rows = static_cast<int>(left.size());
   if (left.empty()) return;
@@ -1187,15 +1195,12 @@ void flag_estimates_moving_with_the_left_out_rows(EmaOutputError& problem,
                                                   IdentificationResult& result) {
   const LeastSquaresSummary& s = result.summary;
   if (!(options.outlier_sigma > 0.0) || !s.converged || s.standard_errors.size() == 0) return;
-  IdentificationOptions tighter = options;
-  tighter.outlier_sigma = 0.75 * options.outlier_sigma;
-  IdentificationResult other;
-  other.summary = s;
+  const double tighter = 0.75 * options.outlier_sigma;
+  LeastSquaresSummary probe = s;
   const std::vector<int> kept = problem.left_out_rows();
-  leave_out_outlying_rows(problem, lo, hi, tighter, other);
+  refit_without_outlying_rows(problem, lo, hi, options, tighter, probe);
   const bool moved = problem.left_out_rows() != kept;
   problem.leave_out_rows(kept);
-  const LeastSquaresSummary& probe = other.summary;
   if (!moved || !probe.converged || probe.standard_errors.size() == 0) return;
   for (std::size_t f = 0; f < free.size(); ++f) {
     ParameterEstimate& e = result.parameters[static_cast<std::size_t>(free[f])];
@@ -1211,8 +1216,7 @@ void flag_estimates_moving_with_the_left_out_rows(EmaOutputError& problem,
         "error does not show (its information sits in the few steps left out, e.g. the start "
         "from rest or the power-flow switches, which the samples do not resolve): record faster "
         "or more excitation, or fix it from the datasheet",
-        tighter.outlier_sigma, options.outlier_sigma, 100.0 * shift / std::abs(e.value),
-        std::abs(shift) / se));
+        tighter, options.outlier_sigma, 100.0 * shift / std::abs(e.value), std::abs(shift) / se));
   }
 }
 
