@@ -1096,6 +1096,34 @@ void flag_estimates_resting_on_few_rows(const EmaOutputError& problem, const std
   }
 }
 
+// An estimate whose information the input-noise compensation mostly cancels. The compensated
+// fit's curvature is J'J + T, T the term's (negative) Gauss-Newton Hessian: the part of J'J that
+// the current's and load's noise makes. Where T takes a large share of a parameter's curvature,
+// the data inform it mainly through that noise: its value then depends on how well the noise
+// levels are known, and the fits scatter far beyond their standard errors (sine-spring at 1-2
+// kHz: the inertia +4 to +50 %, at 2-13 standard errors). The standard errors' ratio measures
+// the share: for one parameter, se / se_plain = B / A = 1 / (1 - share).
+void flag_estimates_resting_on_the_noise_model(const std::vector<int>& free,
+                                               const LeastSquaresSummary& s, double max_share,
+                                               std::vector<ParameterEstimate>& estimates) {
+  if (s.standard_errors_without_term.size() != s.standard_errors.size()) return;
+  for (std::size_t f = 0; f < free.size(); ++f) {
+    ParameterEstimate& e = estimates[static_cast<std::size_t>(free[f])];
+    const double plain = s.standard_errors_without_term[static_cast<Eigen::Index>(f)];
+    const double ratio = e.standard_error / plain;
+    if (!e.flags.empty() || !(plain > 0.0) || !std::isfinite(ratio) ||
+        ratio <= 1.0 / (1.0 - max_share))
+      continue;
+    e.flags.push_back(fmt::format(
+        "rests on the input-noise model: compensating the current's and load's noise cancels "
+        "{:.0f} % of its information here (its standard error is {:.2f}x plain least squares'), "
+        "so its value depends on how well that noise is known, beyond what its standard error "
+        "shows: record faster (one step then integrates less of the inputs' noise) or with more "
+        "excitation, or fix it from the datasheet",
+        100.0 * (1.0 - 1.0 / ratio), ratio));
+  }
+}
+
 }  // namespace
 
 std::vector<std::vector<double>> unresolved_input_times(const std::vector<Recording>& recordings) {
@@ -1273,6 +1301,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
     }
     result.parameters.push_back(e);
   }
+  flag_estimates_resting_on_the_noise_model(free, s, options.max_noise_share, result.parameters);
   flag_estimates_resting_on_few_rows(problem, free, s, options.max_few_rows_shift,
                                      result.parameters);
   flag_estimates_moving_with_the_left_out_rows(problem, lo, hi, options, free, result);

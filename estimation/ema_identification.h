@@ -38,6 +38,7 @@ namespace emadiag {
 struct IdentificationOptions {
   IdentificationOptions() {
     solver.acceptable_cost_change = 1e-10;
+    solver.standard_error_tolerance = 1e-3;
     solver.tolerance = 1e-8;
   }
   LeastSquaresOptions solver;  ///< Ipopt / NLopt settings (here: tolerance 1e-8, cost change 1e-10)
@@ -60,6 +61,12 @@ struct IdentificationOptions {
   /// default: plain least squares shrinks the input gains (K_t / J) by the inputs' noise, J +4 to
   /// +6 % at 2-10 kHz. Use it with outlier_sigma: alone it unmasks the bias of the steps below.
   bool compensate_input_noise = true;
+  /// Flag (with compensate_input_noise): the compensation cancels more than this share of a
+  /// parameter's curvature, i.e. its standard error (the sandwich, LeastSquaresSummary) exceeds
+  /// 1 / (1 - share) times plain least squares' one. Its value then rests on the noise model.
+  /// Over 8 seeds of sine-spring and sine-constant at 1-6 kHz, estimates within 2 % had a share
+  /// of at most 12 %, the inertia's estimates 4-64 % off had 29-89 %.
+  double max_noise_share = 0.2;
   /// > 0 (default 4): one-step rows (speed, position) beyond this many robust sigmas of their
   /// channel at the solution are left out and the fit repeated, until the set stays (at most
   /// max_outlier_rounds refits); 0: every row stays. These are the steps whose inputs move

@@ -73,6 +73,33 @@ bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
 
 namespace {
 
+// Pseudo-inverse of a symmetric matrix from its eigensystem: directions below 1e-12 of the largest
+// eigenvalue carry no information, and the parameters that take part in one get a standard error
+// of ~1e150 (correlations of +-1 among them; with `undetermined`, else they are left out).
+// Components of such a direction below 1e-6 are the eigensolver's round-off, not a part: kept,
+// they gave every parameter of a fit with one undetermined pair that error.
+double determined_cut(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
+  return 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
+}
+Eigen::MatrixXd undetermined_part(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
+  const Eigen::Index n = eig.eigenvalues().size();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (eig.eigenvalues()[k] > determined_cut(eig)) continue;
+    const Eigen::VectorXd v =
+        (eig.eigenvectors().col(k).array().abs() >= 1e-6).select(eig.eigenvectors().col(k), 0.0);
+    out += 1e300 * v * v.transpose();
+  }
+  return out;
+}
+Eigen::MatrixXd pseudo_inverse(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig,
+                               bool undetermined = true) {
+  const Eigen::VectorXd inv = eig.eigenvalues().unaryExpr(
+      [cut = determined_cut(eig)](double l) { return l > cut ? 1.0 / l : 0.0; });
+  Eigen::MatrixXd out = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  return undetermined ? Eigen::MatrixXd(out + undetermined_part(eig)) : out;
+}
+
 // S J' J S with S = diag(scale): the Gauss-Newton Hessian in the scaled variables, without a
 // scaled copy of J.
 Eigen::MatrixXd scaled_normal_matrix(const LeastSquaresProblem& problem, const Eigen::MatrixXd& J,
@@ -159,6 +186,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
     // Gauss-Newton: J' J (and the cost term's) in the scaled variables.
     const Eigen::MatrixXd H = scaled_normal_matrix(problem_, J_, scale_) +
                               scale_.asDiagonal() * term_hessian_ * scale_.asDiagonal();
+    if (options_.standard_error_tolerance > 0.0) hessian_.compute(H), have_hessian_ = true;
     Ipopt::Index k = 0;
     for (Ipopt::Index i = 0; i < n; ++i)
       for (Ipopt::Index j = 0; j <= i; ++j) values[k++] = obj_factor * H(i, j);
@@ -169,7 +197,19 @@ class LeastSquaresNlp : public Ipopt::TNLP {
                              Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     summary_.iterations = iter;
-    return true;
+    if (!(options_.standard_error_tolerance > 0.0) || !have_hessian_ || !have_j_) return true;
+    // The Gauss-Newton step from here, d = H^-1 g, has the squared length g' H^-1 g / s^2 in the
+    // metric of the covariance s^2 H^-1: the distance to the optimum in standard errors. (H is the
+    // previous iterate's: the callback comes before this iterate's Hessian.)
+    const int dof = problem_.active_residual_count() - n_;
+    if (dof <= 0) return true;
+    const Eigen::VectorXd g = gradient_.cwiseProduct(scale_);
+    const double s2 = r_.squaredNorm() / dof;
+    const double step2 = g.dot(hessian_.solve(g));
+    const double tol = options_.standard_error_tolerance;
+    if (!(std::isfinite(step2) && step2 >= 0.0 && step2 <= tol * tol * s2)) return true;
+    summary_.step_standard_errors = std::sqrt(step2 / s2);
+    return false;
   }
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number*,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
@@ -185,11 +225,14 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   }
   const Eigen::VectorXd& best() const { return best_; }
   double best_cost() const { return best_cost_; }
-  /// Hands over the last residuals and Jacobian when they were evaluated at p, else false.
-  bool take_jacobian_at(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J) {
+  /// Hands over the last residuals, Jacobian and cost-term Hessian when they were evaluated at p,
+  /// else false.
+  bool take_jacobian_at(const Eigen::VectorXd& p, Eigen::VectorXd& r, Eigen::MatrixXd& J,
+                        Eigen::MatrixXd& T) {
     if (!have_j_ || p_.size() != p.size() || p_ != p) return false;
     r.swap(r_);
     J.swap(J_);
+    T.swap(term_hessian_);
     have_r_ = have_j_ = false;
     return true;
   }
@@ -260,7 +303,10 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   int n_;
   Eigen::VectorXd p_, r_, best_, gradient_;  // gradient_ = J' r at p_ (with J_)
   Eigen::MatrixXd J_, term_hessian_;         // term_hessian_: the cost term's, at p_ (with J_)
+  Eigen::LDLT<Eigen::MatrixXd> hessian_;     // the last Gauss-Newton Hessian Ipopt asked for
+  bool have_hessian_ = false;
   double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
+
   bool have_r_ = false, have_j_ = false;
   bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };
@@ -332,6 +378,44 @@ double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
   }
   for (unsigned j = 0; j < n; ++j) p[j] = z[j] * scale[j];
   return best;
+}
+
+// Standard errors, correlations and the eigensystem of the scaled J'J at the solution, from r, J
+// and the cost term's Gauss-Newton Hessian T there (unscaled).
+void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd& r,
+                      const Eigen::MatrixXd& J, const Eigen::MatrixXd& T,
+                      const Eigen::VectorXd& scale, LeastSquaresSummary& s) {
+  const auto n = static_cast<int>(J.cols());
+  const int m = problem.active_residual_count();
+  s.degrees_of_freedom = m - n;
+  s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
+  const Eigen::MatrixXd B = scaled_normal_matrix(problem, J, scale);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(B);
+  s.jtj_eigenvalues = eig.eigenvalues();
+  s.jtj_eigenvectors = eig.eigenvectors();
+  Eigen::MatrixXd cov_s;
+  if (T.size() == 0 || !T.allFinite() || T.isZero(0.0)) {
+    cov_s = pseudo_inverse(eig);
+  } else {
+    // The cost term changes the estimator: its curvature is A = J'J + T, while the gradient's
+    // noise is still J'r's, with covariance s^2 J'J. The sandwich A^-1 J'J A^-1 is its
+    // covariance; where T cancels most of J'J's curvature in a direction (the part of it that
+    // the inputs' noise makes), a small J'J-only standard error would claim what the
+    // compensated fit cannot deliver.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_a(B + scale.asDiagonal() * T *
+                                                                       scale.asDiagonal());
+    const Eigen::MatrixXd A_inv = pseudo_inverse(eig_a, false);
+    cov_s = A_inv * B * A_inv + undetermined_part(eig_a);
+    s.standard_errors_without_term =
+        (s.residual_variance * pseudo_inverse(eig).diagonal()).cwiseMax(0.0).cwiseSqrt();
+    s.standard_errors_without_term.array() *= scale.array();
+  }
+  const Eigen::MatrixXd cov = s.residual_variance * scale.asDiagonal() * cov_s * scale.asDiagonal();
+  s.standard_errors = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+  s.correlation = cov;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      s.correlation(i, j) = cov(i, j) / (s.standard_errors[i] * s.standard_errors[j]);
 }
 
 }  // namespace
@@ -423,42 +507,25 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     return s;
   }
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
-  s.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  const bool step_stop = status == Ipopt::User_Requested_Stop && s.step_standard_errors >= 0.0;
+  s.converged =
+      status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level || step_stop;
   s.status = fmt::format("{}", static_cast<int>(status));
-  s.message = status_words(status);
+  s.message = step_stop ? fmt::format(
+                              "converged: the next Gauss-Newton step is {:.2g} standard "
+                              "errors long",
+                              s.step_standard_errors)
+                        : status_words(status);
   s.parameters = nlp->best();
   s.final_cost = nlp->best_cost();
 
   // Uncertainty at the best point (usually the last iterate, whose Jacobian Ipopt already has).
-  Eigen::MatrixXd J;
-  if ((nlp->take_jacobian_at(s.parameters, r, J) || problem.jacobian(s.parameters, r, J)) &&
-      J.allFinite()) {
-    const int m = problem.active_residual_count();
-    s.degrees_of_freedom = m - n;
-    s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(
-        scaled_normal_matrix(problem, J, scale));
-    s.jtj_eigenvalues = eig.eigenvalues();
-    s.jtj_eigenvectors = eig.eigenvectors();
-    // Pseudo-inverse: directions below 1e-12 of the largest eigenvalue carry no information, and
-    // the parameters that take part in one get a standard error of ~1e150 (correlations of +-1
-    // among them). Components of such a direction below 1e-6 are the eigensolver's round-off, not
-    // a part: kept, they gave every parameter of a fit with one undetermined pair that error.
-    const double cut = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
-    Eigen::MatrixXd cov_s = Eigen::MatrixXd::Zero(n, n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const double l = eig.eigenvalues()[k];
-      Eigen::VectorXd v = eig.eigenvectors().col(k);
-      if (!(l > cut)) v = (v.array().abs() >= 1e-6).select(v, 0.0);
-      cov_s += (l > cut ? 1.0 / l : 1e300) * v * v.transpose();
-    }
-    const Eigen::MatrixXd cov =
-        s.residual_variance * scale.asDiagonal() * cov_s * scale.asDiagonal();
-    s.standard_errors = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
-    s.correlation = cov;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        s.correlation(i, j) = cov(i, j) / (s.standard_errors[i] * s.standard_errors[j]);
+  Eigen::MatrixXd J, T;  // T: the cost term's Gauss-Newton Hessian
+  const bool taken = nlp->take_jacobian_at(s.parameters, r, J, T);
+  if ((taken || problem.jacobian(s.parameters, r, J)) && J.allFinite()) {
+    Eigen::VectorXd term_gradient;
+    if (!taken) problem.cost_term(s.parameters, &term_gradient, &T);
+    fill_uncertainty(problem, r, J, T, scale, s);
   }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

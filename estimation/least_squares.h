@@ -76,12 +76,23 @@ struct LeastSquaresOptions {
   /// relative to the cost, from an optimum (a refit) absolute, and a cost of 10^4 then cannot
   /// meet them in round-off.
   double objective_scale = 0.0;
+  /// > 0: also stop, as converged, at an iterate whose Gauss-Newton step d = H^-1 g would move
+  /// the parameters by less than this many standard errors: d' Cov^-1 d = g' H^-1 g / s^2 (Cov =
+  /// s^2 H^-1, H = J'J plus the cost term's, from the previous iterate). That distance is what
+  /// an estimate's precision is measured in; near the optimum of a large fit the gradient is the
+  /// difference of large, nearly equal sums, and Ipopt's absolute tests can then ask for more
+  /// digits than round-off leaves (the line search backtracks for no decrease until its watchdog
+  /// gives up). 0: only Ipopt's tests. Gauss-Newton only (limited-memory has no H).
+  double standard_error_tolerance = 0.0;
 };
 
 struct LeastSquaresSummary {
-  bool converged = false;  ///< Ipopt reached its tolerance
-  std::string status;      ///< Ipopt's return status, or why it did not run
-  std::string message;     ///< why it stopped, in words
+  bool converged = false;  ///< Ipopt reached its tolerance, or the step test below stopped it
+  /// When LeastSquaresOptions::standard_error_tolerance stopped the solve: the length of the
+  /// step not taken, in standard errors; else -1.
+  double step_standard_errors = -1.0;
+  std::string status;   ///< Ipopt's return status, or why it did not run
+  std::string message;  ///< why it stopped, in words
   int iterations = 0;
   int cost_evaluations = 0, jacobian_evaluations = 0, global_evaluations = 0;
   double initial_cost = 0, global_cost = 0, final_cost = 0;  ///< f = 1/2 |r|^2 + g
@@ -89,7 +100,13 @@ struct LeastSquaresSummary {
   double residual_seconds = 0;  ///< of it, in the problem's residuals()
   double jacobian_seconds = 0;  ///< of it, in the problem's jacobian() (or finite differences)
   Eigen::VectorXd parameters;   ///< the best point found (also when not converged)
+  /// From s^2 (J'J)^-1, or, when the problem has a cost term with Hessian T, from the sandwich
+  /// s^2 (J'J + T)^-1 J'J (J'J + T)^-1 (the term changes the estimator's curvature, not the
+  /// gradient's noise).
   Eigen::VectorXd standard_errors;
+  /// With a cost term: what s^2 (J'J)^-1 alone would say (empty without a term). Where the ratio
+  /// standard_errors / this is large, the term cancels much of a parameter's information.
+  Eigen::VectorXd standard_errors_without_term;
   Eigen::MatrixXd correlation;
   Eigen::VectorXd jtj_eigenvalues;   ///< of the scaled J'J, ascending (identifiability)
   Eigen::MatrixXd jtj_eigenvectors;  ///< columns, in the same order

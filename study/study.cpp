@@ -269,8 +269,9 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
 
 /// The identified model, cached as TOML beside its summary. The key names the identification's
 /// formulation too: a cache from before its defaults changed (v2: input-noise compensation and
-/// outlying rows left out) must not be taken for this one's.
-constexpr const char* kIdentificationVersion = "identification-v2";
+/// outlying rows left out; v3: the step test and the sandwich standard errors) must not be taken
+/// for this one's.
+constexpr const char* kIdentificationVersion = "identification-v3";
 EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::string& summary) {
   const std::string key = hash_text(fmt::format("{} {}", kIdentificationVersion, c.data_key()));
   const std::string toml = cache_dir + "/identified-" + key + ".toml";

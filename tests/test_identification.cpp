@@ -1,6 +1,7 @@
 // Identification of the EMA model: exact derivatives, recovery of known parameters from simulated
 // data, flags when the data cannot tell, failure paths, and units/rates from elsewhere.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -267,13 +268,23 @@ TEST(Identification, PaperUnitsIdentifyTheSameParametersAsSi) {
   }
 }
 
+// The flags that say an estimate is less certain than its standard error (not the ones that say
+// two parameters cannot be told apart).
+bool flagged_as_unreliable(const ParameterEstimate& e) {
+  return std::any_of(e.flags.begin(), e.flags.end(), [](const std::string& f) {
+    return f.find("rests on a few instants") != std::string::npos ||
+           f.find("depends on which outlying rows are left out") != std::string::npos ||
+           f.find("rests on the input-noise model") != std::string::npos;
+  });
+}
+
 TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring) {
   // 1, 2, 4, 6 (paper units) and 8 kHz; 3 kHz is the case above. The defaults (input-noise
   // compensation, outlying rows left out) hold the lead, torque constant, efficiency and viscous
   // friction to 2 % at every rate, and the inertia at 2 to 8 kHz. On a sine with a spring load
   // the acceleration is proportional to the load, so the inertia's information is in the start
   // from rest and the power-flow switches, the steps the samples resolve worst: at 1 kHz it comes
-  // out +8.5 % and is flagged as depending on which of those rows are left out.
+  // out +8.5 % and is flagged (as resting on the input-noise model; the 8-seed test below).
   for (const int decimation : {24, 12, 6, 4, 3}) {
     const double rate = 24000.0 / decimation;
     const IdentificationResult r =
@@ -281,10 +292,7 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring)
     for (const ParameterEstimate& e : r.parameters) {
       if (e.fixed) continue;
       const double t = EmaModel().parameter(e.name);
-      const bool flagged = std::any_of(e.flags.begin(), e.flags.end(), [](const std::string& f) {
-        return f.find("rests on a few instants") != std::string::npos ||
-               f.find("depends on which outlying rows are left out") != std::string::npos;
-      });
+      const bool flagged = flagged_as_unreliable(e);
       std::printf("%5.0f Hz  %-28s %.7g (truth %.6g, %+.2f %%)%s\n", rate, e.name.c_str(), e.value,
                   t, 100 * (e.value / t - 1), flagged ? "  flagged" : "");
       if (e.name == "inertia_kg_m2") {
@@ -295,6 +303,41 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring)
       }
     }
   }
+}
+
+// Sine-spring at 1 and 2 kHz over 8 seeds: the inertia scatters (+4 to +50 % on some seeds, 3-12
+// standard errors) where the input-noise compensation cancels much of its information; every
+// estimate is within 2 % of the truth or flagged, and the other four parameters within 2 %.
+TEST(Identification, AtOneAndTwoKilohertzTheInertiaOnSineSpringIsRightOrFlagged) {
+  const EmaModel start;
+  int flagged = 0, within = 0;
+  for (const int decimation : {24, 12}) {
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+      TestStandConfig c = stand("sine-spring-high-nominal", 10.0, {}, seed);
+      c.slow_decimation = decimation;
+      const IdentificationResult r =
+          identify_parameters(start, {slow_group_of(c)}, fitting_only(start, kMechanics));
+      ASSERT_TRUE(r.converged()) << r.summary.message;
+      for (const ParameterEstimate& e : r.parameters) {
+        if (e.fixed) continue;
+        const double t = start.parameter(e.name);
+        const bool right = std::abs(e.value - t) <= 0.02 * t;
+        if (e.name != "inertia_kg_m2") {
+          EXPECT_TRUE(right) << e.name << " seed " << seed << " at " << 24000 / decimation;
+          continue;
+        }
+        std::printf("%5d Hz seed %d: inertia %+6.2f %% (%4.1f standard errors)%s\n",
+                    24000 / decimation, static_cast<int>(seed), 100 * (e.value / t - 1),
+                    (e.value - t) / e.standard_error, flagged_as_unreliable(e) ? "  flagged" : "");
+        EXPECT_TRUE(right || flagged_as_unreliable(e))
+            << "seed " << seed << " at " << 24000 / decimation << " Hz";
+        flagged += flagged_as_unreliable(e);
+        within += right;
+      }
+    }
+  }
+  std::printf("inertia: %d of 16 within 2 %%, %d of 16 flagged\n", within, flagged);
+  EXPECT_GE(within, 4);  // some seeds do pin it down at these rates
 }
 
 // On sine-constant-high (the load a square wave, the acceleration a sine: the inertia is in the

@@ -295,6 +295,47 @@ TEST(LeastSquaresEvaluations, NoPassIsRepeatedAtOnePointAndTheSummaryCountsThem)
   }
 }
 
+// The step test stops where the next Gauss-Newton step is below the tolerance in standard
+// errors; the certified optimum must then be that close (Misra1a and Thurber, both starts; Ipopt's
+// own tolerance is set out of reach, so only the step test can stop them).
+TEST(LeastSquaresStepStop, StopsWithinTheToleranceInStandardErrorsOfTheCertifiedOptimum) {
+  const NistProblem misra = read_nist("Misra1a"), thurber = read_nist("Thurber");
+  const NistRegression problems[] = {
+      {misra,
+       [](const std::vector<Ad>& b, double x) -> Ad { return b[0] * (1.0 - exp(-b[1] * x)); }},
+      {thurber, [](const std::vector<Ad>& b, double x) -> Ad {
+         return (b[0] + b[1] * x + b[2] * x * x + b[3] * x * x * x) /
+                (1.0 + b[4] * x + b[5] * x * x + b[6] * x * x * x);
+       }}};
+  const NistProblem* data[] = {&misra, &thurber};
+  constexpr double kTolerance = 1e-3;
+  for (int k = 0; k < 2; ++k) {
+    for (int start = 0; start < 2; ++start) {
+      LeastSquaresOptions o;
+      o.tolerance = 1e-30;
+      o.max_iterations = 500;
+      o.standard_error_tolerance = kTolerance;
+      const LeastSquaresSummary s =
+          solve_unbounded(problems[k], data[k]->starts.row(start).transpose(), o);
+      ASSERT_TRUE(s.converged) << s.message;
+      EXPECT_GE(s.step_standard_errors, 0.0) << s.message;
+      EXPECT_LE(s.step_standard_errors, kTolerance);
+      EXPECT_NE(s.message.find("standard errors"), std::string::npos) << s.message;
+      // The step is the previous iterate's Hessian's: 2x the tolerance leaves it its slack.
+      const Eigen::VectorXd z =
+          (s.parameters - data[k]->certified).cwiseQuotient(data[k]->certified_sd);
+      std::printf("%s start %d: %d iterations, step %.2g se, max |p - certified| %.2g se\n",
+                  k == 0 ? "Misra1a" : "Thurber", start + 1, s.iterations, s.step_standard_errors,
+                  z.cwiseAbs().maxCoeff());
+      EXPECT_LE(z.cwiseAbs().maxCoeff(), 2.0 * kTolerance) << k << " start " << start + 1;
+    }
+  }
+  // Off (the default): Ipopt's tests alone, and the Summary says the step test did not stop it.
+  const LeastSquaresSummary s = solve_unbounded(problems[0], misra.starts.row(0).transpose());
+  EXPECT_TRUE(s.converged);
+  EXPECT_EQ(s.step_standard_errors, -1.0);
+}
+
 // A cost term through the solver: a straight line plus the ridge term g = lambda/2 |p - p0|^2
 // (Hessian lambda I). Its minimum is exact: (A'A + lambda I) p = A'y + lambda p0.
 class RidgeLine : public LeastSquaresProblem {
@@ -351,6 +392,21 @@ TEST(LeastSquaresCostTerm, TheSolverMinimizesTheResidualsPlusTheTerm) {
   EXPECT_LE(problem.finite_difference_cost_term_gradient(exact).cwiseAbs().maxCoeff() -
                 (RidgeLine::kLambda * (exact - RidgeLine::p0())).cwiseAbs().maxCoeff(),
             1e-6);
+  // The ridge estimator's covariance is s^2 (A'A + lambda I)^-1 A'A (A'A + lambda I)^-1 (the
+  // term is a constant: the estimate's noise is A'y's alone); s^2 (A'A)^-1 is plain least
+  // squares', reported beside it.
+  const double s2 = (A * s.parameters - RidgeLine::y()).squaredNorm() / (40 - 2);
+  const Eigen::MatrixXd AtA = A.transpose() * A;
+  const Eigen::MatrixXd inv =
+      (AtA + RidgeLine::kLambda * Eigen::MatrixXd::Identity(2, 2)).inverse();
+  const Eigen::VectorXd sandwich = (s2 * inv * AtA * inv).diagonal().cwiseSqrt();
+  const Eigen::VectorXd without = (s2 * AtA.inverse()).diagonal().cwiseSqrt();
+  ASSERT_EQ(s.standard_errors_without_term.size(), 2);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_NEAR(s.standard_errors[j], sandwich[j], 1e-9 * sandwich[j]) << j;
+    EXPECT_NEAR(s.standard_errors_without_term[j], without[j], 1e-9 * without[j]) << j;
+  }
+  EXPECT_LT(s.standard_errors[1], 0.9 * without[1]);  // the ridge shrinks the slope's noise
 }
 
 TEST(NormalMatrix, TallGramEqualsTheDenseProduct) {
