@@ -306,7 +306,6 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   Eigen::LDLT<Eigen::MatrixXd> hessian_;     // the last Gauss-Newton Hessian Ipopt asked for
   bool have_hessian_ = false;
   double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
-
   bool have_r_ = false, have_j_ = false;
   bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };
