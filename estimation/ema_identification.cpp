@@ -136,7 +136,11 @@ class EmaOutputError : public LeastSquaresProblem {
  public:
   EmaOutputError(const EmaModel& model, std::vector<Series> data, std::vector<int> free,
                  const IdentificationOptions& o)
-      : model_(model), data_(std::move(data)), free_(std::move(free)), options_(o) {
+      : model_(model),
+        effects_free_(model.effect_names().empty()),
+        data_(std::move(data)),
+        free_(std::move(free)),
+        options_(o) {
     for (const Series& s : data_) {
       // One-step prediction from a measured speed carries that speed's noise too, and the current's
       // noise integrated over the step: sigma_e^2 = 2 sigma_w^2 + (h K_t sigma_i / J)^2 at the
@@ -298,6 +302,7 @@ class EmaOutputError : public LeastSquaresProblem {
                     Eigen::MatrixXd* J) const;
 
   const EmaModel& model_;
+  bool effects_free_;  // the base model: its input gains depend on the state only by power flow
   std::vector<Series> data_;
   std::vector<int> free_;  // indices into the model's parameter vector
   const IdentificationOptions& options_;
@@ -479,18 +484,42 @@ double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorX
     const double a = -0.5 * kRho2 * std::pow(s.h / sigma_w_[s_index], 2);
     S sum = constant<S>(0.0, n_main);
     Eigen::MatrixXd recording_outer = Eigen::MatrixXd::Zero(n_main, n_main);
-    for (std::size_t j = 0; j < segment_count(s); ++j) {
-      const int row = mechanical_row_[s_index] + static_cast<int>(j) * rows_per_step;
-      if (std::binary_search(excluded_rows_.begin(), excluded_rows_.end(), row)) continue;
-      const std::size_t k = 2 * j;
-      const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
-      const EmaInputs<S> g = model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]});
-      sum += vi * g.current * g.current + vf * g.load_force * g.load_force;
+    const auto add = [&](const EmaInputs<S>& g, double count) {
+      sum += count * (vi * g.current * g.current + vf * g.load_force * g.load_force);
       if constexpr (!std::is_same_v<S, double>) {
         const auto di = g.current.derivatives().head(n_main);
         const auto df = g.load_force.derivatives().head(n_main);
-        recording_outer.noalias() += vi * di * di.transpose() + vf * df * df.transpose();
+        recording_outer.noalias() += count * (vi * di * di.transpose() + vf * df * df.transpose());
       }
+    };
+    // The base model's gains are the same at every step outside the power-flow blend (K_t / J,
+    // and lead / (eta J) driving or lead eta / J back-driven): those steps are counted, and only
+    // the few inside the blend are evaluated one by one.
+    const double lead = value_of(pm[kScrewLead]) / (2.0 * M_PI);
+    double driving = 0.0, driven = 0.0;
+    auto excluded =
+        std::lower_bound(excluded_rows_.begin(), excluded_rows_.end(), mechanical_row_[s_index]);
+    for (std::size_t j = 0; j < segment_count(s); ++j) {
+      const int row = mechanical_row_[s_index] + static_cast<int>(j) * rows_per_step;
+      while (excluded != excluded_rows_.end() && *excluded < row) ++excluded;
+      if (excluded != excluded_rows_.end() && *excluded == row) continue;
+      const std::size_t k = 2 * j;
+      if (effects_free_) {
+        // The same test, in the same order of operations, as EmaModel::input_gains.
+        const double flow = lead * s.f[k] * s.w[k] / kPowerFlowSmoothing;
+        if (flow > 50.0 || flow < -50.0) {
+          (flow > 0.0 ? driving : driven) += 1.0;
+          continue;
+        }
+      }
+      const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
+      add(model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]}), 1.0);
+    }
+    if (driving > 0.0 || driven > 0.0) {
+      const S gain_i = pm[kTorqueConstant] / pm[kInertia];
+      const S lead_s = pm[kScrewLead] / (2.0 * M_PI);
+      if (driving > 0.0) add({gain_i, -lead_s * (1.0 / pm[kEfficiency]) / pm[kInertia]}, driving);
+      if (driven > 0.0) add({gain_i, -lead_s * pm[kEfficiency] / pm[kInertia]}, driven);
     }
     total += a * sum;
     outer += (2.0 * a) * recording_outer;

@@ -51,6 +51,30 @@ IdentificationOptions fitting_only(const EmaModel& m, const std::vector<std::str
   return o;
 }
 
+// The base model's input-noise term counts the steps outside the power-flow blend instead of
+// evaluating them one by one; a model with an effect that leaves the gains alone (Coulomb friction,
+// held at 0) takes the step-by-step path. The two must give the same gradient.
+TEST(Identification, TheBaseModelsInputNoiseTermEqualsTheStepByStepOne) {
+  const Recording r = simulate("sine-spring-high-nominal", 2.0, {}, false);
+  EmaModel base, with_effect({"coulomb_friction"});
+  for (EmaModel* m : {&base, &with_effect}) {
+    m->parameters().set_value("inertia_kg_m2", 2.4e-4);
+    m->parameters().set_value("efficiency", 0.85);
+  }
+  with_effect.parameters().set_value("coulomb_friction_Nm", 0.0);
+  IdentificationOptions o;
+  o.fixed = {"winding_resistance_ohm"};
+  const DerivativeCheck a = check_identification_derivatives(base, {r}, o);
+  o.fixed.push_back("coulomb_friction_Nm");
+  const DerivativeCheck b = check_identification_derivatives(with_effect, {r}, o);
+  std::printf("term gradient: largest entry %.12g (counted) and %.12g (step by step)\n",
+              a.max_term_gradient_entry, b.max_term_gradient_entry);
+  EXPECT_GT(a.max_term_gradient_entry, 0.0);
+  EXPECT_NEAR(a.max_term_gradient_entry, b.max_term_gradient_entry,
+              1e-10 * b.max_term_gradient_entry);
+  EXPECT_LE(a.max_term_gradient_difference, 1e-5 * a.max_term_gradient_entry);
+}
+
 TEST(Identification, ExactDerivativesMatchFiniteDifferences) {
   const Recording r = simulate("sine-spring-high-nominal", 1.0, {"coulomb_friction"}, false);
   EmaModel m({"coulomb_friction"});
