@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <type_traits>
 
 #include "estimation/row_influence.h"
@@ -493,9 +494,14 @@ double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorX
       }
     };
     // The base model's gains are the same at every step outside the power-flow blend (K_t / J,
-    // and lead / (eta J) driving or lead eta / J back-driven): those steps are counted, and only
-    // the few inside the blend are evaluated one by one.
-    const double lead = value_of(pm[kScrewLead]) / (2.0 * M_PI);
+    // and lead / (eta J) driving or lead eta / J back-driven): those steps are counted and their
+    // gains evaluated once, at the first of each side; only the few steps inside the blend are
+    // evaluated one by one.
+    const auto gains_at = [&](std::size_t k) {
+      const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
+      return model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]});
+    };
+    std::optional<std::size_t> first_driving, first_driven;
     double driving = 0.0, driven = 0.0;
     auto excluded =
         std::lower_bound(excluded_rows_.begin(), excluded_rows_.end(), mechanical_row_[s_index]);
@@ -506,21 +512,18 @@ double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorX
       const std::size_t k = 2 * j;
       if (effects_free_) {
         // The same test, in the same order of operations, as EmaModel::input_gains.
-        const double flow = lead * s.f[k] * s.w[k] / kPowerFlowSmoothing;
-        if (flow > 50.0 || flow < -50.0) {
+        const double flow = value_of(rpr) * s.f[k] * s.w[k] / kPowerFlowSmoothing;
+        if (std::abs(flow) > kPowerFlowSaturated) {
+          std::optional<std::size_t>& first = flow > 0.0 ? first_driving : first_driven;
+          if (!first) first = k;
           (flow > 0.0 ? driving : driven) += 1.0;
           continue;
         }
       }
-      const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
-      add(model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]}), 1.0);
+      add(gains_at(k), 1.0);
     }
-    if (driving > 0.0 || driven > 0.0) {
-      const S gain_i = pm[kTorqueConstant] / pm[kInertia];
-      const S lead_s = pm[kScrewLead] / (2.0 * M_PI);
-      if (driving > 0.0) add({gain_i, -lead_s * (1.0 / pm[kEfficiency]) / pm[kInertia]}, driving);
-      if (driven > 0.0) add({gain_i, -lead_s * pm[kEfficiency] / pm[kInertia]}, driven);
-    }
+    if (first_driving) add(gains_at(*first_driving), driving);
+    if (first_driven) add(gains_at(*first_driven), driven);
     total += a * sum;
     outer += (2.0 * a) * recording_outer;
   }

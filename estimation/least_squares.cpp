@@ -204,7 +204,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
     const int dof = problem_.active_residual_count() - n_;
     if (dof <= 0) return true;
     const Eigen::VectorXd g = gradient_.cwiseProduct(scale_);
-    const double s2 = r_.squaredNorm() / dof;
+    const double s2 = residual_norm2_ / dof;
     const double step2 = g.dot(hessian_.solve(g));
     const double tol = options_.standard_error_tolerance;
     if (!(std::isfinite(step2) && step2 >= 0.0 && step2 <= tol * tol * s2)) return true;
@@ -289,7 +289,8 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   // The cost of the new residuals plus the problem's term (a non-finite r gives a non-finite
   // cost: no separate check), and the best point so far.
   bool take_cost(double term) {
-    cost_ = 0.5 * r_.squaredNorm() + term;
+    residual_norm2_ = r_.squaredNorm();
+    cost_ = 0.5 * residual_norm2_ + term;
     if (!std::isfinite(cost_)) return false;
     have_r_ = true;
     if (cost_ < best_cost_) best_cost_ = cost_, best_ = p_;
@@ -306,6 +307,7 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   Eigen::LDLT<Eigen::MatrixXd> hessian_;     // the last Gauss-Newton Hessian Ipopt asked for
   bool have_hessian_ = false;
   double cost_ = 0, best_cost_ = std::numeric_limits<double>::infinity();
+  double residual_norm2_ = 0;  // |r|^2 at p_ (with r_)
   bool have_r_ = false, have_j_ = false;
   bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };

@@ -1,7 +1,6 @@
 // Identification of the EMA model: exact derivatives, recovery of known parameters from simulated
 // data, flags when the data cannot tell, failure paths, and units/rates from elsewhere.
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>

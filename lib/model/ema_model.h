@@ -49,6 +49,9 @@ std::span<const ParameterSpec> base_parameter_specs();
 
 /// Smoothing power of the driving/back-driven switch [W]: well below the test loads' power.
 inline constexpr double kPowerFlowSmoothing = 1.0;
+/// |s| = |tau_s omega| / kPowerFlowSmoothing beyond which the switch's blend is 0 or 1 to the last
+/// bit (see EmaModel::rates): the screw there is purely driving or purely back-driven.
+inline constexpr double kPowerFlowSaturated = 50.0;
 
 /// What EmaModel::rates computes: everything; the mechanics (theta', omega' and the torques); or
 /// only the torques and the losses that heat the nut (screw and friction).
@@ -213,9 +216,9 @@ EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
   const T lead = p[kScrewLead] / (2.0 * M_PI);
   const T s = lead * u.load_force * x.omega / kPowerFlowSmoothing;
   T slope;  // d tau_screw / d tau_s
-  if (everywhere_above(s, 50.0)) {
+  if (everywhere_above(s, kPowerFlowSaturated)) {
     slope = inv_eta_d;
-  } else if (everywhere_below(s, -50.0)) {
+  } else if (everywhere_below(s, -kPowerFlowSaturated)) {
     slope = eta_b;
   } else {
     const T w = power_flow_blend<T>(s, (inv_eta_d - 1.0) / (1.0 - eta_b));
@@ -241,9 +244,9 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   const T inv_eta_d = 1.0 / eta_d;
   const T s = tau_s * x.omega / kPowerFlowSmoothing;
   T tau_screw;
-  if (everywhere_above(s, 50.0)) {
+  if (everywhere_above(s, kPowerFlowSaturated)) {
     tau_screw = tau_s * inv_eta_d;
-  } else if (everywhere_below(s, -50.0)) {
+  } else if (everywhere_below(s, -kPowerFlowSaturated)) {
     tau_screw = tau_s * eta_b;
   } else {
     const T w = power_flow_blend<T>(s, (inv_eta_d - 1.0) / (1.0 - eta_b));
