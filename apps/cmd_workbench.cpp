@@ -44,16 +44,19 @@ std::vector<Recording> read_recordings(const std::vector<std::string>& paths) {
   return out;
 }
 
+nlohmann::json channel_json(const ChannelComparison& ch) {
+  return {{"fit_percent", ch.fit_percent},
+          {"rmse", ch.rmse},
+          {"unit", ch.unit},
+          {"white", ch.white},
+          {"autocorrelation", ch.autocorrelation},
+          {"band99", ch.band},
+          {"cross_correlation", ch.cross_correlation}};
+}
+
 nlohmann::json comparison_json(const Comparison& c) {
   nlohmann::json channels = nlohmann::json::object();
-  for (const ChannelComparison& ch : c.channels)
-    channels[ch.channel] = {{"fit_percent", ch.fit_percent},
-                            {"rmse", ch.rmse},
-                            {"unit", ch.unit},
-                            {"white", ch.white},
-                            {"autocorrelation", ch.autocorrelation},
-                            {"band99", ch.band},
-                            {"cross_correlation", ch.cross_correlation}};
+  for (const ChannelComparison& ch : c.channels) channels[ch.channel] = channel_json(ch);
   nlohmann::json regimes = nlohmann::json::array();
   for (const RegimeBin& b : c.regimes)
     regimes.push_back(
@@ -65,22 +68,31 @@ nlohmann::json comparison_json(const Comparison& c) {
                      {"end_s", w.end_s},
                      {"rms", w.rms},
                      {"doing", w.doing}});
-  return {{"channels", channels},
-          {"overall_fit_percent", c.overall_fit_percent},
-          {"regimes", regimes},
-          {"worst_windows", worst}};
+  nlohmann::json out = {{"channels", channels},
+                        {"overall_fit_percent", c.overall_fit_percent},
+                        {"regimes", regimes},
+                        {"worst_windows", worst}};
+  if (c.kinematic) out["kinematic_parity"] = channel_json(*c.kinematic);
+  return out;
+}
+
+void print_channel(const ChannelComparison& ch) {
+  fmt::print("  {:<12} {:>9.3f} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
+             ch.channel, ch.fit_percent, ch.rmse, ch.unit, ch.white ? "white" : "NOT white",
+             100 * ch.outside_fraction);
 }
 
 void print_comparison(const Comparison& c) {
   fmt::print("  {:<12} {:>9} {:>12}  {:<6} {}\n", "channel", "fit %", "RMSE", "unit", "residual");
-  for (const ChannelComparison& ch : c.channels)
-    fmt::print("  {:<12} {:>9.3f} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
-               ch.channel, ch.fit_percent, ch.rmse, ch.unit, ch.white ? "white" : "NOT white",
-               100 * ch.outside_fraction);
+  for (const ChannelComparison& ch : c.channels) print_channel(ch);
   fmt::print("  overall fit {:.3f} %\n  speed residual by regime (normalized; RMS 1 = noise):\n",
              c.overall_fit_percent);
   for (const RegimeBin& b : c.regimes)
     fmt::print("    {:<16} {:<42} RMS {:6.3f}  mean {:+.3f}\n", b.regime, b.bin, b.rms, b.mean);
+  if (c.kinematic) {
+    fmt::print("  the rod against the speed integrated through the model's play (backlash):\n");
+    print_channel(*c.kinematic);
+  }
   fmt::print("  worst windows:\n");
   for (const ResidualWindow& w : c.worst)
     fmt::print("    {:6.1f}-{:<6.1f} s  RMS {:6.3f}  {}\n", w.start_s, w.end_s, w.rms, w.doing);
@@ -96,6 +108,9 @@ void run_compare(const WorkbenchOptions& o) {
     for (std::size_t k = 0; k < c.channels.size() && k < before->channels.size(); ++k)
       fmt::print("  {:<12} fit {:9.3f} % -> {:9.3f} %\n", c.channels[k].channel,
                  before->channels[k].fit_percent, c.channels[k].fit_percent);
+  if (before && before->kinematic && c.kinematic)
+    fmt::print("  {:<12} fit {:9.3f} % -> {:9.3f} %\n", c.kinematic->channel,
+               before->kinematic->fit_percent, c.kinematic->fit_percent);
   print_comparison(c);
   if (!o.json.empty()) write_json(o.json, comparison_json(c));
   if (!o.report.empty()) {

@@ -10,25 +10,15 @@
 #include <optional>
 #include <type_traits>
 
+#include "estimation/kinematic_parity.h"
 #include "estimation/row_influence.h"
 #include "lib/error.h"
+#include "lib/numerics/noise_sigma.h"
 #include "lib/numerics/runge_kutta.h"
 #include "lib/numerics/tall_gram.h"
 
 namespace emadiag {
 namespace {
-
-// A channel's white-noise sigma from robust second differences: d2 = y[k+1] - 2 y[k] + y[k-1] is
-// the signal's curvature (tiny at the sample rate) plus noise of variance 6 sigma^2.
-double noise_sigma(const std::vector<double>& y) {
-  if (y.size() < 5) return 1.0;
-  std::vector<double> d;
-  d.reserve(y.size());
-  for (std::size_t k = 1; k + 1 < y.size(); ++k)
-    d.push_back(std::abs(y[k + 1] - 2.0 * y[k] + y[k - 1]));
-  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-  return std::max(1.4826 * d[d.size() / 2] / std::sqrt(6.0), 1e-12);
-}
 
 struct Series {
   std::vector<double> w, x, i, f, tw, tn;
@@ -937,6 +927,8 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
       std::all_of(data.begin(), data.end(), [](const Series& s) { return s.has_thermal; });
   const bool kinematic =
       std::any_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
+  const bool parity =
+      std::all_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
   const ParameterSet& ps = start.parameters();
   std::vector<int> free;
   const std::vector<std::string>& kThermalOnly = thermal_only_parameters();
@@ -956,7 +948,8 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
     }
     if (name == "backlash_m" || name == "cogging_periods_per_rev" ||
         name == "spall_events_per_rev") {
-      if (!fix)
+      // backlash_m is identified after the fit, on the kinematic parity (identify_backlash)
+      if (!fix && !(name == "backlash_m" && parity))
         warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));
       fix = true;
     }
@@ -1282,6 +1275,34 @@ void flag_estimates_moving_with_the_left_out_rows(EmaOutputError& problem,
 
 }  // namespace
 
+// The play between nut and rod, on the kinematic parity (estimation/kinematic_parity.h) with the
+// identified lead: the one-step rows restart from the measured rod and cannot see it. Only when
+// the model has backlash, backlash_m is not held, and the recordings have position and velocity.
+void identify_backlash(const std::vector<Recording>& recordings,
+                       const IdentificationOptions& options, IdentificationResult& result) {
+  if (!result.model.has_effect("backlash") || !has_kinematic_parity(recordings) ||
+      std::count(options.fixed.begin(), options.fixed.end(), "backlash_m") > 0)
+    return;
+  const Parameter& spec =
+      result.model.parameters().all()[result.model.parameters().index("backlash_m")];
+  KinematicParityOptions po;
+  po.max_gap_m = spec.max;
+  const KinematicParity p =
+      kinematic_parity(recordings, result.model.parameter("screw_lead_m"), std::nullopt, po);
+  for (ParameterEstimate& e : result.parameters)
+    if (e.name == "backlash_m") {
+      e.value = std::clamp(p.gap_m, spec.min, spec.max);
+      e.standard_error = p.gap_stderr_m;
+      e.fixed = false;
+      if (!(e.standard_error <= options.max_relative_stderr * e.value))
+        e.flags.push_back(fmt::format(
+            "poorly determined: the kinematic parity's best play {:.3g} m has a standard error of "
+            "{:.3g} m (the recording needs position reversals)",
+            e.value, e.standard_error));
+      result.model.parameters().set_value("backlash_m", e.value);
+    }
+}
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
@@ -1333,6 +1354,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
     }
     result.parameters.push_back(e);
   }
+  identify_backlash(recordings, options, result);
   flag_estimates_resting_on_the_noise_model(free, s, options.max_noise_share, result.parameters);
   flag_estimates_resting_on_few_rows(problem, free, s, options.max_few_rows_shift,
                                      result.parameters);

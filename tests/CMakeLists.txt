@@ -15,6 +15,7 @@ add_executable(emadiag_tests
   test_ema_ekf.cpp
   test_least_squares.cpp
   test_identification.cpp
+  test_kinematic_parity.cpp
   test_classifier.cpp
   test_paper_features.cpp
   test_windowed_parameters.cpp

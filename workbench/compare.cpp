@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimation/kinematic_parity.h"
 #include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/units.h"
@@ -120,6 +121,51 @@ std::vector<RegimeBin> regimes(const ModelFit& fit) {
   return out;
 }
 
+// One channel's fit, RMSE, whiteness and cross-correlation with the inputs; r normalized.
+ChannelComparison channel_comparison(const std::string& name, const std::string& unit,
+                                     const std::pair<std::vector<double>, std::vector<double>>& yy,
+                                     const std::vector<double>& r,
+                                     const std::vector<double>& current,
+                                     const std::vector<double>& load, int max_lag) {
+  ChannelComparison ch;
+  ch.channel = name;
+  ch.unit = unit;
+  ch.fit_percent = fit_percent(yy.first, yy.second);
+  ch.rmse = rmse_of(yy.first, yy.second);
+  const int M = std::min<int>(max_lag, static_cast<int>(r.size()) / 4);
+  ch.autocorrelation = autocorrelation(r, M);
+  ch.cross_correlation["current"] = cross_correlation(r, current, M);
+  ch.cross_correlation["load"] = cross_correlation(r, load, M);
+  ch.band = kBand99 / std::sqrt(static_cast<double>(std::max<std::size_t>(1, r.size())));
+  int outside = 0;
+  for (int lag = 1; lag <= M; ++lag)
+    outside += std::abs(ch.autocorrelation[static_cast<std::size_t>(lag)]) > ch.band;
+  ch.outside_fraction = M > 0 ? static_cast<double>(outside) / M : 0.0;
+  ch.white = ch.outside_fraction <= 0.05;
+  return ch;
+}
+
+// The kinematic parity through the model's own play (none without backlash).
+ChannelComparison kinematic_comparison(const EmaModel& model,
+                                       const std::vector<Recording>& recordings,
+                                       const CompareOptions& o) {
+  const double gap = model.has_effect("backlash") ? model.parameter("backlash_m") : 0.0;
+  const KinematicParity p = kinematic_parity(recordings, model.parameter("screw_lead_m"), gap);
+  std::pair<std::vector<double>, std::vector<double>> yy;
+  std::vector<double> r, current, load;
+  for (std::size_t k = 0; k < recordings.size(); ++k) {
+    const auto& [y, yhat] = p.position[k];
+    const RateGroup* g = recordings[k].group_of("velocity");
+    for (std::size_t j = 0; j < y.size(); ++j) {
+      yy.first.push_back(y[j]), yy.second.push_back(yhat[j]);
+      r.push_back((y[j] - yhat[j]) / p.sigma_m);
+      current.push_back(g->has("current") ? g->channel("current").samples[j] : 0.0);
+      load.push_back(g->has("load") ? g->channel("load").samples[j] : 0.0);
+    }
+  }
+  return channel_comparison("kinematic_parity", "m", yy, r, current, load, o.max_lag);
+}
+
 }  // namespace
 
 std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag) {
@@ -142,30 +188,18 @@ Comparison compare_model(const EmaModel& model, const std::vector<Recording>& re
   const ModelFit& f = c.fit;
   double fits = 0;
   for (const auto& [name, yy] : f.channels) {
-    ChannelComparison ch;
-    ch.channel = name;
-    ch.unit = std::string(si_unit(find_canonical_channel(name)->dimension).suffix);
-    ch.fit_percent = fit_percent(yy.first, yy.second);
-    ch.rmse = rmse_of(yy.first, yy.second);
     std::vector<double> r, current, load;
     for (std::size_t k = 0; k < f.rows.size(); ++k)
       if (f.rows[k].channel == name) {
         r.push_back(f.r[static_cast<Eigen::Index>(k)]);
         current.push_back(f.rows[k].current), load.push_back(f.rows[k].load);
       }
-    const int M = std::min<int>(o.max_lag, static_cast<int>(r.size()) / 4);
-    ch.autocorrelation = autocorrelation(r, M);
-    ch.cross_correlation["current"] = cross_correlation(r, current, M);
-    ch.cross_correlation["load"] = cross_correlation(r, load, M);
-    ch.band = kBand99 / std::sqrt(static_cast<double>(std::max<std::size_t>(1, r.size())));
-    int outside = 0;
-    for (int lag = 1; lag <= M; ++lag)
-      outside += std::abs(ch.autocorrelation[static_cast<std::size_t>(lag)]) > ch.band;
-    ch.outside_fraction = M > 0 ? static_cast<double>(outside) / M : 0.0;
-    ch.white = ch.outside_fraction <= 0.05;
-    fits += ch.fit_percent / static_cast<double>(f.channels.size());
-    c.channels.push_back(std::move(ch));
+    c.channels.push_back(channel_comparison(
+        name, std::string(si_unit(find_canonical_channel(name)->dimension).suffix), yy, r, current,
+        load, o.max_lag));
+    fits += c.channels.back().fit_percent / static_cast<double>(f.channels.size());
   }
+  if (has_kinematic_parity(recordings)) c.kinematic = kinematic_comparison(model, recordings, o);
   c.overall_fit_percent = fits;
   c.regimes = regimes(f);
   // windows over time (speed rows)

@@ -11,6 +11,7 @@
 // near a reversal, acceleration, load sign and magnitude, nut temperature, position along the
 // stroke) and per window over time; the worst windows with what the actuator was doing then.
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,11 @@ struct ResidualWindow {
 
 struct Comparison {
   std::vector<ChannelComparison> channels;
+  /// The rod's LVDT against the screw's travel integrated from the speed, through the model's
+  /// backlash (estimation/kinematic_parity.h; channel "kinematic_parity", residual normalized by
+  /// the LVDT's noise): the only view a play between nut and rod shows in. Empty without position
+  /// and velocity. Not part of overall_fit_percent.
+  std::optional<ChannelComparison> kinematic;
   double overall_fit_percent = 0;  ///< mean over channels
   std::vector<RegimeBin> regimes;
   std::vector<ResidualWindow> over_time;  ///< every window, in time order

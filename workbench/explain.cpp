@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 
+#include "estimation/kinematic_parity.h"
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/numerics/chi_square.h"
@@ -200,6 +201,42 @@ std::string regime_evidence(const Comparison& c) {
                      worst->bin, worst->rms, overall);
 }
 
+// Backlash acts on the rod alone, and the one-step rows take the rod from the LVDT at every
+// step: it is screened and confirmed on the kinematic parity instead (LVDT against the
+// integrated resolver speed, estimation/kinematic_parity.h), whose play search is its refit.
+// dBIC = 2 f_k (cost_without - cost_with) - ln(f_k n), f_k from the parity residual's own lag-1
+// autocorrelation with the play in. Empty for another effect, or without position and velocity.
+std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
+                                                   const std::vector<Recording>& recordings,
+                                                   const Effect& e) {
+  if (e.name() != "backlash" || !has_kinematic_parity(recordings)) return std::nullopt;
+  const ParameterSpec& spec = e.parameters().front();
+  KinematicParityOptions po;
+  po.max_gap_m = spec.max;
+  const KinematicParity p =
+      kinematic_parity(recordings, model.parameter("screw_lead_m"), std::nullopt, po);
+  CandidateEffect c;
+  c.effect = std::string(e.name());
+  c.dof = 1;
+  const double f = p.effective_fraction();
+  const double drop = std::max(0.0, p.cost_without - p.cost_with);
+  c.score = 2.0 * f * drop;
+  c.p_value = 1.0 - chi_square_cdf(c.score, 1.0);
+  c.refitted = true;
+  c.explained_fraction = p.cost_without > 0 ? drop / p.cost_without : 0.0;
+  c.delta_bic = c.score - std::log(std::max(2.0, f * static_cast<double>(p.samples)));
+  c.delta_bic_resolved = c.delta_bic;
+  c.evidence = fmt::format(
+      "{}; the rod's position against the screw's travel integrated from the speed (kinematic "
+      "parity) {} a play of {:.1f} +- {:.1f} um: the rod stands while the nut crosses it at "
+      "every reversal; it removes {:.1f} % of that residual's variance (chi2 = {:.1f} on 1 dof, "
+      "dBIC {:+.1f}; residual lag-1 autocorrelation {:.2f} -> {:.2f})",
+      e.summary(), c.delta_bic > 10 ? "shows" : "is best fitted with", 1e6 * p.gap_m,
+      1e6 * p.gap_stderr_m, 100 * c.explained_fraction, c.score, c.delta_bic, p.lag1_without,
+      p.lag1_with);
+  return c;
+}
+
 }  // namespace
 
 Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
@@ -221,10 +258,18 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     std::vector<double> shape;  // the shape values of its best screen
     double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
     bool blind = false;         // S_e = 0: the residuals do not depend on it at all
+    bool kinematic = false;     // screened and confirmed on the kinematic parity
   };
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
     if (model.has_effect(e->name())) continue;
+    if (auto k = kinematic_candidate(model, recordings, *e)) {
+      Screened sc;
+      sc.c = std::move(*k);
+      sc.kinematic = true;
+      screened.push_back(std::move(sc));
+      continue;
+    }
     const std::vector<std::string> own = free_of(*e);
     Screened best;
     best.c.effect = std::string(e->name());
@@ -292,6 +337,10 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   double best_bic = -std::numeric_limits<double>::infinity();
   for (Screened& sc : screened) {
     CandidateEffect& c = sc.c;
+    if (sc.kinematic) {
+      best_bic = std::max(best_bic, c.delta_bic);
+      continue;
+    }
     if (refitted >= o.refits) break;
     if (c.p_value > o.p_screen) continue;
     // the screen is the refit's first-order cost drop (2 f d_e >= dBIC to first order): far below
@@ -345,6 +394,10 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   for (Screened& sc : screened) {
     CandidateEffect& c = sc.c;
     const Effect& e = find_effect(c.effect);
+    if (sc.kinematic) {
+      x.candidates.push_back(c);
+      continue;
+    }
     if (sc.blind) {
       c.evidence = fmt::format(
           "{}; the residuals do not depend on it (its term acts on a state the "

@@ -39,6 +39,10 @@ nlohmann::json append_model_version(const std::string& start_model, const std::s
     fit[c.channel] = c.fit_percent;
     white[c.channel] = c.white;
   }
+  if (comparison.kinematic) {
+    fit[comparison.kinematic->channel] = comparison.kinematic->fit_percent;
+    white[comparison.kinematic->channel] = comparison.kinematic->white;
+  }
   const double n = static_cast<double>(comparison.fit.r.size());
   ledger.push_back({{"version", ledger.size() + 1},
                     {"model", out_model},

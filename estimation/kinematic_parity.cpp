@@ -1,0 +1,198 @@
+#include "estimation/kinematic_parity.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "lib/error.h"
+#include "lib/numerics/noise_sigma.h"
+
+namespace emadiag {
+namespace {
+
+// The prediction-error form of the parity. d_k = x_k - (1 + gamma) n_k - ... is a random walk
+// (the integrated speed noise, variance q = (l / 2 pi h sigma_omega)^2 per sample) seen through
+// the LVDT's white noise (variance R = sigma_x^2). A Kalman filter for the walk, started diffuse,
+// turns any sequence z into its innovations e_k = z_k - m_k, S_k their variance; its gains do not
+// depend on z, so e is linear in z and generalized least squares is ordinary least squares on the
+// filtered sequences, each innovation weighted by 1 / sqrt(S_k). The innovations are white when
+// the model is right, at any recording length.
+struct ParityData {
+  Eigen::VectorXd x, nut;
+  Eigen::VectorXd gain, weight;  // K_k and 1 / sqrt(S_k); weight 0 on the diffuse first sample
+  Eigen::MatrixXd Q;             // orthonormal basis of the weighted, filtered nuisance columns
+  Eigen::VectorXd x_perp;        // the weighted innovations of x, Q's span projected out
+  double sigma = 1;
+
+  // weighted innovations of z
+  Eigen::VectorXd innovations(const Eigen::VectorXd& z) const {
+    Eigen::VectorXd e(z.size());
+    double m = 0;
+    for (Eigen::Index k = 0; k < z.size(); ++k) {
+      const double nu = z(k) - m;
+      m += gain(k) * nu;
+      e(k) = weight(k) * nu;
+    }
+    return e;
+  }
+};
+
+ParityData parity_data(const Recording& rec, std::size_t index, double rpr) {
+  const RateGroup* g = rec.group_of("velocity");
+  if (!g || !g->has("position"))
+    throw InputError(fmt::format(
+        "recording {}: the kinematic parity needs position and velocity in one rate group",
+        index + 1));
+  const std::vector<double>& x = g->channel("position").samples;
+  const std::vector<double>& w = g->channel("velocity").samples;
+  const auto n = static_cast<Eigen::Index>(x.size());
+  if (n < 20)
+    throw InputError(
+        fmt::format("recording {}: {} samples are too few for the kinematic parity (20 at least)",
+                    index + 1, n));
+  const double h = 1.0 / g->sample_rate_hz();
+  ParityData d;
+  d.x = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+  d.nut.resize(n);
+  d.nut(0) = 0;
+  for (Eigen::Index k = 1; k < n; ++k)
+    d.nut(k) =
+        d.nut(k - 1) +
+        rpr * 0.5 * h * (w[static_cast<std::size_t>(k - 1)] + w[static_cast<std::size_t>(k)]);
+  d.sigma = noise_sigma(x);
+  const double R = d.sigma * d.sigma;
+  const double walk = rpr * h * noise_sigma(w);
+  const double q = walk * walk;
+  d.gain.resize(n), d.weight.resize(n);
+  double P = 1e6 * R;  // diffuse: the rod's offset is unknown at the start
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double S = P + R;
+    d.gain(k) = P / S;
+    d.weight(k) = k == 0 ? 0.0 : 1.0 / std::sqrt(S);
+    P = P * R / S + q;
+  }
+  Eigen::VectorXd speed(n);
+  for (Eigen::Index k = 0; k < n; ++k) speed(k) = rpr * w[static_cast<std::size_t>(k)];
+  Eigen::MatrixXd N(n, 2);
+  N.col(0) = d.innovations(d.nut);
+  N.col(1) = d.innovations(speed);
+  for (Eigen::Index c = 0; c < N.cols(); ++c)
+    if (N.col(c).norm() > 0) N.col(c).normalize();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(N);
+  d.Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, qr.rank());
+  const Eigen::VectorXd ex = d.innovations(d.x);
+  d.x_perp = ex - d.Q * (d.Q.transpose() * ex);
+  return d;
+}
+
+Eigen::VectorXd play(const Eigen::VectorXd& nut, double gap) {
+  Eigen::VectorXd o = Eigen::VectorXd::Zero(nut.size());
+  for (Eigen::Index k = 1; k < nut.size(); ++k)
+    o(k) = std::clamp(o(k - 1) + nut(k) - nut(k - 1), -0.5 * gap, 0.5 * gap);
+  return o;
+}
+
+// The weighted innovations of x + o(gap), the nuisance span projected out (dimensionless).
+Eigen::VectorXd residual(const ParityData& d, double gap) {
+  if (gap <= 0) return d.x_perp;
+  const Eigen::VectorXd eo = d.innovations(play(d.nut, gap));
+  return d.x_perp + eo - d.Q * (d.Q.transpose() * eo);
+}
+
+double cost_of(const std::vector<ParityData>& data, double gap) {
+  double c = 0;
+  for (const ParityData& d : data) c += 0.5 * residual(d, gap).squaredNorm();
+  return c;
+}
+
+double lag1_of(const std::vector<ParityData>& data, double gap) {
+  double num = 0, den = 0;
+  for (const ParityData& d : data) {
+    const Eigen::VectorXd r = residual(d, gap);
+    const Eigen::Index n = r.size();
+    num += r.head(n - 1).dot(r.tail(n - 1));
+    den += r.squaredNorm();
+  }
+  return den > 0 ? num / den : 0.0;
+}
+
+// The cost's minimum over [0, max_gap]: a geometric grid from a tenth of the LVDT's noise, then
+// golden section between the best grid point's neighbours.
+double best_gap(const std::vector<ParityData>& data, double max_gap) {
+  double lo_gap = INFINITY;
+  for (const ParityData& d : data) lo_gap = std::min(lo_gap, 0.1 * d.sigma);
+  std::vector<double> grid{0.0};
+  for (double g = std::min(lo_gap, max_gap); g < max_gap; g *= 1.5) grid.push_back(g);
+  grid.push_back(max_gap);
+  std::vector<double> cost;
+  for (double g : grid) cost.push_back(cost_of(data, g));
+  const auto j =
+      static_cast<std::size_t>(std::min_element(cost.begin(), cost.end()) - cost.begin());
+  double a = grid[j == 0 ? 0 : j - 1], b = grid[std::min(j + 1, grid.size() - 1)];
+  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c = b - phi * (b - a), e = a + phi * (b - a);
+  double fc = cost_of(data, c), fe = cost_of(data, e);
+  while (b - a > 1e-4 * std::max(b, lo_gap)) {
+    if (fc < fe)
+      b = e, e = c, fe = fc, c = b - phi * (b - a), fc = cost_of(data, c);
+    else
+      a = c, c = e, fc = fe, e = a + phi * (b - a), fe = cost_of(data, e);
+  }
+  const double g = fc < fe ? c : e;
+  return std::min(fc, fe) < cost[j] ? g : grid[j];
+}
+
+}  // namespace
+
+double KinematicParity::effective_fraction() const {
+  const double rho = std::clamp(lag1_with, 0.0, 0.99);
+  return (1.0 - rho) / (1.0 + rho);
+}
+
+bool has_kinematic_parity(const std::vector<Recording>& recordings) {
+  return !recordings.empty() &&
+         std::all_of(recordings.begin(), recordings.end(), [](const Recording& r) {
+           const RateGroup* g = r.group_of("velocity");
+           return g && g->has("position");
+         });
+}
+
+KinematicParity kinematic_parity(const std::vector<Recording>& recordings, double screw_lead_m,
+                                 std::optional<double> gap_m, const KinematicParityOptions& o) {
+  EMADIAG_CHECK(screw_lead_m > 0, "the screw lead must be positive");
+  const double rpr = screw_lead_m / (2.0 * M_PI);
+  std::vector<ParityData> data;
+  for (std::size_t k = 0; k < recordings.size(); ++k)
+    data.push_back(parity_data(recordings[k], k, rpr));
+  KinematicParity p;
+  p.gap_m = gap_m ? std::max(0.0, *gap_m) : best_gap(data, o.max_gap_m);
+  p.cost_without = cost_of(data, 0.0);
+  p.cost_with = cost_of(data, p.gap_m);
+  p.lag1_without = lag1_of(data, 0.0);
+  p.lag1_with = lag1_of(data, p.gap_m);
+  p.sigma_m = data.front().sigma;
+  for (const ParityData& d : data) {
+    p.samples += static_cast<std::size_t>(d.x.size());
+    // the rod one step ahead through the filter: x minus the innovation (unweighted)
+    const Eigen::VectorXd r = residual(d, p.gap_m);
+    std::vector<double> y(d.x.data(), d.x.data() + d.x.size()), yhat(y);
+    for (std::size_t k = 1; k < y.size(); ++k) {
+      const auto i = static_cast<Eigen::Index>(k);
+      yhat[k] -= r(i) / d.weight(i);
+    }
+    p.position.emplace_back(std::move(y), std::move(yhat));
+  }
+  if (!gap_m && p.gap_m > 0) {
+    // the profile cost's curvature: its second difference over +-5 % of the gap
+    const double step = 0.05 * p.gap_m;
+    const double curvature =
+        (cost_of(data, p.gap_m + step) - 2.0 * p.cost_with + cost_of(data, p.gap_m - step)) /
+        (step * step);
+    if (curvature > 0) p.gap_stderr_m = 1.0 / std::sqrt(p.effective_fraction() * curvature);
+  }
+  return p;
+}
+
+}  // namespace emadiag

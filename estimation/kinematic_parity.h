@@ -1,0 +1,62 @@
+#pragma once
+// Kinematic parity of the rod: the LVDT position against the screw's travel integrated from the
+// resolver speed, through an axial play (backlash) of total gap b between nut and rod
+// (design.md "Residuals": kinematic parity -> backlash):
+//
+//   x_k = (1 + gamma) n_k + tau (l / 2 pi) omega_k + w_k - o_k(b) + e_k
+//   n_k = (l / 2 pi) theta_k,  theta_k the trapezoidal integral of the measured omega,
+//   o_k = clamp(o_{k-1} + n_k - n_{k-1}, -b / 2, b / 2),  o_0 = 0   (the play operator)
+//
+// with l the screw lead [m/rev], gamma a lead (or resolver scale) error, tau a timing offset
+// between the channels [s], w_k a random walk (the integrated speed noise: per-sample variance
+// (l / 2 pi h sigma_omega)^2, sigma_omega the speed's noise; diffuse start, so it holds the rod's
+// unknown offset too) and e_k the LVDT's white noise (sigma_x). It is fitted in prediction-error
+// form: a Kalman filter for w turns the model's misfit into innovations, white when the model is
+// right; gamma and tau by least squares on the filtered sequences, per recording; b common, by a
+// profile search (a geometric grid, then golden section).
+//
+// Why this and not identification's one-step rows: those restart every step from the measured
+// rod position, so a play of 20 um spread over the ~40 samples of a reversal moves each row by
+// well under the LVDT's noise; integrated over seconds, the same play is a square wave of +-b/2
+// against 5 um of white noise.
+//
+// cost = 1/2 sum nu_k^2 / S_k over the innovations nu_k and their variances S_k (the first,
+// diffuse, sample left out); sigma_x and sigma_omega from noise_sigma.
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "lib/recording.h"
+
+namespace emadiag {
+
+struct KinematicParityOptions {
+  double max_gap_m = 1e-3;  ///< upper end of the search (the backlash_m bound of the catalog)
+};
+
+struct KinematicParity {
+  double gap_m = 0;         ///< the play used: the one given, or the best one found
+  double gap_stderr_m = 0;  ///< from the profile cost's curvature on the effective sample (fitted)
+  double cost_without = 0;  ///< with no play
+  double cost_with = 0;     ///< with gap_m
+  double lag1_without = 0, lag1_with = 0;  ///< lag-1 autocorrelation of the residual
+  double sigma_m = 0;                      ///< the LVDT's noise, the weight
+  std::size_t samples = 0;
+  /// Per recording: the measured rod position and its one-step prediction through the filter
+  /// with gap_m [m] (the first sample predicted by itself).
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> position;
+  /// Effective sample fraction of the residual with gap_m: (1 - rho) / (1 + rho), rho >= 0.
+  double effective_fraction() const;
+};
+
+/// True when every recording has position and velocity in one rate group.
+bool has_kinematic_parity(const std::vector<Recording>& recordings);
+
+/// The parity with the given play, or (gap_m empty) with the play that minimizes the cost.
+/// InputError when a recording lacks position or velocity, or is shorter than 20 samples;
+/// precondition: screw_lead_m > 0.
+KinematicParity kinematic_parity(const std::vector<Recording>& recordings, double screw_lead_m,
+                                 std::optional<double> gap_m,
+                                 const KinematicParityOptions& options = {});
+
+}  // namespace emadiag

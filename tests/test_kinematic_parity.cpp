@@ -1,0 +1,91 @@
+// The kinematic parity (estimation/kinematic_parity.h): an axial play recovered from the LVDT
+// against the integrated resolver speed, on a hand-made recording with an exactly known play and
+// on the simulator's backlash; nothing found where there is no play.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "datasets/scenarios.h"
+#include "estimation/kinematic_parity.h"
+#include "lib/error.h"
+#include "lib/random.h"
+
+namespace emadiag {
+namespace {
+
+constexpr double kLead = 0.00508;  // m/rev, the catalog's default
+constexpr double kRpr = kLead / (2.0 * M_PI);
+
+// 10 s at 3 kHz of omega = W cos(2 pi 0.5 t); the rod follows the nut through a play `gap` (the
+// play operator, started centred) with white LVDT noise `sigma`.
+Recording sine_through_play(double gap, double sigma, std::uint64_t seed) {
+  const double rate = 3000, W = 100;
+  RateGroup g(rate, 0.0);
+  Rng rng(seed);
+  std::vector<double> x, w;
+  double theta = 0, o = 0;
+  for (int k = 0; k < 30000; ++k) {
+    const double t = k / rate;
+    const double omega = W * std::cos(M_PI * t);
+    if (k > 0) {
+      const double d = kRpr * 0.5 * (omega + w.back()) / rate;
+      theta += d / kRpr;
+      o = std::clamp(o + d, -0.5 * gap, 0.5 * gap);
+    }
+    w.push_back(omega);
+    x.push_back(kRpr * theta - o + sigma * rng.normal());
+  }
+  g.add(Channel{"position", "m", x, 0, 0});
+  g.add(Channel{"velocity", "rad_s", w, 0, 0});
+  Recording r;
+  r.groups.push_back(std::move(g));
+  return r;
+}
+
+TEST(KinematicParity, RecoversAKnownPlayToItsStandardError) {
+  const KinematicParity p = kinematic_parity({sine_through_play(2e-5, 5e-6, 3)}, kLead, {});
+  EXPECT_NEAR(p.gap_m, 2e-5, 3.0 * p.gap_stderr_m);
+  EXPECT_LT(p.gap_stderr_m, 2e-7);
+  EXPECT_NEAR(p.sigma_m, 5e-6, 2e-7);
+  EXPECT_LT(std::abs(p.lag1_with), 0.03);  // white once the play is in
+  // before: a step at every reversal (the timing term takes the part of it that looks like omega)
+  EXPECT_GT(p.lag1_without, 0.3);
+  EXPECT_LT(p.cost_with, 0.52 * 30000);  // 1/2 chi2 on 30000 samples
+}
+
+TEST(KinematicParity, FindsNoPlayWhereThereIsNone) {
+  const KinematicParity p = kinematic_parity({sine_through_play(0.0, 5e-6, 4)}, kLead, {});
+  EXPECT_LT(p.gap_m, 2e-6);
+  // the best play's gain is noise: under 10 on the chi-square scale with one parameter
+  EXPECT_LT(2.0 * (p.cost_without - p.cost_with), 10.0);
+}
+
+TEST(KinematicParity, RecoversTheSimulatorsBacklash) {
+  const Scenario s = parse_scenario("sine-spring-high-nominal");
+  for (std::uint64_t seed : {1, 2}) {
+    TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, seed, {"backlash"});
+    const KinematicParity p = kinematic_parity({simulate_recording(c)}, kLead, {});
+    EXPECT_NEAR(p.gap_m, 2e-5, 0.02 * 2e-5) << seed;  // the catalog's default play
+    EXPECT_LT(p.lag1_with, 0.05) << seed;
+    EXPECT_LT(p.cost_with / p.cost_without, 0.7) << seed;
+  }
+}
+
+TEST(KinematicParity, AGivenPlayIsUsedAsGiven) {
+  const KinematicParity p = kinematic_parity({sine_through_play(2e-5, 5e-6, 5)}, kLead, 1e-5);
+  EXPECT_DOUBLE_EQ(p.gap_m, 1e-5);
+  EXPECT_GT(p.cost_with, p.cost_without * 0.2);
+  EXPECT_EQ(p.gap_stderr_m, 0.0);
+}
+
+TEST(KinematicParity, ARecordingWithoutPositionIsAnInputError) {
+  Recording r;
+  RateGroup g(3000, 0.0);
+  g.add(Channel{"velocity", "rad_s", std::vector<double>(100, 1.0), 0, 0});
+  r.groups.push_back(std::move(g));
+  EXPECT_FALSE(has_kinematic_parity({r}));
+  EXPECT_THROW(kinematic_parity({r}, kLead, {}), InputError);
+}
+
+}  // namespace
+}  // namespace emadiag
