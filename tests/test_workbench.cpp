@@ -59,9 +59,9 @@ TEST(Compare, HiddenCoulombFrictionShowsWithTheSignOfTheSpeed) {
     }
 }
 
-// A fast subset of the confusion table: two hidden effects and the nominal case.
+// A fast subset of the confusion table: three hidden effects and the nominal case.
 TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
-  for (const char* effect : {"cogging_torque", "efficiency_asymmetry"}) {
+  for (const char* effect : {"cogging_torque", "efficiency_asymmetry", "backlash"}) {
     const Explanation x = explain_residual(EmaModel(), {hidden({effect})});
     ASSERT_TRUE(x.missing_effect.has_value()) << effect << ": " << x.verdict;
     EXPECT_EQ(*x.missing_effect, effect) << x.verdict;
@@ -71,6 +71,45 @@ TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   const Explanation none = explain_residual(EmaModel(), {hidden({})});
   EXPECT_FALSE(none.missing_effect.has_value()) << none.verdict;
   EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
+}
+
+// Backlash shows only on the kinematic parity (the one-step rows restart from the LVDT): explain
+// says so in its evidence, identify --add backlash estimates the play there, and compare's
+// kinematic view of the refitted model fits better and is white where the base model's was not.
+TEST(Workbench, AddingBacklashRaisesTheKinematicFitAndWhitensIt) {
+  const Recording r = hidden({"backlash"}, 2);
+  const Explanation x = explain_residual(EmaModel(), {r});
+  ASSERT_EQ(x.missing_effect, std::optional<std::string>("backlash")) << x.verdict;
+  EXPECT_NE(x.verdict.find("kinematic parity"), std::string::npos) << x.verdict;
+  EXPECT_GT(x.candidates.front().delta_bic, 1000.0);
+  EmaModel m;
+  m.add_effect("backlash");
+  IdentificationOptions io;
+  io.fixed = {"screw_lead_m",
+              "ambient_temperature_K",
+              "nut_heat_capacity_J_K",
+              "nut_thermal_resistance_K_W",
+              "winding_heat_capacity_J_K",
+              "winding_resistance_ohm",
+              "winding_thermal_resistance_K_W"};
+  const IdentificationResult id = identify_parameters(m, {r}, io);
+  ASSERT_TRUE(id.converged()) << id.summary.message;
+  const double gap = id.model.parameter("backlash_m");
+  EXPECT_NEAR(gap, 2e-5, 0.03 * 2e-5);  // the truth's play, 20 um
+  for (const ParameterEstimate& e : id.parameters)
+    if (e.name == "backlash_m") {
+      EXPECT_FALSE(e.fixed);
+      EXPECT_GT(e.standard_error, 0.0);
+      EXPECT_LT(e.standard_error, 0.02 * gap);
+    }
+  const Comparison before = compare_model(EmaModel(), {r});
+  const Comparison after = compare_model(id.model, {r});
+  ASSERT_TRUE(before.kinematic && after.kinematic);
+  EXPECT_GT(after.kinematic->fit_percent, before.kinematic->fit_percent);
+  EXPECT_LT(after.kinematic->rmse, 0.9 * before.kinematic->rmse);  // 6.2 -> 5.0 um, the noise
+  EXPECT_GT(before.kinematic->autocorrelation[1], 0.3);
+  EXPECT_LT(std::abs(after.kinematic->autocorrelation[1]), 0.03);
+  EXPECT_LT(after.kinematic->outside_fraction, before.kinematic->outside_fraction);
 }
 
 TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {

@@ -259,6 +259,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
     bool blind = false;         // S_e = 0: the residuals do not depend on it at all
     bool kinematic = false;     // screened and confirmed on the kinematic parity
+    std::map<std::string, double> excess_with;  // per channel, of its refit (channel_excess)
   };
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
@@ -377,9 +378,9 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                         .emplace(&group, evaluate_model_fit(it->second.model, recordings, {},
                                                             o.identification))
                         .first;
-    const double unresolved =
-        cost_drop_on(unresolved_at, fit_without->second,
-                     evaluate_model_fit(with.model, recordings, {}, o.identification));
+    const ModelFit fit_with = evaluate_model_fit(with.model, recordings, {}, o.identification);
+    for (const ChannelExcess& ce : channel_excess(fit_with)) sc.excess_with[ce.channel] = ce.excess;
+    const double unresolved = cost_drop_on(unresolved_at, fit_without->second, fit_with);
     c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
     c.delta_bic_resolved =
         2.0 * x.effective_fraction * std::max(0.0, drop - std::max(0.0, unresolved)) - penalty;
@@ -458,9 +459,23 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     if (confirmed_by_refit(c, o.min_delta_bic) && c.delta_bic_resolved > o.min_delta_bic &&
         (!best || c.delta_bic > best->delta_bic))
       best = &c;
-  // the refit's cost drop against the lead channel's excess (cost is half the sum of squares)
+  // The effect accounts for the lead channel's step or ramp when its own cost drop is larger
+  // than half of that channel's excess, or when it is a mechanical effect and the model refitted
+  // with it (the thermal model held at its values) takes more than half of that excess away: the
+  // ramp is then the heat of a dissipation the speed rows see too (the nut warming under a
+  // hidden friction), not a lone sensor's. A thermal effect's refit frees the thermal
+  // resistances, which can bend a thermometer's prediction to a broken sensor.
+  const auto refit_of = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
+    return best && sc.c.effect == best->effect;
+  });
+  const bool heat_of_the_mechanics = best && lead && refit_of != screened.end() &&
+                                     &refit_group(best->effect) == &kMechanicalGroup &&
+                                     refit_of->excess_with.count(lead->channel) &&
+                                     refit_of->excess_with.at(lead->channel) < 0.5 * lead->excess;
   const bool explains_lead =
-      best && lead && best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess;
+      best && lead &&
+      (best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess ||
+       heat_of_the_mechanics);
   const bool named = best && (!one_channel || explains_lead);
   if (named) {
     const CandidateEffect& c = *best;
