@@ -3,6 +3,7 @@
 # catalog effect in the truth that the starting model (base) lacks, over conditions and seeds, and
 # with nothing missing; `emadiag explain` on each; prints hidden effect vs named effect.
 #   bash scripts/workbench-confusion.sh [SECONDS] [SEEDS] [CONDITIONS]
+# With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 emadiag=$here/build/apps/emadiag
@@ -31,7 +32,7 @@ for effect in $effects; do
   done
 done
 wait
-/usr/bin/python3 - "$dir" $effects <<'PY'
+DETAILS=${DETAILS:-0} /usr/bin/python3 - "$dir" $effects <<'PY'
 import json, sys, glob, os, collections
 d, effects = sys.argv[1], sys.argv[2:]
 table = collections.defaultdict(collections.Counter)
@@ -42,6 +43,11 @@ for f in sorted(glob.glob(os.path.join(d, "*.json"))):
     table[hidden][named] += 1
     total += 1
     right += named == hidden
+    if os.environ.get("DETAILS") == "1":
+        j = json.load(open(f))
+        c = next((c for c in j["candidates"] if c["effect"] == named), j["candidates"][0])
+        print(f"{os.path.basename(f)[:-5]:<55} named {named:<22} dBIC {c.get('delta_bic')} "
+              f"explained {c['explained_fraction']:.5f}")
 names = sorted({n for row in table.values() for n in row} | set(effects))
 print("| hidden \\ named | " + " | ".join(names) + " |")
 print("|---" * (len(names) + 1) + "|")

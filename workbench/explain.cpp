@@ -42,9 +42,10 @@ std::vector<Eigen::Index> unresolved_rows(const ModelFit& f,
   return out;
 }
 
-// A candidate whose refit's gain clears the information criterion.
-bool confirmed_by_refit(const CandidateEffect& c, double min_delta_bic) {
-  return c.refitted && c.delta_bic > min_delta_bic;
+// A candidate whose refit's gain clears the information criterion and is large enough to matter.
+bool confirmed_by_refit(const CandidateEffect& c, const ExplainOptions& o) {
+  return c.refitted && c.delta_bic > o.min_delta_bic &&
+         c.explained_fraction >= o.min_explained_fraction;
 }
 
 // The cost drop from fit a to fit b on the given rows: sum of 1/2 (r_a^2 - r_b^2).
@@ -410,7 +411,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     }
     // Mostly absorbed but confirmed by the refit (against the model's own parameters refitted
     // from the same start): what survives is real, and the effect can be named.
-    const bool confirmed = confirmed_by_refit(c, o.min_delta_bic);
+    const bool confirmed = confirmed_by_refit(c, o);
     if (sc.surviving < o.absorbed && !confirmed) {
       c.evidence = fmt::format(
           "{}; this recording cannot show it: {:.0f} % of its signature is "
@@ -456,7 +457,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                            lead->trend_share > 0.5;
   const CandidateEffect* best = nullptr;
   for (const CandidateEffect& c : x.candidates)
-    if (confirmed_by_refit(c, o.min_delta_bic) && c.delta_bic_resolved > o.min_delta_bic &&
+    if (confirmed_by_refit(c, o) && c.delta_bic_resolved > o.min_delta_bic &&
         (!best || c.delta_bic > best->delta_bic))
       best = &c;
   // The effect accounts for the lead channel's step or ramp when its own cost drop is larger
@@ -518,11 +519,19 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                                x.candidates[0].refitted
                                    ? fmt::format("dBIC {:+.1f}", x.candidates[0].delta_bic)
                                    : fmt::format("screen p = {:.2g}", x.candidates[0].p_value));
+    if (!x.candidates.empty() && x.candidates[0].refitted &&
+        x.candidates[0].delta_bic > o.min_delta_bic &&
+        x.candidates[0].explained_fraction < o.min_explained_fraction)
+      x.verdict += fmt::format(
+          "; it removes only {:.3f} % of the residual variance, less than the {:.3f} % a named "
+          "effect must (a misfit that small is what the one-step formulation leaves on nominal "
+          "recordings this long)",
+          100 * x.candidates[0].explained_fraction, 100 * o.min_explained_fraction);
     x.verdict +=
         ": the model is complete for this recording, or what is missing is not in the "
         "catalog.";
     for (const CandidateEffect& c : x.candidates)
-      if (confirmed_by_refit(c, o.min_delta_bic) && c.delta_bic_resolved <= o.min_delta_bic) {
+      if (confirmed_by_refit(c, o) && c.delta_bic_resolved <= o.min_delta_bic) {
         x.verdict += fmt::format(
             " {}'s gain (dBIC {:+.1f}) is at the steps where the current or load jumps within a "
             "sample, which the one-step prediction does not resolve ({:+.1f} on the other rows): "

@@ -13,7 +13,8 @@
 //    model with and without the effect (Ipopt, identify's own settings), and score the change by
 //    BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) - k ln(f n).
 //    explained_fraction = (cost_without - cost_with) / cost_without.
-// 3. Verdict: the refitted leader with dBIC > min_delta_bic names the missing effect, provided
+// 3. Verdict: the refitted leader with dBIC > min_delta_bic (and explaining at least
+//    min_explained_fraction) names the missing effect, provided
 //    its cost drop on the rows away from steps whose inputs jump within a sample
 //    (unresolved_input_times) clears min_delta_bic too (else the verdict says where the gain
 //    is); when two
@@ -40,7 +41,12 @@ struct ExplainOptions {
   /// its refit clears min_delta_bic: the refit compares with those parameters refitted too.
   double absorbed = 0.05;
   double min_delta_bic = 10.0;  ///< "strong" evidence (Kass & Raftery)
-  double parallel = 0.98;       ///< canonical correlation above which two effects look alike
+  /// The least share of the weighted residual variance a named effect must remove. On 60 s
+  /// (180 000 rows) ΔBIC > 10 is reached by misfits of 0.02 % that the one-step formulation leaves
+  /// on nominal recordings; every hidden effect named in doc/workbench.md's tables removed 0.17 %
+  /// or more.
+  double min_explained_fraction = 5e-4;
+  double parallel = 0.98;  ///< canonical correlation above which two effects look alike
   /// The residuals' formulation and the solver. The refits are plain least squares whatever
   /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
   /// same rows.
