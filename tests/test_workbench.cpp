@@ -112,6 +112,20 @@ TEST(Workbench, AddingBacklashRaisesTheKinematicFitAndWhitensIt) {
   EXPECT_LT(after.kinematic->outside_fraction, before.kinematic->outside_fraction);
 }
 
+TEST(Explain, ATinyGainOnALongNominalRecordingNamesNothing) {
+  // 60 s of nominal sine-spring-low, seed 1: efficiency asymmetry's refit clears dBIC 10 (+21.5)
+  // by removing 0.019 % of the residual variance, a misfit the one-step formulation leaves; it
+  // used to be named
+  const Scenario s = parse_scenario("sine-spring-low-nominal");
+  const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 60.0, 5.0}, 1));
+  const Explanation x = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(x.missing_effect) << x.verdict;
+  ASSERT_FALSE(x.candidates.empty());
+  EXPECT_GT(x.candidates.front().delta_bic, 10.0);
+  EXPECT_LT(x.candidates.front().explained_fraction, 3e-4);
+  EXPECT_NE(x.verdict.find("removes only"), std::string::npos) << x.verdict;
+}
+
 TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
   // 30 s with Coulomb friction hidden: over 95 % of its signature is what the efficiency and the
   // viscous term already do, yet its refit (against those refitted from the same start) clears

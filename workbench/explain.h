@@ -42,10 +42,10 @@ struct ExplainOptions {
   double absorbed = 0.05;
   double min_delta_bic = 10.0;  ///< "strong" evidence (Kass & Raftery)
   /// The least share of the weighted residual variance a named effect must remove. On 60 s
-  /// (180 000 rows) ΔBIC > 10 is reached by misfits of 0.02 % that the one-step formulation leaves
-  /// on nominal recordings; every hidden effect named in doc/workbench.md's tables removed 0.17 %
-  /// or more.
-  double min_explained_fraction = 5e-4;
+  /// (180 000 rows) ΔBIC > 10 is reached by misfits of up to 0.019 % that the one-step
+  /// formulation leaves on nominal recordings; the smallest hidden effect named in
+  /// doc/workbench.md's tables removed 0.04 % (Stribeck friction, triangle-constant-high, 60 s).
+  double min_explained_fraction = 3e-4;
   double parallel = 0.98;  ///< canonical correlation above which two effects look alike
   /// The residuals' formulation and the solver. The refits are plain least squares whatever
   /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
