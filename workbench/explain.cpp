@@ -14,6 +14,7 @@
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/numerics/chi_square.h"
+#include "lib/numerics/noise_sigma.h"
 
 namespace emadiag {
 namespace {
@@ -186,6 +187,25 @@ std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
     out.push_back({ch, excess, excess > 0 ? std::min(1.0, trend / c.first) : 0.0});
   }
   return out;
+}
+
+// The RMS of a channel's misfit (measured - predicted) [SI].
+double misfit_rms(const ModelFit& f, const std::string& channel) {
+  const auto it = f.channels.find(channel);
+  if (it == f.channels.end() || it->second.first.empty()) return 0.0;
+  double ss = 0;
+  for (std::size_t k = 0; k < it->second.first.size(); ++k)
+    ss +=
+        (it->second.first[k] - it->second.second[k]) * (it->second.first[k] - it->second.second[k]);
+  return std::sqrt(ss / static_cast<double>(it->second.first.size()));
+}
+
+// One sample's white noise on a channel (noise_sigma), the largest over the recordings [SI].
+double sample_noise(const std::vector<Recording>& recordings, const std::string& channel) {
+  double sigma = 0;
+  for (const Recording& r : recordings)
+    if (r.has(channel)) sigma = std::max(sigma, noise_sigma(r.channel(channel).samples));
+  return sigma;
 }
 
 std::string regime_evidence(const Comparison& c) {
@@ -453,8 +473,13 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
           ? nullptr
           : &*std::max_element(excess.begin(), excess.end(),
                                [](const auto& a, const auto& b) { return a.excess < b.excess; });
-  const bool one_channel = lead && total_excess > 0.01 * n && lead->excess > 0.9 * total_excess &&
-                           lead->trend_share > 0.5;
+  // ... and large enough to be a fault of the sensor: at least half of one sample's noise (on
+  // 60 s of nominal sine-constant-low the base model's nut temperature drifts from the stand's by
+  // 16 mK RMS, a sixth of the thermocouple's 0.1 K, and was called a sensor fault)
+  const bool one_channel =
+      lead && total_excess > 0.01 * n && lead->excess > 0.9 * total_excess &&
+      lead->trend_share > 0.5 &&
+      misfit_rms(f0, lead->channel) >= 0.5 * sample_noise(recordings, lead->channel);
   const CandidateEffect* best = nullptr;
   for (const CandidateEffect& c : x.candidates)
     if (confirmed_by_refit(c, o) && c.delta_bic_resolved > o.min_delta_bic &&
