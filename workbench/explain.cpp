@@ -422,9 +422,9 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     }
     if (sc.blind) {
       c.evidence = fmt::format(
-          "{}; the residuals do not depend on it (its term acts on a state the "
-          "one-step predictions take from the measurements): explain cannot "
-          "test it on any recording",
+          "{}; the one-step residuals do not depend on it (its term acts on a state "
+          "they take from the measurements), and the kinematic parity that shows it needs "
+          "position and velocity: this recording cannot test it",
           e.summary());
       x.candidates.push_back(c);
       continue;
