@@ -949,7 +949,11 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
     if (name == "backlash_m" || name == "cogging_periods_per_rev" ||
         name == "spall_events_per_rev") {
       // backlash_m is identified after the fit, on the kinematic parity (identify_backlash)
-      if (!fix && !(name == "backlash_m" && parity))
+      if (!fix && name == "backlash_m" && !parity)
+        warnings.push_back(
+            "backlash_m held fixed: the kinematic parity that estimates it needs position and "
+            "velocity in every recording");
+      else if (!fix && name != "backlash_m")
         warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));
       fix = true;
     }

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "datasets/scenarios.h"
+#include "estimation/ema_identification.h"
 #include "estimation/kinematic_parity.h"
 #include "lib/error.h"
 #include "lib/random.h"
@@ -76,6 +77,30 @@ TEST(KinematicParity, AGivenPlayIsUsedAsGiven) {
   EXPECT_DOUBLE_EQ(p.gap_m, 1e-5);
   EXPECT_GT(p.cost_with, p.cost_without * 0.2);
   EXPECT_EQ(p.gap_stderr_m, 0.0);
+}
+
+TEST(KinematicParity, WithoutPositionIdentifyHoldsThePlayAndSaysWhy) {
+  const Scenario s = parse_scenario("sine-spring-high-nominal");
+  Recording r =
+      simulate_recording(scenario_config({s.condition, "nominal", 3.0, 5.0}, 1, {"backlash"}));
+  for (RateGroup& g : r.groups) {
+    auto& ch = g.channels();
+    ch.erase(
+        std::remove_if(ch.begin(), ch.end(), [](const Channel& c) { return c.name == "position"; }),
+        ch.end());
+  }
+  EmaModel m;
+  m.add_effect("backlash");
+  IdentificationOptions o;
+  o.fixed = {"ambient_temperature_K",      "nut_heat_capacity_J_K",
+             "nut_thermal_resistance_K_W", "winding_heat_capacity_J_K",
+             "winding_resistance_ohm",     "winding_thermal_resistance_K_W"};
+  const IdentificationResult id = identify_parameters(m, {r}, o);
+  EXPECT_DOUBLE_EQ(id.model.parameter("backlash_m"), 2e-5);  // the catalog default, held
+  bool said = false;
+  for (const std::string& w : id.warnings)
+    said = said || w.find("backlash_m held fixed: the kinematic parity") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 TEST(KinematicParity, ARecordingWithoutPositionIsAnInputError) {
