@@ -8,6 +8,7 @@
 
 #include "datasets/scenarios.h"
 #include "datasets/sensor_faults.h"
+#include "estimation/kinematic_parity.h"
 #include "lib/io/recording_csv.h"
 #include "lib/io/recording_sink.h"
 #include "test_helpers.h"
@@ -186,9 +187,10 @@ TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
 
 // Recordings from elsewhere: the same run written in the papers' units (lbf, in, degF) and at 6 kHz
 // instead of 3 kHz, through the CSV reader; explain names the same hidden effect.
-Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag) {
+Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag,
+                   const std::vector<std::string>& effects = {"cogging_torque"}) {
   const Scenario s = parse_scenario("sine-spring-high-nominal");
-  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"cogging_torque"});
+  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, effects);
   c.slow_decimation = slow_decimation;
   testing::TempDir dir(tag);
   CsvRecordingSink sink(dir.file(""), tag, test_stand_csv_formats(paper_units));
@@ -209,6 +211,19 @@ TEST(Explain, OtherUnitsAndRatesGiveTheSameAnswer) {
   const Explanation fast = explain_residual(EmaModel(), {from_csv(4, true, "wb-6k")});
   ASSERT_TRUE(fast.missing_effect.has_value()) << fast.verdict;
   EXPECT_EQ(*fast.missing_effect, "cogging_torque") << fast.verdict;
+}
+
+// The play read from the papers' units (position in inches) at 1 and 6 kHz: the kinematic parity
+// works on the SI the reader converts to, at any rate.
+TEST(Explain, BacklashInOtherUnitsAndRates) {
+  for (int decimation : {24, 4}) {
+    const Recording r =
+        from_csv(decimation, true, "wb-bl" + std::to_string(decimation), {"backlash"});
+    const Explanation x = explain_residual(EmaModel(), {r});
+    EXPECT_EQ(x.missing_effect, std::optional<std::string>("backlash")) << x.verdict;
+    const KinematicParity p = kinematic_parity({r}, 0.00508, std::nullopt);
+    EXPECT_NEAR(p.gap_m, 2e-5, 0.03 * 2e-5) << decimation;
+  }
 }
 
 // An actuator far from our defaults (inside the bounds): twice the inertia, 1.6x the torque
