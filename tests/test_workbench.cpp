@@ -14,6 +14,7 @@
 #include "test_helpers.h"
 #include "workbench/explain.h"
 #include "workbench/model_ledger.h"
+#include "workbench/workbench_report.h"
 
 namespace emadiag {
 namespace {
@@ -111,6 +112,13 @@ TEST(Workbench, AddingBacklashRaisesTheKinematicFitAndWhitensIt) {
   EXPECT_GT(before.kinematic->autocorrelation[1], 0.3);
   EXPECT_LT(std::abs(after.kinematic->autocorrelation[1]), 0.03);
   EXPECT_LT(after.kinematic->outside_fraction, before.kinematic->outside_fraction);
+  // the before/after report shows the parity: its row in the fit table and its residual overlaid
+  testing::TempDir dir("wb-backlash-report");
+  write_workbench_report({"backlash", &after, &before, &x}, dir.file("rep"));
+  std::ifstream in(dir.file("rep") + "/report.html");
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("<td>kinematic_parity</td>"), std::string::npos);
+  EXPECT_NE(html.find("kinematic parity residual"), std::string::npos);
 }
 
 TEST(Explain, ATinyGainOnALongNominalRecordingNamesNothing) {

@@ -148,10 +148,10 @@ ChannelComparison channel_comparison(const std::string& name, const std::string&
 // The kinematic parity through the model's own play (none without backlash).
 ChannelComparison kinematic_comparison(const EmaModel& model,
                                        const std::vector<Recording>& recordings,
-                                       const CompareOptions& o) {
+                                       const CompareOptions& o,
+                                       std::pair<std::vector<double>, std::vector<double>>& yy) {
   const double gap = model.has_effect("backlash") ? model.parameter("backlash_m") : 0.0;
   const KinematicParity p = kinematic_parity(recordings, model.parameter("screw_lead_m"), gap);
-  std::pair<std::vector<double>, std::vector<double>> yy;
   std::vector<double> r, current, load;
   for (std::size_t k = 0; k < recordings.size(); ++k) {
     const auto& [y, yhat] = p.position[k];
@@ -199,7 +199,8 @@ Comparison compare_model(const EmaModel& model, const std::vector<Recording>& re
         load, o.max_lag));
     fits += c.channels.back().fit_percent / static_cast<double>(f.channels.size());
   }
-  if (has_kinematic_parity(recordings)) c.kinematic = kinematic_comparison(model, recordings, o);
+  if (has_kinematic_parity(recordings))
+    c.kinematic = kinematic_comparison(model, recordings, o, c.kinematic_position);
   c.overall_fit_percent = fits;
   c.regimes = regimes(f);
   // windows over time (speed rows)

@@ -55,6 +55,8 @@ struct Comparison {
   /// the LVDT's noise): the only view a play between nut and rod shows in. Empty without position
   /// and velocity. Not part of overall_fit_percent.
   std::optional<ChannelComparison> kinematic;
+  /// Its measured rod position and one-step prediction, recordings one after the other [m].
+  std::pair<std::vector<double>, std::vector<double>> kinematic_position;
   double overall_fit_percent = 0;  ///< mean over channels
   std::vector<RegimeBin> regimes;
   std::vector<ResidualWindow> over_time;  ///< every window, in time order

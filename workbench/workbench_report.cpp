@@ -20,7 +20,12 @@ void thin(const std::vector<double>& y, std::size_t n, std::vector<double>& x,
 
 std::string channel_plots(const Comparison& c) {
   std::string s = "<div class=\"row\">";
-  for (const auto& [name, yy] : c.fit.channels) {
+  std::vector<std::pair<std::string, const std::pair<std::vector<double>, std::vector<double>>*>>
+      plots;
+  for (const auto& [name, yy] : c.fit.channels) plots.emplace_back(name, &yy);
+  if (c.kinematic) plots.emplace_back(c.kinematic->channel, &c.kinematic_position);
+  for (const auto& [name, p] : plots) {
+    const auto& yy = *p;
     PlotSeries measured{"measured", {}, {}, {}, {}, "#444"};
     PlotSeries model{"model", {}, {}, {}, {}, "#d62728", true};
     const std::size_t n = std::min<std::size_t>(yy.first.size(), 2000);
@@ -44,11 +49,22 @@ std::string fit_table(const Comparison& now, const Comparison* before) {
   std::string s = "<table><tr><th>channel</th>";
   if (before) s += "<th>fit % before</th>";
   s += "<th>fit %</th><th>RMSE</th><th>unit</th><th>residual</th></tr>";
-  for (const ChannelComparison& ch : now.channels) {
+  std::vector<const ChannelComparison*> rows, before_rows;
+  for (const ChannelComparison& ch : now.channels) rows.push_back(&ch);
+  if (now.kinematic) rows.push_back(&*now.kinematic);
+  if (before) {
+    for (const ChannelComparison& ch : before->channels) before_rows.push_back(&ch);
+    if (before->kinematic) before_rows.push_back(&*before->kinematic);
+  }
+  for (const ChannelComparison* row : rows) {
+    const ChannelComparison& ch = *row;
     s += fmt::format("<tr><td>{}</td>", html_escape(ch.channel));
-    if (before)
-      for (const ChannelComparison& b : before->channels)
-        if (b.channel == ch.channel) s += fmt::format("<td>{:.3f}</td>", b.fit_percent);
+    if (before) {
+      std::string cell = "<td>-</td>";
+      for (const ChannelComparison* b : before_rows)
+        if (b->channel == ch.channel) cell = fmt::format("<td>{:.3f}</td>", b->fit_percent);
+      s += cell;
+    }
     s += fmt::format(
         "<td>{:.3f}</td><td>{:.4g}</td><td>{}</td><td>{}</td></tr>", ch.fit_percent, ch.rmse,
         html_escape(ch.unit),
@@ -90,6 +106,26 @@ std::string time_plot(const Comparison& now, const Comparison* before) {
   return svg_line_plot(axes, series);
 }
 
+// The kinematic parity's residual, the previous model's overlaid: where a play shows.
+std::string kinematic_plot(const Comparison& now, const Comparison* before) {
+  if (!now.kinematic) return "";
+  const auto residual = [](const Comparison& c, const std::string& name, const std::string& color,
+                           bool dashed) {
+    PlotSeries r{name, {}, {}, {}, {}, color, dashed};
+    std::vector<double> res;
+    const auto& [y, yhat] = c.kinematic_position;
+    for (std::size_t k = 0; k < y.size(); ++k) res.push_back(1e6 * (yhat[k] - y[k]));
+    thin(res, 800, r.x, r.y);
+    return r;
+  };
+  std::vector<PlotSeries> series = {residual(now, "now", "#d62728", false)};
+  if (before && before->kinematic) series.push_back(residual(*before, "before", "#7f7f7f", true));
+  PlotAxes axes{"kinematic parity residual (rod vs integrated speed through the play)", "row",
+                "um"};
+  axes.width = 640;
+  return svg_line_plot(axes, series);
+}
+
 std::string ranking(const Explanation& x) {
   std::vector<std::string> cats;
   PlotSeries s{"screen chi2", {}, {}, {}, {}, "#1f77b4"};
@@ -127,7 +163,7 @@ void write_workbench_report(const WorkbenchReport& r, const std::string& dir) {
   s += "<h2>Fit per channel</h2>" + fit_table(*r.now, r.before);
   if (r.explanation) s += "<h2>Which effect is missing</h2>" + ranking(*r.explanation);
   s += "<h2>Where it fails</h2><div class=\"row\">" + regime_plot(*r.now, r.before) +
-       time_plot(*r.now, r.before) +
+       time_plot(*r.now, r.before) + kinematic_plot(*r.now, r.before) +
        "</div><table><tr><th>worst window</th><th>RMS</th><th>what "
        "the actuator was doing</th></tr>";
   for (const ResidualWindow& w : r.now->worst)
