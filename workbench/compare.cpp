@@ -156,11 +156,13 @@ ChannelComparison kinematic_comparison(const EmaModel& model,
   for (std::size_t k = 0; k < recordings.size(); ++k) {
     const auto& [y, yhat] = p.position[k];
     const RateGroup* g = recordings[k].group_of("velocity");
+    const std::vector<double> none(y.size(), 0.0);
+    const std::vector<double>& i = g->has("current") ? g->channel("current").samples : none;
+    const std::vector<double>& f = g->has("load") ? g->channel("load").samples : none;
     for (std::size_t j = 0; j < y.size(); ++j) {
       yy.first.push_back(y[j]), yy.second.push_back(yhat[j]);
       r.push_back((y[j] - yhat[j]) / p.sigma_m);
-      current.push_back(g->has("current") ? g->channel("current").samples[j] : 0.0);
-      load.push_back(g->has("load") ? g->channel("load").samples[j] : 0.0);
+      current.push_back(i[j]), load.push_back(f[j]);
     }
   }
   return channel_comparison("kinematic_parity", "m", yy, r, current, load, o.max_lag);
