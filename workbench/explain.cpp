@@ -229,7 +229,7 @@ std::string regime_evidence(const Comparison& c) {
 // autocorrelation with the play in. Empty for another effect, or without position and velocity.
 std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
                                                    const std::vector<Recording>& recordings,
-                                                   const Effect& e) {
+                                                   const Effect& e, double min_delta_bic) {
   if (e.name() != "backlash" || !has_kinematic_parity(recordings)) return std::nullopt;
   const ParameterSpec& spec = e.parameters().front();
   KinematicParityOptions po;
@@ -252,7 +252,7 @@ std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
       "parity) {} a play of {:.1f} +- {:.1f} um: the rod stands while the nut crosses it at "
       "every reversal; it removes {:.1f} % of that residual's variance (chi2 = {:.1f} on 1 dof, "
       "dBIC {:+.1f}; residual lag-1 autocorrelation {:.2f} -> {:.2f})",
-      e.summary(), c.delta_bic > 10 ? "shows" : "is best fitted with", 1e6 * p.gap_m,
+      e.summary(), c.delta_bic > min_delta_bic ? "shows" : "is best fitted with", 1e6 * p.gap_m,
       1e6 * p.gap_stderr_m, 100 * c.explained_fraction, c.score, c.delta_bic, p.lag1_without,
       p.lag1_with);
   return c;
@@ -285,7 +285,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
     if (model.has_effect(e->name())) continue;
-    if (auto k = kinematic_candidate(model, recordings, *e)) {
+    if (auto k = kinematic_candidate(model, recordings, *e, o.min_delta_bic)) {
       Screened sc;
       sc.c = std::move(*k);
       sc.kinematic = true;
