@@ -14,13 +14,15 @@
 //                   constant (opposing) load  FI = F_pk
 //                   spring load               FI = k mean|x - x_0|,  k = F_pk / d_pk
 //                 [N]
-// Stage 2, with a reference fitted on the training set's nominal windows (PaperFeatureReference):
+// Stage 2, with a reference fitted on nominal windows (PaperFeatureReference): the study fits it
+// per recording on its fault-free calibration windows (first 40 s, slope quantile 1: the largest
+// |slope|) by default, or on every nominal training window (nominal_reference = "training",
+// slope quantile 0.99); doc/study.md says why:
 //   TD            absolute deviation of Tbar from the nominal range [lo, hi] (the range of Tbar
-//   over
-//                 the nominal training windows): max(0, Tbar - hi, lo - Tbar) [K]
-//   DI            1 if |dT/dt| exceeds the nominal slope threshold (the slope_quantile (0.99)
-//                 quantile of |dT/dt| over nominal training windows), else 0
-// so the data-driven classifier knows "nominal" only from training data, as in the papers.
+//                 over the reference's windows): max(0, Tbar - hi, lo - Tbar) [K]
+//   DI            1 if |dT/dt| exceeds the nominal slope threshold (the slope_quantile quantile
+//                 of |dT/dt| over the reference's windows), else 0
+// either way the data-driven classifier knows "nominal" only from fault-free data.
 #include <array>
 #include <string>
 #include <vector>
