@@ -29,8 +29,20 @@ struct SimulateOptions {
   std::uint64_t seed = 1;
   int threads = 1;
   bool cold_start = false;
+  double rate_hz = 3000.0;
   std::vector<std::string> truth_effects, sensor_faults;
 };
+
+// The slow channels' decimation of the stand's 24 kHz step for --rate.
+int slow_decimation(double rate_hz, double fast_rate_hz) {
+  const double d = fast_rate_hz / rate_hz;
+  if (!(rate_hz >= 1000.0 && rate_hz <= 12000.0) || std::abs(d - std::round(d)) > 1e-9)
+    throw InputError(fmt::format(
+        "--rate {}: expected a rate in 1000-12000 Hz that divides the stand's {} Hz step "
+        "(1000, 2000, 3000, 4000, 6000, 8000, 12000)",
+        rate_hz, fast_rate_hz));
+  return static_cast<int>(std::lround(d));
+}
 
 bool paper_units(const std::string& units) {
   if (units == "si") return false;
@@ -61,6 +73,7 @@ void run_simulate(const SimulateOptions& o) {
   for (const std::string& e : o.truth_effects) find_effect(e);
   for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
   const auto formats = test_stand_csv_formats(paper_units(o.units));
+  const int decimation = slow_decimation(o.rate_hz, TestStandConfig{}.fast_rate_hz);
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec)
@@ -80,6 +93,7 @@ void run_simulate(const SimulateOptions& o) {
           extra.push_back(parse_sensor_fault(f, chosen[k].onset_s));
         TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects, extra);
         config.warm_start = !o.cold_start;
+        config.slow_decimation = decimation;
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall =
@@ -129,9 +143,13 @@ void add_simulate(CLI::App& app) {
       "--sensor-fault", o.sensor_faults,
       "extra sensor fault from the onset (repeatable): KIND:CHANNEL[:AMOUNT[:UNIT]], e.g. "
       "drift:temp_nut:0.05:F/s, bias:load:50:lbf, bias:temp_nut:200:%pp, dead:accel_y");
-  cmd->add_flag("--cold-start", o.cold_start,
-                "start at ambient temperature (default: warmed up, at the condition's steady state)");
+  cmd->add_flag(
+      "--cold-start", o.cold_start,
+      "start at ambient temperature (default: warmed up, at the condition's steady state)");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
+  cmd->add_option("--rate", o.rate_hz,
+                  "sample rate of the slow channels [Hz] (default 3000; 1000-12000, dividing the "
+                  "stand's 24 kHz step)");
   cmd->callback([]() { run_simulate(o); });
 }
 

@@ -40,6 +40,11 @@ expect_in "$dir/sim/sine-constant-low-nominal.3k.csv" "extra_sensor_fault_1: bia
 expect_status 1 "bad sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:1:F --out "$dir/sim2"
 expect_in "$dir/err" "unit 'F' does not fit load" "bad fault unit named"
 [ ! -e "$dir/sim2" ] && echo "ok: nothing written for a bad option" || { echo "FAIL: output for a bad option"; failures=$((failures + 1)); }
+expect_status 0 "simulate at another rate" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 6000 --out "$dir/sim6"
+[ -e "$dir/sim6/sine-constant-low-nominal.6k.csv" ] && echo "ok: --rate 6000 writes the 6 kHz group" || { echo "FAIL: no 6k file"; failures=$((failures + 1)); }
+expect_status 1 "a rate that does not divide the stand's step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 5000 --out "$dir/sim5"
+expect_in "$dir/err" "--rate 5000: expected a rate in 1000-12000 Hz" "bad rate named"
+[ ! -e "$dir/sim5" ] && echo "ok: nothing written for a bad rate" || { echo "FAIL: output for a bad rate"; failures=$((failures + 1)); }
 expect_status 0 "inspect" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/inspect.json"
 expect_in "$dir/inspect.json" '"sample_rate_hz": 3000.0' "inspect JSON has the rate"
 expect_in "$dir/inspect.json" '"temp_nut"' "inspect JSON has the channels"

@@ -560,7 +560,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         x.verdict += fmt::format(
             " {}'s gain (dBIC {:+.1f}) is at the steps where the current or load jumps within a "
             "sample, which the one-step prediction does not resolve ({:+.1f} on the other rows): "
-            "record faster to test it.",
+            "test it on a recording whose load does not jump (a spring load, or a sine "
+            "profile); recording faster did not remove this misfit at 6 or 12 kHz.",
             c.effect, c.delta_bic, c.delta_bic_resolved);
         break;
       }
