@@ -3,13 +3,15 @@
 # catalog effect in the truth that the starting model (base) lacks, over conditions and seeds, and
 # with nothing missing; `emadiag explain` on each; prints hidden effect vs named effect.
 #   bash scripts/workbench-confusion.sh [SECONDS] [SEEDS] [CONDITIONS]
-# With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction.
+# With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction;
+# RATE=6000 (any rate `emadiag simulate --rate` takes) records the slow channels at that rate.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 emadiag=$here/build/apps/emadiag
 seconds=${1:-10}
 seeds=${2:-"1 2"}
 conditions=${3:-"sine-spring-high sine-spring-low"}
+rate=${RATE:-3000}
 effects="none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
@@ -22,8 +24,8 @@ for effect in $effects; do
       [ "$effect" != none ] && truth="--truth-effect $effect"
       (
         "$emadiag" simulate --scenario "$cond-nominal" --seconds "$seconds" --seed "$seed" $truth \
-          --out "$dir/$tag" > /dev/null
-        "$emadiag" explain --data "$dir/$tag/$cond-nominal.3k.csv" --model base \
+          --rate "$rate" --out "$dir/$tag" > /dev/null
+        "$emadiag" explain --data "$dir/$tag/$cond-nominal.$((rate / 1000))k.csv" --model base \
           --json "$dir/$tag.json" > "$dir/$tag.log" 2>&1 || echo "explain failed: $tag" >&2
       ) &
       jobs+=($!)
