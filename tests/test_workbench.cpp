@@ -229,9 +229,20 @@ TEST(Explain, BacklashInOtherUnitsAndRates) {
         from_csv(decimation, true, "wb-bl" + std::to_string(decimation), {"backlash"});
     const Explanation x = explain_residual(EmaModel(), {r});
     EXPECT_EQ(x.missing_effect, std::optional<std::string>("backlash")) << x.verdict;
+    EXPECT_EQ(x.verdict.find("Caution: at"), std::string::npos) << x.verdict;  // even at 1 kHz
     const KinematicParity p = kinematic_parity({r}, 0.00508, std::nullopt);
     EXPECT_NEAR(p.gap_m, 2e-5, 0.03 * 2e-5) << decimation;
   }
+}
+
+// At 1 kHz a named effect is a candidate, and the verdict says so; backlash, tested on the
+// kinematic parity, carries no such caution.
+TEST(Explain, AtOneKilohertzANameCarriesACaution) {
+  const Explanation cog = explain_residual(EmaModel(), {from_csv(24, false, "wb-1k-cog")});
+  ASSERT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;
+  EXPECT_NE(cog.verdict.find("Caution: at 1000 Hz"), std::string::npos) << cog.verdict;
+  const Explanation at3k = explain_residual(EmaModel(), {from_csv(8, false, "wb-3k-cog")});
+  EXPECT_EQ(at3k.verdict.find("Caution: at"), std::string::npos) << at3k.verdict;
 }
 
 // An actuator far from our defaults (inside the bounds): twice the inertia, 1.6x the torque

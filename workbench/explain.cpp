@@ -208,6 +208,14 @@ double sample_noise(const std::vector<Recording>& recordings, const std::string&
   return sigma;
 }
 
+// The lowest sample rate of the speed channel over the recordings [Hz].
+double slowest_speed_rate(const std::vector<Recording>& recordings) {
+  double rate = INFINITY;
+  for (const Recording& r : recordings)
+    if (const RateGroup* g = r.group_of("velocity")) rate = std::min(rate, g->sample_rate_hz());
+  return rate;
+}
+
 std::string regime_evidence(const Comparison& c) {
   const RegimeBin* worst = nullptr;
   double overall = 0, rows = 0;
@@ -509,6 +517,13 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     x.verdict = fmt::format("{} is missing: {}.", c.effect, c.evidence);
     for (const std::string& w : input_resolution_warnings(recordings))
       x.verdict += fmt::format(" Caution: {}.", w);
+    const double rate = slowest_speed_rate(recordings);
+    if (rate < o.reliable_rate_hz && !(refit_of != screened.end() && refit_of->kinematic))
+      x.verdict += fmt::format(
+          " Caution: at {:.0f} Hz the one-step predictions leave misfits that a refitted effect "
+          "absorbs (on nominal 1 kHz recordings friction effects reached dBIC +30 to +43): treat "
+          "this as a candidate to test on a recording at {:.0f} Hz or faster.",
+          rate, o.reliable_rate_hz);
     if (x.candidates.size() > 1 && screened.size() > 1) {
       const Eigen::MatrixXd& a = screened[0].basis;
       const Eigen::MatrixXd& b = screened[1].basis;

@@ -47,6 +47,10 @@ struct ExplainOptions {
   /// doc/workbench.md's tables removed 0.04 % (Stribeck friction, triangle-constant-high, 60 s).
   double min_explained_fraction = 3e-4;
   double parallel = 0.98;  ///< canonical correlation above which two effects look alike
+  /// Below this speed sample rate a named effect (other than backlash, which the kinematic
+  /// parity tests) carries a caution: at 1 kHz nominal recordings had friction effects named
+  /// (doc/workbench.md, other sample rates); at 2 kHz and above none were.
+  double reliable_rate_hz = 2000.0;
   /// The residuals' formulation and the solver. The refits are plain least squares whatever
   /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
   /// same rows.
