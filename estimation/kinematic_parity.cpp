@@ -101,19 +101,29 @@ Eigen::VectorXd residual(const ParityData& d, double gap) {
   return d.x_perp + eo - d.Q * (d.Q.transpose() * eo);
 }
 
-double cost_of(const std::vector<ParityData>& data, double gap) {
+// Every recording's residual with play `gap`.
+std::vector<Eigen::VectorXd> residuals(const std::vector<ParityData>& data, double gap) {
+  std::vector<Eigen::VectorXd> out;
+  for (const ParityData& d : data) out.push_back(residual(d, gap));
+  return out;
+}
+
+double cost_of(const std::vector<Eigen::VectorXd>& r) {
   double c = 0;
-  for (const ParityData& d : data) c += 0.5 * residual(d, gap).squaredNorm();
+  for (const Eigen::VectorXd& x : r) c += 0.5 * x.squaredNorm();
   return c;
 }
 
-double lag1_of(const std::vector<ParityData>& data, double gap) {
+double cost_of(const std::vector<ParityData>& data, double gap) {
+  return cost_of(residuals(data, gap));
+}
+
+double lag1_of(const std::vector<Eigen::VectorXd>& r) {
   double num = 0, den = 0;
-  for (const ParityData& d : data) {
-    const Eigen::VectorXd r = residual(d, gap);
-    const Eigen::Index n = r.size();
-    num += r.head(n - 1).dot(r.tail(n - 1));
-    den += r.squaredNorm();
+  for (const Eigen::VectorXd& x : r) {
+    const Eigen::Index n = x.size();
+    num += x.head(n - 1).dot(x.tail(n - 1));
+    den += x.squaredNorm();
   }
   return den > 0 ? num / den : 0.0;
 }
@@ -168,15 +178,18 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
     data.push_back(parity_data(recordings[k], k, rpr));
   KinematicParity p;
   p.gap_m = gap_m ? std::max(0.0, *gap_m) : best_gap(data, o.max_gap_m);
-  p.cost_without = cost_of(data, 0.0);
-  p.cost_with = cost_of(data, p.gap_m);
-  p.lag1_without = lag1_of(data, 0.0);
-  p.lag1_with = lag1_of(data, p.gap_m);
+  const std::vector<Eigen::VectorXd> without = residuals(data, 0.0),
+                                     with = residuals(data, p.gap_m);
+  p.cost_without = cost_of(without);
+  p.cost_with = cost_of(with);
+  p.lag1_without = lag1_of(without);
+  p.lag1_with = lag1_of(with);
   p.sigma_m = data.front().sigma;
-  for (const ParityData& d : data) {
+  for (std::size_t j = 0; j < data.size(); ++j) {
+    const ParityData& d = data[j];
     p.samples += static_cast<std::size_t>(d.x.size());
     // the rod one step ahead through the filter: x minus the innovation (unweighted)
-    const Eigen::VectorXd r = residual(d, p.gap_m);
+    const Eigen::VectorXd& r = with[j];
     std::vector<double> y(d.x.data(), d.x.data() + d.x.size()), yhat(y);
     for (std::size_t k = 1; k < y.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);
