@@ -1289,10 +1289,7 @@ void identify_backlash(const std::vector<Recording>& recordings,
     return;
   const Parameter& spec =
       result.model.parameters().all()[result.model.parameters().index("backlash_m")];
-  KinematicParityOptions po;
-  po.max_gap_m = spec.max;
-  const KinematicParity p =
-      kinematic_parity(recordings, result.model.parameter("screw_lead_m"), std::nullopt, po);
+  const KinematicParity p = kinematic_parity_of(result.model, recordings, true);
   for (ParameterEstimate& e : result.parameters)
     if (e.name == "backlash_m") {
       e.value = std::clamp(p.gap_m, spec.min, spec.max);

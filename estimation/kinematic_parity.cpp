@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "lib/error.h"
+#include "lib/model/effects_catalog.h"
 #include "lib/numerics/noise_sigma.h"
 
 namespace emadiag {
@@ -206,6 +207,19 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
     if (curvature > 0) p.gap_stderr_m = 1.0 / std::sqrt(p.effective_fraction() * curvature);
   }
   return p;
+}
+
+KinematicParity kinematic_parity_of(const EmaModel& model, const std::vector<Recording>& recordings,
+                                    bool fit_gap) {
+  const double lead = model.parameter("screw_lead_m");
+  if (!fit_gap)
+    return kinematic_parity(recordings, lead,
+                            model.has_effect("backlash") ? model.parameter("backlash_m") : 0.0);
+  KinematicParityOptions o;  // the model's own bound when it has the effect, else the catalog's
+  const ParameterSet& ps = model.parameters();
+  o.max_gap_m = model.has_effect("backlash") ? ps.all()[ps.index("backlash_m")].max
+                                             : find_effect("backlash").parameters().front().max;
+  return kinematic_parity(recordings, lead, std::nullopt, o);
 }
 
 }  // namespace emadiag

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "lib/model/ema_model.h"
 #include "lib/recording.h"
 
 namespace emadiag {
@@ -58,5 +59,11 @@ bool has_kinematic_parity(const std::vector<Recording>& recordings);
 KinematicParity kinematic_parity(const std::vector<Recording>& recordings, double screw_lead_m,
                                  std::optional<double> gap_m,
                                  const KinematicParityOptions& options = {});
+
+/// The parity of `model` on the recordings: its lead, and either its own play (none without the
+/// backlash effect) or, with fit_gap, the play that fits best up to backlash_m's upper bound (the
+/// model's, or the catalog's when the model lacks the effect).
+KinematicParity kinematic_parity_of(const EmaModel& model, const std::vector<Recording>& recordings,
+                                    bool fit_gap);
 
 }  // namespace emadiag

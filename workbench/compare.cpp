@@ -150,8 +150,7 @@ ChannelComparison kinematic_comparison(const EmaModel& model,
                                        const std::vector<Recording>& recordings,
                                        const CompareOptions& o,
                                        std::pair<std::vector<double>, std::vector<double>>& yy) {
-  const double gap = model.has_effect("backlash") ? model.parameter("backlash_m") : 0.0;
-  const KinematicParity p = kinematic_parity(recordings, model.parameter("screw_lead_m"), gap);
+  const KinematicParity p = kinematic_parity_of(model, recordings, false);
   std::vector<double> r, current, load;
   for (std::size_t k = 0; k < recordings.size(); ++k) {
     const auto& [y, yhat] = p.position[k];

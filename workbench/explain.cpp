@@ -239,11 +239,7 @@ std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
                                                    const std::vector<Recording>& recordings,
                                                    const Effect& e, double min_delta_bic) {
   if (e.name() != "backlash" || !has_kinematic_parity(recordings)) return std::nullopt;
-  const ParameterSpec& spec = e.parameters().front();
-  KinematicParityOptions po;
-  po.max_gap_m = spec.max;
-  const KinematicParity p =
-      kinematic_parity(recordings, model.parameter("screw_lead_m"), std::nullopt, po);
+  const KinematicParity p = kinematic_parity_of(model, recordings, true);
   CandidateEffect c;
   c.effect = std::string(e.name());
   c.dof = 1;
