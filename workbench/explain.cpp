@@ -189,15 +189,11 @@ std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
   return out;
 }
 
-// The RMS of a channel's misfit (measured - predicted) [SI].
-double misfit_rms(const ModelFit& f, const std::string& channel) {
-  const auto it = f.channels.find(channel);
-  if (it == f.channels.end() || it->second.first.empty()) return 0.0;
-  double ss = 0;
-  for (std::size_t k = 0; k < it->second.first.size(); ++k)
-    ss +=
-        (it->second.first[k] - it->second.second[k]) * (it->second.first[k] - it->second.second[k]);
-  return std::sqrt(ss / static_cast<double>(it->second.first.size()));
+// The RMSE of a channel in the comparison [SI] (0 when it has none).
+double rmse_of(const Comparison& c, const std::string& channel) {
+  for (const ChannelComparison& ch : c.channels)
+    if (ch.channel == channel) return ch.rmse;
+  return 0.0;
 }
 
 // One sample's white noise on a channel (noise_sigma), the largest over the recordings [SI].
@@ -483,7 +479,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const bool one_channel =
       lead && total_excess > 0.01 * n && lead->excess > 0.9 * total_excess &&
       lead->trend_share > 0.5 &&
-      misfit_rms(f0, lead->channel) >= 0.5 * sample_noise(recordings, lead->channel);
+      rmse_of(x.comparison, lead->channel) >= 0.5 * sample_noise(recordings, lead->channel);
   const CandidateEffect* best = nullptr;
   for (const CandidateEffect& c : x.candidates)
     if (confirmed_by_refit(c, o) && c.delta_bic_resolved > o.min_delta_bic &&
