@@ -1277,7 +1277,18 @@ void flag_estimates_moving_with_the_left_out_rows(EmaOutputError& problem,
   }
 }
 
-}  // namespace
+// "Not determined" or "poorly determined" when the standard error exceeds max_relative_stderr of
+// the value; true when it flagged.
+bool flag_relative_standard_error(const IdentificationOptions& options, ParameterEstimate& e) {
+  if (e.standard_error <= options.max_relative_stderr * std::abs(e.value)) return false;
+  e.flags.push_back(
+      e.standard_error > 1e4 * std::abs(e.value) || !std::isfinite(e.standard_error)
+          ? std::string("not determined at all by this recording (standard error beyond "
+                        "10^4 times the value)")
+          : fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value",
+                        e.standard_error, 100.0 * e.standard_error / std::abs(e.value)));
+  return true;
+}
 
 // The play between nut and rod, on the kinematic parity (estimation/kinematic_parity.h) with the
 // identified lead: the one-step rows restart from the measured rod and cannot see it. Only when
@@ -1295,14 +1306,13 @@ void identify_backlash(const std::vector<Recording>& recordings,
       e.value = std::clamp(p.gap_m, spec.min, spec.max);
       e.standard_error = p.gap_stderr_m;
       e.fixed = false;
-      if (!(e.standard_error <= options.max_relative_stderr * e.value))
-        e.flags.push_back(fmt::format(
-            "poorly determined: the kinematic parity's best play {:.3g} m has a standard error of "
-            "{:.3g} m (the recording needs position reversals)",
-            e.value, e.standard_error));
+      if (flag_relative_standard_error(options, e))
+        e.flags.back() += " (on the kinematic parity: the recording needs position reversals)";
       result.model.parameters().set_value("backlash_m", e.value);
     }
 }
+
+}  // namespace
 
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
@@ -1337,13 +1347,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
             "at its bound ({} in [{}, {}]): the optimum lies outside, or the data do not pull "
             "it inward",
             e.value, p.min, p.max));
-      if (!(e.standard_error <= options.max_relative_stderr * std::abs(e.value)))
-        e.flags.push_back(
-            e.standard_error > 1e4 * std::abs(e.value) || !std::isfinite(e.standard_error)
-                ? std::string("not determined at all by this recording (standard error beyond "
-                              "10^4 times the value)")
-                : fmt::format("poorly determined: standard error {:.3g} is {:.0f} % of the value",
-                              e.standard_error, 100.0 * e.standard_error / std::abs(e.value)));
+      flag_relative_standard_error(options, e);
       for (std::size_t g = 0; g < free.size(); ++g)
         if (static_cast<Eigen::Index>(g) != f && s.correlation.size() &&
             std::abs(s.correlation(f, static_cast<Eigen::Index>(g))) > options.max_correlation)
