@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "lib/error.h"
+#include "lib/numerics/determined_inverse.h"
 #include "lib/numerics/tall_gram.h"
 
 namespace emadiag {
@@ -78,9 +79,6 @@ namespace {
 // of ~1e150 (correlations of +-1 among them; with `undetermined`, else they are left out).
 // Components of such a direction below 1e-6 are the eigensolver's round-off, not a part: kept,
 // they gave every parameter of a fit with one undetermined pair that error.
-double determined_cut(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
-  return 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
-}
 Eigen::MatrixXd undetermined_part(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
   const Eigen::Index n = eig.eigenvalues().size();
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
@@ -94,9 +92,7 @@ Eigen::MatrixXd undetermined_part(const Eigen::SelfAdjointEigenSolver<Eigen::Mat
 }
 Eigen::MatrixXd pseudo_inverse(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig,
                                bool undetermined = true) {
-  const Eigen::VectorXd inv = eig.eigenvalues().unaryExpr(
-      [cut = determined_cut(eig)](double l) { return l > cut ? 1.0 / l : 0.0; });
-  Eigen::MatrixXd out = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  const Eigen::MatrixXd out = determined_inverse(eig);
   return undetermined ? Eigen::MatrixXd(out + undetermined_part(eig)) : out;
 }
 

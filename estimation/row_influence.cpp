@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "lib/error.h"
+#include "lib/numerics/determined_inverse.h"
 
 namespace emadiag {
 
@@ -16,11 +17,7 @@ namespace {
 // the largest eigenvalue left out, back in the unscaled parameters.
 Eigen::MatrixXd scaled_pseudo_inverse(const Eigen::MatrixXd& H, const Eigen::VectorXd& d) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * H * d.asDiagonal());
-  const double cut = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
-  const Eigen::VectorXd inv =
-      eig.eigenvalues().unaryExpr([&](double l) { return l > cut ? 1.0 / l : 0.0; });
-  return d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose() *
-         d.asDiagonal();
+  return d.asDiagonal() * determined_inverse(eig) * d.asDiagonal();
 }
 
 }  // namespace
