@@ -30,6 +30,7 @@ struct SimulateOptions {
   int threads = 1;
   bool cold_start = false;
   double rate_hz = 3000.0;
+  std::string load_step;
   std::vector<std::string> truth_effects, sensor_faults;
 };
 
@@ -42,6 +43,33 @@ int slow_decimation(double rate_hz, double fast_rate_hz) {
         "(1000, 2000, 3000, 4000, 6000, 8000, 12000)",
         rate_hz, fast_rate_hz));
   return static_cast<int>(std::lround(d));
+}
+
+// --load-step SECONDS:FACTOR, checked against the run length.
+std::optional<LoadStep> parse_load_step(const std::string& text, double duration_s) {
+  if (text.empty()) return std::nullopt;
+  const auto colon = text.find(':');
+  LoadStep step;
+  std::size_t used_t = 0, used_f = 0;
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    step.time_s = std::stod(text.substr(0, colon), &used_t);
+    step.factor = std::stod(text.substr(colon + 1), &used_f);
+  } catch (const std::exception&) {
+    used_t = 0;
+  }
+  if (colon == std::string::npos || used_t != colon || used_f != text.size() - colon - 1 ||
+      !(step.time_s > 0.0) || !(step.factor > 0.0 && step.factor <= 4.0))
+    throw InputError(fmt::format(
+        "--load-step '{}': expected SECONDS:FACTOR, a time after the start and a factor on the "
+        "load in (0, 4], e.g. 60:0.25",
+        text));
+  if (step.time_s >= duration_s)
+    throw InputError(
+        fmt::format("--load-step '{}': the step at {} s is after the end of the run "
+                    "({} s)",
+                    text, step.time_s, duration_s));
+  return step;
 }
 
 bool paper_units(const std::string& units) {
@@ -72,6 +100,7 @@ void run_simulate(const SimulateOptions& o) {
   // Unknown names fail before any work.
   for (const std::string& e : o.truth_effects) find_effect(e);
   for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
+  for (const Scenario& s : chosen) parse_load_step(o.load_step, s.duration_s);
   const auto formats = test_stand_csv_formats(paper_units(o.units));
   const int decimation = slow_decimation(o.rate_hz, TestStandConfig{}.fast_rate_hz);
   std::error_code ec;
@@ -94,6 +123,7 @@ void run_simulate(const SimulateOptions& o) {
         TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects, extra);
         config.warm_start = !o.cold_start;
         config.slow_decimation = decimation;
+        config.load_step = parse_load_step(o.load_step, chosen[k].duration_s);
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall =
@@ -146,6 +176,10 @@ void add_simulate(CLI::App& app) {
   cmd->add_flag(
       "--cold-start", o.cold_start,
       "start at ambient temperature (default: warmed up, at the condition's steady state)");
+  cmd->add_option("--load-step", o.load_step,
+                  "SECONDS:FACTOR: from then on the load is FACTOR times the condition's, e.g. "
+                  "60:0.25 (with --cold-start, the warm-up that shows the winding resistance's "
+                  "temperature coefficient)");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
   cmd->add_option("--rate", o.rate_hz,
                   "sample rate of the slow channels [Hz] (default 3000; 1000-12000, dividing the "

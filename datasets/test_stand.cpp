@@ -117,9 +117,10 @@ class ClosedLoop {
 
   double rod_per_radian() const { return rpr_; }
 
-  double load_force(double x_rod, double v_rod) const {
-    if (c_.condition.load == LoadType::kSpring) return spring_rate_ * x_rod;
-    return peak_ * std::tanh(v_rod / c_.control.constant_load_smoothing_m_s);
+  double load_force(double t, double x_rod, double v_rod) const {
+    const double level = c_.load_step && t >= c_.load_step->time_s ? c_.load_step->factor : 1.0;
+    if (c_.condition.load == LoadType::kSpring) return level * spring_rate_ * x_rod;
+    return level * peak_ * std::tanh(v_rod / c_.control.constant_load_smoothing_m_s);
   }
 
   // rod_offset = nut - rod position (backlash play), frozen over a step.
@@ -133,7 +134,7 @@ class ClosedLoop {
     const double raw = g.velocity_kp_A_s_rad * e + g.velocity_ki_A_rad * X[kZ];
     const double i_cmd = std::clamp(raw, -g.current_limit_A, g.current_limit_A);
     const bool winding_up = raw != i_cmd && (e > 0.0) == (raw > 0.0);
-    const double force = load_force(x_rod, v_rod);
+    const double force = load_force(t, x_rod, v_rod);
     const EmaRates<double> r =
         model_.rates<double>(p, EmaState<double>{X[kTheta], X[kOmega], X[kTw], X[kTn]},
                              EmaInputs<double>{X[kCur], force});
@@ -256,6 +257,8 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& de
   Metadata meta = c.metadata;
   if (!meta.find("seed")) meta.set("seed", std::to_string(c.seed));
   meta.set("truth_effects", fmt::format("{}", fmt::join(c.truth.effect_names(), " ")));
+  if (c.load_step)
+    meta.set("load_step", fmt::format("{}:{}", c.load_step->time_s, c.load_step->factor));
   sink.begin(meta, layouts);
 
   std::vector<std::vector<double>> slow(7), fast(7);

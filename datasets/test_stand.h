@@ -72,6 +72,15 @@ struct ComponentFault {
   double onset_s = 90.0;
 };
 
+/// A change of the load cylinder's level during the run: from time_s on, the load (the constant
+/// force, or the spring rate) is `factor` times the condition's. A warm-up whose load changes
+/// is what shows the winding resistance's temperature coefficient: at a steady mean current the
+/// coefficient is equivalent to another resistance and thermal resistance (doc/workbench.md).
+struct LoadStep {
+  double time_s = 0.0;
+  double factor = 1.0;
+};
+
 struct TestStandConfig {
   TestCondition condition;
   MotionCommand motion;
@@ -81,6 +90,7 @@ struct TestStandConfig {
   EmaModel truth;  ///< the plant, with every effect in the truth
   std::optional<ComponentFault> component_fault;
   std::vector<SensorFaultSpec> sensor_faults;
+  std::optional<LoadStep> load_step;
   double duration_s = 180.0;
   double fast_rate_hz = 24000.0;
   int slow_decimation = 8;  ///< 24 kHz / 8 = 3 kHz

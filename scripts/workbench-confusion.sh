@@ -4,7 +4,9 @@
 # with nothing missing; `emadiag explain` on each; prints hidden effect vs named effect.
 #   bash scripts/workbench-confusion.sh [SECONDS] [SEEDS] [CONDITIONS]
 # With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction;
-# RATE=6000 (any rate `emadiag simulate --rate` takes) records the slow channels at that rate.
+# RATE=6000 (any rate `emadiag simulate --rate` takes) records the slow channels at that rate;
+# WARM_UP=SECONDS:FACTOR starts the stand cold and steps the load by FACTOR at SECONDS (the
+# excitation of winding_resistance_temperature: doc/workbench.md, the warm-up table).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 emadiag=$here/build/apps/emadiag
@@ -12,6 +14,8 @@ seconds=${1:-10}
 seeds=${2:-"1 2"}
 conditions=${3:-"sine-spring-high sine-spring-low"}
 rate=${RATE:-3000}
+warm_up=()
+[ -n "${WARM_UP:-}" ] && warm_up=(--cold-start --load-step "$WARM_UP")
 effects="none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
@@ -24,7 +28,7 @@ for effect in $effects; do
       [ "$effect" != none ] && truth="--truth-effect $effect"
       (
         "$emadiag" simulate --scenario "$cond-nominal" --seconds "$seconds" --seed "$seed" $truth \
-          --rate "$rate" --out "$dir/$tag" > /dev/null
+          --rate "$rate" "${warm_up[@]}" --out "$dir/$tag" > /dev/null
         "$emadiag" explain --data "$dir/$tag/$cond-nominal.$((rate / 1000))k.csv" --model base \
           --json "$dir/$tag.json" > "$dir/$tag.log" 2>&1 || echo "explain failed: $tag" >&2
       ) &

@@ -280,7 +280,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
     bool blind = false;         // S_e = 0: the residuals do not depend on it at all
     bool kinematic = false;     // screened and confirmed on the kinematic parity
-    std::map<std::string, double> excess_with;  // per channel, of its refit (channel_excess)
+    std::map<std::string, double> excess_with;     // per channel, of its refit (channel_excess)
+    std::map<std::string, double> excess_without;  // ... of the refit without it, alike
   };
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
@@ -401,6 +402,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                         .first;
     const ModelFit fit_with = evaluate_model_fit(with.model, recordings, {}, o.identification);
     for (const ChannelExcess& ce : channel_excess(fit_with)) sc.excess_with[ce.channel] = ce.excess;
+    for (const ChannelExcess& ce : channel_excess(fit_without->second))
+      sc.excess_without[ce.channel] = ce.excess;
     const double unresolved = cost_drop_on(unresolved_at, fit_without->second, fit_with);
     c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
     c.delta_bic_resolved =
@@ -494,19 +497,40 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const auto refit_of = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
     return best && sc.c.effect == best->effect;
   });
-  const bool heat_of_the_mechanics = best && lead && refit_of != screened.end() &&
+  const auto left_by = [&](const std::map<std::string, double>& excess) {
+    const auto it = excess.find(lead->channel);
+    return it == excess.end() ? INFINITY : it->second;
+  };
+  const bool refitted_best = best && lead && refit_of != screened.end();
+  const bool heat_of_the_mechanics = refitted_best &&
                                      &refit_group(best->effect) == &kMechanicalGroup &&
-                                     refit_of->excess_with.count(lead->channel) &&
-                                     refit_of->excess_with.at(lead->channel) < 0.5 * lead->excess;
+                                     left_by(refit_of->excess_with) < 0.5 * lead->excess;
+  // A thermal effect accounts for it when it removes most of what the model's own thermal
+  // parameters, refitted alike, leave of that channel's excess: those absorb what of a drifting or
+  // stepped sensor they can, and no catalog effect takes the rest (checked: a drift on temp_motor
+  // through a warm-up whose load steps, the thermal effects' refits gain nothing), while a
+  // winding warm-up with a load step leaves a misfit the temperature coefficient removes
+  // (226977 -> 28021 refitted alike -> 3722 with it, doc/workbench.md).
+  const bool thermal_structure =
+      refitted_best && &refit_group(best->effect) == &kThermalGroup &&
+      left_by(refit_of->excess_with) < 0.5 * left_by(refit_of->excess_without);
   const bool explains_lead =
       best && lead &&
       (best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess ||
-       heat_of_the_mechanics);
+       heat_of_the_mechanics || thermal_structure);
   const bool named = best && (!one_channel || explains_lead);
   if (named) {
     const CandidateEffect& c = *best;
     x.missing_effect = c.effect;
-    x.verdict = fmt::format("{} is missing: {}.", c.effect, c.evidence);
+    x.verdict = fmt::format("{} is missing: {}", c.effect, c.evidence);
+    if (thermal_structure && one_channel)
+      x.verdict += fmt::format(
+          "; of the slow misfit of {} that the model's own thermal parameters leave when "
+          "refitted, it removes {:.0f} %: that is physics, not a sensor's drift (which those "
+          "parameters absorb as far as they can and no effect takes further)",
+          lead->channel,
+          100 * (1 - left_by(refit_of->excess_with) / left_by(refit_of->excess_without)));
+    x.verdict += ".";
     for (const std::string& w : input_resolution_warnings(recordings))
       x.verdict += fmt::format(" Caution: {}.", w);
     const double rate = slowest_speed_rate(recordings);
