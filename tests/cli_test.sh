@@ -45,6 +45,13 @@ expect_status 0 "simulate at another rate" "$emadiag" simulate --scenario sine-c
 expect_status 1 "a rate that does not divide the stand's step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 5000 --out "$dir/sim5"
 expect_in "$dir/err" "--rate 5000: expected a rate in 1000-12000 Hz" "bad rate named"
 [ ! -e "$dir/sim5" ] && echo "ok: nothing written for a bad rate" || { echo "FAIL: output for a bad rate"; failures=$((failures + 1)); }
+expect_status 0 "simulate a warm-up with a load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --cold-start --load-step 1:0.5 --out "$dir/step"
+expect_in "$dir/step/sine-constant-low-nominal.3k.csv" "# load_step: 1:0.5" "the load step is in the metadata"
+expect_status 1 "a load step after the run" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 3:0.5 --out "$dir/step3"
+expect_in "$dir/err" "--load-step '3:0.5': the step at 3 s is after the end of the run (2 s)" "late load step named"
+expect_status 1 "a malformed load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 1:x --out "$dir/stepx"
+expect_in "$dir/err" "--load-step '1:x': expected SECONDS:FACTOR" "malformed load step named"
+[ ! -e "$dir/step3" ] && [ ! -e "$dir/stepx" ] && echo "ok: nothing written for a bad load step" || { echo "FAIL: output for a bad load step"; failures=$((failures + 1)); }
 expect_status 0 "inspect" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/inspect.json"
 expect_in "$dir/inspect.json" '"sample_rate_hz": 3000.0' "inspect JSON has the rate"
 expect_in "$dir/inspect.json" '"temp_nut"' "inspect JSON has the channels"

@@ -107,5 +107,29 @@ TEST(Scenarios, SimulatedFilesReadBackWithEveryChannelAtItsRate) {
   for (std::size_t k = 12000; k < ax.size(); ++k) ASSERT_EQ(ax[k], 0.0);
 }
 
+// The load cylinder's level changes at the step: the peak load over a command period after it is
+// `factor` times the peak before, for a constant and a spring load (the load cell's noise is
+// 20 N, a quarter percent of these peaks).
+TEST(Scenarios, ALoadStepScalesTheLoadFromItsTime) {
+  for (const char* name : {"sine-constant-high-nominal", "sine-spring-high-nominal"}) {
+    Scenario s = parse_scenario(name);
+    s.duration_s = 5.0;
+    TestStandConfig c = scenario_config(s, 1);
+    c.load_step = LoadStep{2.5, 0.4};
+    const Recording r = simulate_recording(c);
+    const std::vector<double>& load = r.channel("load").samples;
+    const auto peak = [&](double from_s, double to_s) {
+      double p = 0;
+      for (auto k = static_cast<std::size_t>(from_s * 3000); k < to_s * 3000; ++k)
+        p = std::max(p, std::abs(load[k]));
+      return p;
+    };
+    const double before = peak(0.5, 2.5), after = peak(3.0, 5.0);
+    EXPECT_NEAR(before, s.condition.peak_load_N(), 0.02 * s.condition.peak_load_N()) << name;
+    EXPECT_NEAR(after / before, 0.4, 0.01) << name;
+    EXPECT_EQ(*r.metadata.find("load_step"), "2.5:0.4") << name;
+  }
+}
+
 }  // namespace
 }  // namespace emadiag

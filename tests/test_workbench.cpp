@@ -193,6 +193,44 @@ TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   EXPECT_EQ(*y.sensor_fault_channel, "temp_nut");
 }
 
+// 60 s of sine-constant-high from a cold stand, the load halved at 40 s (to the papers' low
+// level): the winding warms by about 4 K while its mean i^2 is high, then its heating drops
+// fourfold. The model's own thermal parameters cannot follow both (at one steady current the
+// coefficient is another resistance and thermal resistance, doc/workbench.md), the temperature
+// coefficient can: it is named (dBIC +174 when this was written). The same warm-up with the RTD
+// drifting instead is a sensor fault on temp_motor: no thermal effect takes the ramp.
+Recording warm_up(const std::vector<std::string>& effects, std::vector<SensorFaultSpec> faults) {
+  const Scenario s = parse_scenario("sine-constant-high-nominal");
+  TestStandConfig c = scenario_config({s.condition, "nominal", 60.0, 30.0}, 1, effects, faults);
+  c.warm_start = false;
+  c.load_step = LoadStep{40.0, 0.5};
+  return simulate_recording(c);
+}
+
+TEST(Explain, AWarmUpWithALoadStepShowsTheWindingTemperatureCoefficient) {
+  const Explanation x =
+      explain_residual(EmaModel(), {warm_up({"winding_resistance_temperature"}, {})});
+  EXPECT_EQ(x.missing_effect, std::optional<std::string>("winding_resistance_temperature"))
+      << x.verdict;
+  EXPECT_FALSE(x.sensor_fault_channel.has_value()) << x.verdict;
+  ASSERT_FALSE(x.candidates.empty());
+  EXPECT_GT(x.candidates[0].delta_bic, 50.0);
+
+  SensorFaultSpec drift;
+  drift.kind = SensorFaultKind::kDrift;
+  drift.channel = "temp_motor";
+  drift.onset_s = 20.0;
+  drift.amount = 0.01;  // K/s: 0.4 K by the end, against the warm-up's ~5 K
+  const Explanation y = explain_residual(EmaModel(), {warm_up({}, {drift})});
+  EXPECT_FALSE(y.missing_effect.has_value()) << y.verdict;
+  ASSERT_TRUE(y.sensor_fault_channel.has_value()) << y.verdict;
+  EXPECT_EQ(*y.sensor_fault_channel, "temp_motor");
+  // the coefficient's refit did take part of the ramp: it is the drift's own refit that wins
+  ASSERT_FALSE(y.candidates.empty());
+  EXPECT_EQ(y.candidates[0].effect, "winding_resistance_temperature");
+  EXPECT_GT(y.candidates[0].delta_bic, 1000.0);
+}
+
 // Recordings from elsewhere: the same run written in the papers' units (lbf, in, degF) and at 6 kHz
 // instead of 3 kHz, through the CSV reader; explain names the same hidden effect.
 Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag,

@@ -166,6 +166,7 @@ double lag1(const ModelFit& f) {
 struct ChannelExcess {
   std::string channel;
   double excess = 0, trend_share = 0;
+  double rows = 0;
 };
 std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
   std::map<std::string, std::pair<double, double>> cost_n;
@@ -184,9 +185,87 @@ std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
     for (const auto& [key, w] : windows)
       if (key.first == ch) trend += w.first * w.first / w.second;
     const double excess = std::max(0.0, c.first - c.second);
-    out.push_back({ch, excess, excess > 0 ? std::min(1.0, trend / c.first) : 0.0});
+    out.push_back({ch, excess, excess > 0 ? std::min(1.0, trend / c.first) : 0.0, c.second});
   }
   return out;
+}
+
+// A sensor fault on `channel` as the competing explanation of its misfit: a step or a ramp of
+// that sensor from an onset. The onset and kind are the best of 40 onsets by the first-order
+// gain on fit `f` (at its optimum over its columns, so the fault's column needs only their span
+// projected out: gain = 1/2 (a_perp . r)^2 / |a_perp|^2); then the sensor is corrected by the
+// fitted fault and the group refitted, three times (a drifting RTD bends the thermal parameters
+// far from where the fault's refit puts them, so the first-order gain alone was a third of it).
+struct SensorFaultFit {
+  double onset_s = 0;
+  bool ramp = false;
+  double gain = 0;  ///< cost drop against f's fit
+};
+Eigen::VectorXd fault_column(const ModelFit& f, const std::string& channel, double onset,
+                             bool ramp) {
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(f.r.size());
+  for (std::size_t k = 0; k < f.rows.size(); ++k)
+    if (f.rows[k].channel == channel && f.rows[k].time_s >= onset)
+      a[static_cast<Eigen::Index>(k)] = ramp ? f.rows[k].time_s - onset : 1.0;
+  return a;
+}
+// The fault's coefficient on f's weighted residual, with f's columns refitted alongside.
+double fault_coefficient(const ModelFit& f, const Eigen::MatrixXd& Q, Eigen::VectorXd a) {
+  if (Q.cols() > 0) a -= Q * (Q.transpose() * a);
+  const double aa = a.squaredNorm();
+  return aa > 0 ? a.dot(f.r) / aa : 0.0;
+}
+SensorFaultFit sensor_fault_fit(const EmaModel& model, const std::vector<Recording>& recordings,
+                                const IdentificationOptions& group_options,
+                                const std::vector<std::string>& group, const ModelFit& f,
+                                const std::string& channel) {
+  const Eigen::MatrixXd Q = orthonormal_columns(f.J);
+  double t0 = INFINITY, t1 = -INFINITY;
+  for (const ResidualRow& row : f.rows)
+    if (row.channel == channel) t0 = std::min(t0, row.time_s), t1 = std::max(t1, row.time_s);
+  SensorFaultFit best;
+  if (!(t1 > t0)) return best;
+  for (int j = 0; j < 40; ++j)
+    for (const bool ramp : {false, true}) {
+      const double onset = t0 + (t1 - t0) * j / 40.0;
+      Eigen::VectorXd a = fault_column(f, channel, onset, ramp);
+      if (Q.cols() > 0) a -= Q * (Q.transpose() * a);
+      const double aa = a.squaredNorm(), gain = aa > 0 ? 0.5 * std::pow(a.dot(f.r), 2) / aa : 0.0;
+      if (gain > best.gain) best = {onset, ramp, gain};
+    }
+  // r = (model - measured) / s on this channel's rows (s the rows' own weight, which is not the
+  // sample's sigma when a row is a window mean): measured + c s a(t) takes c a out of r
+  double dr = 0, rr = 0;
+  {
+    const auto& [measured, modelled] = f.channels.at(channel);
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < f.rows.size() && m < measured.size(); ++k)
+      if (f.rows[k].channel == channel) {
+        const double r = f.r[static_cast<Eigen::Index>(k)];
+        dr += (modelled[m] - measured[m]) * r, rr += r * r, ++m;
+      }
+  }
+  const double sigma = rr > 0 ? dr / rr : 0.0;
+  double c = 0;
+  ModelFit g = f;
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    c += fault_coefficient(g, orthonormal_columns(g.J),
+                           fault_column(g, channel, best.onset_s, best.ramp));
+    std::vector<Recording> corrected = recordings;
+    for (Recording& rec : corrected)
+      for (RateGroup& grp : rec.groups)
+        if (grp.has(channel)) {
+          std::vector<double>& x = grp.channel(channel).samples;
+          for (std::size_t k = 0; k < x.size(); ++k) {
+            const double dt = grp.time(k) - best.onset_s;
+            if (dt >= 0) x[k] += c * sigma * (best.ramp ? dt : 1.0);
+          }
+        }
+    const IdentificationResult refit = identify_parameters(model, corrected, group_options);
+    g = evaluate_model_fit(refit.model, corrected, group, group_options);
+  }
+  best.gain = std::max(best.gain, f.cost - g.cost);
+  return best;
 }
 
 // The RMSE of a channel in the comparison [SI] (0 when it has none).
@@ -397,7 +476,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     auto fit_without = without_fits.find(&group);
     if (fit_without == without_fits.end())
       fit_without = without_fits
-                        .emplace(&group, evaluate_model_fit(it->second.model, recordings, {},
+                        .emplace(&group, evaluate_model_fit(it->second.model, recordings, group,
                                                             o.identification))
                         .first;
     const ModelFit fit_with = evaluate_model_fit(with.model, recordings, {}, o.identification);
@@ -506,14 +585,25 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
                                      &refit_group(best->effect) == &kMechanicalGroup &&
                                      left_by(refit_of->excess_with) < 0.5 * lead->excess;
   // A thermal effect accounts for it when it removes most of what the model's own thermal
-  // parameters, refitted alike, leave of that channel's excess: those absorb what of a drifting or
-  // stepped sensor they can, and no catalog effect takes the rest (checked: a drift on temp_motor
-  // through a warm-up whose load steps, the thermal effects' refits gain nothing), while a
-  // winding warm-up with a load step leaves a misfit the temperature coefficient removes
-  // (226977 -> 28021 refitted alike -> 3722 with it, doc/workbench.md).
+  // parameters, refitted alike, leave of that channel's excess, and more of it than a step or a
+  // ramp of that sensor would (sensor_fault_fit, refitted alike): a warm-up whose load steps
+  // leaves a misfit the temperature coefficient removes, but through such a warm-up a drifting
+  // RTD is also taken in part by the coefficient (60 % of what the thermal refit leaves, in
+  // Explain.AWarmUpWithALoadStepShowsTheWindingTemperatureCoefficient), and the drift itself
+  // takes more.
+  double effect_gain = 0, fault_gain = 0;
+  SensorFaultFit fault;
+  if (refitted_best && &refit_group(best->effect) == &kThermalGroup) {
+    effect_gain = 0.5 * (left_by(refit_of->excess_without) - left_by(refit_of->excess_with));
+    fault = sensor_fault_fit(model, recordings,
+                             refit_options(o.identification, model, kThermalGroup, {}),
+                             kThermalGroup, without_fits.at(&kThermalGroup), lead->channel);
+    fault_gain = fault.gain;
+  }
   const bool thermal_structure =
       refitted_best && &refit_group(best->effect) == &kThermalGroup &&
-      left_by(refit_of->excess_with) < 0.5 * left_by(refit_of->excess_without);
+      left_by(refit_of->excess_with) < 0.5 * left_by(refit_of->excess_without) &&
+      effect_gain > fault_gain;
   const bool explains_lead =
       best && lead &&
       (best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess ||
@@ -526,10 +616,11 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     if (thermal_structure && one_channel)
       x.verdict += fmt::format(
           "; of the slow misfit of {} that the model's own thermal parameters leave when "
-          "refitted, it removes {:.0f} %: that is physics, not a sensor's drift (which those "
-          "parameters absorb as far as they can and no effect takes further)",
+          "refitted, it removes {:.0f} % (cost {:.1f}), more than a step or ramp of that sensor "
+          "would ({:.1f}): that is physics, not a sensor's drift",
           lead->channel,
-          100 * (1 - left_by(refit_of->excess_with) / left_by(refit_of->excess_without)));
+          100 * (1 - left_by(refit_of->excess_with) / left_by(refit_of->excess_without)),
+          effect_gain, fault_gain);
     x.verdict += ".";
     for (const std::string& w : input_resolution_warnings(recordings))
       x.verdict += fmt::format(" Caution: {}.", w);
@@ -568,6 +659,12 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         "step or ramp ({:.0f} % of it in 1 s means) that no other channel shows: that looks like a "
         "sensor fault on {}, not missing physics. Check the sensor before changing the model.",
         100 * lead->excess / total_excess, lead->channel, 100 * lead->trend_share, lead->channel);
+    if (fault_gain > 0)
+      x.verdict += fmt::format(
+          " {} refitted takes part of it (cost {:.1f}), but a {} of {} from {:.1f} s, with the "
+          "thermal model refitted alongside, takes more ({:.1f}).",
+          best->effect, effect_gain, fault.ramp ? "ramp" : "step", lead->channel, fault.onset_s,
+          fault_gain);
   } else {
     x.verdict = "No catalog effect explains a significant part of the residual";
     if (!x.candidates.empty())

@@ -121,7 +121,11 @@ class WindingResistanceTemperature : public EffectImpl<WindingResistanceTemperat
   static constexpr std::string_view kName = "winding_resistance_temperature";
   static constexpr std::string_view kSummary =
       "the winding resistance rises with winding temperature, so heating accelerates";
-  static constexpr std::string_view kExcitation = "a winding temperature swing of 10 K or more";
+  // At a steady mean current the coefficient is the base model with another resistance and
+  // thermal resistance (doc/workbench.md): the swing alone does not show it.
+  static constexpr std::string_view kExcitation =
+      "a winding warm-up of several kelvin during which the current's level changes (a cold "
+      "start with a load step)";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.winding_resistance *= 1.0 + p[0] * (x.winding_temperature - x.ambient_temperature);
