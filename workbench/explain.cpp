@@ -166,7 +166,6 @@ double lag1(const ModelFit& f) {
 struct ChannelExcess {
   std::string channel;
   double excess = 0, trend_share = 0;
-  double rows = 0;
 };
 std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
   std::map<std::string, std::pair<double, double>> cost_n;
@@ -185,7 +184,7 @@ std::vector<ChannelExcess> channel_excess(const ModelFit& f) {
     for (const auto& [key, w] : windows)
       if (key.first == ch) trend += w.first * w.first / w.second;
     const double excess = std::max(0.0, c.first - c.second);
-    out.push_back({ch, excess, excess > 0 ? std::min(1.0, trend / c.first) : 0.0, c.second});
+    out.push_back({ch, excess, excess > 0 ? std::min(1.0, trend / c.first) : 0.0});
   }
   return out;
 }
@@ -209,11 +208,13 @@ Eigen::VectorXd fault_column(const ModelFit& f, const std::string& channel, doub
       a[static_cast<Eigen::Index>(k)] = ramp ? f.rows[k].time_s - onset : 1.0;
   return a;
 }
-// The fault's coefficient on f's weighted residual, with f's columns refitted alongside.
-double fault_coefficient(const ModelFit& f, const Eigen::MatrixXd& Q, Eigen::VectorXd a) {
+// The fault column's least-squares coefficient on f's weighted residual and its cost drop, with
+// f's columns (orthonormal basis Q) refitted alongside.
+std::pair<double, double> fault_coefficient(const ModelFit& f, const Eigen::MatrixXd& Q,
+                                            Eigen::VectorXd a) {
   if (Q.cols() > 0) a -= Q * (Q.transpose() * a);
-  const double aa = a.squaredNorm();
-  return aa > 0 ? a.dot(f.r) / aa : 0.0;
+  const double aa = a.squaredNorm(), ar = a.dot(f.r);
+  return aa > 0 ? std::pair{ar / aa, 0.5 * ar * ar / aa} : std::pair{0.0, 0.0};
 }
 SensorFaultFit sensor_fault_fit(const EmaModel& model, const std::vector<Recording>& recordings,
                                 const IdentificationOptions& group_options,
@@ -228,9 +229,7 @@ SensorFaultFit sensor_fault_fit(const EmaModel& model, const std::vector<Recordi
   for (int j = 0; j < 40; ++j)
     for (const bool ramp : {false, true}) {
       const double onset = t0 + (t1 - t0) * j / 40.0;
-      Eigen::VectorXd a = fault_column(f, channel, onset, ramp);
-      if (Q.cols() > 0) a -= Q * (Q.transpose() * a);
-      const double aa = a.squaredNorm(), gain = aa > 0 ? 0.5 * std::pow(a.dot(f.r), 2) / aa : 0.0;
+      const double gain = fault_coefficient(f, Q, fault_column(f, channel, onset, ramp)).second;
       if (gain > best.gain) best = {onset, ramp, gain};
     }
   // r = (model - measured) / s on this channel's rows (s the rows' own weight, which is not the
@@ -250,7 +249,8 @@ SensorFaultFit sensor_fault_fit(const EmaModel& model, const std::vector<Recordi
   ModelFit g = f;
   for (int iteration = 0; iteration < 3; ++iteration) {
     c += fault_coefficient(g, orthonormal_columns(g.J),
-                           fault_column(g, channel, best.onset_s, best.ramp));
+                           fault_column(g, channel, best.onset_s, best.ramp))
+             .first;
     std::vector<Recording> corrected = recordings;
     for (Recording& rec : corrected)
       for (RateGroup& grp : rec.groups)
@@ -593,7 +593,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   // takes more.
   double effect_gain = 0, fault_gain = 0;
   SensorFaultFit fault;
-  if (refitted_best && &refit_group(best->effect) == &kThermalGroup) {
+  if (one_channel && refitted_best && &refit_group(best->effect) == &kThermalGroup) {
     effect_gain = 0.5 * (left_by(refit_of->excess_without) - left_by(refit_of->excess_with));
     fault = sensor_fault_fit(model, recordings,
                              refit_options(o.identification, model, kThermalGroup, {}),
@@ -601,7 +601,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     fault_gain = fault.gain;
   }
   const bool thermal_structure =
-      refitted_best && &refit_group(best->effect) == &kThermalGroup &&
+      one_channel && refitted_best && &refit_group(best->effect) == &kThermalGroup &&
       left_by(refit_of->excess_with) < 0.5 * left_by(refit_of->excess_without) &&
       effect_gain > fault_gain;
   const bool explains_lead =
@@ -613,7 +613,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     const CandidateEffect& c = *best;
     x.missing_effect = c.effect;
     x.verdict = fmt::format("{} is missing: {}", c.effect, c.evidence);
-    if (thermal_structure && one_channel)
+    if (thermal_structure)
       x.verdict += fmt::format(
           "; of the slow misfit of {} that the model's own thermal parameters leave when "
           "refitted, it removes {:.0f} % (cost {:.1f}), more than a step or ramp of that sensor "
