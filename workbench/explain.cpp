@@ -216,10 +216,12 @@ std::pair<double, double> fault_coefficient(const ModelFit& f, const Eigen::Matr
   const double aa = a.squaredNorm(), ar = a.dot(f.r);
   return aa > 0 ? std::pair{ar / aa, 0.5 * ar * ar / aa} : std::pair{0.0, 0.0};
 }
-SensorFaultFit sensor_fault_fit(const EmaModel& model, const std::vector<Recording>& recordings,
+// `model` is the start of every refit, `refitted` the group's refit without the fault.
+SensorFaultFit sensor_fault_fit(const EmaModel& model, const EmaModel& refitted,
+                                const std::vector<Recording>& recordings,
                                 const IdentificationOptions& group_options,
-                                const std::vector<std::string>& group, const ModelFit& f,
-                                const std::string& channel) {
+                                const std::vector<std::string>& group, const std::string& channel) {
+  const ModelFit f = evaluate_model_fit(refitted, recordings, group, group_options);
   const Eigen::MatrixXd Q = orthonormal_columns(f.J);
   double t0 = INFINITY, t1 = -INFINITY;
   for (const ResidualRow& row : f.rows)
@@ -245,20 +247,19 @@ SensorFaultFit sensor_fault_fit(const EmaModel& model, const std::vector<Recordi
       }
   }
   const double sigma = rr > 0 ? dr / rr : 0.0;
-  double c = 0;
+  std::vector<Recording> corrected = recordings;
   ModelFit g = f;
   for (int iteration = 0; iteration < 3; ++iteration) {
-    c += fault_coefficient(g, orthonormal_columns(g.J),
-                           fault_column(g, channel, best.onset_s, best.ramp))
-             .first;
-    std::vector<Recording> corrected = recordings;
+    const double dc = fault_coefficient(g, orthonormal_columns(g.J),
+                                        fault_column(g, channel, best.onset_s, best.ramp))
+                          .first;
     for (Recording& rec : corrected)
       for (RateGroup& grp : rec.groups)
         if (grp.has(channel)) {
           std::vector<double>& x = grp.channel(channel).samples;
           for (std::size_t k = 0; k < x.size(); ++k) {
             const double dt = grp.time(k) - best.onset_s;
-            if (dt >= 0) x[k] += c * sigma * (best.ramp ? dt : 1.0);
+            if (dt >= 0) x[k] += dc * sigma * (best.ramp ? dt : 1.0);
           }
         }
     const IdentificationResult refit = identify_parameters(model, corrected, group_options);
@@ -359,8 +360,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
     bool blind = false;         // S_e = 0: the residuals do not depend on it at all
     bool kinematic = false;     // screened and confirmed on the kinematic parity
-    std::map<std::string, double> excess_with;     // per channel, of its refit (channel_excess)
-    std::map<std::string, double> excess_without;  // ... of the refit without it, alike
+    std::vector<ChannelExcess> excess_with;  // of its refit
   };
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
@@ -476,13 +476,11 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     auto fit_without = without_fits.find(&group);
     if (fit_without == without_fits.end())
       fit_without = without_fits
-                        .emplace(&group, evaluate_model_fit(it->second.model, recordings, group,
+                        .emplace(&group, evaluate_model_fit(it->second.model, recordings, {},
                                                             o.identification))
                         .first;
     const ModelFit fit_with = evaluate_model_fit(with.model, recordings, {}, o.identification);
-    for (const ChannelExcess& ce : channel_excess(fit_with)) sc.excess_with[ce.channel] = ce.excess;
-    for (const ChannelExcess& ce : channel_excess(fit_without->second))
-      sc.excess_without[ce.channel] = ce.excess;
+    sc.excess_with = channel_excess(fit_with);
     const double unresolved = cost_drop_on(unresolved_at, fit_without->second, fit_with);
     c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
     c.delta_bic_resolved =
@@ -576,9 +574,10 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const auto refit_of = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
     return best && sc.c.effect == best->effect;
   });
-  const auto left_by = [&](const std::map<std::string, double>& excess) {
-    const auto it = excess.find(lead->channel);
-    return it == excess.end() ? INFINITY : it->second;
+  const auto left_by = [&](const std::vector<ChannelExcess>& excess) -> double {
+    for (const ChannelExcess& ce : excess)
+      if (ce.channel == lead->channel) return ce.excess;
+    return INFINITY;
   };
   const bool refitted_best = best && lead && refit_of != screened.end();
   const bool heat_of_the_mechanics = refitted_best &&
@@ -591,19 +590,20 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   // RTD is also taken in part by the coefficient (60 % of what the thermal refit leaves, in
   // Explain.AWarmUpWithALoadStepShowsTheWindingTemperatureCoefficient), and the drift itself
   // takes more.
-  double effect_gain = 0, fault_gain = 0;
+  const bool thermal_best =
+      one_channel && refitted_best && &refit_group(best->effect) == &kThermalGroup;
+  double left_with = INFINITY, left_without = INFINITY, effect_gain = 0;
   SensorFaultFit fault;
-  if (one_channel && refitted_best && &refit_group(best->effect) == &kThermalGroup) {
-    effect_gain = 0.5 * (left_by(refit_of->excess_without) - left_by(refit_of->excess_with));
-    fault = sensor_fault_fit(model, recordings,
+  if (thermal_best) {
+    left_with = left_by(refit_of->excess_with);
+    left_without = left_by(channel_excess(without_fits.at(&kThermalGroup)));
+    effect_gain = 0.5 * (left_without - left_with);
+    fault = sensor_fault_fit(model, without.at(&kThermalGroup).model, recordings,
                              refit_options(o.identification, model, kThermalGroup, {}),
-                             kThermalGroup, without_fits.at(&kThermalGroup), lead->channel);
-    fault_gain = fault.gain;
+                             kThermalGroup, lead->channel);
   }
   const bool thermal_structure =
-      one_channel && refitted_best && &refit_group(best->effect) == &kThermalGroup &&
-      left_by(refit_of->excess_with) < 0.5 * left_by(refit_of->excess_without) &&
-      effect_gain > fault_gain;
+      thermal_best && left_with < 0.5 * left_without && effect_gain > fault.gain;
   const bool explains_lead =
       best && lead &&
       (best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess ||
@@ -618,9 +618,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
           "; of the slow misfit of {} that the model's own thermal parameters leave when "
           "refitted, it removes {:.0f} % (cost {:.1f}), more than a step or ramp of that sensor "
           "would ({:.1f}): that is physics, not a sensor's drift",
-          lead->channel,
-          100 * (1 - left_by(refit_of->excess_with) / left_by(refit_of->excess_without)),
-          effect_gain, fault_gain);
+          lead->channel, 100 * (1 - left_with / left_without), effect_gain, fault.gain);
     x.verdict += ".";
     for (const std::string& w : input_resolution_warnings(recordings))
       x.verdict += fmt::format(" Caution: {}.", w);
@@ -659,12 +657,12 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         "step or ramp ({:.0f} % of it in 1 s means) that no other channel shows: that looks like a "
         "sensor fault on {}, not missing physics. Check the sensor before changing the model.",
         100 * lead->excess / total_excess, lead->channel, 100 * lead->trend_share, lead->channel);
-    if (fault_gain > 0)
+    if (fault.gain > 0)
       x.verdict += fmt::format(
           " {} refitted takes part of it (cost {:.1f}), but a {} of {} from {:.1f} s, with the "
           "thermal model refitted alongside, takes more ({:.1f}).",
           best->effect, effect_gain, fault.ramp ? "ramp" : "step", lead->channel, fault.onset_s,
-          fault_gain);
+          fault.gain);
   } else {
     x.verdict = "No catalog effect explains a significant part of the residual";
     if (!x.candidates.empty())
