@@ -11,6 +11,7 @@
 #include "datasets/scenarios.h"
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
+#include "lib/parse_number.h"
 
 namespace emadiag::cli {
 
@@ -45,31 +46,21 @@ int slow_decimation(double rate_hz, double fast_rate_hz) {
   return static_cast<int>(std::lround(d));
 }
 
-// --load-step SECONDS:FACTOR, checked against the run length.
-std::optional<LoadStep> parse_load_step(const std::string& text, double duration_s) {
+// --load-step SECONDS:FACTOR (empty: none); the run length is checked per scenario.
+std::optional<LoadStep> parse_load_step(const std::string& text) {
   if (text.empty()) return std::nullopt;
-  const auto colon = text.find(':');
-  LoadStep step;
-  std::size_t used_t = 0, used_f = 0;
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("no colon");
-    step.time_s = std::stod(text.substr(0, colon), &used_t);
-    step.factor = std::stod(text.substr(colon + 1), &used_f);
-  } catch (const std::exception&) {
-    used_t = 0;
-  }
-  if (colon == std::string::npos || used_t != colon || used_f != text.size() - colon - 1 ||
-      !(step.time_s > 0.0) || !(step.factor > 0.0 && step.factor <= 4.0))
+  const std::string_view all = text;
+  const auto colon = all.find(':');
+  const std::optional<double> time_s =
+      colon == std::string_view::npos ? std::nullopt : parse_whole_number(all.substr(0, colon));
+  const std::optional<double> factor =
+      colon == std::string_view::npos ? std::nullopt : parse_whole_number(all.substr(colon + 1));
+  if (!time_s || !factor || !(*time_s > 0.0) || !(*factor > 0.0 && *factor <= 4.0))
     throw InputError(fmt::format(
         "--load-step '{}': expected SECONDS:FACTOR, a time after the start and a factor on the "
         "load in (0, 4], e.g. 60:0.25",
         text));
-  if (step.time_s >= duration_s)
-    throw InputError(
-        fmt::format("--load-step '{}': the step at {} s is after the end of the run "
-                    "({} s)",
-                    text, step.time_s, duration_s));
-  return step;
+  return LoadStep{*time_s, *factor};
 }
 
 bool paper_units(const std::string& units) {
@@ -87,6 +78,7 @@ void run_simulate(const SimulateOptions& o) {
   } else {
     chosen.push_back(parse_scenario(o.scenario));
   }
+  const std::optional<LoadStep> load_step = parse_load_step(o.load_step);
   for (Scenario& s : chosen) {
     if (o.seconds > 0.0) {
       s.duration_s = o.seconds;
@@ -96,11 +88,14 @@ void run_simulate(const SimulateOptions& o) {
     if (s.onset_s > s.duration_s)
       throw InputError(
           fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
+    if (load_step && load_step->time_s >= s.duration_s)
+      throw InputError(
+          fmt::format("--load-step '{}': the step at {} s is after the end of the run ({} s)",
+                      o.load_step, load_step->time_s, s.duration_s));
   }
   // Unknown names fail before any work.
   for (const std::string& e : o.truth_effects) find_effect(e);
   for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
-  for (const Scenario& s : chosen) parse_load_step(o.load_step, s.duration_s);
   const auto formats = test_stand_csv_formats(paper_units(o.units));
   const int decimation = slow_decimation(o.rate_hz, TestStandConfig{}.fast_rate_hz);
   std::error_code ec;
@@ -123,7 +118,7 @@ void run_simulate(const SimulateOptions& o) {
         TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects, extra);
         config.warm_start = !o.cold_start;
         config.slow_decimation = decimation;
-        config.load_step = parse_load_step(o.load_step, chosen[k].duration_s);
+        config.load_step = load_step;
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall =

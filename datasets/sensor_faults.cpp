@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 
 #include "lib/channels.h"
 #include "lib/error.h"
+#include "lib/parse_number.h"
 #include "lib/units.h"
 
 namespace emadiag {
@@ -190,11 +190,10 @@ SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
     if (needs_amount) return fail("this kind needs an amount");
     return s;
   }
-  double amount = 0.0;
-  const auto [end, ec] =
-      std::from_chars(parts[2].data(), parts[2].data() + parts[2].size(), amount);
-  if (ec != std::errc() || end != parts[2].data() + parts[2].size() || !std::isfinite(amount))
+  const std::optional<double> parsed = parse_whole_number(parts[2]);
+  if (!parsed || !std::isfinite(*parsed))
     return fail(fmt::format("amount '{}' is not a number", parts[2]));
+  const double amount = *parsed;
   s.amount = amount;
   if (parts.size() == 4) {
     std::string unit = parts[3];

@@ -9,6 +9,7 @@
 
 #include "lib/channels.h"
 #include "lib/error.h"
+#include "lib/parse_number.h"
 
 namespace emadiag {
 namespace {
@@ -194,11 +195,11 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
     if (slot == -1) continue;
     const std::string_view f = fields[c];
     if (f.empty()) throw InputError(located(path_, line_number_, header_[c], "empty cell"));
-    double v = 0.0;
-    const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-    if (ec != std::errc() || end != f.data() + f.size())
+    const std::optional<double> parsed = parse_whole_number(f);
+    if (!parsed)
       throw InputError(
           located(path_, line_number_, header_[c], fmt::format("'{}' is not a number", f)));
+    const double v = *parsed;
     if (!std::isfinite(v))
       throw InputError(located(path_, line_number_, header_[c],
                                fmt::format("'{}': NaN and infinite values are not allowed", f)));
@@ -316,7 +317,8 @@ RecordingCsvWriter::RecordingCsvWriter(const std::string& path, const Metadata& 
     buffer_ += v.empty() ? fmt::format("# {}\n", k) : fmt::format("# {}: {}\n", k, v);
   buffer_ += "time_s";
   for (std::size_t k = 0; k < names.size(); ++k)
-    buffer_ += options.unit_suffix ? fmt::format(",{}_{}", names[k], units[k].suffix) : "," + names[k];
+    buffer_ +=
+        options.unit_suffix ? fmt::format(",{}_{}", names[k], units[k].suffix) : "," + names[k];
   buffer_ += '\n';
 }
 
