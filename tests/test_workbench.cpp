@@ -198,7 +198,8 @@ TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
 // fourfold. The model's own thermal parameters cannot follow both (at one steady current the
 // coefficient is another resistance and thermal resistance, doc/workbench.md), the temperature
 // coefficient can: it is named (dBIC +174 when this was written). The same warm-up with the RTD
-// drifting instead is a sensor fault on temp_motor: no thermal effect takes the ramp.
+// drifting instead is a sensor fault on temp_motor: the coefficient's refit takes part of the
+// ramp (cost 10012), but the sensor's ramp refitted with the thermal model takes more (15225).
 Recording warm_up(const std::vector<std::string>& effects, std::vector<SensorFaultSpec> faults) {
   const Scenario s = parse_scenario("sine-constant-high-nominal");
   TestStandConfig c = scenario_config({s.condition, "nominal", 60.0, 30.0}, 1, effects, faults);
