@@ -338,89 +338,118 @@ std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
   return c;
 }
 
-}  // namespace
+// What every stage reads: the inputs, the model's fit as given, and its effective sample size.
+struct Context {
+  const EmaModel& model;
+  const std::vector<Recording>& recordings;
+  const ExplainOptions& o;
+  const ModelFit& f0;
+  double f;  // effective sample fraction (1 - rho) / (1 + rho)
+  double n;  // rows of f0
+};
 
-Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
-                             const ExplainOptions& o) {
-  Explanation x;
-  CompareOptions co;
-  co.identification = o.identification;
-  x.comparison = compare_model(model, recordings, co);
-  const ModelFit& f0 = x.comparison.fit;
-  const double rho = std::clamp(lag1(f0), 0.0, 0.99);
-  x.effective_fraction = (1.0 - rho) / (1.0 + rho);
-  const double n = static_cast<double>(f0.r.size());
-  const std::vector<std::string> base = base_columns(model, f0);
+// A catalog effect the model lacks, with what the screen and the refit found of it.
+struct Screened {
+  CandidateEffect c;
+  Eigen::MatrixXd basis;                   // its sensitivities with S_b projected out, orthonormal
+  std::vector<double> shape;               // the shape values of its best screen
+  double surviving = 1;                    // |S_e perp| / |S_e|: what S_b leaves of its signature
+  bool blind = false;                      // S_e = 0: the residuals do not depend on it at all
+  bool kinematic = false;                  // screened and confirmed on the kinematic parity
+  std::vector<ChannelExcess> excess_with;  // of its refit
+};
 
-  // 1. screen every catalog effect the model lacks
-  struct Screened {
-    CandidateEffect c;
-    Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
-    std::vector<double> shape;  // the shape values of its best screen
-    double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
-    bool blind = false;         // S_e = 0: the residuals do not depend on it at all
-    bool kinematic = false;     // screened and confirmed on the kinematic parity
-    std::vector<ChannelExcess> excess_with;  // of its refit
-  };
+// 1. The screen of effect e at the best of its shape grid: d_e = 1/2 |P[Se_perp] r_perp|^2, with
+// S_b's span (the model's own columns and the nuisances) projected out of both.
+Screened screen_effect(const Context& x, const std::vector<std::string>& base, const Effect& e) {
+  const std::vector<std::string> own = free_of(e);
+  Screened best;
+  best.c.effect = std::string(e.name());
+  best.c.score = -1;
+  best.c.dof = static_cast<int>(own.size());
+  const Eigen::Index nb = static_cast<Eigen::Index>(base.size()),
+                     ne = static_cast<Eigen::Index>(own.size());
+  for (const auto& shape : shape_grid(e)) {
+    std::vector<std::string> cols = base;
+    cols.insert(cols.end(), own.begin(), own.end());
+    const ModelFit f =
+        evaluate_model_fit(with_absent(x.model, e, shape), x.recordings, cols, x.o.identification);
+    Eigen::MatrixXd Sb(f.J.rows(), nb + static_cast<Eigen::Index>(f.nuisance_columns));
+    Sb << f.J.leftCols(nb), f.J.rightCols(static_cast<Eigen::Index>(f.nuisance_columns));
+    // one Q_b: the difference of two projections would carry the rounding of two factorizations
+    const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
+    const Eigen::VectorXd r_perp = f.r - Qb * (Qb.transpose() * f.r);
+    const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
+    const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
+    const Eigen::MatrixXd Qe = orthonormal_columns(Se_perp);
+    const double T = x.f * (Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
+    if (T > best.c.score) {
+      best.c.score = T;
+      best.c.p_value = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
+      best.basis = Qe;
+      best.shape = shape;
+      best.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
+      best.blind = Se.norm() == 0.0;
+    }
+  }
+  return best;
+}
+
+// Every catalog effect the model lacks, best screen first.
+std::vector<Screened> screen_candidates(const Context& x) {
+  const std::vector<std::string> base = base_columns(x.model, x.f0);
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
-    if (model.has_effect(e->name())) continue;
-    if (auto k = kinematic_candidate(model, recordings, *e, o.min_delta_bic)) {
+    if (x.model.has_effect(e->name())) continue;
+    if (auto k = kinematic_candidate(x.model, x.recordings, *e, x.o.min_delta_bic)) {
       Screened sc;
       sc.c = std::move(*k);
       sc.kinematic = true;
       screened.push_back(std::move(sc));
-      continue;
+    } else {
+      screened.push_back(screen_effect(x, base, *e));
     }
-    const std::vector<std::string> own = free_of(*e);
-    Screened best;
-    best.c.effect = std::string(e->name());
-    best.c.score = -1;
-    best.c.dof = static_cast<int>(own.size());
-    for (const auto& shape : shape_grid(*e)) {
-      const EmaModel m = with_absent(model, *e, shape);
-      std::vector<std::string> cols = base;
-      cols.insert(cols.end(), own.begin(), own.end());
-      const ModelFit f = evaluate_model_fit(m, recordings, cols, o.identification);
-      const Eigen::Index nb = static_cast<Eigen::Index>(base.size()),
-                         ne = static_cast<Eigen::Index>(own.size());
-      Eigen::MatrixXd Sb(f.J.rows(), nb + static_cast<Eigen::Index>(f.nuisance_columns));
-      Sb << f.J.leftCols(nb), f.J.rightCols(static_cast<Eigen::Index>(f.nuisance_columns));
-      // d_e = 1/2 |P[Se_perp] r_perp|^2, with S_b's span projected out of both (one Q_b: the
-      // difference of two projections would carry the rounding of two factorizations)
-      const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
-      const Eigen::VectorXd r_perp = f.r - Qb * (Qb.transpose() * f.r);
-      const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
-      const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
-      const Eigen::MatrixXd Qe = orthonormal_columns(Se_perp);
-      const double d = 0.5 * (Qe.transpose() * r_perp).squaredNorm();
-      const double T = 2.0 * x.effective_fraction * d;
-      if (T > best.c.score) {
-        best.c.score = T;
-        best.c.p_value = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
-        best.basis = Qe;
-        best.shape = shape;
-        best.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
-        best.blind = Se.norm() == 0.0;
-      }
-    }
-    screened.push_back(std::move(best));
   }
   std::sort(screened.begin(), screened.end(),
             [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
+  return screened;
+}
 
-  // 2. confirm the leaders by refitting, each against the model refitted without it alike
-  std::map<const std::vector<std::string>*, IdentificationResult> without;
-  // the model's own mechanical parameters refitted alone: how far off the model is here
-  const std::vector<std::string>& mechanical = kMechanicalGroup;
-  const IdentificationResult& base_refit =
-      without
-          .emplace(&mechanical,
-                   identify_parameters(model, recordings,
-                                       refit_options(o.identification, model, mechanical, {})))
-          .first->second;
-  // on the mechanical rows: the refit also refits the initial temperatures, which a step in a
-  // thermometer would credit to it
+// A refit group's parameters refitted without any candidate, from the model's start, and the
+// fit of that refit: each computed once, when first asked for.
+class RefitsWithout {
+ public:
+  explicit RefitsWithout(const Context& x) : x_(x) {}
+  const IdentificationResult& result(const std::vector<std::string>& group) {
+    auto it = results_.find(&group);
+    if (it == results_.end())
+      it = results_
+               .emplace(&group, identify_parameters(
+                                    x_.model, x_.recordings,
+                                    refit_options(x_.o.identification, x_.model, group, {})))
+               .first;
+    return it->second;
+  }
+  const ModelFit& fit(const std::vector<std::string>& group) {
+    auto it = fits_.find(&group);
+    if (it == fits_.end())
+      it = fits_
+               .emplace(&group, evaluate_model_fit(result(group).model, x_.recordings, {},
+                                                   x_.o.identification))
+               .first;
+    return it->second;
+  }
+
+ private:
+  const Context& x_;
+  std::map<const std::vector<std::string>*, IdentificationResult> results_;
+  std::map<const std::vector<std::string>*, ModelFit> fits_;
+};
+
+// How far off the model's own parameters are here: the share of the speed and position cost
+// that refitting the mechanical group alone removes (on those rows: the refit also refits the
+// initial temperatures, which a step in a thermometer would credit to it).
+double base_refit_gain(const Context& x, RefitsWithout& without) {
   const auto mechanical_cost = [](const ModelFit& f) {
     double c = 0;
     for (std::size_t k = 0; k < f.rows.size(); ++k)
@@ -428,273 +457,323 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         c += 0.5 * f.r[static_cast<Eigen::Index>(k)] * f.r[static_cast<Eigen::Index>(k)];
     return c;
   };
-  const double mech0 = mechanical_cost(f0);
-  const double mech1 =
-      mechanical_cost(evaluate_model_fit(base_refit.model, recordings, {}, o.identification));
-  const double base_gain = mech0 > 0 ? std::max(0.0, 1.0 - mech1 / mech0) : 0.0;
+  const double mech0 = mechanical_cost(x.f0);
+  const double mech1 = mechanical_cost(without.fit(kMechanicalGroup));
+  return mech0 > 0 ? std::max(0.0, 1.0 - mech1 / mech0) : 0.0;
+}
+
+// 2. Refit the model with sc's effect against its group refitted without it, from the same
+// start (identification weights the rows from its start model's K_t and J, so only fits from one
+// start have comparable costs), and score the cost drop by BIC, in all and away from the rows in
+// `unresolved_at`.
+void confirm(const Context& x, Screened& sc, RefitsWithout& without,
+             const std::vector<Eigen::Index>& unresolved_at) {
+  CandidateEffect& c = sc.c;
+  const std::vector<std::string>& group = refit_group(c.effect);
+  const double cost0 = without.result(group).summary.final_cost;
+  EmaModel m = x.model;
+  m.add_effect(c.effect);
+  std::size_t k_shape = 0;
+  for (const ParameterSpec& spec : find_effect(c.effect).parameters())
+    if (is_shape(spec) && k_shape < sc.shape.size())
+      m.parameters().set_value(std::string(spec.name), sc.shape[k_shape++]);
+  const IdentificationResult with = identify_parameters(
+      m, x.recordings, refit_options(x.o.identification, m, group, free_of(find_effect(c.effect))));
+  c.refitted = true;
+  const double drop = std::max(0.0, cost0 - with.summary.final_cost);
+  c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
+  const double penalty = c.dof * std::log(std::max(2.0, x.f * x.n));
+  c.delta_bic = 2.0 * x.f * drop - penalty;
+  const ModelFit fit_with = evaluate_model_fit(with.model, x.recordings, {}, x.o.identification);
+  sc.excess_with = channel_excess(fit_with);
+  const double unresolved = cost_drop_on(unresolved_at, without.fit(group), fit_with);
+  c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
+  c.delta_bic_resolved = 2.0 * x.f * std::max(0.0, drop - std::max(0.0, unresolved)) - penalty;
+}
+
+// Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
+// screen (the refit's first-order cost drop: 2 f d_e >= dBIC to first order) is far below a
+// confirmed leader's dBIC; then orders refitted candidates by dBIC ahead of the rest by screen.
+void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWithout& without) {
   // the rows where a refit's gain may be an artefact of the sampling (the same rows in every fit)
-  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(f0, recordings);
-  std::map<const std::vector<std::string>*, ModelFit> without_fits;
+  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(x.f0, x.recordings);
   int refitted = 0;
   double best_bic = -std::numeric_limits<double>::infinity();
   for (Screened& sc : screened) {
-    CandidateEffect& c = sc.c;
     if (sc.kinematic) {
-      best_bic = std::max(best_bic, c.delta_bic);
+      best_bic = std::max(best_bic, sc.c.delta_bic);
       continue;
     }
-    if (refitted >= o.refits) break;
-    if (c.p_value > o.p_screen) continue;
-    // the screen is the refit's first-order cost drop (2 f d_e >= dBIC to first order): far below
-    // a confirmed leader, a refit cannot overtake it
-    if (c.score < o.outscored * best_bic) continue;
+    if (refitted >= x.o.refits) break;
+    if (sc.c.p_value > x.o.p_screen || sc.c.score < x.o.outscored * best_bic) continue;
     ++refitted;
-    const std::vector<std::string>& group = refit_group(c.effect);
-    auto it = without.find(&group);
-    if (it == without.end())
-      it = without
-               .emplace(&group,
-                        identify_parameters(model, recordings,
-                                            refit_options(o.identification, model, group, {})))
-               .first;
-    const double cost0 = it->second.summary.final_cost;
-    // the same start as without: identification weights the rows from its start model's K_t and
-    // J, so only fits from one start have comparable costs
-    EmaModel m = model;
-    m.add_effect(c.effect);
-    std::size_t k_shape = 0;
-    for (const ParameterSpec& spec : find_effect(c.effect).parameters())
-      if (is_shape(spec) && k_shape < sc.shape.size())
-        m.parameters().set_value(std::string(spec.name), sc.shape[k_shape++]);
-    const IdentificationResult with = identify_parameters(
-        m, recordings, refit_options(o.identification, m, group, free_of(find_effect(c.effect))));
-    c.refitted = true;
-    const double drop = std::max(0.0, cost0 - with.summary.final_cost);
-    c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
-    const double penalty = c.dof * std::log(std::max(2.0, x.effective_fraction * n));
-    c.delta_bic = 2.0 * x.effective_fraction * drop - penalty;
-    auto fit_without = without_fits.find(&group);
-    if (fit_without == without_fits.end())
-      fit_without = without_fits
-                        .emplace(&group, evaluate_model_fit(it->second.model, recordings, {},
-                                                            o.identification))
-                        .first;
-    const ModelFit fit_with = evaluate_model_fit(with.model, recordings, {}, o.identification);
-    sc.excess_with = channel_excess(fit_with);
-    const double unresolved = cost_drop_on(unresolved_at, fit_without->second, fit_with);
-    c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
-    c.delta_bic_resolved =
-        2.0 * x.effective_fraction * std::max(0.0, drop - std::max(0.0, unresolved)) - penalty;
-    best_bic = std::max(best_bic, c.delta_bic);
+    confirm(x, sc, without, unresolved_at);
+    best_bic = std::max(best_bic, sc.c.delta_bic);
   }
   std::stable_sort(screened.begin(), screened.end(), [](const Screened& a, const Screened& b) {
     if (a.c.refitted != b.c.refitted) return a.c.refitted;
     return a.c.refitted ? a.c.delta_bic > b.c.delta_bic : a.c.score > b.c.score;
   });
-  const std::string where = regime_evidence(x.comparison);
-  std::vector<std::string> hidden;  // candidates the base parameters would absorb here
-  for (Screened& sc : screened) {
-    CandidateEffect& c = sc.c;
-    const Effect& e = find_effect(c.effect);
-    if (sc.kinematic) {
-      x.candidates.push_back(c);
-      continue;
-    }
-    if (sc.blind) {
-      c.evidence = fmt::format(
-          "{}; the one-step residuals do not depend on it (its term acts on a state "
-          "they take from the measurements), and the kinematic parity that shows it needs "
-          "position and velocity: this recording cannot test it",
-          e.summary());
-      x.candidates.push_back(c);
-      continue;
-    }
-    // Mostly absorbed but confirmed by the refit (against the model's own parameters refitted
-    // from the same start): what survives is real, and the effect can be named.
-    const bool confirmed = confirmed_by_refit(c, o);
-    if (sc.surviving < o.absorbed && !confirmed) {
-      c.evidence = fmt::format(
-          "{}; this recording cannot show it: {:.0f} % of its signature is "
-          "what the model's own parameters already do (it needs {})",
-          e.summary(), 100 * (1 - sc.surviving), e.excitation());
-      hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
-      x.candidates.push_back(c);
-      continue;
-    }
-    c.evidence = fmt::format("{}; screen chi2 = {:.1f} on {} dof (p = {:.2g})", e.summary(),
-                             c.score, c.dof, c.p_value);
-    if (sc.surviving < o.absorbed)
-      c.evidence += fmt::format(
-          "; {:.1f} % of its signature is what the model's own parameters already do, the rest "
-          "is significant here",
-          100 * (1 - sc.surviving));
-    if (c.refitted)
-      c.evidence += fmt::format(
-          "; refitted, it removes {:.1f} % of the weighted residual "
-          "variance (dBIC {:+.1f})",
-          100 * c.explained_fraction, c.delta_bic);
-    if (c.refitted && c.unresolved_share > 0.005)
-      c.evidence += fmt::format(
-          ", {:.0f} % of it at the steps where the current or load jumps within a sample "
-          "(dBIC {:+.1f} on the other rows)",
-          100 * c.unresolved_share, c.delta_bic_resolved);
-    if (!where.empty()) c.evidence += "; " + where;
-    x.candidates.push_back(c);
-  }
+}
 
-  // 3. verdict. A candidate the recording cannot show is never named (above: "cannot show" is
-  // exactly an absorbed candidate its refit did not confirm); a residual that sits in one
-  // channel as a step or ramp is a sensor fault unless the best effect removes most of it.
-  const std::vector<ChannelExcess> excess = channel_excess(f0);
+// The evidence of a candidate in words. A candidate this recording cannot show (mostly absorbed
+// by the model's own parameters and not confirmed by its refit) is said so, and its name and the
+// excitation it needs go into `hidden`. Mostly absorbed but confirmed by the refit (against the
+// model's own parameters refitted from the same start): what survives is real.
+void describe(const Context& x, Screened& sc, const std::string& where,
+              std::vector<std::string>& hidden) {
+  CandidateEffect& c = sc.c;
+  const Effect& e = find_effect(c.effect);
+  if (sc.kinematic) return;
+  if (sc.blind) {
+    c.evidence = fmt::format(
+        "{}; the one-step residuals do not depend on it (its term acts on a state "
+        "they take from the measurements), and the kinematic parity that shows it needs "
+        "position and velocity: this recording cannot test it",
+        e.summary());
+    return;
+  }
+  if (sc.surviving < x.o.absorbed && !confirmed_by_refit(c, x.o)) {
+    c.evidence = fmt::format(
+        "{}; this recording cannot show it: {:.0f} % of its signature is "
+        "what the model's own parameters already do (it needs {})",
+        e.summary(), 100 * (1 - sc.surviving), e.excitation());
+    hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
+    return;
+  }
+  c.evidence = fmt::format("{}; screen chi2 = {:.1f} on {} dof (p = {:.2g})", e.summary(), c.score,
+                           c.dof, c.p_value);
+  if (sc.surviving < x.o.absorbed)
+    c.evidence += fmt::format(
+        "; {:.1f} % of its signature is what the model's own parameters already do, the rest "
+        "is significant here",
+        100 * (1 - sc.surviving));
+  if (c.refitted)
+    c.evidence += fmt::format(
+        "; refitted, it removes {:.1f} % of the weighted residual "
+        "variance (dBIC {:+.1f})",
+        100 * c.explained_fraction, c.delta_bic);
+  if (c.refitted && c.unresolved_share > 0.005)
+    c.evidence += fmt::format(
+        ", {:.0f} % of it at the steps where the current or load jumps within a sample "
+        "(dBIC {:+.1f} on the other rows)",
+        100 * c.unresolved_share, c.delta_bic_resolved);
+  if (!where.empty()) c.evidence += "; " + where;
+}
+
+// The channel with the most excess residual, and whether it carries the residual alone: most of
+// the excess, mostly as 1 s means (a slow step or ramp), and large enough to be a fault of the
+// sensor, at least half of one sample's noise (on 60 s of nominal sine-constant-low the base
+// model's nut temperature drifts from the stand's by 16 mK RMS, a sixth of the thermocouple's
+// 0.1 K, and was called a sensor fault).
+struct LeadChannel {
+  std::optional<ChannelExcess> lead;
   double total_excess = 0;
-  for (const auto& c : excess) total_excess += c.excess;
-  const ChannelExcess* lead =
-      excess.empty()
-          ? nullptr
-          : &*std::max_element(excess.begin(), excess.end(),
-                               [](const auto& a, const auto& b) { return a.excess < b.excess; });
-  // ... and large enough to be a fault of the sensor: at least half of one sample's noise (on
-  // 60 s of nominal sine-constant-low the base model's nut temperature drifts from the stand's by
-  // 16 mK RMS, a sixth of the thermocouple's 0.1 K, and was called a sensor fault)
-  const bool one_channel =
-      lead && total_excess > 0.01 * n && lead->excess > 0.9 * total_excess &&
-      lead->trend_share > 0.5 &&
-      rmse_of(x.comparison, lead->channel) >= 0.5 * sample_noise(recordings, lead->channel);
-  const CandidateEffect* best = nullptr;
-  for (const CandidateEffect& c : x.candidates)
-    if (confirmed_by_refit(c, o) && c.delta_bic_resolved > o.min_delta_bic &&
-        (!best || c.delta_bic > best->delta_bic))
-      best = &c;
-  // The effect accounts for the lead channel's step or ramp when its own cost drop is larger
-  // than half of that channel's excess, or when it is a mechanical effect and the model refitted
-  // with it (the thermal model held at its values) takes more than half of that excess away: the
-  // ramp is then the heat of a dissipation the speed rows see too (the nut warming under a
-  // hidden friction), not a lone sensor's. A thermal effect's refit frees the thermal
-  // resistances, which can bend a thermometer's prediction to a broken sensor.
-  const auto refit_of = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
-    return best && sc.c.effect == best->effect;
-  });
+  bool alone = false;
+};
+LeadChannel lead_channel(const Context& x, const Comparison& comparison) {
+  LeadChannel out;
+  for (const ChannelExcess& c : channel_excess(x.f0)) {
+    out.total_excess += c.excess;
+    if (!out.lead || c.excess > out.lead->excess) out.lead = c;
+  }
+  out.alone =
+      out.lead && out.total_excess > 0.01 * x.n && out.lead->excess > 0.9 * out.total_excess &&
+      out.lead->trend_share > 0.5 &&
+      rmse_of(comparison, out.lead->channel) >= 0.5 * sample_noise(x.recordings, out.lead->channel);
+  return out;
+}
+
+// Whether the best confirmed candidate accounts for the lead channel's step or ramp: when its
+// own cost drop is more than half of that channel's excess; or when it is a mechanical effect
+// and the model refitted with it (the thermal model held at its values) takes more than half of
+// that excess away (the ramp is then the heat of a dissipation the speed rows see too, the nut
+// warming under a hidden friction, not a lone sensor's); or when it is a thermal effect that
+// removes most of what the model's own thermal parameters, refitted alike, leave of that
+// channel's excess, and more than a step or ramp of that sensor would (sensor_fault_fit,
+// refitted alike). A thermal effect's refit frees the thermal resistances, which can bend a
+// thermometer's prediction to a broken sensor: through a warm-up whose load steps a drifting
+// RTD is taken in part by the temperature coefficient (60 % of what the thermal refit leaves,
+// in Explain.AWarmUpWithALoadStepShowsTheWindingTemperatureCoefficient), and the drift itself
+// takes more.
+struct LeadAccount {
+  bool explains = false;
+  bool thermal_structure = false;
+  double left_with = INFINITY, left_without = INFINITY;  // of the lead channel's excess
+  double effect_gain = 0;                                // cost the thermal effect takes of it
+  SensorFaultFit fault;                                  // the competing sensor fault
+};
+LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const CandidateEffect& best,
+                             const Screened& refit_of, RefitsWithout& without) {
+  LeadAccount a;
+  if (!l.lead) return a;
+  const ChannelExcess& lead = *l.lead;
   const auto left_by = [&](const std::vector<ChannelExcess>& excess) -> double {
     for (const ChannelExcess& ce : excess)
-      if (ce.channel == lead->channel) return ce.excess;
+      if (ce.channel == lead.channel) return ce.excess;
     return INFINITY;
   };
-  const bool refitted_best = best && lead && refit_of != screened.end();
-  const bool heat_of_the_mechanics = refitted_best &&
-                                     &refit_group(best->effect) == &kMechanicalGroup &&
-                                     left_by(refit_of->excess_with) < 0.5 * lead->excess;
-  // A thermal effect accounts for it when it removes most of what the model's own thermal
-  // parameters, refitted alike, leave of that channel's excess, and more of it than a step or a
-  // ramp of that sensor would (sensor_fault_fit, refitted alike): a warm-up whose load steps
-  // leaves a misfit the temperature coefficient removes, but through such a warm-up a drifting
-  // RTD is also taken in part by the coefficient (60 % of what the thermal refit leaves, in
-  // Explain.AWarmUpWithALoadStepShowsTheWindingTemperatureCoefficient), and the drift itself
-  // takes more.
-  const bool thermal_best =
-      one_channel && refitted_best && &refit_group(best->effect) == &kThermalGroup;
-  double left_with = INFINITY, left_without = INFINITY, effect_gain = 0;
-  SensorFaultFit fault;
-  if (thermal_best) {
-    left_with = left_by(refit_of->excess_with);
-    left_without = left_by(channel_excess(without_fits.at(&kThermalGroup)));
-    effect_gain = 0.5 * (left_without - left_with);
-    fault = sensor_fault_fit(model, without.at(&kThermalGroup).model, recordings,
-                             refit_options(o.identification, model, kThermalGroup, {}),
-                             kThermalGroup, lead->channel);
+  const std::vector<std::string>& group = refit_group(best.effect);
+  const bool heat_of_the_mechanics =
+      &group == &kMechanicalGroup && left_by(refit_of.excess_with) < 0.5 * lead.excess;
+  if (l.alone && &group == &kThermalGroup) {
+    a.left_with = left_by(refit_of.excess_with);
+    a.left_without = left_by(channel_excess(without.fit(kThermalGroup)));
+    a.effect_gain = 0.5 * (a.left_without - a.left_with);
+    a.fault = sensor_fault_fit(x.model, without.result(kThermalGroup).model, x.recordings,
+                               refit_options(x.o.identification, x.model, kThermalGroup, {}),
+                               kThermalGroup, lead.channel);
+    a.thermal_structure = a.left_with < 0.5 * a.left_without && a.effect_gain > a.fault.gain;
   }
-  const bool thermal_structure =
-      thermal_best && left_with < 0.5 * left_without && effect_gain > fault.gain;
-  const bool explains_lead =
-      best && lead &&
-      (best->explained_fraction * x.comparison.fit.cost * 2.0 > 0.5 * lead->excess ||
-       heat_of_the_mechanics || thermal_structure);
-  const bool named = best && (!one_channel || explains_lead);
-  if (named) {
-    const CandidateEffect& c = *best;
-    x.missing_effect = c.effect;
-    x.verdict = fmt::format("{} is missing: {}", c.effect, c.evidence);
-    if (thermal_structure)
-      x.verdict += fmt::format(
-          "; of the slow misfit of {} that the model's own thermal parameters leave when "
-          "refitted, it removes {:.0f} % (cost {:.1f}), more than a step or ramp of that sensor "
-          "would ({:.1f}): that is physics, not a sensor's drift",
-          lead->channel, 100 * (1 - left_with / left_without), effect_gain, fault.gain);
-    x.verdict += ".";
-    for (const std::string& w : input_resolution_warnings(recordings))
-      x.verdict += fmt::format(" Caution: {}.", w);
-    const double rate = slowest_speed_rate(recordings);
-    if (rate < o.reliable_rate_hz && !(refit_of != screened.end() && refit_of->kinematic))
-      x.verdict += fmt::format(
-          " Caution: at {:.0f} Hz the one-step predictions leave misfits that a refitted effect "
-          "absorbs (on nominal 1 kHz recordings friction effects reached dBIC +30 to +43): treat "
-          "this as a candidate to test on a recording at {:.0f} Hz or faster.",
-          rate, o.reliable_rate_hz);
-    if (x.candidates.size() > 1 && screened.size() > 1) {
-      const Eigen::MatrixXd& a = screened[0].basis;
-      const Eigen::MatrixXd& b = screened[1].basis;
-      if (a.size() && b.size()) {
-        const double cc = Eigen::JacobiSVD<Eigen::MatrixXd>(a.transpose() * b).singularValues()(0);
-        if (cc > o.parallel)
-          x.verdict += fmt::format(
-              " But this recording cannot tell it from {} (their signatures correlate at {:.3f}): "
-              "{} needs {}; {} needs {}.",
-              x.candidates[1].effect, cc, c.effect, find_effect(c.effect).excitation(),
-              x.candidates[1].effect, find_effect(x.candidates[1].effect).excitation());
-      }
-    }
-  } else if (base_gain > 0.3) {
-    x.verdict = fmt::format(
-        "The model's own parameters do not fit this recording: refitting the torque constant, "
-        "inertia, efficiency and viscous friction alone removes {:.0f} % of the speed and position "
-        "residual. Identify "
-        "the model on it first (emadiag identify), then ask again: no missing effect can be judged "
-        "against a model that is off.",
-        100 * base_gain);
-  } else if (one_channel) {
-    x.sensor_fault_channel = lead->channel;
-    x.verdict = fmt::format(
-        "No catalog effect explains the residual; {:.0f} % of its excess is in {} alone, as a slow "
-        "step or ramp ({:.0f} % of it in 1 s means) that no other channel shows: that looks like a "
-        "sensor fault on {}, not missing physics. Check the sensor before changing the model.",
-        100 * lead->excess / total_excess, lead->channel, 100 * lead->trend_share, lead->channel);
-    if (fault.gain > 0)
-      x.verdict += fmt::format(
-          " {} refitted takes part of it (cost {:.1f}), but a {} of {} from {:.1f} s, with the "
-          "thermal model refitted alongside, takes more ({:.1f}).",
-          best->effect, effect_gain, fault.ramp ? "ramp" : "step", lead->channel, fault.onset_s,
-          fault.gain);
-  } else {
-    x.verdict = "No catalog effect explains a significant part of the residual";
-    if (!x.candidates.empty())
-      x.verdict += fmt::format(" (the best, {}, {})", x.candidates[0].effect,
-                               x.candidates[0].refitted
-                                   ? fmt::format("dBIC {:+.1f}", x.candidates[0].delta_bic)
-                                   : fmt::format("screen p = {:.2g}", x.candidates[0].p_value));
-    if (!x.candidates.empty() && x.candidates[0].refitted &&
-        x.candidates[0].delta_bic > o.min_delta_bic &&
-        x.candidates[0].explained_fraction < o.min_explained_fraction)
-      x.verdict += fmt::format(
+  a.explains = best.explained_fraction * x.f0.cost * 2.0 > 0.5 * lead.excess ||
+               heat_of_the_mechanics || a.thermal_structure;
+  return a;
+}
+
+// 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
+// sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
+// runner-up whose signature this recording cannot tell from c's.
+std::string named_verdict(const Context& x, const CandidateEffect& c, const Screened& refit_of,
+                          const LeadChannel& l, const LeadAccount& a,
+                          const std::vector<Screened>& screened) {
+  std::string v = fmt::format("{} is missing: {}", c.effect, c.evidence);
+  if (a.thermal_structure)
+    v += fmt::format(
+        "; of the slow misfit of {} that the model's own thermal parameters leave when "
+        "refitted, it removes {:.0f} % (cost {:.1f}), more than a step or ramp of that sensor "
+        "would ({:.1f}): that is physics, not a sensor's drift",
+        l.lead->channel, 100 * (1 - a.left_with / a.left_without), a.effect_gain, a.fault.gain);
+  v += ".";
+  for (const std::string& w : input_resolution_warnings(x.recordings))
+    v += fmt::format(" Caution: {}.", w);
+  const double rate = slowest_speed_rate(x.recordings);
+  if (rate < x.o.reliable_rate_hz && !refit_of.kinematic)
+    v += fmt::format(
+        " Caution: at {:.0f} Hz the one-step predictions leave misfits that a refitted effect "
+        "absorbs (on nominal 1 kHz recordings friction effects reached dBIC +30 to +43): treat "
+        "this as a candidate to test on a recording at {:.0f} Hz or faster.",
+        rate, x.o.reliable_rate_hz);
+  if (screened.size() > 1 && screened[0].basis.size() && screened[1].basis.size()) {
+    const double cc =
+        Eigen::JacobiSVD<Eigen::MatrixXd>(screened[0].basis.transpose() * screened[1].basis)
+            .singularValues()(0);
+    const std::string& other = screened[1].c.effect;
+    if (cc > x.o.parallel)
+      v += fmt::format(
+          " But this recording cannot tell it from {} (their signatures correlate at {:.3f}): "
+          "{} needs {}; {} needs {}.",
+          other, cc, c.effect, find_effect(c.effect).excitation(), other,
+          find_effect(other).excitation());
+  }
+  return v;
+}
+
+// The verdict when one sensor carries the residual alone and no effect accounts for it.
+std::string sensor_fault_verdict(const LeadChannel& l, const CandidateEffect* best,
+                                 const LeadAccount& a) {
+  const ChannelExcess& lead = *l.lead;
+  std::string v = fmt::format(
+      "No catalog effect explains the residual; {:.0f} % of its excess is in {} alone, as a slow "
+      "step or ramp ({:.0f} % of it in 1 s means) that no other channel shows: that looks like a "
+      "sensor fault on {}, not missing physics. Check the sensor before changing the model.",
+      100 * lead.excess / l.total_excess, lead.channel, 100 * lead.trend_share, lead.channel);
+  if (best && a.fault.gain > 0)
+    v += fmt::format(
+        " {} refitted takes part of it (cost {:.1f}), but a {} of {} from {:.1f} s, with the "
+        "thermal model refitted alongside, takes more ({:.1f}).",
+        best->effect, a.effect_gain, a.fault.ramp ? "ramp" : "step", lead.channel, a.fault.onset_s,
+        a.fault.gain);
+  return v;
+}
+
+// The verdict when nothing is named: the best candidate's figures, why it falls short, and the
+// effects this recording could not show.
+std::string nothing_missing_verdict(const Context& x, const std::vector<CandidateEffect>& cands,
+                                    const std::vector<std::string>& hidden) {
+  std::string v = "No catalog effect explains a significant part of the residual";
+  if (!cands.empty()) {
+    const CandidateEffect& c = cands[0];
+    v += fmt::format(" (the best, {}, {})", c.effect,
+                     c.refitted ? fmt::format("dBIC {:+.1f}", c.delta_bic)
+                                : fmt::format("screen p = {:.2g}", c.p_value));
+    if (c.refitted && c.delta_bic > x.o.min_delta_bic &&
+        c.explained_fraction < x.o.min_explained_fraction)
+      v += fmt::format(
           "; it removes only {:.3f} % of the residual variance, less than the {:.3f} % a named "
           "effect must (a misfit that small is what the one-step formulation leaves on nominal "
           "recordings this long)",
-          100 * x.candidates[0].explained_fraction, 100 * o.min_explained_fraction);
-    x.verdict +=
-        ": the model is complete for this recording, or what is missing is not in the "
-        "catalog.";
-    for (const CandidateEffect& c : x.candidates)
-      if (confirmed_by_refit(c, o) && c.delta_bic_resolved <= o.min_delta_bic) {
-        x.verdict += fmt::format(
-            " {}'s gain (dBIC {:+.1f}) is at the steps where the current or load jumps within a "
-            "sample, which the one-step prediction does not resolve ({:+.1f} on the other rows): "
-            "test it on a recording whose load does not jump (a spring load, or a sine "
-            "profile); recording faster did not remove this misfit at 6 or 12 kHz.",
-            c.effect, c.delta_bic, c.delta_bic_resolved);
-        break;
-      }
-    if (!hidden.empty())
-      x.verdict += fmt::format(" This recording could not show {}.", fmt::join(hidden, "; "));
+          100 * c.explained_fraction, 100 * x.o.min_explained_fraction);
   }
-  return x;
+  v += ": the model is complete for this recording, or what is missing is not in the "
+       "catalog.";
+  const auto at_steps = std::find_if(cands.begin(), cands.end(), [&](const CandidateEffect& c) {
+    return confirmed_by_refit(c, x.o) && c.delta_bic_resolved <= x.o.min_delta_bic;
+  });
+  if (at_steps != cands.end())
+    v += fmt::format(
+        " {}'s gain (dBIC {:+.1f}) is at the steps where the current or load jumps within a "
+        "sample, which the one-step prediction does not resolve ({:+.1f} on the other rows): "
+        "test it on a recording whose load does not jump (a spring load, or a sine "
+        "profile); recording faster did not remove this misfit at 6 or 12 kHz.",
+        at_steps->effect, at_steps->delta_bic, at_steps->delta_bic_resolved);
+  if (!hidden.empty())
+    v += fmt::format(" This recording could not show {}.", fmt::join(hidden, "; "));
+  return v;
+}
+
+}  // namespace
+
+Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
+                             const ExplainOptions& o) {
+  Explanation out;
+  CompareOptions co;
+  co.identification = o.identification;
+  out.comparison = compare_model(model, recordings, co);
+  const ModelFit& f0 = out.comparison.fit;
+  const double rho = std::clamp(lag1(f0), 0.0, 0.99);
+  out.effective_fraction = (1.0 - rho) / (1.0 + rho);
+  const Context x{
+      model, recordings, o, f0, out.effective_fraction, static_cast<double>(f0.r.size())};
+
+  std::vector<Screened> screened = screen_candidates(x);
+  RefitsWithout without(x);
+  const double base_gain = base_refit_gain(x, without);
+  confirm_leaders(x, screened, without);
+  const std::string where = regime_evidence(out.comparison);
+  std::vector<std::string> hidden;  // candidates the base parameters would absorb here
+  for (Screened& sc : screened) {
+    describe(x, sc, where, hidden);
+    out.candidates.push_back(sc.c);
+  }
+
+  // A candidate the recording cannot show is never named ("cannot show" is exactly an absorbed
+  // candidate its refit did not confirm); a residual that sits in one channel as a step or ramp
+  // is a sensor fault unless the best effect accounts for it.
+  const LeadChannel lead = lead_channel(x, out.comparison);
+  const Screened* best = nullptr;
+  for (const Screened& sc : screened)
+    if (confirmed_by_refit(sc.c, o) && sc.c.delta_bic_resolved > o.min_delta_bic &&
+        (!best || sc.c.delta_bic > best->c.delta_bic))
+      best = &sc;
+  const LeadAccount account =
+      best ? account_for_lead(x, lead, best->c, *best, without) : LeadAccount{};
+  if (best && (!lead.alone || account.explains)) {
+    out.missing_effect = best->c.effect;
+    out.verdict = named_verdict(x, best->c, *best, lead, account, screened);
+  } else if (base_gain > 0.3) {
+    out.verdict = fmt::format(
+        "The model's own parameters do not fit this recording: refitting the torque constant, "
+        "inertia, efficiency and viscous friction alone removes {:.0f} % of the speed and position "
+        "residual. Identify the model on it first (emadiag identify), then ask again: no missing "
+        "effect can be judged against a model that is off.",
+        100 * base_gain);
+  } else if (lead.alone) {
+    out.sensor_fault_channel = lead.lead->channel;
+    out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
+  } else {
+    out.verdict = nothing_missing_verdict(x, out.candidates, hidden);
+  }
+  return out;
 }
 
 }  // namespace emadiag
