@@ -3,6 +3,7 @@
 // a step in one sensor a sensor fault; the ledger keeps the versions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -154,9 +155,9 @@ TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
 TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
   // Nominal triangle-constant-high: the constant load flips with the speed at every reversal,
   // within a sample; the one-step rows there miss by tens of sigma, and an effect refitted to
-  // them gains a large dBIC (efficiency asymmetry: +98 here) that is nowhere else in the
-  // recording. It used to be named on these nominal data (doc/workbench.md); the verdict now
-  // says where its gain is.
+  // them gains a large dBIC (Coulomb friction: +84 here, -10 on the other rows) that is nowhere
+  // else in the recording. It used to be named on these nominal data (doc/workbench.md); the
+  // verdict now says where its gain is.
   const Scenario s = parse_scenario("triangle-constant-high-nominal");
   const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 10.0, 5.0}, 1));
   ASSERT_EQ(input_resolution_warnings({r}).size(), 1u);
@@ -170,6 +171,32 @@ TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
   const Explanation cog = explain_residual(EmaModel(), {hidden({"cogging_torque"})});
   EXPECT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;
   EXPECT_EQ(cog.verdict.find("Caution"), std::string::npos) << cog.verdict;
+}
+
+// A constant load opposes the motion (F = F0 tanh(v / v_eps)): the power never flows back, and a
+// hidden back-drive efficiency changes the torque only inside the power flow's switch at the
+// reversals. explain says the recording cannot show it (no refit, never named), and the effect
+// it names instead carries a caution naming the asymmetry (their screened signatures correlate
+// at 0.52 here); on sine-spring-high the same effect is named (the fast subset above).
+TEST(Explain, WithoutBackDrivenPowerTheBackDriveEfficiencyCannotBeShown) {
+  const Scenario s = parse_scenario("sine-constant-high-nominal");
+  const Recording r = simulate_recording(
+      scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"efficiency_asymmetry"}));
+  const Explanation x = explain_residual(EmaModel(), {r});
+  const auto asym = std::find_if(x.candidates.begin(), x.candidates.end(),
+                                 [](const auto& c) { return c.effect == "efficiency_asymmetry"; });
+  ASSERT_NE(asym, x.candidates.end());
+  EXPECT_FALSE(asym->refitted);
+  EXPECT_NE(asym->evidence.find("cannot show it: the load back-drives the screw at 0.00 % of the "
+                                "speed samples"),
+            std::string::npos)
+      << asym->evidence;
+  EXPECT_NE(x.missing_effect, std::optional<std::string>("efficiency_asymmetry"));
+  ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
+  EXPECT_NE(x.verdict.find("may be a missing efficiency_asymmetry, which needs both power-flow "
+                           "directions"),
+            std::string::npos)
+      << x.verdict;
 }
 
 TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {

@@ -67,6 +67,11 @@ Eigen::MatrixXd orthonormal_columns(const Eigen::MatrixXd& A) {
   return qr.householderQ() * Eigen::MatrixXd::Identity(S.rows(), qr.rank());
 }
 
+// The largest canonical correlation between the spans of two orthonormal bases.
+double canonical_correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(a.transpose() * b).singularValues()(0);
+}
+
 bool is_shape(const ParameterSpec& s) {
   return std::isnan(s.absent_value) && s.name != "backdrive_efficiency";
 }
@@ -292,6 +297,21 @@ double slowest_speed_rate(const std::vector<Recording>& recordings) {
   return rate;
 }
 
+// The share of the speed rows at which the load back-drives the screw: tau_s omega below -5 P_eps
+// (kPowerFlowSmoothing), where the power-flow blend gives the driving torque under 1 % of the
+// weight for drive efficiencies of 0.5 to 0.95. Under a constant load that opposes the motion
+// (F = F0 tanh(v / v_eps)) the power never flows back, and a back-drive efficiency acts only
+// inside the blend at the reversals, where it looks like low-speed friction.
+double back_driven_share(const EmaModel& m, const ModelFit& f) {
+  double back = 0, rows = 0;
+  for (const ResidualRow& row : f.rows)
+    if (row.channel == "velocity") {
+      rows += 1;
+      if (m.rod_per_radian() * row.load * row.speed < -5.0 * kPowerFlowSmoothing) back += 1;
+    }
+  return rows > 0 ? back / rows : 0.0;
+}
+
 std::string regime_evidence(const Comparison& c) {
   const RegimeBin* worst = nullptr;
   double overall = 0, rows = 0;
@@ -351,11 +371,12 @@ struct Context {
 // A catalog effect the model lacks, with what the screen and the refit found of it.
 struct Screened {
   CandidateEffect c;
-  Eigen::MatrixXd basis;                   // its sensitivities with S_b projected out, orthonormal
-  std::vector<double> shape;               // the shape values of its best screen
-  double surviving = 1;                    // |S_e perp| / |S_e|: what S_b leaves of its signature
-  bool blind = false;                      // S_e = 0: the residuals do not depend on it at all
-  bool kinematic = false;                  // screened and confirmed on the kinematic parity
+  Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
+  std::vector<double> shape;  // the shape values of its best screen
+  double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
+  bool blind = false;         // S_e = 0: the residuals do not depend on it at all
+  bool kinematic = false;     // screened and confirmed on the kinematic parity
+  std::string cannot_show;    // why this recording cannot show it (then not refitted, not named)
   std::vector<ChannelExcess> excess_with;  // of its refit
 };
 
@@ -408,6 +429,15 @@ std::vector<Screened> screen_candidates(const Context& x) {
       screened.push_back(std::move(sc));
     } else {
       screened.push_back(screen_effect(x, base, *e));
+    }
+    if (e->name() == "efficiency_asymmetry") {
+      const double share = back_driven_share(x.model, x.f0);
+      if (share < x.o.min_back_driven_share)
+        screened.back().cannot_show = fmt::format(
+            "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
+            "{:.0f} %, so a back-drive efficiency acts here only inside the power flow's switch "
+            "at the reversals, where it looks like low-speed friction",
+            100 * share, 100 * x.o.min_back_driven_share);
     }
   }
   std::sort(screened.begin(), screened.end(),
@@ -505,6 +535,7 @@ void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWi
       continue;
     }
     if (refitted >= x.o.refits) break;
+    if (!sc.cannot_show.empty()) continue;
     if (sc.c.p_value > x.o.p_screen || sc.c.score < x.o.outscored * best_bic) continue;
     ++refitted;
     confirm(x, sc, without, unresolved_at);
@@ -531,6 +562,12 @@ void describe(const Context& x, Screened& sc, const std::string& where,
         "they take from the measurements), and the kinematic parity that shows it needs "
         "position and velocity: this recording cannot test it",
         e.summary());
+    return;
+  }
+  if (!sc.cannot_show.empty()) {
+    c.evidence = fmt::format("{}; this recording cannot show it: {} (it needs {})", e.summary(),
+                             sc.cannot_show, e.excitation());
+    hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
     return;
   }
   if (sc.surviving < x.o.absorbed && !confirmed_by_refit(c, x.o)) {
@@ -654,9 +691,7 @@ std::string named_verdict(const Context& x, const CandidateEffect& c, const Scre
         "this as a candidate to test on a recording at {:.0f} Hz or faster.",
         rate, x.o.reliable_rate_hz);
   if (screened.size() > 1 && screened[0].basis.size() && screened[1].basis.size()) {
-    const double cc =
-        Eigen::JacobiSVD<Eigen::MatrixXd>(screened[0].basis.transpose() * screened[1].basis)
-            .singularValues()(0);
+    const double cc = canonical_correlation(screened[0].basis, screened[1].basis);
     const std::string& other = screened[1].c.effect;
     if (cc > x.o.parallel)
       v += fmt::format(
@@ -665,6 +700,16 @@ std::string named_verdict(const Context& x, const CandidateEffect& c, const Scre
           other, cc, c.effect, find_effect(c.effect).excitation(), other,
           find_effect(other).excitation());
   }
+  for (const Screened& sc : screened)
+    if (!sc.cannot_show.empty() && sc.basis.size() && refit_of.basis.size()) {
+      const double cc = canonical_correlation(refit_of.basis, sc.basis);
+      if (cc > x.o.resembles)
+        v += fmt::format(
+            " Caution: this recording cannot show {}: {}; its signature here correlates at {:.2f} "
+            "with that of {}, so what is named {} may be a missing {}, which needs {}.",
+            sc.c.effect, sc.cannot_show, cc, c.effect, c.effect, sc.c.effect,
+            find_effect(sc.c.effect).excitation());
+    }
   return v;
 }
 

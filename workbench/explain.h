@@ -22,6 +22,9 @@
 //    0.98) it says the recording cannot tell them apart and what excitation would. When no effect
 //    qualifies and one channel carries most of the excess residual as a step or ramp that the
 //    others do not show, it says that looks like a sensor fault on that channel, not physics.
+//    Efficiency asymmetry is not refitted, and never named, on a recording whose load back-drives
+//    the screw at fewer than min_back_driven_share of its speed samples (a constant load opposing
+//    the motion); a named effect whose signature resembles it there says so.
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +50,16 @@ struct ExplainOptions {
   /// doc/workbench.md's tables removed 0.04 % (Stribeck friction, triangle-constant-high, 60 s).
   double min_explained_fraction = 3e-4;
   double parallel = 0.98;  ///< canonical correlation above which two effects look alike
+  /// efficiency_asymmetry cannot be shown (said, not refitted, never named) when the load
+  /// back-drives the screw at fewer than this share of the speed samples: under a constant load
+  /// opposing the motion the back-drive efficiency acts only inside the power flow's switch at
+  /// the reversals (on 120 s warm-ups it was named Stribeck friction 3 times of 4).
+  double min_back_driven_share = 0.01;
+  /// A named effect carries a caution when the signature of a candidate this recording cannot
+  /// show correlates with its own above this (canonical correlation of the screened
+  /// signatures): under a constant load, efficiency asymmetry against Coulomb friction 0.47-0.53
+  /// on 10 s.
+  double resembles = 0.3;
   /// Below this speed sample rate a named effect (other than backlash, which the kinematic
   /// parity tests) carries a caution: at 1 kHz nominal recordings had friction effects named
   /// (doc/workbench.md, other sample rates); at 2 kHz and above none were.
