@@ -92,6 +92,28 @@ TEST(EmaModel, InputGainsAreTheRatesDerivatives) {
   }
 }
 
+// needs_back_driven_power() is the physics: such an effect leaves the rates unchanged while the
+// load opposes the motion (tau_s omega = 97 W, beyond the blend) and changes them while it aids.
+TEST(EmaModel, AnEffectThatNeedsBackDrivenPowerActsOnlyWhenTheLoadAids) {
+  int flagged = 0;
+  for (const Effect* e : effects_catalog()) {
+    if (!e->needs_back_driven_power()) continue;
+    ++flagged;
+    const auto omega_dot = [&](double scale, double force) {
+      EmaModel m({std::string(e->name())});
+      for (const ParameterSpec& s : e->parameters())
+        m.parameters().set_value(std::string(s.name), s.default_value * scale);
+      return m.rates(EmaState<double>{1.3, 40.0, 330.0, 320.0}, EmaInputs<double>{4.0, force})
+          .derivative.omega;
+    };
+    EXPECT_EQ(omega_dot(1.0, 3000.0), omega_dot(0.9, 3000.0)) << e->name();
+    EXPECT_GT(std::abs(omega_dot(1.0, -3000.0) - omega_dot(0.9, -3000.0)), 1.0) << e->name();
+  }
+  EXPECT_EQ(flagged, 1);  // efficiency_asymmetry
+  EXPECT_TRUE(find_effect("efficiency_asymmetry").needs_back_driven_power());
+  EXPECT_FALSE(find_effect("coulomb_friction").needs_back_driven_power());
+}
+
 TEST(ModelToml, RoundTripIsExact) {
   EmaModel m({"coulomb_friction", "thermal_coupling"});
   m.parameters().set("torque_constant_Nm_A", 0.4123456789012345, 0.01, 10.0);

@@ -430,7 +430,7 @@ std::vector<Screened> screen_candidates(const Context& x) {
     } else {
       screened.push_back(screen_effect(x, base, *e));
     }
-    if (e->name() == "efficiency_asymmetry") {
+    if (e->needs_back_driven_power()) {
       const double share = back_driven_share(x.model, x.f0);
       if (share < x.o.min_back_driven_share)
         screened.back().cannot_show = fmt::format(

@@ -66,6 +66,10 @@ class Effect {
   /// What a recording must contain for the effect to show (speed reversals, a temperature swing).
   virtual std::string_view excitation() const = 0;
   virtual std::span<const ParameterSpec> parameters() const = 0;
+  /// True when the effect acts only while the load back-drives the screw (tau_s omega < 0), and
+  /// elsewhere only inside the power flow's smoothed switch: a recording whose load always
+  /// opposes the motion cannot show it.
+  virtual bool needs_back_driven_power() const = 0;
   /// Adds the effect's terms; p holds its own parameters in the order of parameters().
   virtual void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
                      EmaTerms<double>& terms) const = 0;
@@ -77,8 +81,9 @@ class Effect {
                      EmaTerms<Dual16>& terms) const = 0;
 };
 
-/// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams)
-/// and one template `contribute<T>` that serves every apply() overload.
+/// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams,
+/// and kNeedsBackDrivenPower where it is true) and one template `contribute<T>` that serves every
+/// apply() overload.
 template <class Derived>
 class EffectImpl : public Effect {
  public:
@@ -86,6 +91,12 @@ class EffectImpl : public Effect {
   std::string_view summary() const override { return Derived::kSummary; }
   std::string_view excitation() const override { return Derived::kExcitation; }
   std::span<const ParameterSpec> parameters() const override { return Derived::kParams; }
+  bool needs_back_driven_power() const override {
+    if constexpr (requires { Derived::kNeedsBackDrivenPower; })
+      return Derived::kNeedsBackDrivenPower;
+    else
+      return false;
+  }
   void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
              EmaTerms<double>& terms) const override {
     Derived::contribute(p, x, terms);

@@ -70,6 +70,7 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
       "the screw's efficiency differs between driving and being back-driven";
   static constexpr std::string_view kExcitation =
       "both power-flow directions: an aiding load (spring returning, load sign changes)";
+  static constexpr bool kNeedsBackDrivenPower = true;
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_backdrive = p[0];
