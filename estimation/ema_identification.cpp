@@ -501,8 +501,8 @@ double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorX
       if (excluded != excluded_rows_.end() && *excluded == row) continue;
       const std::size_t k = 2 * j;
       if (effects_free_) {
-        // The same test, in the same order of operations, as EmaModel::input_gains.
-        const double flow = value_of(rpr) * s.f[k] * s.w[k] / kPowerFlowSmoothing;
+        // The same test as EmaModel::input_gains (power_flow, one order of operations).
+        const double flow = power_flow(value_of(rpr), s.f[k], s.w[k]);
         if (std::abs(flow) > kPowerFlowSaturated) {
           std::optional<std::size_t>& first = flow > 0.0 ? first_driving : first_driven;
           if (!first) first = k;

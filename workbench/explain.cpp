@@ -297,8 +297,8 @@ double slowest_speed_rate(const std::vector<Recording>& recordings) {
   return rate;
 }
 
-// The share of the speed rows at which the load back-drives the screw: tau_s omega below -5 P_eps
-// (kPowerFlowSmoothing), where the power-flow blend gives the driving torque under 1 % of the
+// The share of the speed rows at which the load back-drives the screw: power_flow below -5 (tau_s
+// omega below -5 P_eps), where the power-flow blend gives the driving torque under 1 % of the
 // weight for drive efficiencies of 0.5 to 0.95. Under a constant load that opposes the motion
 // (F = F0 tanh(v / v_eps)) the power never flows back, and a back-drive efficiency acts only
 // inside the blend at the reversals, where it looks like low-speed friction.
@@ -307,7 +307,7 @@ double back_driven_share(const EmaModel& m, const ModelFit& f) {
   for (const ResidualRow& row : f.rows)
     if (row.channel == "velocity") {
       rows += 1;
-      if (m.rod_per_radian() * row.load * row.speed < -5.0 * kPowerFlowSmoothing) back += 1;
+      if (power_flow(m.rod_per_radian(), row.load, row.speed) < -5.0) back += 1;
     }
   return rows > 0 ? back / rows : 0.0;
 }

@@ -52,6 +52,14 @@ inline constexpr double kPowerFlowSmoothing = 1.0;
 /// |s| = |tau_s omega| / kPowerFlowSmoothing beyond which the switch's blend is 0 or 1 to the last
 /// bit (see EmaModel::rates): the screw there is purely driving or purely back-driven.
 inline constexpr double kPowerFlowSaturated = 50.0;
+/// The switch variable s = tau_s omega / kPowerFlowSmoothing, tau_s = (l / 2 pi) F the load's
+/// torque on the shaft: positive while the motor drives the load, negative while the load
+/// back-drives the motor. One order of operations for every caller that tests it against
+/// kPowerFlowSaturated (the input gains, identification's input-noise term, explain).
+template <class R, class F, class W>
+auto power_flow(const R& rod_per_radian, const F& load_force, const W& omega) {
+  return rod_per_radian * load_force * omega / kPowerFlowSmoothing;
+}
 
 /// What EmaModel::rates computes: everything; the mechanics (theta', omega' and the torques); or
 /// only the torques and the losses that heat the nut (screw and friction).
@@ -214,7 +222,7 @@ EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
   const T &eta_d = t.efficiency_drive, &eta_b = t.efficiency_backdrive;
   const T inv_eta_d = 1.0 / eta_d;
   const T lead = p[kScrewLead] / (2.0 * M_PI);
-  const T s = lead * u.load_force * x.omega / kPowerFlowSmoothing;
+  const T s = power_flow(lead, u.load_force, x.omega);
   T slope;  // d tau_screw / d tau_s
   if (everywhere_above(s, kPowerFlowSaturated)) {
     slope = inv_eta_d;
