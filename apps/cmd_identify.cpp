@@ -9,6 +9,7 @@
 #include "lib/error.h"
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
+#include "lib/parse_number.h"
 #include "workbench/model_ledger.h"
 
 namespace emadiag::cli {
@@ -24,20 +25,17 @@ struct IdentifyOptions {
   double leave_out_beyond = IdentificationOptions().outlier_sigma;
 };
 
-void run_identify(const IdentifyOptions& o) {
-  EmaModel model = load_model(o.model);
-  for (const std::string& e : o.add) model.add_effect(e);
+// The solver's options from the command line; --fix NAME=VALUE also sets the value in `model`.
+IdentificationOptions identification_options(const IdentifyOptions& o, EmaModel& model) {
   IdentificationOptions options;
   for (const std::string& f : o.fix) {
     const auto eq = f.find('=');
     const std::string name = f.substr(0, eq);
     model.parameters().index(name);  // names the parameter when unknown
     if (eq != std::string::npos) {
-      char* end = nullptr;
-      const double v = std::strtod(f.c_str() + eq + 1, &end);
-      if (end == f.c_str() + eq + 1 || *end != '\0')
-        throw InputError(fmt::format("--fix {}: '{}' is not a number", f, f.substr(eq + 1)));
-      model.parameters().set_value(name, v);
+      const std::optional<double> v = parse_whole_number(std::string_view(f).substr(eq + 1));
+      if (!v) throw InputError(fmt::format("--fix {}: '{}' is not a number", f, f.substr(eq + 1)));
+      model.parameters().set_value(name, *v);
     }
     options.fixed.push_back(name);
   }
@@ -53,7 +51,11 @@ void run_identify(const IdentifyOptions& o) {
   options.solver.max_iterations = o.max_iterations;
   options.compensate_input_noise = o.compensate_input_noise;
   options.outlier_sigma = o.leave_out_beyond;
+  return options;
+}
 
+// The --data recordings, cut to --seconds; an error naming the file when one is under 1 s.
+std::vector<Recording> read_recordings(const IdentifyOptions& o) {
   std::vector<Recording> recordings;
   for (const std::string& path : o.data) {
     std::vector<std::string> notices;
@@ -70,7 +72,11 @@ void run_identify(const IdentifyOptions& o) {
                                    g->duration_s()));
     recordings.push_back(std::move(r));
   }
-  const IdentificationResult result = identify_parameters(model, recordings, options);
+  return recordings;
+}
+
+// Prints the solver's report, the estimates, notes and fits; returns them as --json's object.
+nlohmann::json report_identification(const IdentificationResult& result) {
   const LeastSquaresSummary& s = result.summary;
   fmt::print("{}\n", s.report());
   fmt::print("  {:<38} {:>14} {:>12}  {}\n", "parameter", "value", "stderr", "unit");
@@ -93,25 +99,13 @@ void run_identify(const IdentifyOptions& o) {
     fmt::print("  fit {:<12} {:6.2f} %\n", c, f);
     fit[c] = f;
   }
-  if (!o.json.empty())
-    write_json(o.json, {{"converged", s.converged},
-                        {"iterations", s.iterations},
-                        {"message", s.message},
-                        {"final_cost", s.final_cost},
-                        {"seconds", s.seconds},
-                        {"parameters", params},
-                        {"fit_percent", fit},
-                        {"warnings", result.warnings}});
-  if (!s.converged)
-    throw InputError(
-        fmt::format("identification did not converge ({}); the best point so far is above{}",
-                    s.message, o.json.empty() ? "" : " and in " + o.json));
-  // the ledger first: a failure there leaves no model without its history
-  const Comparison after = compare_model(result.model, recordings);
-  const nlohmann::json ledger = append_model_version(o.model, o.out, result, after);
-  save_model(result.model, o.out);
-  fmt::print("identified model written to {}; its ledger ({} versions) to {}\n", o.out,
-             ledger.size(), ledger_path(o.out));
+  return {{"converged", s.converged},   {"iterations", s.iterations}, {"message", s.message},
+          {"final_cost", s.final_cost}, {"seconds", s.seconds},       {"parameters", params},
+          {"fit_percent", fit},         {"warnings", result.warnings}};
+}
+
+// One line per model version of the ledger: its effects, BIC and fit per channel.
+void print_ledger(const nlohmann::json& ledger) {
   for (const auto& v : ledger) {
     std::string fits;
     for (const auto& [ch, f] : v["fit_percent"].items())
@@ -121,6 +115,27 @@ void run_identify(const IdentifyOptions& o) {
                fmt::join(v["effects"].get<std::vector<std::string>>(), " "), v["bic"].get<double>(),
                fits);
   }
+}
+
+void run_identify(const IdentifyOptions& o) {
+  EmaModel model = load_model(o.model);
+  for (const std::string& e : o.add) model.add_effect(e);
+  const IdentificationOptions options = identification_options(o, model);
+  const std::vector<Recording> recordings = read_recordings(o);
+  const IdentificationResult result = identify_parameters(model, recordings, options);
+  const nlohmann::json summary = report_identification(result);
+  if (!o.json.empty()) write_json(o.json, summary);
+  if (!result.summary.converged)
+    throw InputError(
+        fmt::format("identification did not converge ({}); the best point so far is above{}",
+                    result.summary.message, o.json.empty() ? "" : " and in " + o.json));
+  // the ledger first: a failure there leaves no model without its history
+  const Comparison after = compare_model(result.model, recordings);
+  const nlohmann::json ledger = append_model_version(o.model, o.out, result, after);
+  save_model(result.model, o.out);
+  fmt::print("identified model written to {}; its ledger ({} versions) to {}\n", o.out,
+             ledger.size(), ledger_path(o.out));
+  print_ledger(ledger);
 }
 
 }  // namespace

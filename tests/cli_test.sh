@@ -89,6 +89,9 @@ expect_in "$dir/id/fail.json" '"converged": false' "failure JSON says so"
 [ ! -e "$dir/id/never.toml" ] && echo "ok: no model written on failure" || { echo "FAIL: model written on failure"; failures=$((failures + 1)); }
 expect_status 1 "identify with an unknown fixed parameter" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix warp_factor=3 --out "$dir/id/x.toml"
 expect_in "$dir/err" "unknown parameter 'warp_factor'" "unknown parameter named"
+expect_status 1 "identify --fix with a value that is not a number" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix "efficiency= 0.85" --out "$dir/id/x.toml"
+expect_in "$dir/err" "--fix efficiency= 0.85: ' 0.85' is not a number" "the --fix value is named"
+[ ! -e "$dir/id/x.toml" ] && echo "ok: no model written on a bad --fix" || { echo "FAIL: model written on a bad --fix"; failures=$((failures + 1)); }
 expect_status 1 "identify --add twice" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --add spall --add spall --out "$dir/id/x.toml"
 
 printf '[classifier]\nnetworks = 0\n' > "$dir/zero.toml"
