@@ -223,6 +223,131 @@ void warm_start(const ClosedLoop& loop, const TestStandConfig& c, std::span<cons
   X[kTn] = p[kAmbientTemperature] + (a * p_nut - b * p_cu) / det;
 }
 
+// The run's metadata: the config's, the seed, the truth's effects and any load step.
+Metadata run_metadata(const TestStandConfig& c) {
+  Metadata meta = c.metadata;
+  if (!meta.find("seed")) meta.set("seed", std::to_string(c.seed));
+  meta.set("truth_effects", fmt::format("{}", fmt::join(c.truth.effect_names(), " ")));
+  if (c.load_step)
+    meta.set("load_step", fmt::format("{}:{}", c.load_step->time_s, c.load_step->factor));
+  return meta;
+}
+
+// The stand's sensors at one fast step: the four accelerometers and three phase currents every
+// step, the seven slow channels every `dec`-th; buffered and written to the sink in chunks.
+class StandSensors {
+ public:
+  StandSensors(const TestStandConfig& c, RecordingSink& sink, std::size_t chunk)
+      : c_(c),
+        sink_(sink),
+        chunk_(chunk),
+        dec_(static_cast<std::size_t>(c.slow_decimation)),
+        noise_(Rng::derive(c.seed, "sensor-noise")),
+        vibration_(c.vibration, c.fast_rate_hz, Rng::derive(c.seed, "vibration")) {
+    for (auto& v : slow_) v.reserve(chunk / dec_);
+    for (auto& v : fast_) v.reserve(chunk);
+  }
+
+  // Step k of state X (rod at rod_offset behind the nut), with the loop's outputs at its start.
+  void sample(std::size_t k, const StateVector& X, const Outputs& out, double rpr,
+              double rod_offset, double spall_crossings) {
+    const SensorNoise& sn = c_.noise;
+    const double theta = X[kTheta], omega = X[kOmega], current = X[kCur];
+    const auto a =
+        vibration_.step({theta, omega, current, out.force, out.dissipated, spall_crossings});
+    for (std::size_t axis = 0; axis < 4; ++axis) fast_[axis].push_back(a[axis]);
+    // Phase currents of a PMSM with i_d = 0 (amplitude-invariant Park): -i_q sin(theta_e - k
+    // 2pi/3).
+    const int pole_pairs = c_.vibration.pole_pairs;
+    const double se = std::sin(pole_pairs * theta), ce = std::cos(pole_pairs * theta);
+    const double s120 = std::sqrt(3.0) / 2.0;
+    fast_[4].push_back(-current * se + sn.phase_current_A * noise_.normal());
+    fast_[5].push_back(-current * (-0.5 * se - s120 * ce) + sn.phase_current_A * noise_.normal());
+    fast_[6].push_back(-current * (-0.5 * se + s120 * ce) + sn.phase_current_A * noise_.normal());
+    if (k % dec_ == 0) {
+      slow_[0].push_back(out.cmd.x);
+      slow_[1].push_back(rpr * theta - rod_offset + sn.position_m * noise_.normal());
+      slow_[2].push_back(omega + sn.velocity_rad_s * noise_.normal());
+      slow_[3].push_back(current + sn.current_A * noise_.normal());
+      slow_[4].push_back(out.force + sn.load_N * noise_.normal());
+      slow_[5].push_back(X[kTw] + sn.temp_motor_K * noise_.normal());
+      slow_[6].push_back(X[kTn] + sn.temp_nut_K * noise_.normal());
+    }
+    if (fast_[0].size() >= chunk_) flush();
+  }
+
+  // Writes what is buffered; the counts of samples written so far.
+  void flush() {
+    if (fast_[0].empty()) return;
+    std::vector<std::span<const double>> s(slow_.begin(), slow_.end()),
+        f(fast_.begin(), fast_.end());
+    sink_.write(0, s);
+    sink_.write(1, f);
+    slow_written_ += slow_[0].size();
+    fast_written_ += fast_[0].size();
+    for (auto& v : slow_) v.clear();
+    for (auto& v : fast_) v.clear();
+  }
+  std::size_t slow_written() const { return slow_written_; }
+  std::size_t fast_written() const { return fast_written_; }
+
+ private:
+  const TestStandConfig& c_;
+  RecordingSink& sink_;
+  std::size_t chunk_, dec_;
+  Rng noise_;
+  VibrationSynthesizer vibration_;
+  std::array<std::vector<double>, 7> slow_, fast_;
+  std::size_t slow_written_ = 0, fast_written_ = 0;
+};
+
+// The rod's play and the spall's crossings over one step from theta to theta_next: backlash as
+// a play operator (the nut's travel goes into the offset until the play is taken up on one side;
+// from then on the rod follows), and how many spall events the balls passed.
+class ContactEvents {
+ public:
+  explicit ContactEvents(const EmaModel& truth)
+      : gap_(truth.has_effect("backlash") ? truth.parameter("backlash_m") : 0.0),
+        spall_(truth.has_effect("spall")),
+        spall_index_(spall_ ? truth.parameters().index("spall_events_per_rev") : 0),
+        spall_torque_(spall_ ? truth.parameters().index("spall_torque_Nm") : 0) {}
+
+  void step(std::span<const double> p, double rpr, double theta, double theta_next) {
+    if (gap_ > 0.0)
+      rod_offset_ = std::clamp(rod_offset_ + rpr * (theta_next - theta), -0.5 * gap_, 0.5 * gap_);
+    spall_crossings_ = 0.0;
+    if (spall_ && p[spall_torque_] > 0.0) {
+      const double n = p[spall_index_] / (2.0 * M_PI);
+      spall_crossings_ = std::floor(n * theta_next) - std::floor(n * theta);
+    }
+  }
+  double rod_offset() const { return rod_offset_; }  ///< nut - rod position [m]
+  double spall_crossings() const { return spall_crossings_; }
+
+ private:
+  double gap_;
+  bool spall_;
+  std::size_t spall_index_, spall_torque_;
+  double rod_offset_ = 0.0, spall_crossings_ = 0.0;
+};
+
+// The energy integrals of the run and the stored energies' changes from X0 to X.
+EnergyLedger energy_ledger(const StateVector& X, const StateVector& X0,
+                           const std::vector<double>& p) {
+  EnergyLedger e;
+  e.electrical = X[kEel];
+  e.mechanical = X[kEmech];
+  e.copper_loss = X[kEcu];
+  e.nut_heat = X[kEnut];
+  e.conservative = X[kEcons];
+  e.winding_to_ambient = X[kEwamb];
+  e.nut_to_ambient = X[kEnamb];
+  e.kinetic_change = 0.5 * p[kInertia] * (X[kOmega] * X[kOmega] - X0[kOmega] * X0[kOmega]);
+  e.winding_heat_stored = p[kWindingHeatCapacity] * (X[kTw] - X0[kTw]);
+  e.nut_heat_stored = p[kNutHeatCapacity] * (X[kTn] - X0[kTn]);
+  return e;
+}
+
 }  // namespace
 
 TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& destination) {
@@ -236,54 +361,20 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& de
       dec, static_cast<std::size_t>(std::llround(c.chunk_s * c.fast_rate_hz)) / dec * dec);
   const double onset = c.component_fault ? c.component_fault->onset_s : INFINITY;
   const double rpr = loop.rod_per_radian();
-  const double pa = c.truth.parameters().value("ambient_temperature_K");
 
-  const std::vector<RateGroupLayout> layouts = test_stand_layouts(c);
   SensorFaultSink faulty(destination, c.sensor_faults, c.seed, c.duration_s);
-  RecordingSink& sink = faulty;
-
-  Rng noise = Rng::derive(c.seed, "sensor-noise");
-  VibrationSynthesizer vibration(c.vibration, c.fast_rate_hz, Rng::derive(c.seed, "vibration"));
-  const SensorNoise& sn = c.noise;
+  StandSensors sensors(c, faulty, chunk);
 
   StateVector X = StateVector::Zero();
-  X[kTw] = X[kTn] = pa;
+  X[kTw] = X[kTn] = c.truth.parameters().value("ambient_temperature_K");
   if (c.warm_start) warm_start(loop, c, p_before, X);
   TestStandSummary summary;
   summary.initial_winding_temperature_K = X[kTw];
   summary.initial_nut_temperature_K = X[kTn];
   const StateVector X0 = X;
 
-  Metadata meta = c.metadata;
-  if (!meta.find("seed")) meta.set("seed", std::to_string(c.seed));
-  meta.set("truth_effects", fmt::format("{}", fmt::join(c.truth.effect_names(), " ")));
-  if (c.load_step)
-    meta.set("load_step", fmt::format("{}:{}", c.load_step->time_s, c.load_step->factor));
-  sink.begin(meta, layouts);
-
-  std::vector<std::vector<double>> slow(7), fast(7);
-  for (auto& v : slow) v.reserve(chunk / dec);
-  for (auto& v : fast) v.reserve(chunk);
-  std::size_t slow_written = 0, fast_written = 0;
-  auto flush = [&]() {
-    std::vector<std::span<const double>> s(slow.begin(), slow.end()), f(fast.begin(), fast.end());
-    sink.write(0, s);
-    sink.write(1, f);
-    slow_written += slow[0].size();
-    fast_written += fast[0].size();
-    for (auto& v : slow) v.clear();
-    for (auto& v : fast) v.clear();
-  };
-
-  const bool spall_in_truth = c.truth.has_effect("spall");
-  const std::size_t spall_index =
-      spall_in_truth ? c.truth.parameters().index("spall_events_per_rev") : 0;
-  const std::size_t spall_torque =
-      spall_in_truth ? c.truth.parameters().index("spall_torque_Nm") : 0;
-  const int pole_pairs = c.vibration.pole_pairs;
-  double rod_offset = 0.0, spall_crossings = 0.0;
-  const double gap = c.truth.has_effect("backlash") ? c.truth.parameter("backlash_m") : 0.0;
-
+  faulty.begin(run_metadata(c), test_stand_layouts(c));
+  ContactEvents contact(c.truth);
   for (std::size_t k = 0; k < n_steps; ++k) {
     const double t = static_cast<double>(k) * h;
     const std::vector<double>& p = t >= onset ? p_after : p_before;
@@ -291,62 +382,20 @@ TestStandSummary simulate_test_stand(const TestStandConfig& c, RecordingSink& de
     int stage = 0;
     const StateVector next = rk4_step(
         [&](double s, const StateVector& x) {
-          return loop.derivative(s, x, p, rod_offset, stage++ == 0 ? &out : nullptr);
+          return loop.derivative(s, x, p, contact.rod_offset(), stage++ == 0 ? &out : nullptr);
         },
         t, X, h);
-
-    const double theta = X[kTheta], omega = X[kOmega], current = X[kCur];
-    const auto a =
-        vibration.step({theta, omega, current, out.force, out.dissipated, spall_crossings});
-    for (int axis = 0; axis < 4; ++axis)
-      fast[static_cast<std::size_t>(axis)].push_back(a[static_cast<std::size_t>(axis)]);
-    // Phase currents of a PMSM with i_d = 0 (amplitude-invariant Park): -i_q sin(theta_e - k
-    // 2pi/3).
-    const double se = std::sin(pole_pairs * theta), ce = std::cos(pole_pairs * theta);
-    const double s120 = std::sqrt(3.0) / 2.0;
-    fast[4].push_back(-current * se + sn.phase_current_A * noise.normal());
-    fast[5].push_back(-current * (-0.5 * se - s120 * ce) + sn.phase_current_A * noise.normal());
-    fast[6].push_back(-current * (-0.5 * se + s120 * ce) + sn.phase_current_A * noise.normal());
-    if (k % dec == 0) {
-      slow[0].push_back(out.cmd.x);
-      slow[1].push_back(rpr * theta - rod_offset + sn.position_m * noise.normal());
-      slow[2].push_back(omega + sn.velocity_rad_s * noise.normal());
-      slow[3].push_back(current + sn.current_A * noise.normal());
-      slow[4].push_back(out.force + sn.load_N * noise.normal());
-      slow[5].push_back(X[kTw] + sn.temp_motor_K * noise.normal());
-      slow[6].push_back(X[kTn] + sn.temp_nut_K * noise.normal());
-    }
-
-    // Backlash as a play operator: the nut's travel goes into the offset until the play is taken
-    // up on one side; from then on the rod follows.
-    if (gap > 0.0)
-      rod_offset = std::clamp(rod_offset + rpr * (next[kTheta] - theta), -0.5 * gap, 0.5 * gap);
-    spall_crossings = 0.0;
-    if (spall_in_truth && p[spall_torque] > 0.0) {
-      const double n = p[spall_index] / (2.0 * M_PI);
-      spall_crossings = std::floor(n * next[kTheta]) - std::floor(n * theta);
-    }
+    sensors.sample(k, X, out, rpr, contact.rod_offset(), contact.spall_crossings());
+    contact.step(p, rpr, X[kTheta], next[kTheta]);
     X = next;
-    if (fast[0].size() >= chunk) flush();
   }
-  if (!fast[0].empty()) flush();
-  sink.end();
+  sensors.flush();
+  faulty.end();
 
   summary.simulated_s = static_cast<double>(n_steps) * h;
-  summary.fast_samples = fast_written;
-  summary.slow_samples = slow_written;
-  EnergyLedger& e = summary.energy;
-  e.electrical = X[kEel];
-  e.mechanical = X[kEmech];
-  e.copper_loss = X[kEcu];
-  e.nut_heat = X[kEnut];
-  e.conservative = X[kEcons];
-  e.winding_to_ambient = X[kEwamb];
-  e.nut_to_ambient = X[kEnamb];
-  const double J = p_after[kInertia];
-  e.kinetic_change = 0.5 * J * (X[kOmega] * X[kOmega] - X0[kOmega] * X0[kOmega]);
-  e.winding_heat_stored = p_after[kWindingHeatCapacity] * (X[kTw] - X0[kTw]);
-  e.nut_heat_stored = p_after[kNutHeatCapacity] * (X[kTn] - X0[kTn]);
+  summary.fast_samples = sensors.fast_written();
+  summary.slow_samples = sensors.slow_written();
+  summary.energy = energy_ledger(X, X0, p_after);
   return summary;
 }
 
