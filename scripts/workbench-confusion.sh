@@ -3,6 +3,8 @@
 # catalog effect in the truth that the starting model (base) lacks, over conditions and seeds, and
 # with nothing missing; `emadiag explain` on each; prints hidden effect vs named effect.
 #   bash scripts/workbench-confusion.sh [SECONDS] [SEEDS] [CONDITIONS]
+# The last line counts only the cases where explain does not say the recording cannot show the
+# hidden effect (its candidate's evidence: "cannot show"; nominal cases always count).
 # With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction;
 # RATE=6000 (any rate `emadiag simulate --rate` takes) records the slow channels at that rate;
 # WARM_UP=SECONDS:FACTOR starts the stand cold and steps the load by FACTOR at SECONDS (the
@@ -43,12 +45,18 @@ import json, sys, glob, os, collections
 d, effects = sys.argv[1], sys.argv[2:]
 table = collections.defaultdict(collections.Counter)
 right = total = 0
+shown_right = shown = 0  # cases whose recording explain does not call unable to show the effect
 for f in sorted(glob.glob(os.path.join(d, "*.json"))):
     hidden = os.path.basename(f).split(".")[0]
-    named = json.load(open(f)).get("missing_effect") or "none"
+    j = json.load(open(f))
+    named = j.get("missing_effect") or "none"
     table[hidden][named] += 1
     total += 1
     right += named == hidden
+    own = next((c for c in j["candidates"] if c["effect"] == hidden), None)
+    if not own or "cannot show" not in own.get("evidence", ""):
+        shown += 1
+        shown_right += named == hidden
     if os.environ.get("DETAILS") == "1":
         j = json.load(open(f))
         c = next((c for c in j["candidates"] if c["effect"] == named), j["candidates"][0])
@@ -60,4 +68,6 @@ print("|---" * (len(names) + 1) + "|")
 for h in effects:
     print(f"| {h} | " + " | ".join(str(table[h][n]) if table[h][n] else "" for n in names) + " |")
 print(f"\n{right} of {total} right ({100 * right / max(1, total):.0f} %)")
+print(f"{shown_right} of the {shown} cases whose recording explain does not call unable to show "
+      f"the hidden effect ({100 * shown_right / max(1, shown):.0f} %)")
 PY
