@@ -69,7 +69,10 @@ bool paper_units(const std::string& units) {
   throw InputError(fmt::format("--units '{}': expected si or paper", units));
 }
 
-void run_simulate(const SimulateOptions& o) {
+// The scenarios --scenario names, with --seconds and --onset applied; an error naming the option
+// when the onset or the load step falls after a run's end.
+std::vector<Scenario> chosen_scenarios(const SimulateOptions& o,
+                                       const std::optional<LoadStep>& load_step) {
   std::vector<Scenario> chosen;
   if (o.scenario == "all" || o.scenario == "faults" || o.scenario == "nominal") {
     for (const Scenario& s : scenario_catalog())
@@ -78,7 +81,6 @@ void run_simulate(const SimulateOptions& o) {
   } else {
     chosen.push_back(parse_scenario(o.scenario));
   }
-  const std::optional<LoadStep> load_step = parse_load_step(o.load_step);
   for (Scenario& s : chosen) {
     if (o.seconds > 0.0) {
       s.duration_s = o.seconds;
@@ -93,16 +95,14 @@ void run_simulate(const SimulateOptions& o) {
           fmt::format("--load-step '{}': the step at {} s is after the end of the run ({} s)",
                       o.load_step, load_step->time_s, s.duration_s));
   }
-  // Unknown names fail before any work.
-  for (const std::string& e : o.truth_effects) find_effect(e);
-  for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
-  const auto formats = test_stand_csv_formats(paper_units(o.units));
-  const int decimation = slow_decimation(o.rate_hz, TestStandConfig{}.fast_rate_hz);
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec)
-    throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
+  return chosen;
+}
 
+// Simulates each of `chosen` with `make` building its config, --threads at a time, printing one
+// line per scenario written; the first failure stops the others and is rethrown.
+template <class MakeConfig>
+void simulate_all(const std::vector<Scenario>& chosen, const SimulateOptions& o,
+                  const std::vector<CsvChannelFormat>& formats, MakeConfig make) {
   std::atomic<std::size_t> next{0};
   std::mutex print;
   std::exception_ptr failure;
@@ -112,13 +112,7 @@ void run_simulate(const SimulateOptions& o) {
       if (k >= chosen.size()) return;
       try {
         const auto start = std::chrono::steady_clock::now();
-        std::vector<SensorFaultSpec> extra;
-        for (const std::string& f : o.sensor_faults)
-          extra.push_back(parse_sensor_fault(f, chosen[k].onset_s));
-        TestStandConfig config = scenario_config(chosen[k], o.seed, o.truth_effects, extra);
-        config.warm_start = !o.cold_start;
-        config.slow_decimation = decimation;
-        config.load_step = load_step;
+        const TestStandConfig config = make(chosen[k]);
         CsvRecordingSink sink(o.out, chosen[k].name(), formats);
         simulate_test_stand(config, sink);
         const double wall =
@@ -138,6 +132,29 @@ void run_simulate(const SimulateOptions& o) {
   for (int t = 0; t < std::max(1, o.threads); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+}
+
+void run_simulate(const SimulateOptions& o) {
+  const std::optional<LoadStep> load_step = parse_load_step(o.load_step);
+  const std::vector<Scenario> chosen = chosen_scenarios(o, load_step);
+  // Unknown names fail before any work.
+  for (const std::string& e : o.truth_effects) find_effect(e);
+  for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
+  const auto formats = test_stand_csv_formats(paper_units(o.units));
+  const int decimation = slow_decimation(o.rate_hz, TestStandConfig{}.fast_rate_hz);
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec)
+    throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
+  simulate_all(chosen, o, formats, [&](const Scenario& s) {
+    std::vector<SensorFaultSpec> extra;
+    for (const std::string& f : o.sensor_faults) extra.push_back(parse_sensor_fault(f, s.onset_s));
+    TestStandConfig config = scenario_config(s, o.seed, o.truth_effects, extra);
+    config.warm_start = !o.cold_start;
+    config.slow_decimation = decimation;
+    config.load_step = load_step;
+    return config;
+  });
   fmt::print("{} scenario(s) written to {}\n", chosen.size(),
              std::filesystem::absolute(o.out).string());
 }

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
+#include <string_view>
+#include <utility>
 
 #include "lib/channels.h"
 #include "lib/error.h"
@@ -145,15 +148,38 @@ SensorFaultSpec paper_sensor_fault(const std::string& fault, double onset_s) {
   return s;
 }
 
-SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
+namespace {
+
+std::vector<std::string> colon_parts(const std::string& text) {
   std::vector<std::string> parts;
   std::size_t start = 0;
   for (;;) {
     const std::size_t colon = text.find(':', start);
     parts.push_back(text.substr(start, colon == std::string::npos ? colon : colon - start));
-    if (colon == std::string::npos) break;
+    if (colon == std::string::npos) return parts;
     start = colon + 1;
   }
+}
+
+std::optional<SensorFaultKind> sensor_fault_kind(std::string_view name) {
+  static constexpr std::array<std::pair<std::string_view, SensorFaultKind>, 7> kKinds{{
+      {"bias", SensorFaultKind::kBias},
+      {"drift", SensorFaultKind::kDrift},
+      {"scaling", SensorFaultKind::kScaling},
+      {"noise", SensorFaultKind::kNoise},
+      {"dead", SensorFaultKind::kLossOfSignal},
+      {"stuck", SensorFaultKind::kStuck},
+      {"dropout", SensorFaultKind::kDropout},
+  }};
+  for (const auto& [n, kind] : kKinds)
+    if (n == name) return kind;
+  return std::nullopt;
+}
+
+}  // namespace
+
+SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
+  const std::vector<std::string> parts = colon_parts(text);
   const auto fail = [&](const std::string& what) -> SensorFaultSpec {
     throw InputError(
         fmt::format("sensor fault '{}': {} (expected KIND:CHANNEL[:AMOUNT[:UNIT]], "
@@ -166,23 +192,9 @@ SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
   s.channel = parts[1];
   const auto spec = find_canonical_channel(s.channel);
   if (!spec) return fail(fmt::format("unknown channel '{}'", s.channel));
-  const std::string& kind = parts[0];
-  if (kind == "bias")
-    s.kind = SensorFaultKind::kBias;
-  else if (kind == "drift")
-    s.kind = SensorFaultKind::kDrift;
-  else if (kind == "scaling")
-    s.kind = SensorFaultKind::kScaling;
-  else if (kind == "noise")
-    s.kind = SensorFaultKind::kNoise;
-  else if (kind == "dead")
-    s.kind = SensorFaultKind::kLossOfSignal;
-  else if (kind == "stuck")
-    s.kind = SensorFaultKind::kStuck;
-  else if (kind == "dropout")
-    s.kind = SensorFaultKind::kDropout;
-  else
-    return fail(fmt::format("unknown kind '{}'", kind));
+  const std::optional<SensorFaultKind> kind = sensor_fault_kind(parts[0]);
+  if (!kind) return fail(fmt::format("unknown kind '{}'", parts[0]));
+  s.kind = *kind;
   const bool needs_amount = s.kind == SensorFaultKind::kBias || s.kind == SensorFaultKind::kDrift ||
                             s.kind == SensorFaultKind::kScaling ||
                             s.kind == SensorFaultKind::kNoise;
@@ -193,27 +205,25 @@ SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
   const std::optional<double> parsed = parse_whole_number(parts[2]);
   if (!parsed || !std::isfinite(*parsed))
     return fail(fmt::format("amount '{}' is not a number", parts[2]));
-  const double amount = *parsed;
-  s.amount = amount;
-  if (parts.size() == 4) {
-    std::string unit = parts[3];
-    if (unit == "%pp") {
-      if (s.kind != SensorFaultKind::kBias) return fail("%pp applies to a bias only");
-      s.amount = amount / 100.0;
-      s.amount_is_fraction_of_peak_to_peak = true;
-      return s;
-    }
-    const bool per_second = unit.size() > 2 && unit.substr(unit.size() - 2) == "/s";
-    if (s.kind == SensorFaultKind::kDrift && !per_second)
-      return fail(fmt::format("a drift rate takes a unit per second, e.g. {}/s", unit));
-    if (per_second) unit.resize(unit.size() - 2);
-    const auto u = find_unit(unit);
-    if (!u || u->dimension != spec->dimension)
-      return fail(fmt::format("unit '{}' does not fit {}; allowed: {}", parts[3], s.channel,
-                              allowed_suffixes(spec->dimension)));
-    if (s.kind == SensorFaultKind::kScaling) return fail("a scale factor takes no unit");
-    s.amount = amount * u->scale;  // a difference: offsets cancel
+  s.amount = *parsed;
+  if (parts.size() < 4) return s;
+  std::string unit = parts[3];
+  if (unit == "%pp") {
+    if (s.kind != SensorFaultKind::kBias) return fail("%pp applies to a bias only");
+    s.amount = *parsed / 100.0;
+    s.amount_is_fraction_of_peak_to_peak = true;
+    return s;
   }
+  const bool per_second = unit.size() > 2 && unit.substr(unit.size() - 2) == "/s";
+  if (s.kind == SensorFaultKind::kDrift && !per_second)
+    return fail(fmt::format("a drift rate takes a unit per second, e.g. {}/s", unit));
+  if (per_second) unit.resize(unit.size() - 2);
+  const auto u = find_unit(unit);
+  if (!u || u->dimension != spec->dimension)
+    return fail(fmt::format("unit '{}' does not fit {}; allowed: {}", parts[3], s.channel,
+                            allowed_suffixes(spec->dimension)));
+  if (s.kind == SensorFaultKind::kScaling) return fail("a scale factor takes no unit");
+  s.amount = *parsed * u->scale;  // a difference: offsets cancel
   return s;
 }
 
