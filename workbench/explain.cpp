@@ -435,8 +435,8 @@ std::vector<Screened> screen_candidates(const Context& x) {
       if (share < x.o.min_back_driven_share)
         screened.back().cannot_show = fmt::format(
             "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
-            "{:.0f} %, so a back-drive efficiency acts here only inside the power flow's switch "
-            "at the reversals, where it looks like low-speed friction",
+            "{:.0f} %, so its term acts here only inside the power flow's switch at the "
+            "reversals, where it looks like low-speed friction",
             100 * share, 100 * x.o.min_back_driven_share);
     }
   }
