@@ -46,13 +46,52 @@ void write_window_table(const std::string& path, const std::vector<std::string>&
   writer.commit();
 }
 
+// The classifier's residual features per window and residual (mean z, rms, peak, cusum), one
+// column each, written to path.
+void write_residual_features(const std::string& path, const ObserverBankResult& r, double hop_s) {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> cols;
+  for (std::size_t k = 0; k < r.residuals.size(); ++k)
+    for (const char* f : {"mean", "rms", "peak", "cusum"}) {
+      names.push_back(r.residuals[k] + "_" + f);
+      std::vector<double> c;
+      for (const auto& w : r.windows) {
+        const ResidualFeatures& x = w[k];
+        c.push_back(f[0] == 'm' ? x.mean : f[0] == 'r' ? x.rms : f[0] == 'p' ? x.peak : x.cusum);
+      }
+      cols.push_back(std::move(c));
+    }
+  write_window_table(path, names, cols, hop_s, r.window_end_s.front());
+}
+
+// Prints the alarms and the decision; returns them as --json's object.
+nlohmann::json report_residuals(const ObserverBankResult& r, const ResidualsOptions& o) {
+  fmt::print("{} residuals over {} windows (calibration: first {} s) -> {}\n", r.residuals.size(),
+             r.window_end_s.size(), o.calibration_s, o.out);
+  nlohmann::json alarms = nlohmann::json::array();
+  for (const ResidualAlarm& a : r.alarms) {
+    fmt::print("  alarm {:<14} first at {:7.1f} s  points to {}\n", a.residual, a.first_alarm_s,
+               a.points_to);
+    alarms.push_back(
+        {{"residual", a.residual}, {"first_alarm_s", a.first_alarm_s}, {"points_to", a.points_to}});
+  }
+  fmt::print("decision: {}\n",
+             r.decision.points_to.empty() ? "no fault detected" : r.decision.points_to);
+  return {{"alarms", alarms},
+          {"decision", r.decision.points_to.empty() ? nlohmann::json(nullptr)
+                                                    : nlohmann::json(r.decision.points_to)},
+          {"consistent_candidates", r.decision.consistent},
+          {"residuals", r.residuals},
+          {"disabled", r.disabled},
+          {"calibration_s", o.calibration_s}};
+}
+
 void run_residuals(const ResidualsOptions& o) {
   const EmaModel model = load_model(o.model);
   ObserverBankOptions options;
   options.residuals.calibration_s = o.calibration_s;
   options.false_alarm_rate = o.false_alarm_rate;
   ObserverBank bank(model, options);
-  const double bank_hop_s = options.hop_s;
   std::vector<std::string> notices;
   stream_csv_recording(with_sibling(o.data), bank, &notices);
   for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
@@ -70,45 +109,10 @@ void run_residuals(const ResidualsOptions& o) {
   std::vector<std::vector<double>> z(r.residuals.size());
   for (const auto& w : r.windows)
     for (std::size_t k = 0; k < w.size(); ++k) z[k].push_back(w[k].mean);
-  write_window_table(o.out, r.residuals, z, bank_hop_s, r.window_end_s.front());
-  if (!o.features.empty()) {
-    // Per residual: mean (z), rms, peak, cusum — the classifier's residual features.
-    std::vector<std::string> names;
-    std::vector<std::vector<double>> cols;
-    for (std::size_t k = 0; k < r.residuals.size(); ++k)
-      for (const char* f : {"mean", "rms", "peak", "cusum"}) {
-        names.push_back(r.residuals[k] + "_" + f);
-        std::vector<double> c;
-        for (const auto& w : r.windows) {
-          const ResidualFeatures& x = w[k];
-          c.push_back(f[0] == 'm' ? x.mean : f[0] == 'r' ? x.rms : f[0] == 'p' ? x.peak : x.cusum);
-        }
-        cols.push_back(std::move(c));
-      }
-    write_window_table(o.features, names, cols, bank_hop_s, r.window_end_s.front());
-  }
-  fmt::print("{} residuals over {} windows (calibration: first {} s) -> {}\n", r.residuals.size(),
-             r.window_end_s.size(), o.calibration_s, o.out);
-  for (const ResidualAlarm& a : r.alarms)
-    fmt::print("  alarm {:<14} first at {:7.1f} s  points to {}\n", a.residual, a.first_alarm_s,
-               a.points_to);
-  fmt::print("decision: {}\n",
-             r.decision.points_to.empty() ? "no fault detected" : r.decision.points_to);
-  if (!o.json.empty()) {
-    nlohmann::json alarms = nlohmann::json::array();
-    for (const ResidualAlarm& a : r.alarms)
-      alarms.push_back({{"residual", a.residual},
-                        {"first_alarm_s", a.first_alarm_s},
-                        {"points_to", a.points_to}});
-    write_json(o.json,
-               {{"alarms", alarms},
-                {"decision", r.decision.points_to.empty() ? nlohmann::json(nullptr)
-                                                          : nlohmann::json(r.decision.points_to)},
-                {"consistent_candidates", r.decision.consistent},
-                {"residuals", r.residuals},
-                {"disabled", r.disabled},
-                {"calibration_s", o.calibration_s}});
-  }
+  write_window_table(o.out, r.residuals, z, options.hop_s, r.window_end_s.front());
+  if (!o.features.empty()) write_residual_features(o.features, r, options.hop_s);
+  const nlohmann::json summary = report_residuals(r, o);
+  if (!o.json.empty()) write_json(o.json, summary);
 }
 
 }  // namespace

@@ -31,6 +31,68 @@ std::string shortest(double v) {
   return s;
 }
 
+// [model]: effects = [...], each added to `model` in order.
+void add_model_effects(EmaModel& model, const toml::node& m, const std::string& source) {
+  const toml::table* table = m.as_table();
+  if (!table)
+    throw InputError(fmt::format("{}: 'model' must be a table", where(source, m.source())));
+  for (const auto& [key, node] : *table) {
+    if (key != "effects")
+      throw InputError(fmt::format("{}: unknown key 'model.{}' (allowed: effects)",
+                                   where(source, node.source()), key.str()));
+    const toml::array* effects = node.as_array();
+    if (!effects)
+      throw InputError(fmt::format("{}: model.effects must be an array of effect names",
+                                   where(source, node.source())));
+    for (const toml::node& e : *effects) {
+      const auto name = e.value<std::string>();
+      if (!name)
+        throw InputError(
+            fmt::format("{}: model.effects holds a non-string", where(source, e.source())));
+      try {
+        model.add_effect(*name);
+      } catch (const InputError& err) {
+        throw InputError(
+            fmt::format("{}: model.effects: {}", where(source, e.source()), err.what()));
+      }
+    }
+  }
+}
+
+// One entry of [parameters]: NAME = VALUE or NAME = { value, min, max }, each field optional.
+void set_model_parameter(EmaModel& model, const std::string& name, const toml::node& node,
+                         const std::string& source) {
+  const std::string at = where(source, node.source());
+  const Parameter* known = model.parameters().find(name);
+  if (!known)
+    throw InputError(
+        fmt::format("{}: unknown parameter '{}' for a model with effects [{}]; "
+                    "allowed: {}",
+                    at, name, fmt::join(model.effect_names(), ", "), model.parameters().names()));
+  double value = known->value, lo = known->min, hi = known->max;
+  if (const toml::table* spec = node.as_table()) {
+    for (const auto& [field, v] : *spec) {
+      const std::string f(field.str());
+      if (f == "value")
+        value = number_of(v, source, name + ".value");
+      else if (f == "min")
+        lo = number_of(v, source, name + ".min");
+      else if (f == "max")
+        hi = number_of(v, source, name + ".max");
+      else
+        throw InputError(
+            fmt::format("{}: unknown field '{}.{}' (allowed: value, min, max)", at, name, f));
+    }
+  } else {
+    value = number_of(node, source, name);
+  }
+  try {
+    model.parameters().set(name, value, lo, hi);
+  } catch (const InputError& err) {
+    throw InputError(fmt::format("{}: {}", at, err.what()));
+  }
+}
+
 }  // namespace
 
 EmaModel parse_model_toml(const std::string& text, const std::string& source) {
@@ -46,68 +108,13 @@ EmaModel parse_model_toml(const std::string& text, const std::string& source) {
       throw InputError(fmt::format("{}: unknown table '{}' (allowed: model, parameters)",
                                    where(source, node.source()), key.str()));
   EmaModel model;
-  if (const toml::node* m = root.get("model")) {
-    const toml::table* table = m->as_table();
-    if (!table)
-      throw InputError(fmt::format("{}: 'model' must be a table", where(source, m->source())));
-    for (const auto& [key, node] : *table) {
-      if (key != "effects")
-        throw InputError(fmt::format("{}: unknown key 'model.{}' (allowed: effects)",
-                                     where(source, node.source()), key.str()));
-      const toml::array* effects = node.as_array();
-      if (!effects)
-        throw InputError(fmt::format("{}: model.effects must be an array of effect names",
-                                     where(source, node.source())));
-      for (const toml::node& e : *effects) {
-        const auto name = e.value<std::string>();
-        if (!name)
-          throw InputError(
-              fmt::format("{}: model.effects holds a non-string", where(source, e.source())));
-        try {
-          model.add_effect(*name);
-        } catch (const InputError& err) {
-          throw InputError(
-              fmt::format("{}: model.effects: {}", where(source, e.source()), err.what()));
-        }
-      }
-    }
-  }
+  if (const toml::node* m = root.get("model")) add_model_effects(model, *m, source);
   if (const toml::node* p = root.get("parameters")) {
     const toml::table* table = p->as_table();
     if (!table)
       throw InputError(fmt::format("{}: 'parameters' must be a table", where(source, p->source())));
-    for (const auto& [key, node] : *table) {
-      const std::string name(key.str());
-      const std::string at = where(source, node.source());
-      const Parameter* known = model.parameters().find(name);
-      if (!known)
-        throw InputError(fmt::format(
-            "{}: unknown parameter '{}' for a model with effects [{}]; "
-            "allowed: {}",
-            at, name, fmt::join(model.effect_names(), ", "), model.parameters().names()));
-      double value = known->value, lo = known->min, hi = known->max;
-      if (const toml::table* spec = node.as_table()) {
-        for (const auto& [field, v] : *spec) {
-          const std::string f(field.str());
-          if (f == "value")
-            value = number_of(v, source, name + ".value");
-          else if (f == "min")
-            lo = number_of(v, source, name + ".min");
-          else if (f == "max")
-            hi = number_of(v, source, name + ".max");
-          else
-            throw InputError(
-                fmt::format("{}: unknown field '{}.{}' (allowed: value, min, max)", at, name, f));
-        }
-      } else {
-        value = number_of(node, source, name);
-      }
-      try {
-        model.parameters().set(name, value, lo, hi);
-      } catch (const InputError& err) {
-        throw InputError(fmt::format("{}: {}", at, err.what()));
-      }
-    }
+    for (const auto& [key, node] : *table)
+      set_model_parameter(model, std::string(key.str()), node, source);
   }
   return model;
 }
