@@ -37,7 +37,11 @@ void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& gr
   result_ = ObserverBankResult();
   chi_square_threshold_ = chi_square_quantile(1.0 - options_.false_alarm_rate, 1.0);
   result_.calibration_end_s = options_.residuals.calibration_s;
-  // The slow group is the one holding position or current; the fast one the accelerometers.
+  assign_rate_groups(groups);
+  enable_generators(groups);
+}
+
+void ObserverBank::assign_rate_groups(const std::vector<RateGroupLayout>& groups) {
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const auto& n = groups[g].names;
     const bool has_fast =
@@ -61,7 +65,9 @@ void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& gr
         fmt::format("the fast rate ({} Hz) must be a whole multiple of the slow rate ({} Hz)",
                     groups[static_cast<std::size_t>(fast_)].sample_rate_hz,
                     groups[static_cast<std::size_t>(slow_)].sample_rate_hz));
+}
 
+void ObserverBank::enable_generators(const std::vector<RateGroupLayout>& groups) {
   auto available = [&](const std::string& name) {
     for (const auto& g : groups)
       if (std::count(g.names.begin(), g.names.end(), name)) return true;

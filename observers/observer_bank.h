@@ -74,6 +74,13 @@ class ObserverBank : public RecordingSink {
 
  private:
   struct Output;
+  // Picks the slow group (position, current, ...) and the fast one (accelerometers, phase
+  // currents), sizes their buffers and hops; InputError when there is no slow group or the fast
+  // rate is not a whole multiple of the slow one.
+  void assign_rate_groups(const std::vector<RateGroupLayout>& groups);
+  // Builds the residual generators and enables those whose channels the recording has (the
+  // others are listed in result_.disabled).
+  void enable_generators(const std::vector<RateGroupLayout>& groups);
   void process_hop();
   void calibrate();
   void evaluate(std::size_t window);
