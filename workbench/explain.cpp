@@ -547,10 +547,11 @@ void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWi
   });
 }
 
-// The evidence of a candidate in words. A candidate this recording cannot show (mostly absorbed
-// by the model's own parameters and not confirmed by its refit) is said so, and its name and the
-// excitation it needs go into `hidden`. Mostly absorbed but confirmed by the refit (against the
-// model's own parameters refitted from the same start): what survives is real.
+// The evidence of a candidate in words. A candidate this recording cannot show (its cannot_show
+// reason from the screen, or mostly absorbed by the model's own parameters and not confirmed by
+// its refit) is said so, and its name and the excitation it needs go into `hidden`. Mostly absorbed
+// but confirmed by the refit (against the model's own parameters refitted from the same start):
+// what survives is real.
 void describe(const Context& x, Screened& sc, const std::string& where,
               std::vector<std::string>& hidden) {
   CandidateEffect& c = sc.c;
@@ -564,17 +565,15 @@ void describe(const Context& x, Screened& sc, const std::string& where,
         e.summary());
     return;
   }
-  if (!sc.cannot_show.empty()) {
+  const std::string cannot_show =
+      !sc.cannot_show.empty() ? sc.cannot_show
+      : sc.surviving < x.o.absorbed && !confirmed_by_refit(c, x.o)
+          ? fmt::format("{:.0f} % of its signature is what the model's own parameters already do",
+                        100 * (1 - sc.surviving))
+          : std::string();
+  if (!cannot_show.empty()) {
     c.evidence = fmt::format("{}; this recording cannot show it: {} (it needs {})", e.summary(),
-                             sc.cannot_show, e.excitation());
-    hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
-    return;
-  }
-  if (sc.surviving < x.o.absorbed && !confirmed_by_refit(c, x.o)) {
-    c.evidence = fmt::format(
-        "{}; this recording cannot show it: {:.0f} % of its signature is "
-        "what the model's own parameters already do (it needs {})",
-        e.summary(), 100 * (1 - sc.surviving), e.excitation());
+                             cannot_show, e.excitation());
     hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
     return;
   }
@@ -640,8 +639,9 @@ struct LeadAccount {
   double effect_gain = 0;                                // cost the thermal effect takes of it
   SensorFaultFit fault;                                  // the competing sensor fault
 };
-LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const CandidateEffect& best,
-                             const Screened& refit_of, RefitsWithout& without) {
+LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Screened& refit_of,
+                             RefitsWithout& without) {
+  const CandidateEffect& best = refit_of.c;
   LeadAccount a;
   if (!l.lead) return a;
   const ChannelExcess& lead = *l.lead;
@@ -670,9 +670,9 @@ LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Candi
 // 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
 // sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
 // runner-up whose signature this recording cannot tell from c's.
-std::string named_verdict(const Context& x, const CandidateEffect& c, const Screened& refit_of,
-                          const LeadChannel& l, const LeadAccount& a,
-                          const std::vector<Screened>& screened) {
+std::string named_verdict(const Context& x, const Screened& refit_of, const LeadChannel& l,
+                          const LeadAccount& a, const std::vector<Screened>& screened) {
+  const CandidateEffect& c = refit_of.c;
   std::string v = fmt::format("{} is missing: {}", c.effect, c.evidence);
   if (a.thermal_structure)
     v += fmt::format(
@@ -785,26 +785,25 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const double base_gain = base_refit_gain(x, without);
   confirm_leaders(x, screened, without);
   const std::string where = regime_evidence(out.comparison);
-  std::vector<std::string> hidden;  // candidates the base parameters would absorb here
+  std::vector<std::string> hidden;  // candidates this recording cannot show
   for (Screened& sc : screened) {
     describe(x, sc, where, hidden);
     out.candidates.push_back(sc.c);
   }
 
-  // A candidate the recording cannot show is never named ("cannot show" is exactly an absorbed
-  // candidate its refit did not confirm); a residual that sits in one channel as a step or ramp
-  // is a sensor fault unless the best effect accounts for it.
+  // A candidate the recording cannot show is never named (it is either not refitted, or an
+  // absorbed candidate its refit did not confirm); a residual that sits in one channel as a step or
+  // ramp is a sensor fault unless the best effect accounts for it.
   const LeadChannel lead = lead_channel(x, out.comparison);
   const Screened* best = nullptr;
   for (const Screened& sc : screened)
     if (confirmed_by_refit(sc.c, o) && sc.c.delta_bic_resolved > o.min_delta_bic &&
         (!best || sc.c.delta_bic > best->c.delta_bic))
       best = &sc;
-  const LeadAccount account =
-      best ? account_for_lead(x, lead, best->c, *best, without) : LeadAccount{};
+  const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {
     out.missing_effect = best->c.effect;
-    out.verdict = named_verdict(x, best->c, *best, lead, account, screened);
+    out.verdict = named_verdict(x, *best, lead, account, screened);
   } else if (base_gain > 0.3) {
     out.verdict = fmt::format(
         "The model's own parameters do not fit this recording: refitting the torque constant, "
