@@ -58,7 +58,6 @@ for f in sorted(glob.glob(os.path.join(d, "*.json"))):
         shown += 1
         shown_right += named == hidden
     if os.environ.get("DETAILS") == "1":
-        j = json.load(open(f))
         c = next((c for c in j["candidates"] if c["effect"] == named), j["candidates"][0])
         print(f"{os.path.basename(f)[:-5]:<55} named {named:<22} dBIC {c.get('delta_bic')} "
               f"explained {c['explained_fraction']:.5f}")
