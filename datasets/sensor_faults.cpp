@@ -12,6 +12,7 @@
 #include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/parse_number.h"
+#include "lib/split_text.h"
 #include "lib/units.h"
 
 namespace emadiag {
@@ -150,17 +151,6 @@ SensorFaultSpec paper_sensor_fault(const std::string& fault, double onset_s) {
 
 namespace {
 
-std::vector<std::string> colon_parts(const std::string& text) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t colon = text.find(':', start);
-    parts.push_back(text.substr(start, colon == std::string::npos ? colon : colon - start));
-    if (colon == std::string::npos) return parts;
-    start = colon + 1;
-  }
-}
-
 std::optional<SensorFaultKind> sensor_fault_kind(std::string_view name) {
   static constexpr std::array<std::pair<std::string_view, SensorFaultKind>, 7> kKinds{{
       {"bias", SensorFaultKind::kBias},
@@ -179,7 +169,8 @@ std::optional<SensorFaultKind> sensor_fault_kind(std::string_view name) {
 }  // namespace
 
 SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
-  const std::vector<std::string> parts = colon_parts(text);
+  std::vector<std::string_view> parts;
+  split_text(text, ':', parts);
   const auto fail = [&](const std::string& what) -> SensorFaultSpec {
     throw InputError(
         fmt::format("sensor fault '{}': {} (expected KIND:CHANNEL[:AMOUNT[:UNIT]], "
@@ -189,7 +180,7 @@ SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
   if (parts.size() < 2 || parts.size() > 4) return fail("wrong number of ':'-separated parts");
   SensorFaultSpec s;
   s.onset_s = onset_s;
-  s.channel = parts[1];
+  s.channel = std::string(parts[1]);
   const auto spec = find_canonical_channel(s.channel);
   if (!spec) return fail(fmt::format("unknown channel '{}'", s.channel));
   const std::optional<SensorFaultKind> kind = sensor_fault_kind(parts[0]);
@@ -207,7 +198,7 @@ SensorFaultSpec parse_sensor_fault(const std::string& text, double onset_s) {
     return fail(fmt::format("amount '{}' is not a number", parts[2]));
   s.amount = *parsed;
   if (parts.size() < 4) return s;
-  std::string unit = parts[3];
+  std::string unit(parts[3]);
   if (unit == "%pp") {
     if (s.kind != SensorFaultKind::kBias) return fail("%pp applies to a bias only");
     s.amount = *parsed / 100.0;

@@ -10,6 +10,7 @@
 #include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/parse_number.h"
+#include "lib/split_text.h"
 
 namespace emadiag {
 namespace {
@@ -21,17 +22,10 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-// Splits on commas into views of `line` (no quoting: recordings are numeric).
+// Splits on commas into trimmed views of `line` (no quoting: recordings are numeric).
 void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
-  fields.clear();
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(
-        trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
+  split_text(line, ',', fields);
+  for (std::string_view& f : fields) f = trim(f);
 }
 
 // Time stamps carry a few digits only, so a rate computed from them is off by up to the allowed
