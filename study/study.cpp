@@ -1,7 +1,9 @@
 #include "study/study.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -20,7 +22,7 @@ namespace emadiag {
 namespace {
 
 /// Bumped whenever the features, labels or metrics change meaning: cached results are recomputed.
-constexpr const char* kResultsVersion = "results-v3";
+constexpr const char* kResultsVersion = "results-v4";
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
@@ -43,6 +45,7 @@ struct WindowSet {
   std::vector<const BranchWindows*> branch;
   std::vector<std::size_t> window;
   std::vector<int> label;
+  std::vector<std::size_t> condition;  ///< index into the study's conditions
 };
 
 /// The label of window w of a branch, or -2 when it straddles the onset.
@@ -73,14 +76,15 @@ WindowSet select(const std::vector<ConditionData>& data, const StudyConfig& c,
                  const std::string& split, bool train, const std::string& sweep_fault,
                  double level) {
   WindowSet s;
-  for (const ConditionData& d : data)
-    for (const BranchWindows& b : d.branches) {
+  for (std::size_t k = 0; k < data.size(); ++k)
+    for (const BranchWindows& b : data[k].branches) {
       if (!branch_in_experiment(b, sweep_fault, level)) continue;
       for (std::size_t w = 0; w < b.paper.size(); ++w) {
         const int label = window_label(b, w, c.onset_s);
-        if (label < 0 || !in_set(split, train, d.condition, b.paper[w].end_s, c.duration_s))
+        if (label < 0 || !in_set(split, train, data[k].condition, b.paper[w].end_s, c.duration_s))
           continue;
         s.branch.push_back(&b), s.window.push_back(w), s.label.push_back(label);
+        s.condition.push_back(k);
       }
     }
   return s;
@@ -113,18 +117,28 @@ class FeatureReferences {
   std::map<const BranchWindows*, PaperFeatureReference> per_branch_;
 };
 
-Eigen::MatrixXd inputs(const WindowSet& s, FeatureReferences& ref, bool hybrid) {
+/// The paper features a pipeline uses (kPaperFeatureNames indices): all but the left out.
+std::vector<std::size_t> kept_paper_features(const StudyConfig& c) {
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < kPaperFeatureCount; ++i)
+    if (std::find(c.leave_out.begin(), c.leave_out.end(), kPaperFeatureNames[i]) ==
+        c.leave_out.end())
+      kept.push_back(i);
+  return kept;
+}
+
+/// Inputs x windows: the kept paper features, then (hybrid) every hybrid feature.
+Eigen::MatrixXd inputs(const WindowSet& s, FeatureReferences& ref, bool hybrid,
+                       const std::vector<std::size_t>& kept) {
   const std::size_t extra = hybrid && !s.branch.empty() ? s.branch[0]->hybrid[0].size() : 0;
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(kPaperFeatureCount + extra),
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(kept.size() + extra),
                     static_cast<Eigen::Index>(s.branch.size()));
   for (std::size_t j = 0; j < s.branch.size(); ++j) {
     const auto f = paper_features(s.branch[j]->paper[s.window[j]], ref(s.branch[j]));
     const auto col = static_cast<Eigen::Index>(j);
-    for (std::size_t i = 0; i < kPaperFeatureCount; ++i)
-      X(static_cast<Eigen::Index>(i), col) = f[i];
+    for (std::size_t i = 0; i < kept.size(); ++i) X(static_cast<Eigen::Index>(i), col) = f[kept[i]];
     for (std::size_t i = 0; i < extra; ++i)
-      X(static_cast<Eigen::Index>(kPaperFeatureCount + i), col) =
-          s.branch[j]->hybrid[s.window[j]][i];
+      X(static_cast<Eigen::Index>(kept.size() + i), col) = s.branch[j]->hybrid[s.window[j]][i];
   }
   return X;
 }
@@ -158,6 +172,47 @@ void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>
   }
 }
 
+/// Per test condition: its confusion matrices per network and where its inputs leave the training
+/// range (X_train, X_test: inputs x windows).
+std::vector<ConditionBreakdown> condition_breakdown(const std::vector<ConditionData>& data,
+                                                    const WindowSet& test,
+                                                    const std::vector<std::vector<int>>& decided,
+                                                    const Eigen::MatrixXd& X_train,
+                                                    const Eigen::MatrixXd& X_test,
+                                                    const std::vector<std::string>& names) {
+  const Eigen::VectorXd lo = X_train.rowwise().minCoeff(), hi = X_train.rowwise().maxCoeff();
+  std::vector<ConditionBreakdown> out;
+  std::map<std::size_t, std::size_t> at;  // condition index -> entry of out
+  for (std::size_t k = 0; k < data.size(); ++k)
+    if (std::find(test.condition.begin(), test.condition.end(), k) != test.condition.end()) {
+      at[k] = out.size();
+      ConditionBreakdown b;
+      b.condition = data[k].condition.name();
+      b.per_network.resize(decided.size());
+      out.push_back(std::move(b));
+    }
+  for (std::size_t j = 0; j < test.branch.size(); ++j) {
+    ConditionBreakdown& b = out[at[test.condition[j]]];
+    for (std::size_t n = 0; n < decided.size(); ++n)
+      b.per_network[n].add(test.label[j], decided[n][j]);
+    const auto col = static_cast<Eigen::Index>(j);
+    bool outside = false;
+    for (Eigen::Index i = 0; i < X_test.rows(); ++i)
+      if (X_test(i, col) < lo(i) || X_test(i, col) > hi(i)) {
+        b.inputs_outside[names[static_cast<std::size_t>(i)]] += 1;
+        outside = true;
+      }
+    b.windows += 1;
+    b.outside_training_range += outside;
+  }
+  for (ConditionBreakdown& b : out) {
+    const double n = static_cast<double>(b.windows);
+    b.outside_training_range /= n;
+    for (auto& [name, share] : b.inputs_outside) share /= n;
+  }
+  return out;
+}
+
 PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyConfig& c,
                             const std::string& split, const std::string& sweep_fault, double level,
                             bool hybrid, int networks) {
@@ -170,7 +225,8 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
   FeatureReferences ref(c, train);
   PipelineResult r;
   r.pipeline = hybrid ? "hybrid" : "data_driven";
-  for (const char* f : kPaperFeatureNames) r.features.push_back(f);
+  const std::vector<std::size_t> kept = kept_paper_features(c);
+  for (std::size_t i : kept) r.features.push_back(kPaperFeatureNames[i]);
   if (hybrid)
     for (const std::string& f : data.front().hybrid_names) r.features.push_back(f);
   EnsembleOptions o;
@@ -179,14 +235,17 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
   o.rprop.epochs = c.epochs;
   o.threads = c.threads;
   o.threshold = c.threshold;
-  const Ensemble e = train_ensemble(inputs(train, ref, hybrid), train.label, o);
-  const auto decided = e.decide(inputs(test, ref, hybrid));
+  const Eigen::MatrixXd X_train = inputs(train, ref, hybrid, kept),
+                        X_test = inputs(test, ref, hybrid, kept);
+  const Ensemble e = train_ensemble(X_train, train.label, o);
+  const auto decided = e.decide(X_test);
   for (const auto& d : decided) {
     ConfusionMatrix m;
     for (std::size_t j = 0; j < d.size(); ++j) m.add(test.label[j], d[j]);
     r.per_network.push_back(m);
   }
   detection_delays(test, decided, r);
+  r.per_condition = condition_breakdown(data, test, decided, X_train, X_test, r.features);
   r.train_windows = train.branch.size();
   r.test_windows = test.branch.size();
   r.train_seconds = since(t0);
@@ -203,6 +262,14 @@ nlohmann::json pipeline_to_json(const PipelineResult& r) {
   j["test_windows"] = r.test_windows;
   j["train_seconds"] = r.train_seconds;
   for (const ConfusionMatrix& m : r.per_network) j["confusion"].push_back(m.count);
+  for (const ConditionBreakdown& b : r.per_condition) {
+    nlohmann::json c = {{"condition", b.condition},
+                        {"windows", b.windows},
+                        {"outside_training_range", b.outside_training_range},
+                        {"inputs_outside", b.inputs_outside}};
+    for (const ConfusionMatrix& m : b.per_network) c["confusion"].push_back(m.count);
+    j["per_condition"].push_back(c);
+  }
   return j;
 }
 
@@ -215,10 +282,24 @@ PipelineResult pipeline_from_json(const nlohmann::json& j) {
   r.train_windows = j.at("train_windows");
   r.test_windows = j.at("test_windows");
   r.train_seconds = j.at("train_seconds");
-  for (const auto& m : j.at("confusion")) {
-    ConfusionMatrix c;
-    c.count = m.get<decltype(c.count)>();
-    r.per_network.push_back(c);
+  const auto matrices = [](const nlohmann::json& list) {
+    std::vector<ConfusionMatrix> out;
+    for (const auto& m : list) {
+      ConfusionMatrix c;
+      c.count = m.get<decltype(c.count)>();
+      out.push_back(c);
+    }
+    return out;
+  };
+  r.per_network = matrices(j.at("confusion"));
+  for (const auto& c : j.at("per_condition")) {
+    ConditionBreakdown b;
+    b.condition = c.at("condition");
+    b.windows = c.at("windows");
+    b.outside_training_range = c.at("outside_training_range");
+    b.inputs_outside = c.at("inputs_outside").get<std::map<std::string, double>>();
+    b.per_network = matrices(c.at("confusion"));
+    r.per_condition.push_back(std::move(b));
   }
   return r;
 }
@@ -295,7 +376,9 @@ ConfusionMatrix PipelineResult::total() const {
   return t;
 }
 
-std::map<std::string, Spread> PipelineResult::metrics(const std::string& swept) const {
+namespace {
+std::map<std::string, std::vector<double>> per_network_metrics(
+    const std::vector<ConfusionMatrix>& per_network, const std::string& swept) {
   std::map<std::string, std::vector<double>> v;
   for (const ConfusionMatrix& m : per_network) {
     const DiagnosisMetrics d = diagnosis_metrics(m);
@@ -309,12 +392,27 @@ std::map<std::string, Spread> PipelineResult::metrics(const std::string& swept) 
       v["ni_i"].push_back(s.ni);
     }
   }
-  for (double d : delay_s)
-    if (std::isfinite(d)) v["delay_s"].push_back(d);
-  v["undetected"] = undetected;
+  return v;
+}
+
+std::map<std::string, Spread> spreads(const std::map<std::string, std::vector<double>>& v) {
   std::map<std::string, Spread> out;
   for (const auto& [k, values] : v) out[k] = spread(values);
   return out;
+}
+}  // namespace
+
+std::map<std::string, Spread> network_spreads(const std::vector<ConfusionMatrix>& per_network,
+                                              const std::string& swept_fault) {
+  return spreads(per_network_metrics(per_network, swept_fault));
+}
+
+std::map<std::string, Spread> PipelineResult::metrics(const std::string& swept) const {
+  auto v = per_network_metrics(per_network, swept);
+  for (double d : delay_s)
+    if (std::isfinite(d)) v["delay_s"].push_back(d);
+  v["undetected"] = undetected;
+  return spreads(v);
 }
 
 std::string ExperimentResult::id() const {
@@ -343,8 +441,9 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
 
   t = Clock::now();
   const std::string results_key = hash_text(fmt::format(
-      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={}", kResultsVersion, key,
-      c.networks, c.sweep_networks, c.epochs, c.threshold, c.nominal_reference));
+      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}",
+      kResultsVersion, key, c.networks, c.sweep_networks, c.epochs, c.threshold,
+      c.nominal_reference, fmt::join(c.leave_out, ",")));
   std::vector<ExperimentResult> plan;
   for (const std::string& s : c.splits) plan.push_back({s, "", 0, {}, {}});
   const std::string sweep_split =

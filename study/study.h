@@ -27,6 +27,24 @@
 
 namespace emadiag {
 
+/// One test condition's part of a pipeline's result, and how far its inputs lie from what the
+/// networks were trained on: a network extrapolates where a test input leaves the training set's
+/// [min, max] of that input (tansig units saturate there; what they then output was never fitted).
+struct ConditionBreakdown {
+  std::string condition;
+  std::vector<ConfusionMatrix> per_network;  ///< this condition's test windows only
+  std::size_t windows = 0;
+  /// Fraction of its test windows with at least one input outside the training range.
+  double outside_training_range = 0;
+  /// Per input that leaves the range in any window: the fraction of windows where it does.
+  std::map<std::string, double> inputs_outside;
+};
+
+/// Spread over networks of fp, fn, mc, ni, isolation_component, isolation_sensor, accuracy (and,
+/// for a swept fault, fp_i, fn_i, mc_i, ni_i).
+std::map<std::string, Spread> network_spreads(const std::vector<ConfusionMatrix>& per_network,
+                                              const std::string& swept_fault = "");
+
 struct PipelineResult {
   std::string pipeline;               ///< "data_driven" or "hybrid"
   std::vector<std::string> features;  ///< input names
@@ -35,9 +53,9 @@ struct PipelineResult {
   std::vector<double> undetected;  ///< per network: fraction of test fault runs never named
   std::size_t train_windows = 0, test_windows = 0;
   double train_seconds = 0;
-  ConfusionMatrix total() const;  ///< summed over networks
-  /// Spread over networks of fp, fn, mc, ni, isolation_component, isolation_sensor, accuracy,
-  /// delay_s (and, for a sweep point, fp_i, fn_i, mc_i, ni_i of the swept fault).
+  std::vector<ConditionBreakdown> per_condition;  ///< test conditions, in configuration order
+  ConfusionMatrix total() const;                  ///< summed over networks
+  /// network_spreads of per_network, with delay_s and undetected.
   std::map<std::string, Spread> metrics(const std::string& swept_fault = "") const;
 };
 

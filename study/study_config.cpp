@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 #include <algorithm>
 
+#include "classifier/paper_features.h"
 #include "datasets/scenarios.h"
 #include "lib/error.h"
 
@@ -154,6 +155,7 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
         r.fail("nominal_reference", "expected \"recording\" or \"training\"");
       c.nominal_reference = *v;
     }
+    c.leave_out = r.strings("leave_out", c.leave_out);
     r.finish();
   }
   if (const toml::table* t = top.table("splits")) {
@@ -192,6 +194,18 @@ void StudyConfig::validate() const {
   if (networks < 1) fail("classifier.networks", "an ensemble needs at least one network");
   if (epochs < 1) fail("classifier.epochs", "need at least one epoch");
   if (!(threshold > 0 && threshold < 1)) fail("classifier.threshold", "in (0, 1)");
+  for (std::size_t k = 0; k < leave_out.size(); ++k) {
+    const std::string& f = leave_out[k];
+    if (std::find(kPaperFeatureNames.begin(), kPaperFeatureNames.end(), f) ==
+        kPaperFeatureNames.end())
+      fail("classifier.leave_out", fmt::format("'{}' is not one of the papers' features ({})", f,
+                                               fmt::join(kPaperFeatureNames, ", ")));
+    if (std::find(leave_out.begin(), leave_out.begin() + static_cast<long>(k), f) !=
+        leave_out.begin() + static_cast<long>(k))
+      fail("classifier.leave_out", fmt::format("'{}' is listed twice", f));
+  }
+  if (leave_out.size() >= kPaperFeatureCount)
+    fail("classifier.leave_out", "leaves the data-driven pipeline no inputs");
   if (sweep_networks < 1) fail("sweeps.networks", "need at least one network per sweep point");
   if (splits.empty()) fail("splits.names", "no splits");
   bool low = false, high = false;

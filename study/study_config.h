@@ -52,6 +52,9 @@ struct StudyConfig {
   /// windows of the run's own fault-free calibration segment, as the observer bank calibrates) or
   /// "training" (every nominal training window: one reference for all conditions).
   std::string nominal_reference = "recording";
+  /// Paper features (kPaperFeatureNames) withheld from both pipelines: an ablation, to see what a
+  /// result rests on. Default: none.
+  std::vector<std::string> leave_out;
   int sweep_networks = 30;
   std::map<std::string, std::vector<double>> sweeps;  ///< fault -> levels (config units)
 

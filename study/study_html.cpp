@@ -1,6 +1,9 @@
 #include "study/study_html.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
 
 #include "lib/report/svg_plot.h"
 
@@ -113,6 +116,63 @@ std::string class_rates(const ExperimentResult& e) {
   return svg_bar_chart(axes, cats, {a, b});
 }
 
+/// "tc_drift 41 %, NI 27 %": where a condition's NF windows went, the two largest shares.
+std::string nf_destinations(const ConditionBreakdown& b) {
+  ConfusionMatrix t;
+  for (const ConfusionMatrix& m : b.per_network) t += m;
+  const double n = t.row_total(0);
+  std::vector<std::pair<double, std::string>> shares;
+  for (int k = 1; k <= kDiagnosisClasses; ++k)
+    shares.emplace_back(
+        t.count[0][static_cast<std::size_t>(k)] / std::max(1.0, n),
+        k < kDiagnosisClasses ? kDiagnosisClassNames[static_cast<std::size_t>(k)] : "NI");
+  std::sort(shares.rbegin(), shares.rend());
+  std::string s;
+  for (std::size_t k = 0; k < 2; ++k)
+    if (shares[k].first >= 0.005)
+      s += fmt::format("{}{} {:.1f} %", s.empty() ? "" : ", ", shares[k].second,
+                       100 * shares[k].first);
+  return s.empty() ? "&mdash;" : s;
+}
+
+std::string inputs_outside(const ConditionBreakdown& b) {
+  std::vector<std::pair<double, std::string>> v;
+  for (const auto& [name, share] : b.inputs_outside)
+    if (share >= 0.05) v.emplace_back(share, name);
+  std::sort(v.rbegin(), v.rend());
+  std::string s = fmt::format("{:.0f} %", 100 * b.outside_training_range);
+  for (std::size_t k = 0; k < v.size(); ++k)
+    s += fmt::format("{}{} {:.0f} %", k ? ", " : ": ", html_escape(v[k].second), 100 * v[k].first);
+  return s;
+}
+
+/// Per test condition, both pipelines: the metrics, where the NF windows went, and which inputs
+/// left the training range (the extrapolation a split asks of the networks).
+std::string condition_table(const ExperimentResult& e) {
+  std::string s =
+      "<table><tr><th rowspan=\"2\">test condition</th><th colspan=\"4\">data-driven</th>"
+      "<th colspan=\"4\">hybrid</th><th colspan=\"2\">NF windows called a fault or NI</th>"
+      "<th colspan=\"2\">windows with an input outside the training range</th></tr><tr>";
+  for (int p = 0; p < 2; ++p)
+    for (const char* m : {"FP", "FN", "MC", "NI"}) s += fmt::format("<th>{}</th>", m);
+  s += "<th>data-driven</th><th>hybrid</th><th>data-driven</th><th>hybrid</th></tr>";
+  for (std::size_t k = 0; k < e.data_driven.per_condition.size(); ++k) {
+    const ConditionBreakdown& a = e.data_driven.per_condition[k];
+    const ConditionBreakdown& b = e.hybrid.per_condition[k];
+    s += fmt::format("<tr><td>{}</td>", html_escape(a.condition));
+    for (const ConditionBreakdown* x : {&a, &b}) {
+      auto m = network_spreads(x->per_network);
+      for (const char* name : kMetricNames)
+        s += fmt::format("<td>{:.2f} %</td>", 100 * m[name].mean);
+    }
+    s += fmt::format(
+        "<td>{}</td><td>{}</td><td style=\"text-align:left\">{}</td>"
+        "<td style=\"text-align:left\">{}</td></tr>",
+        nf_destinations(a), nf_destinations(b), inputs_outside(a), inputs_outside(b));
+  }
+  return s + "</table>";
+}
+
 std::string sweep_plots(const StudyResult& r) {
   std::string s;
   const std::map<std::string, std::string> units = {{"tc_bias", "bias [fraction of peak-to-peak]"},
@@ -163,6 +223,9 @@ std::string study_report_html(const StudyResult& r) {
       "study seed {}. Identified model: {}.</p>",
       c.conditions.size(), c.duration_s, c.onset_s, c.networks, c.epochs, c.threshold, c.seed,
       html_escape(r.identification));
+  if (!c.leave_out.empty())
+    s += fmt::format("<p class=\"verdict\">Ablation: {} left out of both pipelines.</p>",
+                     html_escape(fmt::format("{}", fmt::join(c.leave_out, ", "))));
   std::string timing;
   for (const auto& [k, v] : r.seconds) timing += fmt::format("{} {:.1f} s; ", k, v);
   s += fmt::format("<p>Wall time: {}peak memory {:.0f} MB.</p>", timing, r.peak_memory_mb);
@@ -172,6 +235,10 @@ std::string study_report_html(const StudyResult& r) {
     s += "<div class=\"row\">" + metric_bars(e) + class_rates(e) + "</div>";
     s += "<div class=\"row\">" + confusion(e.data_driven, "data-driven: " + e.split) +
          confusion(e.hybrid, "hybrid: " + e.split) + "</div>";
+    s += "<h3>By test condition</h3><p>Means over the networks. An input outside the training "
+         "range (below its smallest or above its largest training value) is where a network "
+         "extrapolates: the inputs listed are those outside in at least 5 % of the windows.</p>" +
+         condition_table(e);
   }
   if (!r.sweeps.empty()) {
     s += "<h2>Sensitivity sweeps (seed 000 Table 6)</h2><p>Each point retrains both pipelines "

@@ -16,6 +16,33 @@ nlohmann::json spread_json(const Spread& s) {
   return {{"mean", s.mean}, {"sd", s.sd}, {"ci95", {s.ci_lo, s.ci_hi}}};
 }
 
+/// Per true class, the fraction of its windows decided as each class (and NI).
+nlohmann::json class_rates_json(const ConfusionMatrix& t) {
+  nlohmann::json rates;
+  for (int i = 0; i < kDiagnosisClasses; ++i) {
+    const double n = t.row_total(i);
+    nlohmann::json row;
+    for (int k = 0; k <= kDiagnosisClasses; ++k)
+      row[k < kDiagnosisClasses ? kDiagnosisClassNames[static_cast<std::size_t>(k)] : "NI"] =
+          n > 0 ? t.count[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] / n : 0.0;
+    rates[kDiagnosisClassNames[static_cast<std::size_t>(i)]] = row;
+  }
+  return rates;
+}
+
+nlohmann::json condition_json(const ConditionBreakdown& b) {
+  nlohmann::json j = {{"condition", b.condition},
+                      {"windows", b.windows},
+                      {"outside_training_range", b.outside_training_range},
+                      {"inputs_outside", b.inputs_outside}};
+  for (const auto& [k, s] : network_spreads(b.per_network))
+    if (k == "fp" || k == "fn" || k == "mc" || k == "ni") j[k] = s.mean;
+  ConfusionMatrix t;
+  for (const ConfusionMatrix& m : b.per_network) t += m;
+  j["per_class_rates"] = class_rates_json(t);
+  return j;
+}
+
 nlohmann::json pipeline_json(const PipelineResult& p, const std::string& swept = "") {
   nlohmann::json j;
   const auto m = p.metrics(swept);
@@ -28,17 +55,10 @@ nlohmann::json pipeline_json(const PipelineResult& p, const std::string& swept =
   j["train_windows"] = p.train_windows;
   j["test_windows"] = p.test_windows;
   j["train_seconds"] = p.train_seconds;
-  const ConfusionMatrix t = p.total();
-  nlohmann::json rates;
-  for (int i = 0; i < kDiagnosisClasses; ++i) {
-    const double n = t.row_total(i);
-    nlohmann::json row;
-    for (int k = 0; k <= kDiagnosisClasses; ++k)
-      row[k < kDiagnosisClasses ? kDiagnosisClassNames[static_cast<std::size_t>(k)] : "NI"] =
-          n > 0 ? t.count[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] / n : 0.0;
-    rates[kDiagnosisClassNames[static_cast<std::size_t>(i)]] = row;
-  }
-  j["per_class_rates"] = rates;
+  j["per_class_rates"] = class_rates_json(p.total());
+  if (swept.empty())
+    for (const ConditionBreakdown& b : p.per_condition)
+      j["per_condition"].push_back(condition_json(b));
   return j;
 }
 
@@ -84,6 +104,7 @@ nlohmann::json study_summary_json(const StudyResult& r) {
                  {"networks", c.networks},
                  {"epochs", c.epochs},
                  {"threshold", c.threshold},
+                 {"leave_out", c.leave_out},
                  {"splits", c.splits},
                  {"sweeps", c.sweeps},
                  {"sweep_networks", c.sweep_networks}};

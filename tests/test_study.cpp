@@ -2,6 +2,7 @@
 // resumes from the cache with the same numbers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -44,13 +45,20 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
   EXPECT_NE(config_error("seed = \"one\"\n").find("'seed': expected an integer"),
             std::string::npos);
   EXPECT_NE(config_error("[classifier\n").find("bad.toml:"), std::string::npos);
+  EXPECT_NE(config_error("[classifier]\nleave_out = [\"FJ\"]\n")
+                .find("'classifier.leave_out': 'FJ' is not one of the papers' features"),
+            std::string::npos);
+  EXPECT_NE(config_error("[classifier]\nleave_out = [\"FI\", \"FI\"]\n").find("listed twice"),
+            std::string::npos);
   EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
 }
 
 // The quick study (4 conditions of 60 s, 5 networks of 100 epochs), end to end. Golden means from
-// this configuration; the tolerance is 3 standard errors of the 5-network mean (floored at 0.01):
-// the study is bit-for-bit repeatable on one machine, while another instruction set may round
-// differently, move RPROP's signs and so draw other networks from the same distribution.
+// this configuration (the hybrid's refreshed on 2026-12-17: they had been left at their values from
+// before the identification's defaults changed, which the tolerance had absorbed); the tolerance is
+// 3 standard errors of the 5-network mean (floored at 0.01): the study is bit-for-bit repeatable on
+// one machine, while another instruction set may round differently, move RPROP's signs and so draw
+// other networks from the same distribution.
 TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   TempDir dir("study-quick");
   const StudyConfig c = StudyConfig::quick();
@@ -65,9 +73,9 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   };
   const Golden golden[] = {
       {"load", false, 0.3186, 0.0155, 0.0395, 0.2380},
-      {"load", true, 0.0273, 0.0218, 0.0110, 0.0781},
+      {"load", true, 0.0786, 0.0189, 0.0017, 0.0386},
       {"time_blocks", false, 0.0073, 0.0000, 0.0218, 0.0388},
-      {"time_blocks", true, 0.0261, 0.0000, 0.0092, 0.0165},
+      {"time_blocks", true, 0.0259, 0.0003, 0.0032, 0.0218},
   };
   for (const Golden& g : golden) {
     const ExperimentResult& e = r.splits[std::string(g.split) == "load" ? 0 : 1];
@@ -84,6 +92,25 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
                   names[k], s.mean, s.sd);
     }
   }
+  // Per test condition: the parts add up to the whole, network by network; and FI leaves the
+  // training range exactly where the load does (training: 900 lbf constant, FI = 4.0 kN, and an
+  // 860 lbf triangle spring, k A / 2 = 1.9 kN): the 1800 lbf constant load (8.0 kN) in every
+  // window, the 1725 lbf triangle spring (3.8 kN) in none.
+  for (const PipelineResult* p : {&r.splits[0].data_driven, &r.splits[0].hybrid}) {
+    ASSERT_EQ(p->per_condition.size(), 2u);
+    for (std::size_t n = 0; n < p->per_network.size(); ++n) {
+      ConfusionMatrix sum;
+      for (const ConditionBreakdown& b : p->per_condition) sum += b.per_network[n];
+      EXPECT_EQ(sum.count, p->per_network[n].count) << p->pipeline << " network " << n;
+    }
+    EXPECT_EQ(p->per_condition[0].condition, "sine-constant-high");
+    EXPECT_EQ(p->per_condition[0].inputs_outside.at("FI"), 1.0);
+    EXPECT_EQ(p->per_condition[0].outside_training_range, 1.0);
+    EXPECT_EQ(p->per_condition[1].condition, "triangle-spring-high");
+    EXPECT_EQ(p->per_condition[1].inputs_outside.count("FI"), 0u);
+    EXPECT_EQ(p->per_condition[0].windows + p->per_condition[1].windows, p->test_windows);
+  }
+
   // the sweep's own metrics exist for the swept fault
   EXPECT_TRUE(r.sweeps.front().data_driven.metrics(r.sweeps.front().sweep_fault).count("fn_i"));
 
@@ -94,6 +121,23 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   EXPECT_EQ(study_summary_json(again)["data_driven"]["fp"],
             study_summary_json(r)["data_driven"]["fp"]);
   EXPECT_EQ(study_summary_json(again)["hybrid"]["ni"], study_summary_json(r)["hybrid"]["ni"]);
+  EXPECT_EQ(study_summary_json(again)["data_driven"]["per_condition"],
+            study_summary_json(r)["data_driven"]["per_condition"]);
+
+  // An ablation: FI left out. The windows come from the cache; FI is no longer an input, and the
+  // 1800 lbf constant load's windows are no longer all outside the training range.
+  StudyConfig ablation = c;
+  ablation.leave_out = {"FI"};
+  ablation.sweeps.clear();
+  const StudyResult without_fi = run_study(ablation, dir.path().string());
+  EXPECT_EQ(without_fi.conditions_cached, 4);
+  EXPECT_EQ(without_fi.experiments_cached, 0);
+  const PipelineResult& dd = without_fi.splits[0].data_driven;
+  EXPECT_EQ(dd.features.size(), 8u);
+  EXPECT_EQ(std::count(dd.features.begin(), dd.features.end(), "FI"), 0);
+  EXPECT_EQ(without_fi.splits[0].hybrid.features.size(), r.splits[0].hybrid.features.size() - 1);
+  EXPECT_EQ(dd.per_condition[0].inputs_outside.count("FI"), 0u);
+  EXPECT_LT(dd.per_condition[0].outside_training_range, 1.0);
 
   // the report files, whole
   write_study_report(r, dir.path().string());
@@ -102,6 +146,7 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
     EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
   const std::string html = testing::read_text(dir.file("report.html"));
   EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("By test condition"), std::string::npos);
   const auto count = [&](const std::string& what) {
     std::size_t n = 0;
     for (auto at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
