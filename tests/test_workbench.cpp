@@ -167,6 +167,16 @@ TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
                            "resolve"),
             std::string::npos)
       << x.verdict;
+  // Coulomb friction is all but absorbed by the efficiency here (on constant-speed ramps under a
+  // constant load, tau_c sign(omega) is a constant times the load torque): with its gain only at
+  // those steps, the recording cannot show it, and the candidate says so.
+  const auto coulomb = std::find_if(x.candidates.begin(), x.candidates.end(),
+                                    [](const auto& c) { return c.effect == "coulomb_friction"; });
+  ASSERT_NE(coulomb, x.candidates.end());
+  EXPECT_NE(coulomb->evidence.find("this recording cannot show it"), std::string::npos)
+      << coulomb->evidence;
+  EXPECT_NE(coulomb->evidence.find("its refit gains only at the steps"), std::string::npos)
+      << coulomb->evidence;
   // and on the smooth recordings the gain is not there: a name carries no caution
   const Explanation cog = explain_residual(EmaModel(), {hidden({"cogging_torque"})});
   EXPECT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;

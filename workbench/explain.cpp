@@ -49,6 +49,12 @@ bool confirmed_by_refit(const CandidateEffect& c, const ExplainOptions& o) {
          c.explained_fraction >= o.min_explained_fraction;
 }
 
+// Confirmed, and not only at the steps where an input jumps within a sample: there the one-step
+// prediction misses on nominal data too (unresolved_input_times), so a gain there shows nothing.
+bool confirmed_on_resolved_rows(const CandidateEffect& c, const ExplainOptions& o) {
+  return confirmed_by_refit(c, o) && c.delta_bic_resolved > o.min_delta_bic;
+}
+
 // The cost drop from fit a to fit b on the given rows: sum of 1/2 (r_a^2 - r_b^2).
 double cost_drop_on(const std::vector<Eigen::Index>& rows, const ModelFit& a, const ModelFit& b) {
   double drop = 0;
@@ -549,9 +555,9 @@ void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWi
 
 // The evidence of a candidate in words. A candidate this recording cannot show (its cannot_show
 // reason from the screen, or mostly absorbed by the model's own parameters and not confirmed by
-// its refit) is said so, and its name and the excitation it needs go into `hidden`. Mostly absorbed
-// but confirmed by the refit (against the model's own parameters refitted from the same start):
-// what survives is real.
+// its refit on the rows the one-step prediction resolves) is said so, and its name and the
+// excitation it needs go into `hidden`. Mostly absorbed but confirmed by the refit (against the
+// model's own parameters refitted from the same start): what survives is real.
 void describe(const Context& x, Screened& sc, const std::string& where,
               std::vector<std::string>& hidden) {
   CandidateEffect& c = sc.c;
@@ -565,12 +571,19 @@ void describe(const Context& x, Screened& sc, const std::string& where,
         e.summary());
     return;
   }
-  const std::string cannot_show =
-      !sc.cannot_show.empty() ? sc.cannot_show
-      : sc.surviving < x.o.absorbed && !confirmed_by_refit(c, x.o)
-          ? fmt::format("{:.0f} % of its signature is what the model's own parameters already do",
-                        100 * (1 - sc.surviving))
-          : std::string();
+  std::string cannot_show = sc.cannot_show;
+  if (cannot_show.empty() && sc.surviving < x.o.absorbed && !confirmed_on_resolved_rows(c, x.o)) {
+    cannot_show = fmt::format(
+        "{:.0f} % of its signature is what the model's own parameters "
+        "already do",
+        100 * (1 - sc.surviving));
+    if (confirmed_by_refit(c, x.o))
+      cannot_show += fmt::format(
+          ", and its refit gains only at the steps where the current or load jumps within a "
+          "sample, which the one-step prediction does not resolve (dBIC {:+.1f}, {:+.1f} on the "
+          "other rows)",
+          c.delta_bic, c.delta_bic_resolved);
+  }
   if (!cannot_show.empty()) {
     c.evidence = fmt::format("{}; this recording cannot show it: {} (it needs {})", e.summary(),
                              cannot_show, e.excitation());
@@ -752,7 +765,7 @@ std::string nothing_missing_verdict(const Context& x, const std::vector<Candidat
   v += ": the model is complete for this recording, or what is missing is not in the "
        "catalog.";
   const auto at_steps = std::find_if(cands.begin(), cands.end(), [&](const CandidateEffect& c) {
-    return confirmed_by_refit(c, x.o) && c.delta_bic_resolved <= x.o.min_delta_bic;
+    return confirmed_by_refit(c, x.o) && !confirmed_on_resolved_rows(c, x.o);
   });
   if (at_steps != cands.end())
     v += fmt::format(
@@ -797,8 +810,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const LeadChannel lead = lead_channel(x, out.comparison);
   const Screened* best = nullptr;
   for (const Screened& sc : screened)
-    if (confirmed_by_refit(sc.c, o) && sc.c.delta_bic_resolved > o.min_delta_bic &&
-        (!best || sc.c.delta_bic > best->c.delta_bic))
+    if (confirmed_on_resolved_rows(sc.c, o) && (!best || sc.c.delta_bic > best->c.delta_bic))
       best = &sc;
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {

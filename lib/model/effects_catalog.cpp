@@ -29,7 +29,13 @@ class CoulombFriction : public EffectImpl<CoulombFriction> {
   static constexpr std::string_view kName = "coulomb_friction";
   static constexpr std::string_view kSummary =
       "dry friction: a constant torque opposing motion that flips sign with the speed";
-  static constexpr std::string_view kExcitation = "speed reversals";
+  // Under a constant opposing load (F ~ F0 sign(v)) the dry torque is a constant times the load
+  // torque wherever the speed is not near zero, i.e. a change of efficiency; only the reversals
+  // tell them apart, and only where the samples resolve them (not a triangle's, where speed and
+  // load flip within a sample).
+  static constexpr std::string_view kExcitation =
+      "speed reversals the samples resolve (slow ones: a sine profile), or a load that does not "
+      "follow the speed's sign (a spring load)";
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.friction_torque += p[0] * smooth_sign(x.omega);
