@@ -250,6 +250,11 @@ class EmaOutputError : public LeastSquaresProblem {
   template <class S>
   double input_noise_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
                           Eigen::MatrixXd* hessian) const;
+  // One recording's sum over its kept speed rows of sigma_i^2 g_i^2 + sigma_F^2 g_F^2, and (S a
+  // dual) the sum of the gains' outer products, for input_noise_term.
+  template <class S>
+  std::pair<S, Eigen::MatrixXd> input_gain_sums(std::size_t s_index, const std::vector<S>& pm,
+                                                int n_main) const;
   // Sizes J and zeroes what the passes do not write: the mechanical rows' columns of the
   // parameters the mechanics do not depend on (a 180 000 x 12 Jacobian is 17 MB).
   void zero_unwritten_jacobian(Eigen::MatrixXd& J) const {
@@ -457,63 +462,72 @@ double EmaOutputError::cost_term(const Eigen::VectorXd& q, Eigen::VectorXd* grad
 }
 
 template <class S>
+std::pair<S, Eigen::MatrixXd> EmaOutputError::input_gain_sums(std::size_t s_index,
+                                                              const std::vector<S>& pm,
+                                                              int n_main) const {
+  const Series& s = data_[s_index];
+  const S ta = pm[kAmbientTemperature];
+  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
+  const int rows_per_step = s.has_x ? 2 : 1;
+  const double vi = s.sigma_i * s.sigma_i, vf = s.sigma_f * s.sigma_f;
+  S sum = constant<S>(0.0, n_main);
+  Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(n_main, n_main);
+  const auto add = [&](const EmaInputs<S>& g, double count) {
+    sum += count * (vi * g.current * g.current + vf * g.load_force * g.load_force);
+    if constexpr (!std::is_same_v<S, double>) {
+      const auto di = g.current.derivatives().head(n_main);
+      const auto df = g.load_force.derivatives().head(n_main);
+      outer.noalias() += count * (vi * di * di.transpose() + vf * df * df.transpose());
+    }
+  };
+  // The base model's gains are the same at every step outside the power-flow blend (K_t / J,
+  // and lead / (eta J) driving or lead eta / J back-driven): those steps are counted and their
+  // gains evaluated once, at the first of each side; only the few steps inside the blend are
+  // evaluated one by one.
+  const auto gains_at = [&](std::size_t k) {
+    const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
+    return model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]});
+  };
+  std::optional<std::size_t> first_driving, first_driven;
+  double driving = 0.0, driven = 0.0;
+  auto excluded =
+      std::lower_bound(excluded_rows_.begin(), excluded_rows_.end(), mechanical_row_[s_index]);
+  for (std::size_t j = 0; j < segment_count(s); ++j) {
+    const int row = mechanical_row_[s_index] + static_cast<int>(j) * rows_per_step;
+    while (excluded != excluded_rows_.end() && *excluded < row) ++excluded;
+    if (excluded != excluded_rows_.end() && *excluded == row) continue;
+    const std::size_t k = 2 * j;
+    if (effects_free_) {
+      // The same test as EmaModel::input_gains (power_flow, one order of operations).
+      const double flow = power_flow(value_of(rpr), s.f[k], s.w[k]);
+      if (std::abs(flow) > kPowerFlowSaturated) {
+        std::optional<std::size_t>& first = flow > 0.0 ? first_driving : first_driven;
+        if (!first) first = k;
+        (flow > 0.0 ? driving : driven) += 1.0;
+        continue;
+      }
+    }
+    add(gains_at(k), 1.0);
+  }
+  if (first_driving) add(gains_at(*first_driving), driving);
+  if (first_driven) add(gains_at(*first_driven), driven);
+  return {sum, outer};
+}
+
+template <class S>
 double EmaOutputError::input_noise_term(const Eigen::VectorXd& q, Eigen::VectorXd* gradient,
                                         Eigen::MatrixXd* hessian) const {
   constexpr double kRho2 = 340.0 / 576.0;
   const int n_main = gradient ? static_cast<int>(mechanical_columns_.size()) : 0;
   const std::vector<S> pm = pass_parameters<S>(model_, q, free_, n_main,
                                                gradient ? mechanical_columns_ : std::vector<int>{});
-  const S ta = pm[kAmbientTemperature];
-  const S rpr = pm[kScrewLead] / (2.0 * M_PI);
   S total = constant<S>(0.0, n_main);
   Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(n_main, n_main);
   for (std::size_t s_index = 0; s_index < data_.size(); ++s_index) {
     const Series& s = data_[s_index];
     if (segment_length(s) != 2) continue;
-    const int rows_per_step = s.has_x ? 2 : 1;
-    const double vi = s.sigma_i * s.sigma_i, vf = s.sigma_f * s.sigma_f;
     const double a = -0.5 * kRho2 * std::pow(s.h / sigma_w_[s_index], 2);
-    S sum = constant<S>(0.0, n_main);
-    Eigen::MatrixXd recording_outer = Eigen::MatrixXd::Zero(n_main, n_main);
-    const auto add = [&](const EmaInputs<S>& g, double count) {
-      sum += count * (vi * g.current * g.current + vf * g.load_force * g.load_force);
-      if constexpr (!std::is_same_v<S, double>) {
-        const auto di = g.current.derivatives().head(n_main);
-        const auto df = g.load_force.derivatives().head(n_main);
-        recording_outer.noalias() += count * (vi * di * di.transpose() + vf * df * df.transpose());
-      }
-    };
-    // The base model's gains are the same at every step outside the power-flow blend (K_t / J,
-    // and lead / (eta J) driving or lead eta / J back-driven): those steps are counted and their
-    // gains evaluated once, at the first of each side; only the few steps inside the blend are
-    // evaluated one by one.
-    const auto gains_at = [&](std::size_t k) {
-      const EmaState<S> x{(s.has_x ? s.x[k] : 0.0) / rpr, constant<S>(s.w[k], n_main), ta, ta};
-      return model_.input_gains<S>(pm, x, EmaInputs<double>{s.i[k], s.f[k]});
-    };
-    std::optional<std::size_t> first_driving, first_driven;
-    double driving = 0.0, driven = 0.0;
-    auto excluded =
-        std::lower_bound(excluded_rows_.begin(), excluded_rows_.end(), mechanical_row_[s_index]);
-    for (std::size_t j = 0; j < segment_count(s); ++j) {
-      const int row = mechanical_row_[s_index] + static_cast<int>(j) * rows_per_step;
-      while (excluded != excluded_rows_.end() && *excluded < row) ++excluded;
-      if (excluded != excluded_rows_.end() && *excluded == row) continue;
-      const std::size_t k = 2 * j;
-      if (effects_free_) {
-        // The same test as EmaModel::input_gains (power_flow, one order of operations).
-        const double flow = power_flow(value_of(rpr), s.f[k], s.w[k]);
-        if (std::abs(flow) > kPowerFlowSaturated) {
-          std::optional<std::size_t>& first = flow > 0.0 ? first_driving : first_driven;
-          if (!first) first = k;
-          (flow > 0.0 ? driving : driven) += 1.0;
-          continue;
-        }
-      }
-      add(gains_at(k), 1.0);
-    }
-    if (first_driving) add(gains_at(*first_driving), driving);
-    if (first_driven) add(gains_at(*first_driven), driven);
+    const auto [sum, recording_outer] = input_gain_sums<S>(s_index, pm, n_main);
     total += a * sum;
     outer += (2.0 * a) * recording_outer;
   }
