@@ -110,6 +110,51 @@ StudyConfig StudyConfig::quick() {
   return c;
 }
 
+namespace {
+
+/// Reads table `name` of `top` (when present) with `read`, then rejects its unknown keys.
+template <class Read>
+void read_table(TableReader& top, const std::string& path, const std::string& name, Read read) {
+  if (const toml::table* t = top.table(name)) {
+    TableReader r(*t, path, name + ".");
+    read(r);
+    r.finish();
+  }
+}
+
+void read_data(TableReader& r, StudyConfig& c) {
+  std::vector<std::string> names;
+  for (const auto& cond : c.conditions) names.push_back(cond.name());
+  names = r.strings("conditions", names);
+  c.conditions.clear();
+  for (const std::string& n : names) {
+    try {
+      c.conditions.push_back(parse_scenario(n + "-nominal").condition);
+    } catch (const InputError& e) {
+      r.fail("conditions", fmt::format("'{}' is not a condition (PROFILE-LOAD-LEVEL, e.g. "
+                                       "sine-spring-high)",
+                                       n));
+    }
+  }
+  c.duration_s = r.number("duration_s", c.duration_s);
+  c.onset_s = r.number("onset_s", c.onset_s);
+}
+
+void read_classifier(TableReader& r, StudyConfig& c) {
+  c.networks = static_cast<int>(r.integer("networks", c.networks));
+  c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
+  c.threshold = r.number("threshold", c.threshold);
+  if (const toml::node* n = r.get("nominal_reference")) {
+    const auto v = n->value<std::string>();
+    if (!v || (*v != "recording" && *v != "training"))
+      r.fail("nominal_reference", "expected \"recording\" or \"training\"");
+    c.nominal_reference = *v;
+  }
+  c.leave_out = r.strings("leave_out", c.leave_out);
+}
+
+}  // namespace
+
 StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
   toml::table root;
   try {
@@ -120,55 +165,15 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
   TableReader top(root, path, "");
   c.seed = static_cast<std::uint64_t>(top.integer("seed", static_cast<long>(c.seed)));
   c.threads = static_cast<int>(top.integer("threads", c.threads));
-  if (const toml::table* t = top.table("data")) {
-    TableReader r(*t, path, "data.");
-    std::vector<std::string> names;
-    for (const auto& cond : c.conditions) names.push_back(cond.name());
-    names = r.strings("conditions", names);
-    c.conditions.clear();
-    for (const std::string& n : names) {
-      try {
-        c.conditions.push_back(parse_scenario(n + "-nominal").condition);
-      } catch (const InputError& e) {
-        r.fail("conditions", fmt::format("'{}' is not a condition (PROFILE-LOAD-LEVEL, e.g. "
-                                         "sine-spring-high)",
-                                         n));
-      }
-    }
-    c.duration_s = r.number("duration_s", c.duration_s);
-    c.onset_s = r.number("onset_s", c.onset_s);
-    r.finish();
-  }
-  if (const toml::table* t = top.table("identification")) {
-    TableReader r(*t, path, "identification.");
-    c.identification_s = r.number("seconds", c.identification_s);
-    r.finish();
-  }
-  if (const toml::table* t = top.table("classifier")) {
-    TableReader r(*t, path, "classifier.");
-    c.networks = static_cast<int>(r.integer("networks", c.networks));
-    c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
-    c.threshold = r.number("threshold", c.threshold);
-    if (const toml::node* n = r.get("nominal_reference")) {
-      const auto v = n->value<std::string>();
-      if (!v || (*v != "recording" && *v != "training"))
-        r.fail("nominal_reference", "expected \"recording\" or \"training\"");
-      c.nominal_reference = *v;
-    }
-    c.leave_out = r.strings("leave_out", c.leave_out);
-    r.finish();
-  }
-  if (const toml::table* t = top.table("splits")) {
-    TableReader r(*t, path, "splits.");
-    c.splits = r.strings("names", c.splits);
-    r.finish();
-  }
-  if (const toml::table* t = top.table("sweeps")) {
-    TableReader r(*t, path, "sweeps.");
+  read_table(top, path, "data", [&](TableReader& r) { read_data(r, c); });
+  read_table(top, path, "identification",
+             [&](TableReader& r) { c.identification_s = r.number("seconds", c.identification_s); });
+  read_table(top, path, "classifier", [&](TableReader& r) { read_classifier(r, c); });
+  read_table(top, path, "splits", [&](TableReader& r) { c.splits = r.strings("names", c.splits); });
+  read_table(top, path, "sweeps", [&](TableReader& r) {
     c.sweep_networks = static_cast<int>(r.integer("networks", c.sweep_networks));
     for (const char* f : kSweepFaults) c.sweeps[f] = r.numbers(f, c.sweeps[f]);
-    r.finish();
-  }
+  });
   top.finish();
   try {
     c.validate();

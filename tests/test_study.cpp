@@ -59,13 +59,7 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
 // 3 standard errors of the 5-network mean (floored at 0.01): the study is bit-for-bit repeatable on
 // one machine, while another instruction set may round differently, move RPROP's signs and so draw
 // other networks from the same distribution.
-TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
-  TempDir dir("study-quick");
-  const StudyConfig c = StudyConfig::quick();
-  const StudyResult r = run_study(c, dir.path().string());
-  ASSERT_EQ(r.splits.size(), 2u);
-  ASSERT_EQ(r.sweeps.size(), 6u);
-  EXPECT_EQ(r.conditions_cached, 0);
+void expect_golden_metrics(const StudyResult& r) {
   struct Golden {
     const char* split;
     bool hybrid;
@@ -92,11 +86,14 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
                   names[k], s.mean, s.sd);
     }
   }
-  // Per test condition: the parts add up to the whole, network by network; and FI leaves the
-  // training range exactly where the load does (training: 900 lbf constant, FI = 4.0 kN, and an
-  // 860 lbf triangle spring, k A / 2 = 1.9 kN): the 1800 lbf constant load (8.0 kN) in every
-  // window, the 1725 lbf triangle spring (3.8 kN) in none.
-  for (const PipelineResult* p : {&r.splits[0].data_driven, &r.splits[0].hybrid}) {
+}
+
+// Per test condition: the parts add up to the whole, network by network; and FI leaves the
+// training range exactly where the load does (training: 900 lbf constant, FI = 4.0 kN, and an 860
+// lbf triangle spring, k A / 2 = 1.9 kN): the 1800 lbf constant load (8.0 kN) in every window, the
+// 1725 lbf triangle spring (3.8 kN) in none.
+void expect_condition_breakdown(const ExperimentResult& load_split) {
+  for (const PipelineResult* p : {&load_split.data_driven, &load_split.hybrid}) {
     ASSERT_EQ(p->per_condition.size(), 2u);
     for (std::size_t n = 0; n < p->per_network.size(); ++n) {
       ConfusionMatrix sum;
@@ -110,26 +107,25 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
     EXPECT_EQ(p->per_condition[1].inputs_outside.count("FI"), 0u);
     EXPECT_EQ(p->per_condition[0].windows + p->per_condition[1].windows, p->test_windows);
   }
+}
 
-  // the sweep's own metrics exist for the swept fault
-  EXPECT_TRUE(r.sweeps.front().data_driven.metrics(r.sweeps.front().sweep_fault).count("fn_i"));
-
-  // rerun: everything from the cache, the same numbers
-  const StudyResult again = run_study(c, dir.path().string());
+// A rerun reads everything from the cache and gives the same numbers.
+void expect_resume(const StudyConfig& c, const std::string& dir, const StudyResult& r) {
+  const StudyResult again = run_study(c, dir);
   EXPECT_EQ(again.conditions_cached, 4);
   EXPECT_EQ(again.experiments_cached, 8);
-  EXPECT_EQ(study_summary_json(again)["data_driven"]["fp"],
-            study_summary_json(r)["data_driven"]["fp"]);
-  EXPECT_EQ(study_summary_json(again)["hybrid"]["ni"], study_summary_json(r)["hybrid"]["ni"]);
-  EXPECT_EQ(study_summary_json(again)["data_driven"]["per_condition"],
-            study_summary_json(r)["data_driven"]["per_condition"]);
+  const nlohmann::json a = study_summary_json(again), b = study_summary_json(r);
+  EXPECT_EQ(a["data_driven"]["fp"], b["data_driven"]["fp"]);
+  EXPECT_EQ(a["hybrid"]["ni"], b["hybrid"]["ni"]);
+  EXPECT_EQ(a["data_driven"]["per_condition"], b["data_driven"]["per_condition"]);
+}
 
-  // An ablation: FI left out. The windows come from the cache; FI is no longer an input, and the
-  // 1800 lbf constant load's windows are no longer all outside the training range.
-  StudyConfig ablation = c;
-  ablation.leave_out = {"FI"};
-  ablation.sweeps.clear();
-  const StudyResult without_fi = run_study(ablation, dir.path().string());
+// An ablation, FI left out: the windows come from the cache, FI is no longer an input, and the
+// 1800 lbf constant load's windows are no longer all outside the training range.
+void expect_ablation(StudyConfig c, const std::string& dir, const StudyResult& r) {
+  c.leave_out = {"FI"};
+  c.sweeps.clear();
+  const StudyResult without_fi = run_study(c, dir);
   EXPECT_EQ(without_fi.conditions_cached, 4);
   EXPECT_EQ(without_fi.experiments_cached, 0);
   const PipelineResult& dd = without_fi.splits[0].data_driven;
@@ -138,8 +134,10 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   EXPECT_EQ(without_fi.splits[0].hybrid.features.size(), r.splits[0].hybrid.features.size() - 1);
   EXPECT_EQ(dd.per_condition[0].inputs_outside.count("FI"), 0u);
   EXPECT_LT(dd.per_condition[0].outside_training_range, 1.0);
+}
 
-  // the report files, whole
+// The report files, whole, and nothing in the page fetched from a network.
+void expect_report(const StudyResult& r, const TempDir& dir) {
   write_study_report(r, dir.path().string());
   for (const char* f :
        {"summary.json", "report.html", "metrics.csv", "confusion.csv", "sweeps.csv"})
@@ -152,7 +150,23 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
     for (auto at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
     return n;
   };
-  EXPECT_EQ(count("http"), count("xmlns=\"http://www.w3.org/2000/svg\""));  // nothing fetched
+  EXPECT_EQ(count("http"), count("xmlns=\"http://www.w3.org/2000/svg\""));
+}
+
+TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
+  TempDir dir("study-quick");
+  const StudyConfig c = StudyConfig::quick();
+  const StudyResult r = run_study(c, dir.path().string());
+  ASSERT_EQ(r.splits.size(), 2u);
+  ASSERT_EQ(r.sweeps.size(), 6u);
+  EXPECT_EQ(r.conditions_cached, 0);
+  expect_golden_metrics(r);
+  expect_condition_breakdown(r.splits[0]);
+  // the sweep's own metrics exist for the swept fault
+  EXPECT_TRUE(r.sweeps.front().data_driven.metrics(r.sweeps.front().sweep_fault).count("fn_i"));
+  expect_resume(c, dir.path().string(), r);
+  expect_ablation(c, dir.path().string(), r);
+  expect_report(r, dir);
 }
 
 }  // namespace
