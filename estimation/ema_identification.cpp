@@ -1065,8 +1065,10 @@ namespace {
 
 // Steps where the current or the load jumps within one sample (its third difference above
 // kUnresolvedStep times the difference's noise, sqrt(20) sigma): the one-step prediction's
-// mid-step inputs cannot follow them. Smooth recordings have one such step, the start from rest;
-// a constant load reversing with a triangle's speed has one or two per reversal.
+// mid-step inputs cannot follow them. Smooth recordings have one or two such steps, at the start
+// from rest (the first step read with its own clamped stencil: on 10 s of nominal sine-spring-high
+// at 1 kHz that step missed by 97 sigma and carried half the base model's refit gain); a
+// constant load reversing with a triangle's speed has one or two per reversal.
 constexpr double kUnresolvedStep = 30.0;
 constexpr std::size_t kUnresolvedAllowed = 5;
 
@@ -1079,8 +1081,10 @@ std::vector<std::vector<std::size_t>> unresolved_steps(const std::vector<Series>
     for (const auto& [u, sigma] : {std::pair{&s.i, s.sigma_i}, std::pair{&s.f, s.sigma_f}}) {
       const double level = kUnresolvedStep * std::sqrt(20.0) * sigma;
       const std::vector<double>& v = *u;
-      for (std::size_t k = 1; k + 2 < v.size(); ++k)
-        if (std::abs(v[k + 2] - 3.0 * v[k + 1] + 3.0 * v[k] - v[k - 1]) > level)
+      // k = 0 with the stencil the first step reads (sample 0 for the missing sample -1, as
+      // step_inputs clamps it): a start from rest jumps there.
+      for (std::size_t k = 0; k + 2 < v.size(); ++k)
+        if (std::abs(v[k + 2] - 3.0 * v[k + 1] + 3.0 * v[k] - v[k > 0 ? k - 1 : 0]) > level)
           out[r].push_back(k);
     }
     std::sort(out[r].begin(), out[r].end());

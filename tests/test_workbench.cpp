@@ -282,6 +282,21 @@ Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag
   return read_recording_csv({sink.paths()[0]});  // the 3 kHz-class group alone
 }
 
+// At 1 kHz the start from rest misses by about 97 sigma in its one step (the current jumps within
+// the first sample, which the first step reads with its own clamped stencil). It is now one of the
+// steps the samples do not resolve: neither the base model's refit nor a candidate is credited
+// with it (on nominal sine-spring-high at 1 kHz the base refit had been said to remove 46 % of the
+// residual, mostly there, and efficiency asymmetry had been named at dBIC +30, half of it there).
+TEST(Explain, AtOneKilohertzTheStartFromRestIsAnUnresolvedStep) {
+  const Recording r = from_csv(24, false, "wb-1k-nominal", {});
+  const std::vector<std::vector<double>> times = unresolved_input_times({r});
+  ASSERT_FALSE(times.at(0).empty());
+  EXPECT_EQ(times[0].front(), 0.0);
+  const Explanation x = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(x.missing_effect) << x.verdict;
+  EXPECT_EQ(x.verdict.find("Identify the model"), std::string::npos) << x.verdict;
+}
+
 TEST(Explain, OtherUnitsAndRatesGiveTheSameAnswer) {
   const Comparison si = compare_model(EmaModel(), {from_csv(8, false, "wb-si")});
   const Comparison paper = compare_model(EmaModel(), {from_csv(8, true, "wb-paper")});

@@ -484,13 +484,19 @@ class RefitsWithout {
 
 // How far off the model's own parameters are here: the share of the speed and position cost
 // that refitting the mechanical group alone removes (on those rows: the refit also refits the
-// initial temperatures, which a step in a thermometer would credit to it).
-double base_refit_gain(const Context& x, RefitsWithout& without) {
-  const auto mechanical_cost = [](const ModelFit& f) {
+// initial temperatures, which a step in a thermometer would credit to it), away from the rows in
+// `unresolved_at` (sorted): a start from rest at 1 kHz misses by 97 sigma in one row, and the
+// refit bought half the cost there on nominal recordings.
+double base_refit_gain(const Context& x, RefitsWithout& without,
+                       const std::vector<Eigen::Index>& unresolved_at) {
+  const auto mechanical_cost = [&](const ModelFit& f) {
     double c = 0;
-    for (std::size_t k = 0; k < f.rows.size(); ++k)
-      if (f.rows[k].channel == "velocity" || f.rows[k].channel == "position")
-        c += 0.5 * f.r[static_cast<Eigen::Index>(k)] * f.r[static_cast<Eigen::Index>(k)];
+    for (std::size_t k = 0; k < f.rows.size(); ++k) {
+      const auto i = static_cast<Eigen::Index>(k);
+      if ((f.rows[k].channel == "velocity" || f.rows[k].channel == "position") &&
+          !std::binary_search(unresolved_at.begin(), unresolved_at.end(), i))
+        c += 0.5 * f.r[i] * f.r[i];
+    }
     return c;
   };
   const double mech0 = mechanical_cost(x.f0);
@@ -530,9 +536,8 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
 // Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
 // screen (the refit's first-order cost drop: 2 f d_e >= dBIC to first order) is far below a
 // confirmed leader's dBIC; then orders refitted candidates by dBIC ahead of the rest by screen.
-void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWithout& without) {
-  // the rows where a refit's gain may be an artefact of the sampling (the same rows in every fit)
-  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(x.f0, x.recordings);
+void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWithout& without,
+                     const std::vector<Eigen::Index>& unresolved_at) {
   int refitted = 0;
   double best_bic = -std::numeric_limits<double>::infinity();
   for (Screened& sc : screened) {
@@ -549,7 +554,7 @@ void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWi
   }
   std::stable_sort(screened.begin(), screened.end(), [](const Screened& a, const Screened& b) {
     if (a.c.refitted != b.c.refitted) return a.c.refitted;
-    return a.c.refitted ? a.c.delta_bic > b.c.delta_bic : a.c.score > b.c.score;
+    return a.c.refitted ? a.c.delta_bic_resolved > b.c.delta_bic_resolved : a.c.score > b.c.score;
   });
 }
 
@@ -795,8 +800,10 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
 
   std::vector<Screened> screened = screen_candidates(x);
   RefitsWithout without(x);
-  const double base_gain = base_refit_gain(x, without);
-  confirm_leaders(x, screened, without);
+  // the rows where a refit's gain may be an artefact of the sampling (the same rows in every fit)
+  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(f0, recordings);
+  const double base_gain = base_refit_gain(x, without, unresolved_at);
+  confirm_leaders(x, screened, without, unresolved_at);
   const std::string where = regime_evidence(out.comparison);
   std::vector<std::string> hidden;  // candidates this recording cannot show
   for (Screened& sc : screened) {
@@ -810,7 +817,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const LeadChannel lead = lead_channel(x, out.comparison);
   const Screened* best = nullptr;
   for (const Screened& sc : screened)
-    if (confirmed_on_resolved_rows(sc.c, o) && (!best || sc.c.delta_bic > best->c.delta_bic))
+    if (confirmed_on_resolved_rows(sc.c, o) &&
+        (!best || sc.c.delta_bic_resolved > best->c.delta_bic_resolved))
       best = &sc;
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {

@@ -16,8 +16,9 @@
 // 3. Verdict: the refitted leader with dBIC > min_delta_bic (and explaining at least
 //    min_explained_fraction) names the missing effect, provided
 //    its cost drop on the rows away from steps whose inputs jump within a sample
-//    (unresolved_input_times) clears min_delta_bic too (else the verdict says where the gain
-//    is); when two
+//    (unresolved_input_times, the start from rest among them) clears min_delta_bic too (else the
+//    verdict says where the gain is); of several such, the one with the largest dBIC on those
+//    rows (candidates are listed in that order); when two
 //    leaders' projected sensitivities are nearly parallel (largest canonical correlation above
 //    0.98) it says the recording cannot tell them apart and what excitation would. When no effect
 //    qualifies and one channel carries most of the excess residual as a step or ramp that the
