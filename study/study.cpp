@@ -181,18 +181,13 @@ std::vector<ConditionBreakdown> condition_breakdown(const std::vector<ConditionD
                                                     const Eigen::MatrixXd& X_test,
                                                     const std::vector<std::string>& names) {
   const Eigen::VectorXd lo = X_train.rowwise().minCoeff(), hi = X_train.rowwise().maxCoeff();
-  std::vector<ConditionBreakdown> out;
-  std::map<std::size_t, std::size_t> at;  // condition index -> entry of out
-  for (std::size_t k = 0; k < data.size(); ++k)
-    if (std::find(test.condition.begin(), test.condition.end(), k) != test.condition.end()) {
-      at[k] = out.size();
-      ConditionBreakdown b;
-      b.condition = data[k].condition.name();
-      b.per_network.resize(decided.size());
-      out.push_back(std::move(b));
-    }
+  std::vector<ConditionBreakdown> all(data.size());  // one per condition; kept if it has windows
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    all[k].condition = data[k].condition.name();
+    all[k].per_network.resize(decided.size());
+  }
   for (std::size_t j = 0; j < test.branch.size(); ++j) {
-    ConditionBreakdown& b = out[at[test.condition[j]]];
+    ConditionBreakdown& b = all[test.condition[j]];
     for (std::size_t n = 0; n < decided.size(); ++n)
       b.per_network[n].add(test.label[j], decided[n][j]);
     const auto col = static_cast<Eigen::Index>(j);
@@ -205,10 +200,13 @@ std::vector<ConditionBreakdown> condition_breakdown(const std::vector<ConditionD
     b.windows += 1;
     b.outside_training_range += outside;
   }
-  for (ConditionBreakdown& b : out) {
+  std::vector<ConditionBreakdown> out;
+  for (ConditionBreakdown& b : all) {
+    if (b.windows == 0) continue;
     const double n = static_cast<double>(b.windows);
     b.outside_training_range /= n;
     for (auto& [name, share] : b.inputs_outside) share /= n;
+    out.push_back(std::move(b));
   }
   return out;
 }
@@ -245,7 +243,8 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
     r.per_network.push_back(m);
   }
   detection_delays(test, decided, r);
-  r.per_condition = condition_breakdown(data, test, decided, X_train, X_test, r.features);
+  if (sweep_fault.empty())  // the report breaks down the splits, not the sweep points
+    r.per_condition = condition_breakdown(data, test, decided, X_train, X_test, r.features);
   r.train_windows = train.branch.size();
   r.test_windows = test.branch.size();
   r.train_seconds = since(t0);
@@ -262,6 +261,7 @@ nlohmann::json pipeline_to_json(const PipelineResult& r) {
   j["test_windows"] = r.test_windows;
   j["train_seconds"] = r.train_seconds;
   for (const ConfusionMatrix& m : r.per_network) j["confusion"].push_back(m.count);
+  j["per_condition"] = nlohmann::json::array();
   for (const ConditionBreakdown& b : r.per_condition) {
     nlohmann::json c = {{"condition", b.condition},
                         {"windows", b.windows},
@@ -370,10 +370,19 @@ EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::st
 
 }  // namespace
 
-ConfusionMatrix PipelineResult::total() const {
+namespace {
+ConfusionMatrix summed(const std::vector<ConfusionMatrix>& per_network) {
   ConfusionMatrix t;
   for (const ConfusionMatrix& m : per_network) t += m;
   return t;
+}
+}  // namespace
+
+ConfusionMatrix PipelineResult::total() const {
+  return summed(per_network);
+}
+ConfusionMatrix ConditionBreakdown::total() const {
+  return summed(per_network);
 }
 
 namespace {

@@ -38,6 +38,7 @@ struct ConditionBreakdown {
   double outside_training_range = 0;
   /// Per input that leaves the range in any window: the fraction of windows where it does.
   std::map<std::string, double> inputs_outside;
+  ConfusionMatrix total() const;  ///< summed over networks
 };
 
 /// Spread over networks of fp, fn, mc, ni, isolation_component, isolation_sensor, accuracy (and,
@@ -53,8 +54,9 @@ struct PipelineResult {
   std::vector<double> undetected;  ///< per network: fraction of test fault runs never named
   std::size_t train_windows = 0, test_windows = 0;
   double train_seconds = 0;
-  std::vector<ConditionBreakdown> per_condition;  ///< test conditions, in configuration order
-  ConfusionMatrix total() const;                  ///< summed over networks
+  /// Test conditions, in configuration order (a split's; empty for a sweep point).
+  std::vector<ConditionBreakdown> per_condition;
+  ConfusionMatrix total() const;  ///< summed over networks
   /// network_spreads of per_network, with delay_s and undetected.
   std::map<std::string, Spread> metrics(const std::string& swept_fault = "") const;
 };

@@ -118,8 +118,7 @@ std::string class_rates(const ExperimentResult& e) {
 
 /// "tc_drift 41 %, NI 27 %": where a condition's NF windows went, the two largest shares.
 std::string nf_destinations(const ConditionBreakdown& b) {
-  ConfusionMatrix t;
-  for (const ConfusionMatrix& m : b.per_network) t += m;
+  const ConfusionMatrix t = b.total();
   const double n = t.row_total(0);
   std::vector<std::pair<double, std::string>> shares;
   for (int k = 1; k <= kDiagnosisClasses; ++k)

@@ -37,9 +37,7 @@ nlohmann::json condition_json(const ConditionBreakdown& b) {
                       {"inputs_outside", b.inputs_outside}};
   for (const auto& [k, s] : network_spreads(b.per_network))
     if (k == "fp" || k == "fn" || k == "mc" || k == "ni") j[k] = s.mean;
-  ConfusionMatrix t;
-  for (const ConfusionMatrix& m : b.per_network) t += m;
-  j["per_class_rates"] = class_rates_json(t);
+  j["per_class_rates"] = class_rates_json(b.total());
   return j;
 }
 

@@ -535,7 +535,8 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
 
 // Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
 // screen (the refit's first-order cost drop: 2 f d_e >= dBIC to first order) is far below a
-// confirmed leader's dBIC; then orders refitted candidates by dBIC ahead of the rest by screen.
+// confirmed leader's dBIC; then orders refitted candidates by dBIC on the resolved rows (the
+// naming order) ahead of the rest by screen.
 void confirm_leaders(const Context& x, std::vector<Screened>& screened, RefitsWithout& without,
                      const std::vector<Eigen::Index>& unresolved_at) {
   int refitted = 0;
@@ -815,11 +816,11 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   // absorbed candidate its refit did not confirm); a residual that sits in one channel as a step or
   // ramp is a sensor fault unless the best effect accounts for it.
   const LeadChannel lead = lead_channel(x, out.comparison);
-  const Screened* best = nullptr;
-  for (const Screened& sc : screened)
-    if (confirmed_on_resolved_rows(sc.c, o) &&
-        (!best || sc.c.delta_bic_resolved > best->c.delta_bic_resolved))
-      best = &sc;
+  // screened is in naming order (confirm_leaders): the first confirmed on the resolved rows
+  const auto first = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
+    return confirmed_on_resolved_rows(sc.c, o);
+  });
+  const Screened* best = first != screened.end() ? &*first : nullptr;
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {
     out.missing_effect = best->c.effect;
