@@ -123,19 +123,26 @@ void run_compare(const WorkbenchOptions& o) {
 void run_explain(const WorkbenchOptions& o) {
   const EmaModel model = load_model(o.model);
   const Explanation x = explain_residual(model, read_recordings(o.data));
-  fmt::print("  {:<32} {:>10} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "explained");
+  // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
+  fmt::print("  {:<32} {:>10} {:>9} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "resolved",
+             "explained");
   nlohmann::json candidates = nlohmann::json::array();
+  const auto refitted = [](const CandidateEffect& c, double v) {
+    return c.refitted ? nlohmann::json(v) : nlohmann::json();
+  };
   for (const CandidateEffect& c : x.candidates) {
-    fmt::print("  {:<32} {:>10.1f} {:>9} {:>9}\n", c.effect, c.score,
+    fmt::print("  {:<32} {:>10.1f} {:>9} {:>9} {:>10}\n", c.effect, c.score,
                c.refitted ? fmt::format("{:+.1f}", c.delta_bic) : "-",
+               c.refitted ? fmt::format("{:+.1f}", c.delta_bic_resolved) : "-",
                c.refitted ? fmt::format("{:.2f} %", 100 * c.explained_fraction) : "-");
-    candidates.push_back(
-        {{"effect", c.effect},
-         {"score", c.score},
-         {"p_value", c.p_value},
-         {"explained_fraction", c.explained_fraction},
-         {"delta_bic", c.refitted ? nlohmann::json(c.delta_bic) : nlohmann::json()},
-         {"evidence", c.evidence}});
+    candidates.push_back({{"effect", c.effect},
+                          {"score", c.score},
+                          {"p_value", c.p_value},
+                          {"explained_fraction", c.explained_fraction},
+                          {"delta_bic", refitted(c, c.delta_bic)},
+                          {"delta_bic_resolved", refitted(c, c.delta_bic_resolved)},
+                          {"unresolved_share", refitted(c, c.unresolved_share)},
+                          {"evidence", c.evidence}});
   }
   fmt::print("verdict: {}\n", x.verdict);
   if (!o.report.empty()) {

@@ -125,8 +125,9 @@ StatePair<S> operator*(double c, const StatePair<S>& x) {
 // Dual for Jacobians and for the projected segments' nuisance directions.
 class EmaOutputError : public LeastSquaresProblem {
  public:
+  // The one-step rows' weights from weights_from's K_t and J (default: model's).
   EmaOutputError(const EmaModel& model, std::vector<Series> data, std::vector<int> free,
-                 const IdentificationOptions& o)
+                 const IdentificationOptions& o, const EmaModel* weights_from = nullptr)
       : model_(model),
         effects_free_(model.effect_names().empty()),
         data_(std::move(data)),
@@ -136,8 +137,8 @@ class EmaOutputError : public LeastSquaresProblem {
       // One-step prediction from a measured speed carries that speed's noise too, and the current's
       // noise integrated over the step: sigma_e^2 = 2 sigma_w^2 + (h K_t sigma_i / J)^2 at the
       // start model (fixed weights: parameter-dependent ones would bias a plain least-squares fit).
-      const double kt = model.parameter("torque_constant_Nm_A"),
-                   J = model.parameter("inertia_kg_m2");
+      const EmaModel& w = weights_from ? *weights_from : model;
+      const double kt = w.parameter("torque_constant_Nm_A"), J = w.parameter("inertia_kg_m2");
       const double sw = noise_sigma(s.w), si = s.sigma_i;
       const bool one_step = segment_length(s) == 2;
       sigma_w_.push_back(one_step ? std::sqrt(2.0 * sw * sw + std::pow(s.h * kt * si / J, 2)) : sw);
@@ -1424,7 +1425,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
 
 ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>& recordings,
                             const std::vector<std::string>& parameters,
-                            const IdentificationOptions& options) {
+                            const IdentificationOptions& options, const EmaModel* weights_from) {
   const std::vector<Series> data = series_of(recordings);
   const ParameterSet& ps = model.parameters();
   // 1. the nuisance: initial temperatures, from each recording's first thermal block (its mean
@@ -1447,7 +1448,7 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
   // 2. residuals and the Jacobian of the asked-for parameters and the nuisance
   std::vector<int> free;
   for (const std::string& p : parameters) free.push_back(static_cast<int>(ps.index(p)));
-  const EmaOutputError problem(model, data, free, options);
+  const EmaOutputError problem(model, data, free, options, weights_from);
   ModelFit fit;
   Eigen::VectorXd q0;
   fit.columns.clear();

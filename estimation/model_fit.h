@@ -37,8 +37,13 @@ struct ModelFit {
 
 /// Evaluates `model` on `recordings`; J holds the columns of `parameters` (model parameter names;
 /// empty: no Jacobian except the nuisance). InputError naming a missing channel or parameter.
+/// The one-step speed rows are weighted by sigma_e^2 = 2 sigma_w^2 + (h K_t sigma_i / J)^2 with
+/// the K_t and J of `weights_from` (default: `model`). Row-by-row comparisons of two fits (a
+/// refit's cost drop on some rows) need one weighting: the refits' start model's, as identification
+/// weighs them; at 1 kHz a refitted J moved the weights of every speed row by 20 %.
 ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>& recordings,
                             const std::vector<std::string>& parameters,
-                            const IdentificationOptions& options = {});
+                            const IdentificationOptions& options = {},
+                            const EmaModel* weights_from = nullptr);
 
 }  // namespace emadiag

@@ -7,11 +7,12 @@
 # hidden effect (its candidate's evidence: "cannot show"; nominal cases always count).
 # With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction;
 # RATE=6000 (any rate `emadiag simulate --rate` takes) records the slow channels at that rate;
+# EMADIAG=PATH runs that binary instead of build/apps/emadiag (a table keeps running while you rebuild);
 # WARM_UP=SECONDS:FACTOR starts the stand cold and steps the load by FACTOR at SECONDS (the
 # excitation of winding_resistance_temperature: doc/workbench.md, the warm-up table).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-emadiag=$here/build/apps/emadiag
+emadiag=${EMADIAG:-$here/build/apps/emadiag}
 seconds=${1:-10}
 seeds=${2:-"1 2"}
 conditions=${3:-"sine-spring-high sine-spring-low"}

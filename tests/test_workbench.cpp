@@ -272,9 +272,10 @@ TEST(Explain, AWarmUpWithALoadStepShowsTheWindingTemperatureCoefficient) {
 // Recordings from elsewhere: the same run written in the papers' units (lbf, in, degF) and at 6 kHz
 // instead of 3 kHz, through the CSV reader; explain names the same hidden effect.
 Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag,
-                   const std::vector<std::string>& effects = {"cogging_torque"}) {
-  const Scenario s = parse_scenario("sine-spring-high-nominal");
-  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, effects);
+                   const std::vector<std::string>& effects = {"cogging_torque"},
+                   const std::string& condition = "sine-spring-high", std::uint64_t seed = 1) {
+  const Scenario s = parse_scenario(condition + "-nominal");
+  TestStandConfig c = scenario_config({s.condition, "nominal", 10.0, 5.0}, seed, effects);
   c.slow_decimation = slow_decimation;
   testing::TempDir dir(tag);
   CsvRecordingSink sink(dir.file(""), tag, test_stand_csv_formats(paper_units));
@@ -295,6 +296,40 @@ TEST(Explain, AtOneKilohertzTheStartFromRestIsAnUnresolvedStep) {
   const Explanation x = explain_residual(EmaModel(), {r});
   EXPECT_FALSE(x.missing_effect) << x.verdict;
   EXPECT_EQ(x.verdict.find("Identify the model"), std::string::npos) << x.verdict;
+}
+
+// A refit's cost drop, split between the steps the samples resolve and those they do not, is
+// compared row by row between two fits: both weighted as the refits were, from the start model's
+// K_t and J. With each fit's own weights, a refitted inertia rescaled every speed row at 1 kHz,
+// the split credited efficiency asymmetry or Stribeck friction with gains on resolved rows that
+// were not there, and nominal sine-spring-low (seed 2) had Stribeck friction named at dBIC +43.
+TEST(Explain, AtOneKilohertzRefitsAreComparedInOneWeighting) {
+  const Recording r = from_csv(24, false, "wb-1k-ssl2", {}, "sine-spring-low", 2);
+  const Explanation x = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(x.missing_effect) << x.verdict;
+  EmaModel heavier;
+  heavier.parameters().set_value("inertia_kg_m2", 2.0 * heavier.parameter("inertia_kg_m2"));
+  const EmaModel start;
+  const double own = evaluate_model_fit(heavier, {r}, {}).sigma.at("velocity");
+  const double from_start = evaluate_model_fit(heavier, {r}, {}, {}, &start).sigma.at("velocity");
+  EXPECT_DOUBLE_EQ(from_start, evaluate_model_fit(start, {r}, {}).sigma.at("velocity"));
+  EXPECT_LT(own, 0.95 * from_start);  // (h K_t sigma_i / J)^2 is a large share of it at 1 kHz
+}
+
+// A candidate with a shape parameter is refitted at every point of its shape grid. With Stribeck
+// friction in the truth (5 rad/s) under a constant load at 1 kHz, the screen preferred 1 rad/s,
+// whose refit (dBIC +231) lost to Coulomb friction's (+283), which was named; at 5 rad/s it
+// gains +497.
+TEST(Explain, AtOneKilohertzEveryShapeOfTheGridIsRefitted) {
+  const Recording r = from_csv(24, false, "wb-1k-str", {"stribeck_friction"}, "sine-constant-low");
+  const Explanation x = explain_residual(EmaModel(), {r});
+  ASSERT_EQ(x.missing_effect, std::optional<std::string>("stribeck_friction")) << x.verdict;
+  const auto dbic = [&](const std::string& effect) {
+    for (const CandidateEffect& c : x.candidates)
+      if (c.effect == effect) return c.delta_bic;
+    return -1e300;
+  };
+  EXPECT_GT(dbic("stribeck_friction"), dbic("coulomb_friction") + 100.0) << x.verdict;
 }
 
 TEST(Explain, OtherUnitsAndRatesGiveTheSameAnswer) {

@@ -7,8 +7,10 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "estimation/kinematic_parity.h"
 #include "lib/error.h"
@@ -379,10 +381,11 @@ struct Screened {
   CandidateEffect c;
   Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
   std::vector<double> shape;  // the shape values of its best screen
-  double surviving = 1;       // |S_e perp| / |S_e|: what S_b leaves of its signature
-  bool blind = false;         // S_e = 0: the residuals do not depend on it at all
-  bool kinematic = false;     // screened and confirmed on the kinematic parity
-  std::string cannot_show;    // why this recording cannot show it (then not refitted, not named)
+  std::vector<std::pair<std::vector<double>, double>> shape_screens;  // each grid point's 2 f d_e
+  double surviving = 1;     // |S_e perp| / |S_e|: what S_b leaves of its signature
+  bool blind = false;       // S_e = 0: the residuals do not depend on it at all
+  bool kinematic = false;   // screened and confirmed on the kinematic parity
+  std::string cannot_show;  // why this recording cannot show it (then not refitted, not named)
   std::vector<ChannelExcess> excess_with;  // of its refit
 };
 
@@ -410,6 +413,7 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
     const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
     const Eigen::MatrixXd Qe = orthonormal_columns(Se_perp);
     const double T = x.f * (Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
+    best.shape_screens.emplace_back(shape, T);
     if (T > best.c.score) {
       best.c.score = T;
       best.c.p_value = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
@@ -471,7 +475,7 @@ class RefitsWithout {
     if (it == fits_.end())
       it = fits_
                .emplace(&group, evaluate_model_fit(result(group).model, x_.recordings, {},
-                                                   x_.o.identification))
+                                                   x_.o.identification, &x_.model))
                .first;
     return it->second;
   }
@@ -513,20 +517,35 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   CandidateEffect& c = sc.c;
   const std::vector<std::string>& group = refit_group(c.effect);
   const double cost0 = without.result(group).summary.final_cost;
-  EmaModel m = x.model;
-  m.add_effect(c.effect);
-  std::size_t k_shape = 0;
-  for (const ParameterSpec& spec : find_effect(c.effect).parameters())
-    if (is_shape(spec) && k_shape < sc.shape.size())
-      m.parameters().set_value(std::string(spec.name), sc.shape[k_shape++]);
-  const IdentificationResult with = identify_parameters(
-      m, x.recordings, refit_options(x.o.identification, m, group, free_of(find_effect(c.effect))));
+  const Effect& e = find_effect(c.effect);
+  // Refitted at every point of its shape grid whose screen is significant too, the screen's best
+  // first; the best refit counts. The screen's choice alone misled: at 1 kHz, with Stribeck
+  // friction in the truth at 5 rad/s, the reversals' misfit made the screen pick 1 rad/s, and
+  // that refit lost to Coulomb friction's.
+  std::vector<std::vector<double>> shapes{sc.shape};
+  for (const auto& [shape, T] : sc.shape_screens)
+    if (shape != sc.shape && 1.0 - chi_square_cdf(T, static_cast<double>(c.dof)) <= x.o.p_screen)
+      shapes.push_back(shape);
+  std::optional<IdentificationResult> with;
+  for (const std::vector<double>& shape : shapes) {
+    EmaModel m = x.model;
+    m.add_effect(c.effect);
+    std::size_t k_shape = 0;
+    for (const ParameterSpec& spec : e.parameters())
+      if (is_shape(spec) && k_shape < shape.size())
+        m.parameters().set_value(std::string(spec.name), shape[k_shape++]);
+    IdentificationResult r = identify_parameters(
+        m, x.recordings, refit_options(x.o.identification, m, group, free_of(e)));
+    if (!with || r.summary.final_cost < with->summary.final_cost)
+      with = std::move(r), sc.shape = shape;
+  }
   c.refitted = true;
-  const double drop = std::max(0.0, cost0 - with.summary.final_cost);
+  const double drop = std::max(0.0, cost0 - with->summary.final_cost);
   c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
   const double penalty = c.dof * std::log(std::max(2.0, x.f * x.n));
   c.delta_bic = 2.0 * x.f * drop - penalty;
-  const ModelFit fit_with = evaluate_model_fit(with.model, x.recordings, {}, x.o.identification);
+  const ModelFit fit_with =
+      evaluate_model_fit(with->model, x.recordings, {}, x.o.identification, &x.model);
   sc.excess_with = channel_excess(fit_with);
   const double unresolved = cost_drop_on(unresolved_at, without.fit(group), fit_with);
   c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
@@ -706,8 +725,9 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
   if (rate < x.o.reliable_rate_hz && !refit_of.kinematic)
     v += fmt::format(
         " Caution: at {:.0f} Hz the one-step predictions leave misfits that a refitted effect "
-        "absorbs (on nominal 1 kHz recordings friction effects reached dBIC +30 to +43): treat "
-        "this as a candidate to test on a recording at {:.0f} Hz or faster.",
+        "absorbs (on one of eight nominal 1 kHz spring-load recordings efficiency asymmetry was "
+        "named at dBIC +221): treat this as a candidate to test on a recording at {:.0f} Hz or "
+        "faster.",
         rate, x.o.reliable_rate_hz);
   if (screened.size() > 1 && screened[0].basis.size() && screened[1].basis.size()) {
     const double cc = canonical_correlation(screened[0].basis, screened[1].basis);

@@ -62,8 +62,8 @@ struct ExplainOptions {
   /// on 10 s.
   double resembles = 0.3;
   /// Below this speed sample rate a named effect (other than backlash, which the kinematic
-  /// parity tests) carries a caution: at 1 kHz nominal recordings had friction effects named
-  /// (doc/workbench.md, other sample rates); at 2 kHz and above none were.
+  /// parity tests) carries a caution: at 1 kHz one of eight nominal spring-load recordings had
+  /// efficiency asymmetry named (doc/workbench.md, other sample rates); at 2 kHz and above none.
   double reliable_rate_hz = 2000.0;
   /// The residuals' formulation and the solver. The refits are plain least squares whatever
   /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
