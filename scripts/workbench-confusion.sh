@@ -8,6 +8,8 @@
 # With DETAILS=1 it also lists every case: the effect named, its dBIC and explained fraction;
 # RATE=6000 (any rate `emadiag simulate --rate` takes) records the slow channels at that rate;
 # EMADIAG=PATH runs that binary instead of build/apps/emadiag (a table keeps running while you rebuild);
+# IDENTIFY=1 follows doc/workbench.md's loop: identify the base model on the recording first (the
+# thermal parameters and the lead held at the datasheet's), then explain from that model;
 # WARM_UP=SECONDS:FACTOR starts the stand cold and steps the load by FACTOR at SECONDS (the
 # excitation of winding_resistance_temperature: doc/workbench.md, the warm-up table).
 set -euo pipefail
@@ -19,6 +21,11 @@ conditions=${3:-"sine-spring-high sine-spring-low"}
 rate=${RATE:-3000}
 warm_up=()
 [ -n "${WARM_UP:-}" ] && warm_up=(--cold-start --load-step "$WARM_UP")
+datasheet=()
+for p in screw_lead_m ambient_temperature_K nut_heat_capacity_J_K nut_thermal_resistance_K_W \
+  winding_heat_capacity_J_K winding_resistance_ohm winding_thermal_resistance_K_W; do
+  datasheet+=(--fix "$p")
+done
 effects="none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
@@ -32,7 +39,14 @@ for effect in $effects; do
       (
         "$emadiag" simulate --scenario "$cond-nominal" --seconds "$seconds" --seed "$seed" $truth \
           --rate "$rate" "${warm_up[@]}" --out "$dir/$tag" > /dev/null
-        "$emadiag" explain --data "$dir/$tag/$cond-nominal.$((rate / 1000))k.csv" --model base \
+        data="$dir/$tag/$cond-nominal.$((rate / 1000))k.csv"
+        model=base
+        if [ "${IDENTIFY:-0}" = 1 ]; then
+          model="$dir/$tag/m1.toml"
+          "$emadiag" identify --data "$data" --model base "${datasheet[@]}" --out "$model" \
+            > "$dir/$tag.identify.log" 2>&1 || echo "identify failed: $tag" >&2
+        fi
+        "$emadiag" explain --data "$data" --model "$model" \
           --json "$dir/$tag.json" > "$dir/$tag.log" 2>&1 || echo "explain failed: $tag" >&2
       ) &
       jobs+=($!)
