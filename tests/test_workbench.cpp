@@ -183,6 +183,23 @@ TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
   EXPECT_EQ(cog.verdict.find("Caution"), std::string::npos) << cog.verdict;
 }
 
+// Under a constant load reversing with a triangle's speed, Coulomb friction is 99 % the
+// efficiency's signature; with Stribeck friction in the truth it is the effect named (on 10 s and
+// on 60 s), and the verdict says the recording separates the two only on a few rows.
+TEST(Explain, AnAbsorbedNameSaysWhichLookAlikeItWasToldFrom) {
+  const Scenario s = parse_scenario("triangle-constant-high-nominal");
+  const Recording r = simulate_recording(
+      scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"stribeck_friction"}));
+  const Explanation x = explain_residual(EmaModel(), {r});
+  ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
+  if (*x.missing_effect != "stribeck_friction") {
+    EXPECT_NE(x.verdict.find("tells it from stribeck_friction"), std::string::npos) << x.verdict;
+    EXPECT_NE(x.verdict.find("stribeck_friction needs speed reversals and a range of speeds"),
+              std::string::npos)
+        << x.verdict;
+  }
+}
+
 // A constant load opposes the motion (F = F0 tanh(v / v_eps)): the power never flows back, and a
 // hidden back-drive efficiency changes the torque only inside the power flow's switch at the
 // reversals. explain says the recording cannot show it (no refit, never named), and the effect

@@ -707,6 +707,27 @@ LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Scree
 // 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
 // sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
 // runner-up whose signature this recording cannot tell from c's.
+// A named effect mostly absorbed by the model's own parameters is told from another refitted
+// candidate whose screen is significant only on the few rows where the two differ: under a
+// constant load reversing with a triangle's speed, Coulomb friction (99.7 % absorbed) was named
+// where Stribeck friction was in the truth (60 s, ΔBIC +127 against +74 on the resolved rows).
+std::string look_alike_caution(const Context& x, const Screened& named,
+                               const std::vector<Screened>& screened) {
+  if (!(named.surviving < x.o.absorbed)) return "";
+  for (const Screened& sc : screened) {
+    const CandidateEffect& o = sc.c;
+    if (&sc == &named || sc.kinematic || !o.refitted || o.p_value > x.o.p_screen) continue;
+    return fmt::format(
+        " Caution: {:.1f} % of {}'s signature is what the model's own parameters already do, so "
+        "this recording tells it from {} (screen chi2 = {:.1f}, refitted dBIC {:+.1f} on the "
+        "resolved rows) only on the few rows where the two differ: {} needs {}; {} needs {}.",
+        100 * (1 - named.surviving), named.c.effect, o.effect, o.score, o.delta_bic_resolved,
+        named.c.effect, find_effect(named.c.effect).excitation(), o.effect,
+        find_effect(o.effect).excitation());
+  }
+  return "";
+}
+
 std::string named_verdict(const Context& x, const Screened& refit_of, const LeadChannel& l,
                           const LeadAccount& a, const std::vector<Screened>& screened) {
   const CandidateEffect& c = refit_of.c;
@@ -738,6 +759,7 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
           other, cc, c.effect, find_effect(c.effect).excitation(), other,
           find_effect(other).excitation());
   }
+  v += look_alike_caution(x, refit_of, screened);
   for (const Screened& sc : screened)
     if (!sc.cannot_show.empty() && sc.basis.size() && refit_of.basis.size()) {
       const double cc = canonical_correlation(refit_of.basis, sc.basis);
