@@ -12,7 +12,10 @@
 // 2. Confirm the leaders (significant at p_screen, at most `refits` of them) by identifying the
 //    model with and without the effect (Ipopt, identify's own settings), and score the change by
 //    BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) - k ln(f n).
-//    explained_fraction = (cost_without - cost_with) / cost_without.
+//    explained_fraction = (cost_without - cost_with) / cost_without. A candidate with a shape
+//    parameter is refitted at every grid point whose screen is significant, the best counting.
+//    The split of the drop between rows (below) compares the two fits row by row, both weighted
+//    from the start model's K_t and J, as identification weights the refits.
 // 3. Verdict: the refitted leader with dBIC > min_delta_bic (and explaining at least
 //    min_explained_fraction) names the missing effect, provided
 //    its cost drop on the rows away from steps whose inputs jump within a sample
@@ -25,7 +28,9 @@
 //    others do not show, it says that looks like a sensor fault on that channel, not physics.
 //    Efficiency asymmetry is not refitted, and never named, on a recording whose load back-drives
 //    the screw at fewer than min_back_driven_share of its speed samples (a constant load opposing
-//    the motion); a named effect whose signature resembles it there says so.
+//    the motion); a named effect whose signature resembles it there says so. A named effect
+//    mostly absorbed by the model's own parameters says which other significant candidate it was
+//    told from on the few rows where the two differ.
 #include <optional>
 #include <string>
 #include <vector>
