@@ -101,21 +101,27 @@ std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f) {
   return out;
 }
 
-/// Model with `effect` added at its absent values and the shape parameters at `shape` values.
-EmaModel with_absent(const EmaModel& m, const Effect& e, const std::vector<double>& shape) {
+/// Model with `e` added at its defaults and its shape parameters at `shape`, in order.
+EmaModel with_shape(const EmaModel& m, const Effect& e, const std::vector<double>& shape) {
   EmaModel out = m;
   out.add_effect(std::string(e.name()));
   std::size_t k = 0;
+  for (const ParameterSpec& s : e.parameters())
+    if (is_shape(s) && k < shape.size())
+      out.parameters().set_value(std::string(s.name), shape[k++]);
+  return out;
+}
+
+/// Model with `e` added at its absent values and the shape parameters at `shape` values.
+EmaModel with_absent(const EmaModel& m, const Effect& e, const std::vector<double>& shape) {
+  EmaModel out = with_shape(m, e, shape);
   for (const ParameterSpec& s : e.parameters()) {
+    if (is_shape(s)) continue;
     const std::string name(s.name);
-    if (is_shape(s)) {
-      if (k < shape.size()) out.parameters().set_value(name, shape[k]);
-      ++k;
-    } else if (std::isnan(s.absent_value)) {
+    if (std::isnan(s.absent_value))
       out.parameters().set_value(name, m.parameter("efficiency"));  // back-drive = drive
-    } else {
+    else
       out.parameters().set_value(name, s.absent_value);
-    }
   }
   return out;
 }
@@ -380,7 +386,7 @@ struct Screened {
   CandidateEffect c;
   Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
   std::vector<double> shape;  // the shape values of its best screen
-  std::vector<std::pair<std::vector<double>, double>> shape_screens;  // each grid point's 2 f d_e
+  std::vector<std::pair<std::vector<double>, double>> shape_screens;  // each grid point's p-value
   double surviving = 1;     // |S_e perp| / |S_e|: what S_b leaves of its signature
   bool blind = false;       // S_e = 0: the residuals do not depend on it at all
   bool kinematic = false;   // screened and confirmed on the kinematic parity
@@ -412,10 +418,11 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
     const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
     const Eigen::MatrixXd Qe = orthonormal_columns(Se_perp);
     const double T = x.f * (Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
-    best.shape_screens.emplace_back(shape, T);
+    const double p = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
+    best.shape_screens.emplace_back(shape, p);
     if (T > best.c.score) {
       best.c.score = T;
-      best.c.p_value = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
+      best.c.p_value = p;
       best.basis = Qe;
       best.shape = shape;
       best.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
@@ -522,17 +529,11 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   // friction in the truth at 5 rad/s, the reversals' misfit made the screen pick 1 rad/s, and
   // that refit lost to Coulomb friction's.
   std::vector<std::vector<double>> shapes{sc.shape};
-  for (const auto& [shape, T] : sc.shape_screens)
-    if (shape != sc.shape && 1.0 - chi_square_cdf(T, static_cast<double>(c.dof)) <= x.o.p_screen)
-      shapes.push_back(shape);
+  for (const auto& [shape, p] : sc.shape_screens)
+    if (shape != sc.shape && p <= x.o.p_screen) shapes.push_back(shape);
   std::optional<IdentificationResult> with;
   for (const std::vector<double>& shape : shapes) {
-    EmaModel m = x.model;
-    m.add_effect(c.effect);
-    std::size_t k_shape = 0;
-    for (const ParameterSpec& spec : e.parameters())
-      if (is_shape(spec) && k_shape < shape.size())
-        m.parameters().set_value(std::string(spec.name), shape[k_shape++]);
+    const EmaModel m = with_shape(x.model, e, shape);
     IdentificationResult r = identify_parameters(
         m, x.recordings, refit_options(x.o.identification, m, group, free_of(e)));
     if (!with || r.summary.final_cost < with->summary.final_cost)
@@ -704,9 +705,6 @@ LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Scree
   return a;
 }
 
-// 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
-// sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
-// runner-up whose signature this recording cannot tell from c's.
 // A named effect mostly absorbed by the model's own parameters is told from another refitted
 // candidate whose screen is significant only on the few rows where the two differ: under a
 // constant load reversing with a triangle's speed, Coulomb friction (99.7 % absorbed) was named
@@ -728,6 +726,9 @@ std::string look_alike_caution(const Context& x, const Screened& named,
   return "";
 }
 
+// 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
+// sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
+// runner-up whose signature this recording cannot tell from c's.
 std::string named_verdict(const Context& x, const Screened& refit_of, const LeadChannel& l,
                           const LeadAccount& a, const std::vector<Screened>& screened) {
   const CandidateEffect& c = refit_of.c;
