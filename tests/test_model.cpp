@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/model/model_toml.h"
@@ -112,6 +114,29 @@ TEST(EmaModel, AnEffectThatNeedsBackDrivenPowerActsOnlyWhenTheLoadAids) {
   EXPECT_EQ(flagged, 1);  // efficiency_asymmetry
   EXPECT_TRUE(find_effect("efficiency_asymmetry").needs_back_driven_power());
   EXPECT_FALSE(find_effect("coulomb_friction").needs_back_driven_power());
+}
+
+// acts_at_low_speed_only() is the physics too: such an effect leaves the rates unchanged at a
+// speed 40 times its shape speed (exp(-1600) underflows) and changes them at a fifth of it.
+TEST(EmaModel, AnEffectThatActsAtLowSpeedOnlyVanishesAtSpeed) {
+  int flagged = 0;
+  for (const Effect* e : effects_catalog()) {
+    if (!e->acts_at_low_speed_only()) continue;
+    ++flagged;
+    const auto omega_dot = [&](double scale, double omega) {
+      EmaModel m({std::string(e->name())});
+      for (const ParameterSpec& s : e->parameters())
+        if (!std::isnan(s.absent_value))
+          m.parameters().set_value(std::string(s.name), s.default_value * scale);
+      return m.rates(EmaState<double>{1.3, omega, 330.0, 320.0}, EmaInputs<double>{4.0, 3000.0})
+          .derivative.omega;
+    };
+    EXPECT_EQ(omega_dot(1.0, 200.0), omega_dot(0.5, 200.0)) << e->name();
+    EXPECT_GT(std::abs(omega_dot(1.0, 1.0) - omega_dot(0.5, 1.0)), 1.0) << e->name();
+  }
+  EXPECT_EQ(flagged, 1);  // stribeck_friction
+  EXPECT_TRUE(find_effect("stribeck_friction").acts_at_low_speed_only());
+  EXPECT_FALSE(find_effect("coulomb_friction").acts_at_low_speed_only());
 }
 
 TEST(ModelToml, RoundTripIsExact) {

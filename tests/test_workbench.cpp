@@ -226,6 +226,31 @@ TEST(Explain, WithoutBackDrivenPowerTheBackDriveEfficiencyCannotBeShown) {
       << x.verdict;
 }
 
+// A triangle profile's ramps (62 rad/s) reverse within about 2 ms against a spring load: at
+// 3 kHz the speed crosses |omega| < 20 rad/s in 2 samples, so a Stribeck curve is never sampled
+// on both sides of zero speed. explain says the recording cannot show it (no refit, never named)
+// and lists it with the excitation it needs; on sine-spring-high the same friction is named
+// (doc/workbench.md's 10 s table, 4 of 4).
+TEST(Explain, AStribeckBandCrossedWithinTwoSamplesCannotBeShown) {
+  const Scenario s = parse_scenario("triangle-spring-high-nominal");
+  const Recording r = simulate_recording(
+      scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"stribeck_friction"}));
+  const Explanation x = explain_residual(EmaModel(), {r});
+  const auto stribeck = std::find_if(x.candidates.begin(), x.candidates.end(),
+                                     [](const auto& c) { return c.effect == "stribeck_friction"; });
+  ASSERT_NE(stribeck, x.candidates.end());
+  EXPECT_FALSE(stribeck->refitted);
+  EXPECT_GT(stribeck->score, 100.0);  // the screen sees the reversals' extra friction
+  EXPECT_NE(stribeck->evidence.find("cannot show it: the speed passes through |omega| < 20 rad/s "
+                                    "(the widest band tried) in a median of 2 samples"),
+            std::string::npos)
+      << stribeck->evidence;
+  EXPECT_NE(x.missing_effect, std::optional<std::string>("stribeck_friction"));
+  EXPECT_NE(x.verdict.find("stribeck_friction (needs speed reversals and a range of speeds"),
+            std::string::npos)
+      << x.verdict;
+}
+
 TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   SensorFaultSpec bias;
   bias.kind = SensorFaultKind::kBias;

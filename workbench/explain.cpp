@@ -432,6 +432,56 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
   return best;
 }
 
+// The median number of speed samples at |omega| < band per pass through that band (0 when the
+// speed never enters it), over the recordings. A pass ends when |omega| exceeds 2 band, so that
+// the noise at the band's edge does not split one. A triangle profile's ramps (62 rad/s) reverse
+// within about 2 ms: at 3 kHz they cross 20 rad/s in 2 samples. A 0.5 Hz sine of 97 rad/s peak
+// stays under it for about 130 ms at each reversal.
+double median_slow_pass_samples(const std::vector<Recording>& recordings, double band) {
+  std::vector<int> passes;
+  for (const Recording& r : recordings) {
+    if (!r.has("velocity")) continue;
+    int in_band = 0;
+    bool passing = false;
+    for (double w : r.channel("velocity").samples) {
+      if (std::abs(w) < band) ++in_band, passing = true;
+      if (passing && std::abs(w) > 2 * band)
+        passes.push_back(in_band), in_band = 0, passing = false;
+    }
+    if (passing) passes.push_back(in_band);
+  }
+  if (passes.empty()) return 0.0;
+  const auto mid = passes.begin() + static_cast<std::ptrdiff_t>(passes.size() / 2);
+  std::nth_element(passes.begin(), mid, passes.end());
+  return *mid;
+}
+
+// Why this recording cannot show effect e by the excitation it lacks (empty when it has it).
+std::string missing_excitation(const Context& x, const Effect& e) {
+  if (e.needs_back_driven_power()) {
+    const double share = back_driven_share(x.model, x.f0);
+    if (share < x.o.min_back_driven_share)
+      return fmt::format(
+          "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
+          "{:.0f} %, so its term acts here only inside the power flow's switch at the "
+          "reversals, where it looks like low-speed friction",
+          100 * share, 100 * x.o.min_back_driven_share);
+  }
+  if (e.acts_at_low_speed_only()) {
+    double band = 0;
+    for (const auto& shape : shape_grid(e))
+      for (double v : shape) band = std::max(band, v);
+    const double samples = median_slow_pass_samples(x.recordings, band);
+    if (samples < x.o.min_slow_pass_samples)
+      return fmt::format(
+          "the speed passes through |omega| < {:g} rad/s (the widest band tried) in a median "
+          "of {:g} {}, fewer than {:g}, so the samples do not resolve how the friction "
+          "falls off with speed",
+          band, samples, samples == 1 ? "sample" : "samples", x.o.min_slow_pass_samples);
+  }
+  return "";
+}
+
 // Every catalog effect the model lacks, best screen first.
 std::vector<Screened> screen_candidates(const Context& x) {
   const std::vector<std::string> base = base_columns(x.model, x.f0);
@@ -446,15 +496,7 @@ std::vector<Screened> screen_candidates(const Context& x) {
     } else {
       screened.push_back(screen_effect(x, base, *e));
     }
-    if (e->needs_back_driven_power()) {
-      const double share = back_driven_share(x.model, x.f0);
-      if (share < x.o.min_back_driven_share)
-        screened.back().cannot_show = fmt::format(
-            "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
-            "{:.0f} %, so its term acts here only inside the power flow's switch at the "
-            "reversals, where it looks like low-speed friction",
-            100 * share, 100 * x.o.min_back_driven_share);
-    }
+    screened.back().cannot_show = missing_excitation(x, *e);
   }
   std::sort(screened.begin(), screened.end(),
             [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });

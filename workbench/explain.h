@@ -28,7 +28,9 @@
 //    others do not show, it says that looks like a sensor fault on that channel, not physics.
 //    Efficiency asymmetry is not refitted, and never named, on a recording whose load back-drives
 //    the screw at fewer than min_back_driven_share of its speed samples (a constant load opposing
-//    the motion); a named effect whose signature resembles it there says so. A named effect
+//    the motion), nor Stribeck friction on one whose speed crosses the Stribeck band within a
+//    few samples at every pass (a triangle profile's reversals); a named effect whose signature
+//    resembles such a candidate says so. A named effect
 //    mostly absorbed by the model's own parameters says which other significant candidate it was
 //    told from on the few rows where the two differ.
 #include <optional>
@@ -61,6 +63,11 @@ struct ExplainOptions {
   /// opposing the motion the back-drive efficiency acts only inside the power flow's switch at
   /// the reversals (on 120 s warm-ups it was named Stribeck friction 3 times of 4).
   double min_back_driven_share = 0.01;
+  /// stribeck_friction cannot be shown (said, not refitted, never named) when the speed crosses
+  /// the widest Stribeck band tried (|omega| < 20 rad/s) in a median of fewer than this many
+  /// samples per pass: two parameters of a curve need it sampled on both sides of zero speed.
+  /// A triangle profile's reversals at 3 kHz take 2; a 0.5 Hz sine's about 400.
+  double min_slow_pass_samples = 4;
   /// A named effect carries a caution when the signature of a candidate this recording cannot
   /// show correlates with its own above this (canonical correlation of the screened
   /// signatures): under a constant load, efficiency asymmetry against Coulomb friction 0.47-0.53

@@ -70,6 +70,10 @@ class Effect {
   /// elsewhere only inside the power flow's smoothed switch: a recording whose load always
   /// opposes the motion cannot show it.
   virtual bool needs_back_driven_power() const = 0;
+  /// True when the effect's torque acts only below a speed set by its shape parameter (a
+  /// Stribeck curve) and vanishes well above it: a recording whose speed crosses that band
+  /// within a sample or two at every pass (a triangle profile's reversals) cannot show it.
+  virtual bool acts_at_low_speed_only() const = 0;
   /// Adds the effect's terms; p holds its own parameters in the order of parameters().
   virtual void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
                      EmaTerms<double>& terms) const = 0;
@@ -82,8 +86,8 @@ class Effect {
 };
 
 /// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams,
-/// and kNeedsBackDrivenPower where it is true) and one template `contribute<T>` that serves every
-/// apply() overload.
+/// and kNeedsBackDrivenPower or kActsAtLowSpeedOnly where true) and one template `contribute<T>`
+/// that serves every apply() overload.
 template <class Derived>
 class EffectImpl : public Effect {
  public:
@@ -94,6 +98,12 @@ class EffectImpl : public Effect {
   bool needs_back_driven_power() const override {
     if constexpr (requires { Derived::kNeedsBackDrivenPower; })
       return Derived::kNeedsBackDrivenPower;
+    else
+      return false;
+  }
+  bool acts_at_low_speed_only() const override {
+    if constexpr (requires { Derived::kActsAtLowSpeedOnly; })
+      return Derived::kActsAtLowSpeedOnly;
     else
       return false;
   }

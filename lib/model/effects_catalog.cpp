@@ -56,6 +56,7 @@ class StribeckFriction : public EffectImpl<StribeckFriction> {
       "Stribeck friction: extra friction at low speed that falls off as the speed grows";
   static constexpr std::string_view kExcitation =
       "speed reversals and a range of speeds (slow and fast passes)";
+  static constexpr bool kActsAtLowSpeedOnly = true;
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::exp;
