@@ -227,8 +227,8 @@ TEST(Explain, WithoutBackDrivenPowerTheBackDriveEfficiencyCannotBeShown) {
 }
 
 // A triangle profile's ramps (62 rad/s) reverse within about 2 ms against a spring load: at
-// 3 kHz the speed crosses |omega| < 20 rad/s in 2 samples, so a Stribeck curve is never sampled
-// on both sides of zero speed. explain says the recording cannot show it (no refit, never named)
+// 3 kHz the speed crosses |omega| < 20 rad/s in 2 samples, so the fall of a Stribeck curve with
+// speed is never sampled. explain says the recording cannot show it (no refit, never named)
 // and lists it with the excitation it needs; on sine-spring-high the same friction is named
 // (doc/workbench.md's 10 s table, 4 of 4).
 TEST(Explain, AStribeckBandCrossedWithinTwoSamplesCannotBeShown) {

@@ -65,7 +65,7 @@ struct ExplainOptions {
   double min_back_driven_share = 0.01;
   /// stribeck_friction cannot be shown (said, not refitted, never named) when the speed crosses
   /// the widest Stribeck band tried (|omega| < 20 rad/s) in a median of fewer than this many
-  /// samples per pass: two parameters of a curve need it sampled on both sides of zero speed.
+  /// samples per pass: two parameters of a curve (tau_s, omega_s) need several samples inside it.
   /// A triangle profile's reversals at 3 kHz take 2; a 0.5 Hz sine's about 400.
   double min_slow_pass_samples = 4;
   /// A named effect carries a caution when the signature of a candidate this recording cannot
