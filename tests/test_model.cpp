@@ -139,6 +139,38 @@ TEST(EmaModel, AnEffectThatActsAtLowSpeedOnlyVanishesAtSpeed) {
   EXPECT_FALSE(find_effect("coulomb_friction").acts_at_low_speed_only());
 }
 
+// mimics_efficiency_under_opposing_load() is the physics as well: at a constant load F0 that
+// opposes the motion, the effect at its default is the base model with another efficiency,
+// 1/eta' = 1/eta + tau_c / (l F0 / 2 pi), in both directions of motion; at another load level
+// the two differ.
+TEST(EmaModel, AnEffectThatMimicsEfficiencyUnderAnOpposingLoadIsOneAtOneLevel) {
+  int flagged = 0;
+  for (const Effect* e : effects_catalog()) {
+    if (!e->mimics_efficiency_under_opposing_load()) continue;
+    ++flagged;
+    EmaModel with({std::string(e->name())});
+    const double f0 = 3000.0, tau = with.rod_per_radian() * f0;
+    EmaModel efficiency_only;
+    efficiency_only.parameters().set_value(
+        "efficiency", 1.0 / (1.0 / 0.9 + e->parameters()[0].default_value / tau));
+    const auto omega_dot = [](const EmaModel& m, double omega, double force) {
+      return m.rates(EmaState<double>{1.3, omega, 330.0, 320.0}, EmaInputs<double>{4.0, force})
+          .derivative.omega;
+    };
+    for (double sign : {1.0, -1.0}) {
+      const double a = omega_dot(with, sign * 40.0, sign * f0);
+      EXPECT_NEAR(a, omega_dot(efficiency_only, sign * 40.0, sign * f0), 1e-9 * std::abs(a))
+          << e->name();
+    }
+    EXPECT_GT(
+        std::abs(omega_dot(with, 40.0, 0.5 * f0) - omega_dot(efficiency_only, 40.0, 0.5 * f0)), 1.0)
+        << e->name();
+  }
+  EXPECT_EQ(flagged, 1);  // coulomb_friction
+  EXPECT_TRUE(find_effect("coulomb_friction").mimics_efficiency_under_opposing_load());
+  EXPECT_FALSE(find_effect("stribeck_friction").mimics_efficiency_under_opposing_load());
+}
+
 TEST(ModelToml, RoundTripIsExact) {
   EmaModel m({"coulomb_friction", "thermal_coupling"});
   m.parameters().set("torque_constant_Nm_A", 0.4123456789012345, 0.01, 10.0);

@@ -251,6 +251,28 @@ TEST(Explain, AStribeckBandCrossedWithinTwoSamplesCannotBeShown) {
       << x.verdict;
 }
 
+// A constant load (900 lbf) reversing with a triangle's speed jumps from -F0 to +F0 between two
+// samples: dry friction is then a change of the efficiency at every sample, and the misfit the
+// one-step prediction leaves after each reversal had Coulomb friction named on this nominal
+// recording (dBIC +196, all of it on the resolved rows). explain says the recording cannot show
+// it, and names nothing; under a sine's reversals (97 samples each) it can be named (the test
+// above names it on sine-constant-high; doc/workbench.md's 10 s constant-load table, 4 of 4).
+TEST(Explain, DryFrictionUnderALoadThatReversesBetweenTwoSamplesCannotBeShown) {
+  const Scenario s = parse_scenario("triangle-constant-low-nominal");
+  const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 10.0, 5.0}, 1));
+  const Explanation x = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
+  const auto coulomb = std::find_if(x.candidates.begin(), x.candidates.end(),
+                                    [](const auto& c) { return c.effect == "coulomb_friction"; });
+  ASSERT_NE(coulomb, x.candidates.end());
+  EXPECT_FALSE(coulomb->refitted);
+  EXPECT_NE(coulomb->evidence.find("cannot show it: the load always opposes the motion, so its "
+                                   "torque acts here as a change of the efficiency except while "
+                                   "the load reverses, in a median of 0 samples"),
+            std::string::npos)
+      << coulomb->evidence;
+}
+
 TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   SensorFaultSpec bias;
   bias.kind = SensorFaultKind::kBias;

@@ -432,6 +432,13 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
   return best;
 }
 
+// The k-th smallest of v (0-based).
+template <class T>
+double kth_smallest(std::vector<T> v, std::size_t k) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return static_cast<double>(v[k]);
+}
+
 // The median number of speed samples at |omega| < band per pass through that band (0 when the
 // speed never enters it), over the recordings. A pass ends when |omega| exceeds 2 band, so that
 // the noise at the band's edge does not split one. A triangle profile's ramps (62 rad/s) reverse
@@ -450,22 +457,51 @@ double median_slow_pass_samples(const std::vector<Recording>& recordings, double
     }
     if (passing) passes.push_back(in_band);
   }
-  if (passes.empty()) return 0.0;
-  const auto mid = passes.begin() + static_cast<std::ptrdiff_t>(passes.size() / 2);
-  std::nth_element(passes.begin(), mid, passes.end());
-  return *mid;
+  return passes.empty() ? 0.0 : kth_smallest(passes, passes.size() / 2);
+}
+
+// The median number of samples per reversal of the load (0 when it never reverses), over the
+// recordings: the samples between the last at one sign with |F| at 0.9 of its median or more and
+// the first such at the other sign. A constant load reversing with a triangle's speed jumps from
+// -F0 to +F0 between two samples at 900 lbf and takes 8 samples at 1800 lbf (3 kHz); with a
+// 0.5 Hz sine's, 97 (3 kHz) and 32 (1 kHz).
+double median_load_reversal_samples(const std::vector<Recording>& recordings) {
+  std::vector<std::size_t> reversals;
+  for (const Recording& r : recordings) {
+    if (!r.has("load")) continue;
+    const std::vector<double>& F = r.channel("load").samples;
+    std::vector<double> magnitude(F.size());
+    std::transform(F.begin(), F.end(), magnitude.begin(), [](double f) { return std::abs(f); });
+    const double level = 0.9 * kth_smallest(magnitude, magnitude.size() / 2);
+    std::optional<std::size_t> last;  // the last sample at the level
+    for (std::size_t k = 0; k < F.size(); ++k) {
+      if (magnitude[k] < level) continue;
+      if (last && F[*last] * F[k] < 0) reversals.push_back(k - *last - 1);
+      last = k;
+    }
+  }
+  return reversals.empty() ? 0.0 : kth_smallest(reversals, reversals.size() / 2);
 }
 
 // Why this recording cannot show effect e by the excitation it lacks (empty when it has it).
 std::string missing_excitation(const Context& x, const Effect& e) {
+  const double share = back_driven_share(x.model, x.f0);
   if (e.needs_back_driven_power()) {
-    const double share = back_driven_share(x.model, x.f0);
     if (share < x.o.min_back_driven_share)
       return fmt::format(
           "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
           "{:.0f} %, so its term acts here only inside the power flow's switch at the "
           "reversals, where it looks like low-speed friction",
           100 * share, 100 * x.o.min_back_driven_share);
+  }
+  if (e.mimics_efficiency_under_opposing_load() && share < x.o.min_back_driven_share) {
+    const double samples = median_load_reversal_samples(x.recordings);
+    if (samples < x.o.min_load_reversal_samples)
+      return fmt::format(
+          "the load always opposes the motion, so its torque acts here as a change of the "
+          "efficiency except while the load reverses, in a median of {:g} {} (fewer than "
+          "{:g}): the samples do not resolve those reversals",
+          samples, samples == 1 ? "sample" : "samples", x.o.min_load_reversal_samples);
   }
   if (e.acts_at_low_speed_only()) {
     double band = 0;

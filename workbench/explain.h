@@ -29,8 +29,9 @@
 //    Efficiency asymmetry is not refitted, and never named, on a recording whose load back-drives
 //    the screw at fewer than min_back_driven_share of its speed samples (a constant load opposing
 //    the motion), nor Stribeck friction on one whose speed crosses the Stribeck band within a
-//    few samples at every pass (a triangle profile's reversals); a named effect whose signature
-//    resembles such a candidate says so. A named effect
+//    few samples at every pass (a triangle profile's reversals), nor Coulomb friction on one
+//    whose load always opposes the motion and reverses within a few samples; a named effect
+//    whose signature resembles such a candidate says so. A named effect
 //    mostly absorbed by the model's own parameters says which other significant candidate it was
 //    told from on the few rows where the two differ.
 #include <optional>
@@ -68,6 +69,13 @@ struct ExplainOptions {
   /// samples per pass: two parameters of a curve (tau_s, omega_s) need several samples inside it.
   /// A triangle profile's reversals at 3 kHz take 2; a 0.5 Hz sine's about 400.
   double min_slow_pass_samples = 4;
+  /// coulomb_friction cannot be shown (said, not refitted, never named) when the load never
+  /// back-drives the screw (min_back_driven_share) and reverses in a median of fewer than this
+  /// many samples: a constant opposing load makes dry friction a change of the efficiency except
+  /// while it reverses. As for the Stribeck band: a shape needs a few samples to be resolved.
+  /// A triangle's reversals at 3 kHz take 0 (900 lbf) and 8 (1800 lbf); a 0.5 Hz sine's 97
+  /// (3 kHz) and 32 (1 kHz).
+  double min_load_reversal_samples = 4;
   /// A named effect carries a caution when the signature of a candidate this recording cannot
   /// show correlates with its own above this (canonical correlation of the screened
   /// signatures): under a constant load, efficiency asymmetry against Coulomb friction 0.47-0.53

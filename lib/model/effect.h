@@ -57,6 +57,13 @@ struct EmaTerms {
   double backlash_gap = 0.0;  ///< dead zone between nut and rod [m] (a shape, not differentiated)
 };
 
+/// The flags of Effect below, as an effect's static description sets them (all false unless said).
+struct EffectTraits {
+  bool needs_back_driven_power = false;
+  bool acts_at_low_speed_only = false;
+  bool mimics_efficiency_under_opposing_load = false;
+};
+
 class Effect {
  public:
   virtual ~Effect() = default;
@@ -74,6 +81,11 @@ class Effect {
   /// Stribeck curve) and vanishes well above it: a recording whose speed crosses that band
   /// within a sample or two at every pass (a triangle profile's reversals) cannot show it.
   virtual bool acts_at_low_speed_only() const = 0;
+  /// True when, under a load of constant magnitude that always opposes the motion
+  /// (F = F0 sign(v)), the effect's torque is a constant times the load torque, i.e. a change of
+  /// the efficiency, except while the load reverses (dry friction): such a recording shows it
+  /// only where its samples resolve the load's reversals.
+  virtual bool mimics_efficiency_under_opposing_load() const = 0;
   /// Adds the effect's terms; p holds its own parameters in the order of parameters().
   virtual void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
                      EmaTerms<double>& terms) const = 0;
@@ -86,26 +98,26 @@ class Effect {
 };
 
 /// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams,
-/// and kNeedsBackDrivenPower or kActsAtLowSpeedOnly where true) and one template `contribute<T>`
+/// and kTraits where a flag is true) and one template `contribute<T>`
 /// that serves every apply() overload.
 template <class Derived>
 class EffectImpl : public Effect {
+  static constexpr EffectTraits traits() {
+    if constexpr (requires { Derived::kTraits; })
+      return Derived::kTraits;
+    else
+      return {};
+  }
+
  public:
   std::string_view name() const override { return Derived::kName; }
   std::string_view summary() const override { return Derived::kSummary; }
   std::string_view excitation() const override { return Derived::kExcitation; }
   std::span<const ParameterSpec> parameters() const override { return Derived::kParams; }
-  bool needs_back_driven_power() const override {
-    if constexpr (requires { Derived::kNeedsBackDrivenPower; })
-      return Derived::kNeedsBackDrivenPower;
-    else
-      return false;
-  }
-  bool acts_at_low_speed_only() const override {
-    if constexpr (requires { Derived::kActsAtLowSpeedOnly; })
-      return Derived::kActsAtLowSpeedOnly;
-    else
-      return false;
+  bool needs_back_driven_power() const override { return traits().needs_back_driven_power; }
+  bool acts_at_low_speed_only() const override { return traits().acts_at_low_speed_only; }
+  bool mimics_efficiency_under_opposing_load() const override {
+    return traits().mimics_efficiency_under_opposing_load;
   }
   void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
              EmaTerms<double>& terms) const override {

@@ -36,6 +36,7 @@ class CoulombFriction : public EffectImpl<CoulombFriction> {
   static constexpr std::string_view kExcitation =
       "speed reversals the samples resolve (slow ones: a sine profile), or a load that does not "
       "follow the speed's sign (a spring load)";
+  static constexpr EffectTraits kTraits{.mimics_efficiency_under_opposing_load = true};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.friction_torque += p[0] * smooth_sign(x.omega);
@@ -56,7 +57,7 @@ class StribeckFriction : public EffectImpl<StribeckFriction> {
       "Stribeck friction: extra friction at low speed that falls off as the speed grows";
   static constexpr std::string_view kExcitation =
       "speed reversals and a range of speeds (slow and fast passes)";
-  static constexpr bool kActsAtLowSpeedOnly = true;
+  static constexpr EffectTraits kTraits{.acts_at_low_speed_only = true};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::exp;
@@ -77,7 +78,7 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
       "the screw's efficiency differs between driving and being back-driven";
   static constexpr std::string_view kExcitation =
       "both power-flow directions: an aiding load (spring returning, load sign changes)";
-  static constexpr bool kNeedsBackDrivenPower = true;
+  static constexpr EffectTraits kTraits{.needs_back_driven_power = true};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_backdrive = p[0];
