@@ -483,6 +483,10 @@ double median_load_reversal_samples(const std::vector<Recording>& recordings) {
   return reversals.empty() ? 0.0 : kth_smallest(reversals, reversals.size() / 2);
 }
 
+std::string samples_text(double n) {
+  return fmt::format("{:g} sample{}", n, n == 1 ? "" : "s");
+}
+
 // Why this recording cannot show effect e by the excitation it lacks (empty when it has it).
 std::string missing_excitation(const Context& x, const Effect& e) {
   const double share = back_driven_share(x.model, x.f0);
@@ -499,9 +503,9 @@ std::string missing_excitation(const Context& x, const Effect& e) {
     if (samples < x.o.min_load_reversal_samples)
       return fmt::format(
           "the load always opposes the motion, so its torque acts here as a change of the "
-          "efficiency except while the load reverses, in a median of {:g} {} (fewer than "
+          "efficiency except while the load reverses, in a median of {} (fewer than "
           "{:g}): the samples do not resolve those reversals",
-          samples, samples == 1 ? "sample" : "samples", x.o.min_load_reversal_samples);
+          samples_text(samples), x.o.min_load_reversal_samples);
   }
   if (e.acts_at_low_speed_only()) {
     double band = 0;
@@ -511,9 +515,9 @@ std::string missing_excitation(const Context& x, const Effect& e) {
     if (samples < x.o.min_slow_pass_samples)
       return fmt::format(
           "the speed passes through |omega| < {:g} rad/s (the widest band tried) in a median "
-          "of {:g} {}, fewer than {:g}, so the samples do not resolve how the friction "
+          "of {}, fewer than {:g}, so the samples do not resolve how the friction "
           "falls off with speed",
-          band, samples, samples == 1 ? "sample" : "samples", x.o.min_slow_pass_samples);
+          band, samples_text(samples), x.o.min_slow_pass_samples);
   }
   return "";
 }
