@@ -21,6 +21,7 @@ add_executable(emadiag_tests
   test_windowed_parameters.cpp
   test_study.cpp
   test_workbench.cpp
+  test_excitation.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE

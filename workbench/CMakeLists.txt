@@ -1,6 +1,7 @@
 # workbench: the model against measurements — compare, where it fails, which effect is missing.
 add_library(emadiag_workbench
   compare.cpp
+  excitation.cpp
   explain.cpp
   workbench_report.cpp
   model_ledger.cpp

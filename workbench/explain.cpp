@@ -16,6 +16,7 @@
 #include "lib/model/effects_catalog.h"
 #include "lib/numerics/chi_square.h"
 #include "lib/numerics/noise_sigma.h"
+#include "workbench/excitation.h"
 
 namespace emadiag {
 namespace {
@@ -430,57 +431,6 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
     }
   }
   return best;
-}
-
-// The k-th smallest of v (0-based).
-template <class T>
-double kth_smallest(std::vector<T> v, std::size_t k) {
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return static_cast<double>(v[k]);
-}
-
-// The median number of speed samples at |omega| < band per pass through that band (0 when the
-// speed never enters it), over the recordings. A pass ends when |omega| exceeds 2 band, so that
-// the noise at the band's edge does not split one. A triangle profile's ramps (62 rad/s) reverse
-// within about 2 ms: at 3 kHz they cross 20 rad/s in 2 samples. A 0.5 Hz sine of 97 rad/s peak
-// stays under it for about 130 ms at each reversal.
-double median_slow_pass_samples(const std::vector<Recording>& recordings, double band) {
-  std::vector<int> passes;
-  for (const Recording& r : recordings) {
-    if (!r.has("velocity")) continue;
-    int in_band = 0;
-    bool passing = false;
-    for (double w : r.channel("velocity").samples) {
-      if (std::abs(w) < band) ++in_band, passing = true;
-      if (passing && std::abs(w) > 2 * band)
-        passes.push_back(in_band), in_band = 0, passing = false;
-    }
-    if (passing) passes.push_back(in_band);
-  }
-  return passes.empty() ? 0.0 : kth_smallest(passes, passes.size() / 2);
-}
-
-// The median number of samples per reversal of the load (0 when it never reverses), over the
-// recordings: the samples between the last at one sign with |F| at 0.9 of its median or more and
-// the first such at the other sign. A constant load reversing with a triangle's speed jumps from
-// -F0 to +F0 between two samples at 900 lbf and takes 8 samples at 1800 lbf (3 kHz); with a
-// 0.5 Hz sine's, 97 (3 kHz) and 32 (1 kHz).
-double median_load_reversal_samples(const std::vector<Recording>& recordings) {
-  std::vector<std::size_t> reversals;
-  for (const Recording& r : recordings) {
-    if (!r.has("load")) continue;
-    const std::vector<double>& F = r.channel("load").samples;
-    std::vector<double> magnitude(F.size());
-    std::transform(F.begin(), F.end(), magnitude.begin(), [](double f) { return std::abs(f); });
-    const double level = 0.9 * kth_smallest(magnitude, magnitude.size() / 2);
-    std::optional<std::size_t> last;  // the last sample at the level
-    for (std::size_t k = 0; k < F.size(); ++k) {
-      if (magnitude[k] < level) continue;
-      if (last && F[*last] * F[k] < 0) reversals.push_back(k - *last - 1);
-      last = k;
-    }
-  }
-  return reversals.empty() ? 0.0 : kth_smallest(reversals, reversals.size() / 2);
 }
 
 std::string samples_text(double n) {
