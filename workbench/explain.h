@@ -31,9 +31,9 @@
 //    the motion), nor Stribeck friction on one whose speed crosses the Stribeck band within a
 //    few samples at every pass (a triangle profile's reversals), nor Coulomb friction on one
 //    whose load always opposes the motion and reverses within a few samples; a named effect
-//    whose signature resembles such a candidate says so. A named effect
-//    mostly absorbed by the model's own parameters says which other significant candidate it was
-//    told from on the few rows where the two differ.
+//    whose signature resembles such a candidate says so. A named effect mostly absorbed by the
+//    model's own parameters says which other significant candidate it was told from on the few
+//    rows where the two differ.
 #include <optional>
 #include <string>
 #include <vector>

@@ -98,8 +98,8 @@ class Effect {
 };
 
 /// Implements Effect from Derived's static description (kName, kSummary, kExcitation, kParams,
-/// and kTraits where a flag is true) and one template `contribute<T>`
-/// that serves every apply() overload.
+/// and kTraits where a flag is true) and one template `contribute<T>` that serves every apply()
+/// overload.
 template <class Derived>
 class EffectImpl : public Effect {
   static constexpr EffectTraits traits() {
