@@ -556,15 +556,20 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const std::vector<std::string>& group = refit_group(c.effect);
   const double cost0 = without.result(group).summary.final_cost;
   const Effect& e = find_effect(c.effect);
-  // Refitted at every point of its shape grid whose screen is significant too, the screen's best
-  // first; the best refit counts. The screen's choice alone misled: at 1 kHz, with Stribeck
-  // friction in the truth at 5 rad/s, the reversals' misfit made the screen pick 1 rad/s, and
-  // that refit lost to Coulomb friction's.
+  const double penalty = c.dof * std::log(std::max(2.0, x.f * x.n));
+  // Refitted at the screen's best point of its shape grid, and then, if that refit confirms the
+  // effect, at every other point whose screen is significant too; the best refit counts. The
+  // screen's choice alone misled: at 1 kHz, with Stribeck friction in the truth at 5 rad/s, the
+  // reversals' misfit made the screen pick 1 rad/s, and that refit (dBIC +231) lost to Coulomb
+  // friction's. A first refit that gains nothing ends the search: on nominal recordings each
+  // further point cost a refit (1.5 s on 60 s) for the same nothing.
   std::vector<std::vector<double>> shapes{sc.shape};
   for (const auto& [shape, p] : sc.shape_screens)
     if (shape != sc.shape && p <= x.o.p_screen) shapes.push_back(shape);
   std::optional<IdentificationResult> with;
   for (const std::vector<double>& shape : shapes) {
+    if (with && 2.0 * x.f * (cost0 - with->summary.final_cost) - penalty <= x.o.min_delta_bic)
+      break;
     const EmaModel m = with_shape(x.model, e, shape);
     IdentificationResult r = identify_parameters(
         m, x.recordings, refit_options(x.o.identification, m, group, free_of(e)));
@@ -574,7 +579,6 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   c.refitted = true;
   const double drop = std::max(0.0, cost0 - with->summary.final_cost);
   c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
-  const double penalty = c.dof * std::log(std::max(2.0, x.f * x.n));
   c.delta_bic = 2.0 * x.f * drop - penalty;
   const ModelFit fit_with =
       evaluate_model_fit(with->model, x.recordings, {}, x.o.identification, &x.model);

@@ -13,7 +13,8 @@
 //    model with and without the effect (Ipopt, identify's own settings), and score the change by
 //    BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) - k ln(f n).
 //    explained_fraction = (cost_without - cost_with) / cost_without. A candidate with a shape
-//    parameter is refitted at every grid point whose screen is significant, the best counting.
+//    parameter is refitted at its screen's best grid point and, if that refit confirms it, at
+//    every other grid point whose screen is significant, the best counting.
 //    The split of the drop between rows (below) compares the two fits row by row, both weighted
 //    from the start model's K_t and J, as identification weights the refits.
 // 3. Verdict: the refitted leader with dBIC > min_delta_bic (and explaining at least
