@@ -437,17 +437,15 @@ std::string samples_text(double n) {
   return fmt::format("{:g} sample{}", n, n == 1 ? "" : "s");
 }
 
-// Why this recording cannot show effect e by the excitation it lacks (empty when it has it).
-std::string missing_excitation(const Context& x, const Effect& e) {
-  const double share = back_driven_share(x.model, x.f0);
-  if (e.needs_back_driven_power()) {
-    if (share < x.o.min_back_driven_share)
-      return fmt::format(
-          "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
-          "{:.0f} %, so its term acts here only inside the power flow's switch at the "
-          "reversals, where it looks like low-speed friction",
-          100 * share, 100 * x.o.min_back_driven_share);
-  }
+// Why this recording cannot show effect e by the excitation it lacks (empty when it has it);
+// `share` is back_driven_share of the recording.
+std::string missing_excitation(const Context& x, const Effect& e, double share) {
+  if (e.needs_back_driven_power() && share < x.o.min_back_driven_share)
+    return fmt::format(
+        "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
+        "{:.0f} %, so its term acts here only inside the power flow's switch at the "
+        "reversals, where it looks like low-speed friction",
+        100 * share, 100 * x.o.min_back_driven_share);
   if (e.mimics_efficiency_under_opposing_load() && share < x.o.min_back_driven_share) {
     const double samples = median_load_reversal_samples(x.recordings);
     if (samples < x.o.min_load_reversal_samples)
@@ -475,6 +473,7 @@ std::string missing_excitation(const Context& x, const Effect& e) {
 // Every catalog effect the model lacks, best screen first.
 std::vector<Screened> screen_candidates(const Context& x) {
   const std::vector<std::string> base = base_columns(x.model, x.f0);
+  const double back_driven = back_driven_share(x.model, x.f0);
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
     if (x.model.has_effect(e->name())) continue;
@@ -486,7 +485,7 @@ std::vector<Screened> screen_candidates(const Context& x) {
     } else {
       screened.push_back(screen_effect(x, base, *e));
     }
-    screened.back().cannot_show = missing_excitation(x, *e);
+    screened.back().cannot_show = missing_excitation(x, *e, back_driven);
   }
   std::sort(screened.begin(), screened.end(),
             [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
@@ -557,6 +556,7 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const double cost0 = without.result(group).summary.final_cost;
   const Effect& e = find_effect(c.effect);
   const double penalty = c.dof * std::log(std::max(2.0, x.f * x.n));
+  const auto delta_bic = [&](double drop) { return 2.0 * x.f * std::max(0.0, drop) - penalty; };
   // Refitted at the screen's best point of its shape grid, and then, if that refit confirms the
   // effect, at every other point whose screen is significant too; the best refit counts. The
   // screen's choice alone misled: at 1 kHz, with Stribeck friction in the truth at 5 rad/s, the
@@ -568,8 +568,7 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
     if (shape != sc.shape && p <= x.o.p_screen) shapes.push_back(shape);
   std::optional<IdentificationResult> with;
   for (const std::vector<double>& shape : shapes) {
-    if (with && 2.0 * x.f * (cost0 - with->summary.final_cost) - penalty <= x.o.min_delta_bic)
-      break;
+    if (with && delta_bic(cost0 - with->summary.final_cost) <= x.o.min_delta_bic) break;
     const EmaModel m = with_shape(x.model, e, shape);
     IdentificationResult r = identify_parameters(
         m, x.recordings, refit_options(x.o.identification, m, group, free_of(e)));
@@ -579,13 +578,13 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   c.refitted = true;
   const double drop = std::max(0.0, cost0 - with->summary.final_cost);
   c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
-  c.delta_bic = 2.0 * x.f * drop - penalty;
+  c.delta_bic = delta_bic(drop);
   const ModelFit fit_with =
       evaluate_model_fit(with->model, x.recordings, {}, x.o.identification, &x.model);
   sc.excess_with = channel_excess(fit_with);
   const double unresolved = cost_drop_on(unresolved_at, without.fit(group), fit_with);
   c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
-  c.delta_bic_resolved = 2.0 * x.f * std::max(0.0, drop - std::max(0.0, unresolved)) - penalty;
+  c.delta_bic_resolved = delta_bic(drop - std::max(0.0, unresolved));
 }
 
 // Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
