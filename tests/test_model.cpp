@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
@@ -94,24 +95,39 @@ TEST(EmaModel, InputGainsAreTheRatesDerivatives) {
   }
 }
 
+// The catalog's effects whose flag is set.
+std::vector<const Effect*> effects_with(bool (Effect::*flag)() const) {
+  std::vector<const Effect*> out;
+  for (const Effect* e : effects_catalog())
+    if ((e->*flag)()) out.push_back(e);
+  return out;
+}
+
+// omega' [rad/s^2] of m at shaft speed omega [rad/s] under 4 A and a load `force` [N].
+double omega_dot(const EmaModel& m, double omega, double force) {
+  return m.rates(EmaState<double>{1.3, omega, 330.0, 320.0}, EmaInputs<double>{4.0, force})
+      .derivative.omega;
+}
+
+// The base model with e at its defaults, its first parameter (its amplitude) times scale.
+EmaModel with_amplitude(const Effect& e, double scale) {
+  EmaModel m({std::string(e.name())});
+  const ParameterSpec& amplitude = e.parameters()[0];
+  m.parameters().set_value(std::string(amplitude.name), amplitude.default_value * scale);
+  return m;
+}
+
 // needs_back_driven_power() is the physics: such an effect leaves the rates unchanged while the
 // load opposes the motion (tau_s omega = 97 W, beyond the blend) and changes them while it aids.
 TEST(EmaModel, AnEffectThatNeedsBackDrivenPowerActsOnlyWhenTheLoadAids) {
-  int flagged = 0;
-  for (const Effect* e : effects_catalog()) {
-    if (!e->needs_back_driven_power()) continue;
-    ++flagged;
-    const auto omega_dot = [&](double scale, double force) {
-      EmaModel m({std::string(e->name())});
-      for (const ParameterSpec& s : e->parameters())
-        m.parameters().set_value(std::string(s.name), s.default_value * scale);
-      return m.rates(EmaState<double>{1.3, 40.0, 330.0, 320.0}, EmaInputs<double>{4.0, force})
-          .derivative.omega;
-    };
-    EXPECT_EQ(omega_dot(1.0, 3000.0), omega_dot(0.9, 3000.0)) << e->name();
-    EXPECT_GT(std::abs(omega_dot(1.0, -3000.0) - omega_dot(0.9, -3000.0)), 1.0) << e->name();
+  const std::vector<const Effect*> flagged = effects_with(&Effect::needs_back_driven_power);
+  for (const Effect* e : flagged) {
+    const EmaModel a = with_amplitude(*e, 1.0), b = with_amplitude(*e, 0.9);
+    EXPECT_EQ(omega_dot(a, 40.0, 3000.0), omega_dot(b, 40.0, 3000.0)) << e->name();
+    EXPECT_GT(std::abs(omega_dot(a, 40.0, -3000.0) - omega_dot(b, 40.0, -3000.0)), 1.0)
+        << e->name();
   }
-  EXPECT_EQ(flagged, 1);  // efficiency_asymmetry
+  EXPECT_EQ(flagged.size(), 1u);  // efficiency_asymmetry
   EXPECT_TRUE(find_effect("efficiency_asymmetry").needs_back_driven_power());
   EXPECT_FALSE(find_effect("coulomb_friction").needs_back_driven_power());
 }
@@ -119,22 +135,13 @@ TEST(EmaModel, AnEffectThatNeedsBackDrivenPowerActsOnlyWhenTheLoadAids) {
 // acts_at_low_speed_only() is the physics too: such an effect leaves the rates unchanged at a
 // speed 40 times its shape speed (exp(-1600) underflows) and changes them at a fifth of it.
 TEST(EmaModel, AnEffectThatActsAtLowSpeedOnlyVanishesAtSpeed) {
-  int flagged = 0;
-  for (const Effect* e : effects_catalog()) {
-    if (!e->acts_at_low_speed_only()) continue;
-    ++flagged;
-    const auto omega_dot = [&](double scale, double omega) {
-      EmaModel m({std::string(e->name())});
-      for (const ParameterSpec& s : e->parameters())
-        if (!std::isnan(s.absent_value))
-          m.parameters().set_value(std::string(s.name), s.default_value * scale);
-      return m.rates(EmaState<double>{1.3, omega, 330.0, 320.0}, EmaInputs<double>{4.0, 3000.0})
-          .derivative.omega;
-    };
-    EXPECT_EQ(omega_dot(1.0, 200.0), omega_dot(0.5, 200.0)) << e->name();
-    EXPECT_GT(std::abs(omega_dot(1.0, 1.0) - omega_dot(0.5, 1.0)), 1.0) << e->name();
+  const std::vector<const Effect*> flagged = effects_with(&Effect::acts_at_low_speed_only);
+  for (const Effect* e : flagged) {
+    const EmaModel a = with_amplitude(*e, 1.0), b = with_amplitude(*e, 0.5);
+    EXPECT_EQ(omega_dot(a, 200.0, 3000.0), omega_dot(b, 200.0, 3000.0)) << e->name();
+    EXPECT_GT(std::abs(omega_dot(a, 1.0, 3000.0) - omega_dot(b, 1.0, 3000.0)), 1.0) << e->name();
   }
-  EXPECT_EQ(flagged, 1);  // stribeck_friction
+  EXPECT_EQ(flagged.size(), 1u);  // stribeck_friction
   EXPECT_TRUE(find_effect("stribeck_friction").acts_at_low_speed_only());
   EXPECT_FALSE(find_effect("coulomb_friction").acts_at_low_speed_only());
 }
@@ -144,19 +151,14 @@ TEST(EmaModel, AnEffectThatActsAtLowSpeedOnlyVanishesAtSpeed) {
 // 1/eta' = 1/eta + tau_c / (l F0 / 2 pi), in both directions of motion; at another load level
 // the two differ.
 TEST(EmaModel, AnEffectThatMimicsEfficiencyUnderAnOpposingLoadIsOneAtOneLevel) {
-  int flagged = 0;
-  for (const Effect* e : effects_catalog()) {
-    if (!e->mimics_efficiency_under_opposing_load()) continue;
-    ++flagged;
-    EmaModel with({std::string(e->name())});
+  const std::vector<const Effect*> flagged =
+      effects_with(&Effect::mimics_efficiency_under_opposing_load);
+  for (const Effect* e : flagged) {
+    const EmaModel with = with_amplitude(*e, 1.0);
     const double f0 = 3000.0, tau = with.rod_per_radian() * f0;
     EmaModel efficiency_only;
     efficiency_only.parameters().set_value(
         "efficiency", 1.0 / (1.0 / 0.9 + e->parameters()[0].default_value / tau));
-    const auto omega_dot = [](const EmaModel& m, double omega, double force) {
-      return m.rates(EmaState<double>{1.3, omega, 330.0, 320.0}, EmaInputs<double>{4.0, force})
-          .derivative.omega;
-    };
     for (double sign : {1.0, -1.0}) {
       const double a = omega_dot(with, sign * 40.0, sign * f0);
       EXPECT_NEAR(a, omega_dot(efficiency_only, sign * 40.0, sign * f0), 1e-9 * std::abs(a))
@@ -166,7 +168,7 @@ TEST(EmaModel, AnEffectThatMimicsEfficiencyUnderAnOpposingLoadIsOneAtOneLevel) {
         std::abs(omega_dot(with, 40.0, 0.5 * f0) - omega_dot(efficiency_only, 40.0, 0.5 * f0)), 1.0)
         << e->name();
   }
-  EXPECT_EQ(flagged, 1);  // coulomb_friction
+  EXPECT_EQ(flagged.size(), 1u);  // coulomb_friction
   EXPECT_TRUE(find_effect("coulomb_friction").mimics_efficiency_under_opposing_load());
   EXPECT_FALSE(find_effect("stribeck_friction").mimics_efficiency_under_opposing_load());
 }

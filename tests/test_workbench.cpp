@@ -20,13 +20,27 @@
 namespace emadiag {
 namespace {
 
+/// `seconds` of the nominal run of `condition` (e.g. "triangle-constant-low") with `effects` in
+/// the truth.
+Recording simulated(const std::string& condition, const std::vector<std::string>& effects = {},
+                    std::uint64_t seed = 1, std::vector<SensorFaultSpec> faults = {},
+                    double seconds = 10.0) {
+  const Scenario s = parse_scenario(condition + "-nominal");
+  return simulate_recording(
+      scenario_config({s.condition, "nominal", seconds, 5.0}, seed, effects, faults));
+}
+
 /// 10 s of sine-spring-high (speed and load both swing, back-driving half the time).
 Recording hidden(const std::vector<std::string>& effects, std::uint64_t seed = 1,
                  std::vector<SensorFaultSpec> faults = {}, double seconds = 10.0) {
-  const Scenario s = parse_scenario("sine-spring-high-nominal");
-  TestStandConfig c =
-      scenario_config({s.condition, "nominal", seconds, 5.0}, seed, effects, faults);
-  return simulate_recording(c);
+  return simulated("sine-spring-high", effects, seed, std::move(faults), seconds);
+}
+
+/// The candidate for `effect` among x's, or nullptr.
+const CandidateEffect* candidate(const Explanation& x, const std::string& effect) {
+  for (const CandidateEffect& c : x.candidates)
+    if (c.effect == effect) return &c;
+  return nullptr;
 }
 
 const RegimeBin& bin(const Comparison& c, const std::string& regime, int k) {
@@ -126,8 +140,7 @@ TEST(Explain, ATinyGainOnALongNominalRecordingNamesNothing) {
   // 60 s of nominal sine-spring-low, seed 1: efficiency asymmetry's refit clears dBIC 10 (+21.5)
   // by removing 0.019 % of the residual variance, a misfit the one-step formulation leaves; it
   // used to be named
-  const Scenario s = parse_scenario("sine-spring-low-nominal");
-  const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 60.0, 5.0}, 1));
+  const Recording r = simulated("sine-spring-low", {}, 1, {}, 60.0);
   const Explanation x = explain_residual(EmaModel(), {r});
   EXPECT_FALSE(x.missing_effect) << x.verdict;
   ASSERT_FALSE(x.candidates.empty());
@@ -158,8 +171,7 @@ TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
   // them gains a large dBIC (Coulomb friction: +84 here, -10 on the other rows) that is nowhere
   // else in the recording. It used to be named on these nominal data (doc/workbench.md); the
   // verdict now says where its gain is.
-  const Scenario s = parse_scenario("triangle-constant-high-nominal");
-  const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 10.0, 5.0}, 1));
+  const Recording r = simulated("triangle-constant-high");
   ASSERT_EQ(input_resolution_warnings({r}).size(), 1u);
   const Explanation x = explain_residual(EmaModel(), {r});
   EXPECT_FALSE(x.missing_effect) << x.verdict;
@@ -170,9 +182,8 @@ TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
   // Coulomb friction is all but absorbed by the efficiency here (on constant-speed ramps under a
   // constant load, tau_c sign(omega) is a constant times the load torque): with its gain only at
   // those steps, the recording cannot show it, and the candidate says so.
-  const auto coulomb = std::find_if(x.candidates.begin(), x.candidates.end(),
-                                    [](const auto& c) { return c.effect == "coulomb_friction"; });
-  ASSERT_NE(coulomb, x.candidates.end());
+  const CandidateEffect* coulomb = candidate(x, "coulomb_friction");
+  ASSERT_NE(coulomb, nullptr);
   EXPECT_NE(coulomb->evidence.find("this recording cannot show it"), std::string::npos)
       << coulomb->evidence;
   EXPECT_NE(coulomb->evidence.find("its refit gains only at the steps"), std::string::npos)
@@ -187,9 +198,7 @@ TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
 // efficiency's signature; with Stribeck friction in the truth it is the effect named (on 10 s and
 // on 60 s), and the verdict says the recording separates the two only on a few rows.
 TEST(Explain, AnAbsorbedNameSaysWhichLookAlikeItWasToldFrom) {
-  const Scenario s = parse_scenario("triangle-constant-high-nominal");
-  const Recording r = simulate_recording(
-      scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"stribeck_friction"}));
+  const Recording r = simulated("triangle-constant-high", {"stribeck_friction"});
   const Explanation x = explain_residual(EmaModel(), {r});
   ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
   if (*x.missing_effect != "stribeck_friction") {
@@ -206,13 +215,10 @@ TEST(Explain, AnAbsorbedNameSaysWhichLookAlikeItWasToldFrom) {
 // it names instead carries a caution naming the asymmetry (their screened signatures correlate
 // at 0.52 here); on sine-spring-high the same effect is named (the fast subset above).
 TEST(Explain, WithoutBackDrivenPowerTheBackDriveEfficiencyCannotBeShown) {
-  const Scenario s = parse_scenario("sine-constant-high-nominal");
-  const Recording r = simulate_recording(
-      scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"efficiency_asymmetry"}));
+  const Recording r = simulated("sine-constant-high", {"efficiency_asymmetry"});
   const Explanation x = explain_residual(EmaModel(), {r});
-  const auto asym = std::find_if(x.candidates.begin(), x.candidates.end(),
-                                 [](const auto& c) { return c.effect == "efficiency_asymmetry"; });
-  ASSERT_NE(asym, x.candidates.end());
+  const CandidateEffect* asym = candidate(x, "efficiency_asymmetry");
+  ASSERT_NE(asym, nullptr);
   EXPECT_FALSE(asym->refitted);
   EXPECT_NE(asym->evidence.find("cannot show it: the load back-drives the screw at 0.00 % of the "
                                 "speed samples"),
@@ -232,13 +238,10 @@ TEST(Explain, WithoutBackDrivenPowerTheBackDriveEfficiencyCannotBeShown) {
 // and lists it with the excitation it needs; on sine-spring-high the same friction is named
 // (doc/workbench.md's 10 s table, 4 of 4).
 TEST(Explain, AStribeckBandCrossedWithinTwoSamplesCannotBeShown) {
-  const Scenario s = parse_scenario("triangle-spring-high-nominal");
-  const Recording r = simulate_recording(
-      scenario_config({s.condition, "nominal", 10.0, 5.0}, 1, {"stribeck_friction"}));
+  const Recording r = simulated("triangle-spring-high", {"stribeck_friction"});
   const Explanation x = explain_residual(EmaModel(), {r});
-  const auto stribeck = std::find_if(x.candidates.begin(), x.candidates.end(),
-                                     [](const auto& c) { return c.effect == "stribeck_friction"; });
-  ASSERT_NE(stribeck, x.candidates.end());
+  const CandidateEffect* stribeck = candidate(x, "stribeck_friction");
+  ASSERT_NE(stribeck, nullptr);
   EXPECT_FALSE(stribeck->refitted);
   EXPECT_GT(stribeck->score, 100.0);  // the screen sees the reversals' extra friction
   EXPECT_NE(stribeck->evidence.find("cannot show it: the speed passes through |omega| < 20 rad/s "
@@ -258,13 +261,11 @@ TEST(Explain, AStribeckBandCrossedWithinTwoSamplesCannotBeShown) {
 // it, and names nothing; under a sine's reversals (97 samples each) it can be named (the test
 // above names it on sine-constant-high; doc/workbench.md's 10 s constant-load table, 4 of 4).
 TEST(Explain, DryFrictionUnderALoadThatReversesBetweenTwoSamplesCannotBeShown) {
-  const Scenario s = parse_scenario("triangle-constant-low-nominal");
-  const Recording r = simulate_recording(scenario_config({s.condition, "nominal", 10.0, 5.0}, 1));
+  const Recording r = simulated("triangle-constant-low");
   const Explanation x = explain_residual(EmaModel(), {r});
   EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
-  const auto coulomb = std::find_if(x.candidates.begin(), x.candidates.end(),
-                                    [](const auto& c) { return c.effect == "coulomb_friction"; });
-  ASSERT_NE(coulomb, x.candidates.end());
+  const CandidateEffect* coulomb = candidate(x, "coulomb_friction");
+  ASSERT_NE(coulomb, nullptr);
   EXPECT_FALSE(coulomb->refitted);
   EXPECT_NE(coulomb->evidence.find("cannot show it: the load always opposes the motion, so its "
                                    "torque acts here as a change of the efficiency except while "
