@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -35,15 +36,14 @@ struct SimulateOptions {
   std::vector<std::string> truth_effects, sensor_faults;
 };
 
-// The slow channels' decimation of the stand's 24 kHz step for --rate.
-int slow_decimation(double rate_hz, double fast_rate_hz) {
-  const double d = fast_rate_hz / rate_hz;
-  if (!(rate_hz >= 1000.0 && rate_hz <= 12000.0) || std::abs(d - std::round(d)) > 1e-9)
+// The stand's step and the slow channels' decimation for --rate (datasets/test_stand.h): whole
+// kHz, since the files are named by them (NAME.10k.csv).
+StandRates stand_rates(double rate_hz) {
+  if (!(rate_hz >= 1000.0 && rate_hz <= 12000.0) || std::fmod(rate_hz, 1000.0) != 0.0)
     throw InputError(fmt::format(
-        "--rate {}: expected a rate in 1000-12000 Hz that divides the stand's {} Hz step "
-        "(1000, 2000, 3000, 4000, 6000, 8000, 12000)",
-        rate_hz, fast_rate_hz));
-  return static_cast<int>(std::lround(d));
+        "--rate {}: expected a whole number of kHz from 1000 to 12000 Hz (e.g. 1000, 3000, 10000)",
+        rate_hz));
+  return stand_rates_for(rate_hz);
 }
 
 // --load-step SECONDS:FACTOR (empty: none); the run length is checked per scenario.
@@ -141,7 +141,7 @@ void run_simulate(const SimulateOptions& o) {
   for (const std::string& e : o.truth_effects) find_effect(e);
   for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
   const auto formats = test_stand_csv_formats(paper_units(o.units));
-  const int decimation = slow_decimation(o.rate_hz, TestStandConfig{}.fast_rate_hz);
+  const StandRates rates = stand_rates(o.rate_hz);
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec)
@@ -151,7 +151,8 @@ void run_simulate(const SimulateOptions& o) {
     for (const std::string& f : o.sensor_faults) extra.push_back(parse_sensor_fault(f, s.onset_s));
     TestStandConfig config = scenario_config(s, o.seed, o.truth_effects, extra);
     config.warm_start = !o.cold_start;
-    config.slow_decimation = decimation;
+    config.fast_rate_hz = rates.fast_rate_hz;
+    config.slow_decimation = rates.slow_decimation;
     config.load_step = load_step;
     return config;
   });
@@ -194,8 +195,9 @@ void add_simulate(CLI::App& app) {
                   "temperature coefficient)");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
   cmd->add_option("--rate", o.rate_hz,
-                  "sample rate of the slow channels [Hz] (default 3000; 1000-12000, dividing the "
-                  "stand's 24 kHz step)");
+                  "sample rate of the slow channels [Hz] (default 3000; whole kHz, 1000-12000); a "
+                  "rate that does not divide the stand's 24 kHz step steps the stand at the "
+                  "smallest multiple above it (10000: 30 kHz, NAME.30k.csv)");
   cmd->callback([]() { run_simulate(o); });
 }
 

@@ -42,6 +42,14 @@ std::vector<RateGroupLayout> test_stand_layouts(const TestStandConfig& config) {
   return {s, f};
 }
 
+StandRates stand_rates_for(double slow_rate_hz) {
+  EMADIAG_CHECK(slow_rate_hz > 0 && slow_rate_hz <= kStandStepRateHz &&
+                    slow_rate_hz == std::round(slow_rate_hz),
+                "slow rate a whole number of Hz up to the stand's step");
+  const int decimation = static_cast<int>(std::ceil(kStandStepRateHz / slow_rate_hz - 1e-12));
+  return {decimation * slow_rate_hz, decimation};
+}
+
 std::vector<CsvChannelFormat> test_stand_csv_formats(bool paper_units) {
   auto unit = [&](const char* paper) -> std::optional<Unit> {
     if (!paper_units) return std::nullopt;

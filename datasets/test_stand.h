@@ -81,6 +81,9 @@ struct LoadStep {
   double factor = 1.0;
 };
 
+/// The stand's integration step rate [Hz], which the papers' accelerometers sample at.
+inline constexpr double kStandStepRateHz = 24000.0;
+
 struct TestStandConfig {
   TestCondition condition;
   MotionCommand motion;
@@ -92,13 +95,24 @@ struct TestStandConfig {
   std::vector<SensorFaultSpec> sensor_faults;
   std::optional<LoadStep> load_step;
   double duration_s = 180.0;
-  double fast_rate_hz = 24000.0;
+  double fast_rate_hz = kStandStepRateHz;
   int slow_decimation = 8;  ///< 24 kHz / 8 = 3 kHz
   double chunk_s = 0.5;     ///< rows handed to the sink at a time
   bool warm_start = true;   ///< start temperatures at the mean-loss steady state
   std::uint64_t seed = 1;
   Metadata metadata;  ///< written into every file (labels, condition)
 };
+
+/// The stand's integration step and slow-channel decimation that record the slow channels at
+/// slow_rate_hz: its 24 kHz step when the rate divides it, else the smallest multiple of the rate
+/// above 24 kHz (10 kHz: a 30 kHz step, decimated by 3), so the vibration keeps its band and the
+/// slow samples fall on steps. The fast group is then written at that step's rate.
+/// Precondition: slow_rate_hz a whole number of Hz in (0, 24 kHz].
+struct StandRates {
+  double fast_rate_hz = kStandStepRateHz;
+  int slow_decimation = 8;
+};
+StandRates stand_rates_for(double slow_rate_hz);
 
 /// Energy ledger of a run [J], integrated with the states (so it is as exact as the integrator).
 struct EnergyLedger {

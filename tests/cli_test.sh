@@ -42,8 +42,10 @@ expect_in "$dir/err" "unit 'F' does not fit load" "bad fault unit named"
 [ ! -e "$dir/sim2" ] && echo "ok: nothing written for a bad option" || { echo "FAIL: output for a bad option"; failures=$((failures + 1)); }
 expect_status 0 "simulate at another rate" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 6000 --out "$dir/sim6"
 [ -e "$dir/sim6/sine-constant-low-nominal.6k.csv" ] && echo "ok: --rate 6000 writes the 6 kHz group" || { echo "FAIL: no 6k file"; failures=$((failures + 1)); }
-expect_status 1 "a rate that does not divide the stand's step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 5000 --out "$dir/sim5"
-expect_in "$dir/err" "--rate 5000: expected a rate in 1000-12000 Hz" "bad rate named"
+expect_status 0 "a rate that does not divide the stand's step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 10000 --out "$dir/sim10"
+[ -e "$dir/sim10/sine-constant-low-nominal.10k.csv" ] && [ -e "$dir/sim10/sine-constant-low-nominal.30k.csv" ] && echo "ok: --rate 10000 steps the stand at 30 kHz" || { echo "FAIL: no 10k / 30k files"; failures=$((failures + 1)); }
+expect_status 1 "a rate that is not whole kHz" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 2500 --out "$dir/sim5"
+expect_in "$dir/err" "--rate 2500: expected a whole number of kHz from 1000 to 12000 Hz" "bad rate named"
 [ ! -e "$dir/sim5" ] && echo "ok: nothing written for a bad rate" || { echo "FAIL: output for a bad rate"; failures=$((failures + 1)); }
 expect_status 0 "simulate a warm-up with a load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --cold-start --load-step 1:0.5 --out "$dir/step"
 expect_in "$dir/step/sine-constant-low-nominal.3k.csv" "# load_step: 1:0.5" "the load step is in the metadata"

@@ -131,5 +131,47 @@ TEST(Scenarios, ALoadStepScalesTheLoadFromItsTime) {
   }
 }
 
+// A slow rate that does not divide the stand's 24 kHz step steps the stand at the smallest
+// multiple of it above 24 kHz. The noise-free speed at the instants both rates sample is the same
+// continuous trajectory: the two RK4 steps (1/24 and 1/30 ms) differ by their truncation error,
+// far under the speed sensor's noise (0.05 rad/s).
+TEST(Scenarios, ARateThatDoesNotDivideTheStepStepsAtItsSmallestMultipleAbove) {
+  const auto rates = [](double hz) {
+    const StandRates r = stand_rates_for(hz);
+    return std::pair{r.fast_rate_hz, r.slow_decimation};
+  };
+  EXPECT_EQ(rates(3000), (std::pair{24000.0, 8}));
+  EXPECT_EQ(rates(1000), (std::pair{24000.0, 24}));
+  EXPECT_EQ(rates(24000), (std::pair{24000.0, 1}));
+  EXPECT_EQ(rates(10000), (std::pair{30000.0, 3}));
+  EXPECT_EQ(rates(7000), (std::pair{28000.0, 4}));
+  EXPECT_EQ(rates(5000), (std::pair{25000.0, 5}));
+
+  const auto velocity = [](double slow_hz) {
+    Scenario s = parse_scenario("sine-spring-high-nominal");
+    s.duration_s = 0.5;
+    TestStandConfig c = scenario_config(s, 1);
+    const StandRates r = stand_rates_for(slow_hz);
+    c.fast_rate_hz = r.fast_rate_hz;
+    c.slow_decimation = r.slow_decimation;
+    c.noise = SensorNoise{0, 0, 0, 0, 0, 0, 0};
+    const Recording rec = simulate_recording(c);
+    EXPECT_EQ(rec.groups[0].sample_rate_hz(), slow_hz);
+    EXPECT_EQ(rec.groups[1].sample_rate_hz(), r.fast_rate_hz);
+    EXPECT_EQ(rec.groups[0].size(), static_cast<std::size_t>(0.5 * slow_hz));
+    return rec.channel("velocity").samples;
+  };
+  const std::vector<double> v3 = velocity(3000), v10 = velocity(10000);
+  double worst = 0, peak = 0;
+  for (std::size_t m = 0; 3 * m < v3.size(); ++m) {  // every millisecond
+    worst = std::max(worst, std::abs(v3[3 * m] - v10[10 * m]));
+    peak = std::max(peak, std::abs(v3[3 * m]));
+  }
+  std::printf("10 kHz (30 kHz step) against 3 kHz (24 kHz step): max |dw| %.3g of %.3g rad/s\n",
+              worst, peak);
+  EXPECT_GT(peak, 10.0);
+  EXPECT_LT(worst, 1e-3);
+}
+
 }  // namespace
 }  // namespace emadiag
