@@ -1331,6 +1331,65 @@ void identify_backlash(const std::vector<Recording>& recordings,
     }
 }
 
+// The estimate of free parameter p (column f of the fit) with its flags in words: at a bound,
+// a large relative standard error, correlated beyond options.max_correlation with another.
+ParameterEstimate estimate_of(const Parameter& p, Eigen::Index f, const std::vector<int>& free,
+                              const ParameterSet& ps, const LeastSquaresSummary& s,
+                              const IdentificationOptions& options) {
+  ParameterEstimate e{p.name, p.unit, s.parameters[f], 0.0, p.value, false, {}};
+  e.standard_error = s.standard_errors.size() ? s.standard_errors[f] : NAN;
+  const double range = p.max - p.min;
+  if (e.value - p.min < options.bound_tolerance * range ||
+      p.max - e.value < options.bound_tolerance * range)
+    e.flags.push_back(fmt::format(
+        "at its bound ({} in [{}, {}]): the optimum lies outside, or the data do not pull "
+        "it inward",
+        e.value, p.min, p.max));
+  flag_relative_standard_error(options, e);
+  for (std::size_t g = 0; g < free.size(); ++g)
+    if (static_cast<Eigen::Index>(g) != f && s.correlation.size() &&
+        std::abs(s.correlation(f, static_cast<Eigen::Index>(g))) > options.max_correlation)
+      e.flags.push_back(
+          fmt::format("correlated with {} (rho = {:+.4f}): this recording cannot separate them",
+                      ps.all()[static_cast<std::size_t>(free[g])].name,
+                      s.correlation(f, static_cast<Eigen::Index>(g))));
+  return e;
+}
+
+// The flattest direction of the scaled J'J, in words: who trades off against whom (nothing when
+// every direction is determined).
+void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std::string>& names,
+                             std::vector<std::string>& warnings) {
+  if (!(s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
+        s.jtj_eigenvalues[0] < 1e-8 * s.jtj_eigenvalues.maxCoeff()))
+    return;
+  const Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
+  const double largest = v.cwiseAbs().maxCoeff();
+  std::vector<std::string> up, down;
+  for (Eigen::Index j = 0; j < v.size(); ++j)
+    if (std::abs(v[j]) > 0.2 * largest)
+      (v[j] > 0 ? up : down).push_back(names[static_cast<std::size_t>(j)]);
+  const std::string advice = "fix one from the datasheet or record more excitation";
+  if (up.size() + down.size() == 1) {
+    warnings.push_back(fmt::format("{} is not determined by this recording: {}",
+                                   up.empty() ? down[0] : up[0], advice));
+  } else if (up.size() == 2 || down.size() == 2) {
+    const auto& pair = up.size() == 2 ? up : down;
+    warnings.push_back(
+        fmt::format("{} and {} only enter together here (as their ratio): the data cannot tell "
+                    "them apart; {}",
+                    pair[0], pair[1], advice));
+  } else if (up.size() == 1 && down.size() == 1) {
+    warnings.push_back(
+        fmt::format("{} and {} trade off against each other here (one up, the other down, the "
+                    "fit unchanged): {}",
+                    up[0], down[0], advice));
+  } else {
+    warnings.push_back(fmt::format("{} rising against {} falling leaves the fit unchanged: {}",
+                                   fmt::join(up, ", "), fmt::join(down, ", "), advice));
+  }
+}
+
 }  // namespace
 
 IdentificationResult identify_parameters(const EmaModel& start,
@@ -1352,67 +1411,22 @@ IdentificationResult identify_parameters(const EmaModel& start,
   // Estimates, then flags in words.
   for (std::size_t j = 0; j < ps.size(); ++j) {
     const Parameter& p = ps.all()[j];
-    ParameterEstimate e{p.name, p.unit, p.value, 0.0, p.value, true, {}};
     const auto it = std::find(free.begin(), free.end(), static_cast<int>(j));
-    if (it != free.end()) {
-      const auto f = static_cast<Eigen::Index>(it - free.begin());
-      e.value = s.parameters[f];
-      e.standard_error = s.standard_errors.size() ? s.standard_errors[f] : NAN;
-      e.fixed = false;
-      const double range = p.max - p.min;
-      if (e.value - p.min < options.bound_tolerance * range ||
-          p.max - e.value < options.bound_tolerance * range)
-        e.flags.push_back(fmt::format(
-            "at its bound ({} in [{}, {}]): the optimum lies outside, or the data do not pull "
-            "it inward",
-            e.value, p.min, p.max));
-      flag_relative_standard_error(options, e);
-      for (std::size_t g = 0; g < free.size(); ++g)
-        if (static_cast<Eigen::Index>(g) != f && s.correlation.size() &&
-            std::abs(s.correlation(f, static_cast<Eigen::Index>(g))) > options.max_correlation)
-          e.flags.push_back(
-              fmt::format("correlated with {} (rho = {:+.4f}): this recording cannot separate them",
-                          ps.all()[static_cast<std::size_t>(free[g])].name,
-                          s.correlation(f, static_cast<Eigen::Index>(g))));
-      result.model.parameters().set_value(p.name, std::clamp(e.value, p.min, p.max));
+    if (it == free.end()) {
+      result.parameters.push_back({p.name, p.unit, p.value, 0.0, p.value, true, {}});
+      continue;
     }
-    result.parameters.push_back(e);
+    result.parameters.push_back(
+        estimate_of(p, static_cast<Eigen::Index>(it - free.begin()), free, ps, s, options));
+    result.model.parameters().set_value(p.name,
+                                        std::clamp(result.parameters.back().value, p.min, p.max));
   }
   identify_backlash(recordings, options, result);
   flag_estimates_resting_on_the_noise_model(free, s, options.max_noise_share, result.parameters);
   flag_estimates_resting_on_few_rows(problem, free, s, options.max_few_rows_shift,
                                      result.parameters);
   flag_estimates_moving_with_the_left_out_rows(problem, lo, hi, options, free, result);
-  // The flattest direction of the scaled J'J, in words: who trades off against whom.
-  if (s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
-      s.jtj_eigenvalues[0] < 1e-8 * s.jtj_eigenvalues.maxCoeff()) {
-    const Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
-    const double largest = v.cwiseAbs().maxCoeff();
-    std::vector<std::string> up, down;
-    for (Eigen::Index j = 0; j < v.size(); ++j)
-      if (std::abs(v[j]) > 0.2 * largest)
-        (v[j] > 0 ? up : down).push_back(result.free_names[static_cast<std::size_t>(j)]);
-    const std::string advice = "fix one from the datasheet or record more excitation";
-    if (up.size() + down.size() == 1) {
-      result.warnings.push_back(fmt::format("{} is not determined by this recording: {}",
-                                            up.empty() ? down[0] : up[0], advice));
-    } else if (up.size() == 2 || down.size() == 2) {
-      const auto& pair = up.size() == 2 ? up : down;
-      result.warnings.push_back(
-          fmt::format("{} and {} only enter together here (as their ratio): the data cannot tell "
-                      "them apart; {}",
-                      pair[0], pair[1], advice));
-    } else if (up.size() == 1 && down.size() == 1) {
-      result.warnings.push_back(
-          fmt::format("{} and {} trade off against each other here (one up, the other down, the "
-                      "fit unchanged): {}",
-                      up[0], down[0], advice));
-    } else {
-      result.warnings.push_back(
-          fmt::format("{} rising against {} falling leaves the fit unchanged: {}",
-                      fmt::join(up, ", "), fmt::join(down, ", "), advice));
-    }
-  }
+  warn_flattest_direction(s, result.free_names, result.warnings);
   Eigen::VectorXd r;
   problem.residuals_of_every_row(s.parameters, r);
   result.cost_every_row = 0.5 * r.squaredNorm();

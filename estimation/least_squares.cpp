@@ -415,6 +415,79 @@ void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd&
       s.correlation(i, j) = cov(i, j) / (s.standard_errors[i] * s.standard_errors[j]);
 }
 
+// The first parameter whose lower bound lies above its upper one, in words; empty if none does.
+std::string crossed_bounds(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+  for (int j = 0; j < lower.size(); ++j)
+    if (!(lower[j] <= upper[j]))
+      return fmt::format("parameter {} has lower bound {} above its upper bound {}", j, lower[j],
+                         upper[j]);
+  return {};
+}
+
+// Each parameter's scale for the solver: the user's, else the start's magnitude, floored at a
+// thousandth of a finite bound interval (a parameter that starts at 0 still moves).
+Eigen::VectorXd parameter_scales(const Eigen::VectorXd& start, const Eigen::VectorXd& lower,
+                                 const Eigen::VectorXd& upper, const LeastSquaresOptions& options) {
+  Eigen::VectorXd scale(start.size());
+  for (int j = 0; j < start.size(); ++j) {
+    if (j < static_cast<int>(options.scale.size())) {
+      scale[j] = options.scale[j];
+      continue;
+    }
+    const bool bounded = std::abs(lower[j]) < kInfinity && std::abs(upper[j]) < kInfinity;
+    scale[j] = std::max(std::abs(start[j]), bounded ? 1e-3 * (upper[j] - lower[j]) : 1e-12);
+    if (!(scale[j] > 0)) scale[j] = 1.0;
+  }
+  return scale;
+}
+
+void set_ipopt_options(Ipopt::IpoptApplication& app, const LeastSquaresOptions& options) {
+  Ipopt::OptionsList& o = *app.Options();
+  o.SetIntegerValue("print_level", options.print_level);
+  o.SetStringValue("sb", "yes");  // no banner
+  o.SetIntegerValue("max_iter", options.max_iterations);
+  o.SetNumericValue("tol", options.tolerance);
+  o.SetNumericValue("max_cpu_time", options.max_seconds);
+  o.SetStringValue("hessian_approximation", options.hessian == HessianApproximation::kGaussNewton
+                                                ? "exact"
+                                                : "limited-memory");
+  if (options.objective_scale > 0.0) {
+    o.SetStringValue("nlp_scaling_method", "none");
+    o.SetNumericValue("obj_scaling_factor", options.objective_scale);
+  }
+  if (options.acceptable_cost_change > 0.0) {
+    // Bounds mostly inactive: start the barrier small and keep it there (the adaptive rule picks
+    // mu ~ 1 from the first iterate and spends a dozen iterations climbing back down), and stop
+    // once the cost stops moving.
+    o.SetStringValue("mu_strategy", "monotone");
+    o.SetNumericValue("mu_init", 1e-6);
+    o.SetNumericValue("bound_push", 1e-6);
+    o.SetNumericValue("bound_frac", 1e-6);
+    o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
+    o.SetIntegerValue("acceptable_iter", 3);
+    o.SetNumericValue("acceptable_obj_change_tol", options.acceptable_cost_change);
+    // Solves of the small (n x n) step system are accurate without Ipopt's residual checks and
+    // iterative refinement, each of which is a call into MUMPS.
+    o.SetStringValue("fast_step_computation", "yes");
+  } else {
+    o.SetStringValue("mu_strategy", "adaptive");
+  }
+}
+
+// NLopt's global search over the bounds from x0: its best point, with its cost and evaluations
+// in s.
+Eigen::VectorXd global_start(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
+                             const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                             const Eigen::VectorXd& scale, const LeastSquaresOptions& options,
+                             LeastSquaresSummary& s) {
+  if (!(lower.array().abs() < kInfinity).all() || !(upper.array().abs() < kInfinity).all())
+    throw InputError(
+        "least squares: the NLopt global start needs finite bounds on every parameter");
+  Eigen::VectorXd g = x0;
+  s.global_cost = global_search(problem, g, lower, upper, scale, options, s.global_evaluations);
+  return g;
+}
+
 }  // namespace
 
 LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
@@ -429,23 +502,12 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
                     start.size(), lower.size(), upper.size()));
   LeastSquaresSummary s;
   s.parameters = start;
-  for (int j = 0; j < n; ++j)
-    if (!(lower[j] <= upper[j])) {
-      s.status = "Infeasible_Bounds";
-      s.message = fmt::format("failed: parameter {} has lower bound {} above its upper bound {}", j,
-                              lower[j], upper[j]);
-      return s;
-    }
-  Eigen::VectorXd scale(n);
-  for (int j = 0; j < n; ++j) {
-    if (j < static_cast<int>(options.scale.size())) {
-      scale[j] = options.scale[j];
-      continue;
-    }
-    const bool bounded = std::abs(lower[j]) < kInfinity && std::abs(upper[j]) < kInfinity;
-    scale[j] = std::max(std::abs(start[j]), bounded ? 1e-3 * (upper[j] - lower[j]) : 1e-12);
-    if (!(scale[j] > 0)) scale[j] = 1.0;
+  if (std::string crossed = crossed_bounds(lower, upper); !crossed.empty()) {
+    s.status = "Infeasible_Bounds";
+    s.message = "failed: " + crossed;
+    return s;
   }
+  const Eigen::VectorXd scale = parameter_scales(start, lower, upper, options);
   // The start's cost through the NLP's cache: with exact Gauss-Newton that is a Jacobian pass,
   // and the Jacobian is the first thing Ipopt asks for.
   Eigen::VectorXd x0 = start.cwiseMax(lower).cwiseMin(upper), r;
@@ -457,47 +519,13 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     return s;
   }
   if (options.global_start) {
-    const bool box =
-        (lower.array().abs() < kInfinity).all() && (upper.array().abs() < kInfinity).all();
-    if (!box)
-      throw InputError(
-          "least squares: the NLopt global start needs finite bounds on every parameter");
-    Eigen::VectorXd g = x0;
-    s.global_cost = global_search(problem, g, lower, upper, scale, options, s.global_evaluations);
+    const Eigen::VectorXd g = global_start(problem, x0, lower, upper, scale, options, s);
     if (s.global_cost < s.initial_cost)
       nlp = new LeastSquaresNlp(problem, g, lower, upper, scale, options, s);
   }
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", options.print_level);
-  app->Options()->SetStringValue("sb", "yes");  // no banner
-  app->Options()->SetIntegerValue("max_iter", options.max_iterations);
-  app->Options()->SetNumericValue("tol", options.tolerance);
-  app->Options()->SetNumericValue("max_cpu_time", options.max_seconds);
-  app->Options()->SetStringValue(
-      "hessian_approximation",
-      options.hessian == HessianApproximation::kGaussNewton ? "exact" : "limited-memory");
-  if (options.objective_scale > 0.0) {
-    app->Options()->SetStringValue("nlp_scaling_method", "none");
-    app->Options()->SetNumericValue("obj_scaling_factor", options.objective_scale);
-  }
-  if (options.acceptable_cost_change > 0.0) {
-    // Bounds mostly inactive: start the barrier small and keep it there (the adaptive rule picks
-    // mu ~ 1 from the first iterate and spends a dozen iterations climbing back down), and stop
-    // once the cost stops moving.
-    app->Options()->SetStringValue("mu_strategy", "monotone");
-    app->Options()->SetNumericValue("mu_init", 1e-6);
-    app->Options()->SetNumericValue("bound_push", 1e-6);
-    app->Options()->SetNumericValue("bound_frac", 1e-6);
-    app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tolerance);
-    app->Options()->SetIntegerValue("acceptable_iter", 3);
-    app->Options()->SetNumericValue("acceptable_obj_change_tol", options.acceptable_cost_change);
-    // Solves of the small (n x n) step system are accurate without Ipopt's residual checks and
-    // iterative refinement, each of which is a call into MUMPS.
-    app->Options()->SetStringValue("fast_step_computation", "yes");
-  } else {
-    app->Options()->SetStringValue("mu_strategy", "adaptive");
-  }
+  set_ipopt_options(*app, options);
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     s.status = "Ipopt_Initialize_Failed";
     s.message = "failed: Ipopt could not initialize";

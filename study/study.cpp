@@ -428,6 +428,50 @@ std::string ExperimentResult::id() const {
   return sweep_fault.empty() ? split : fmt::format("{}@{}={}", split, sweep_fault, level);
 }
 
+namespace {
+
+// The experiments of a study: each split, then each sweep point (on the papers' split when the
+// study has it).
+std::vector<ExperimentResult> experiment_plan(const StudyConfig& c) {
+  std::vector<ExperimentResult> plan;
+  for (const std::string& s : c.splits) plan.push_back({s, "", 0, {}, {}});
+  const std::string sweep_split =
+      std::find(c.splits.begin(), c.splits.end(), "load") != c.splits.end() ? "load"
+                                                                            : c.splits.front();
+  for (const auto& [fault, levels] : c.sweeps)
+    for (double v : levels) plan.push_back({sweep_split, fault, v, {}, {}});
+  return plan;
+}
+
+// Both pipelines' results of experiment e from its cache file; false when there is none, or it is
+// damaged or from an older version (then e is computed again).
+bool read_cached_experiment(const std::string& path, ExperimentResult& e) {
+  std::ifstream in(path);
+  if (!in) return false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    e.data_driven = pipeline_from_json(j.at("data_driven"));
+    e.hybrid = pipeline_from_json(j.at("hybrid"));
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// The progress line of experiment k of n: both pipelines' mean FP, FN, MC, NI.
+std::string experiment_line(const ExperimentResult& e, std::size_t k, std::size_t n, bool cached) {
+  auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+  return fmt::format(
+      "[train {}/{}] {:<28} data-driven FP {:.3f} FN {:.3f} MC {:.3f} NI "
+      "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f}{}",
+      k + 1, n, e.id(), dd["fp"].mean, dd["fn"].mean, dd["mc"].mean, dd["ni"].mean, hy["fp"].mean,
+      hy["fn"].mean, hy["mc"].mean, hy["ni"].mean,
+      cached ? " (cached)"
+             : fmt::format(" ({:.1f} s)", e.data_driven.train_seconds + e.hybrid.train_seconds));
+}
+
+}  // namespace
+
 StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
                       const StudyProgress& progress) {
   c.validate();
@@ -453,27 +497,11 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
       "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}",
       kResultsVersion, key, c.networks, c.sweep_networks, c.epochs, c.threshold,
       c.nominal_reference, fmt::join(c.leave_out, ",")));
-  std::vector<ExperimentResult> plan;
-  for (const std::string& s : c.splits) plan.push_back({s, "", 0, {}, {}});
-  const std::string sweep_split =
-      std::find(c.splits.begin(), c.splits.end(), "load") != c.splits.end() ? "load"
-                                                                            : c.splits.front();
-  for (const auto& [fault, levels] : c.sweeps)
-    for (double v : levels) plan.push_back({sweep_split, fault, v, {}, {}});
+  std::vector<ExperimentResult> plan = experiment_plan(c);
   for (std::size_t k = 0; k < plan.size(); ++k) {
     ExperimentResult& e = plan[k];
     const std::string path = cache + "/results/" + hash_text(results_key + e.id()) + ".json";
-    bool hit = false;
-    if (std::ifstream in(path); in) {
-      try {
-        const nlohmann::json j = nlohmann::json::parse(in);
-        e.data_driven = pipeline_from_json(j.at("data_driven"));
-        e.hybrid = pipeline_from_json(j.at("hybrid"));
-        hit = true;
-      } catch (const std::exception&) {
-        hit = false;  // damaged or from an older version: recompute
-      }
-    }
+    const bool hit = read_cached_experiment(path, e);
     if (!hit) {
       const int n = e.sweep_fault.empty() ? c.networks : c.sweep_networks;
       e.data_driven = run_pipeline(data, c, e.split, e.sweep_fault, e.level, false, n);
@@ -484,16 +512,7 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
                                       .dump());
     }
     result.experiments_cached += hit;
-    if (progress) {
-      auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
-      progress(fmt::format(
-          "[train {}/{}] {:<28} data-driven FP {:.3f} FN {:.3f} MC {:.3f} NI "
-          "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f}{}",
-          k + 1, plan.size(), e.id(), dd["fp"].mean, dd["fn"].mean, dd["mc"].mean, dd["ni"].mean,
-          hy["fp"].mean, hy["fn"].mean, hy["mc"].mean, hy["ni"].mean,
-          hit ? " (cached)"
-              : fmt::format(" ({:.1f} s)", e.data_driven.train_seconds + e.hybrid.train_seconds)));
-    }
+    if (progress) progress(experiment_line(e, k, plan.size(), hit));
     (e.sweep_fault.empty() ? result.splits : result.sweeps).push_back(std::move(e));
   }
   result.seconds["training"] = since(t);

@@ -15,6 +15,8 @@
 #include "estimation/windowed_parameters.h"
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
+#include "lib/parse_number.h"
+#include "lib/split_text.h"
 #include "lib/units.h"
 #include "observers/observer_bank.h"
 
@@ -203,54 +205,63 @@ void write_condition_cache(const std::string& path, const std::string& key,
   write_file_atomically(path, out);
 }
 
-std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key,
-                                                  const std::vector<std::string>& wanted) {
-  std::ifstream in(path);
-  if (!in) return std::nullopt;
-  ConditionData d;
+namespace {
+
+// One number of a cache file, or an error naming the file.
+double cache_number(const std::string& path, std::string_view text) {
+  if (const std::optional<double> v = parse_whole_number(text)) return *v;
+  throw InputError(
+      fmt::format("{}: '{}' is not a number (a damaged cache: delete it)", path, text));
+}
+
+// The cache's '#' lines up to its column header: condition, length, hybrid names, branches.
+// False when the file was written for another configuration (its key differs).
+bool read_cache_header(std::istream& in, const std::string& path, const std::string& key,
+                       ConditionData& d) {
   std::string line;
-  const auto value = [&](const char* tag) -> std::optional<std::string> {
-    const std::string prefix = std::string("# ") + tag + ": ";
-    if (line.rfind(prefix, 0) != 0) return std::nullopt;
-    return line.substr(prefix.size());
-  };
-  const auto split = [](const std::string& s) {
-    std::vector<std::string> parts;
-    std::stringstream ss(s);
-    for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
-    return parts;
-  };
-  const auto number = [&](const std::string& s) {
-    double v = 0;
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (r.ec != std::errc() || r.ptr != s.data() + s.size())
-      throw InputError(
-          fmt::format("{}: '{}' is not a number (a damaged cache: delete it)", path, s));
-    return v;
-  };
+  std::vector<std::string_view> parts;
   bool key_ok = false;
   while (std::getline(in, line) && line.rfind("#", 0) == 0) {
+    const auto value = [&](const char* tag) -> std::optional<std::string> {
+      const std::string prefix = std::string("# ") + tag + ": ";
+      if (line.rfind(prefix, 0) != 0) return std::nullopt;
+      return line.substr(prefix.size());
+    };
     if (auto v = value("key")) key_ok = *v == key;
     if (auto v = value("condition")) d.condition = parse_scenario(*v + "-nominal").condition;
-    if (auto v = value("seconds")) d.seconds = number(*v);
-    if (auto v = value("hybrid")) d.hybrid_names = split(*v);
+    if (auto v = value("seconds")) d.seconds = cache_number(path, *v);
+    if (auto v = value("hybrid"); v && !v->empty()) {
+      split_text(*v, ',', parts);
+      d.hybrid_names.assign(parts.begin(), parts.end());
+    }
     if (auto v = value("branch")) {
-      const auto p = split(*v);
-      if (p.size() != 5) throw InputError(fmt::format("{}: damaged branch line", path));
-      d.branches.push_back({p[1], p[2], p[3] == "-" ? "" : p[3], number(p[4]), {}, {}});
+      split_text(*v, ',', parts);
+      if (parts.size() != 5) throw InputError(fmt::format("{}: damaged branch line", path));
+      d.branches.push_back({std::string(parts[1]),
+                            std::string(parts[2]),
+                            parts[3] == "-" ? "" : std::string(parts[3]),
+                            cache_number(path, parts[4]),
+                            {},
+                            {}});
     }
   }
-  if (!key_ok) return std::nullopt;  // another configuration's data
+  return key_ok;
+}
+
+// The window rows after the header, each into its branch.
+void read_cache_rows(std::istream& in, const std::string& path, ConditionData& d) {
   const std::size_t columns = 11 + d.hybrid_names.size();
-  std::size_t rows = 0;
-  while (std::getline(in, line)) {
-    const auto p = split(line);
+  std::string line;
+  std::vector<std::string_view> p;
+  for (std::size_t row = 1; std::getline(in, line); ++row) {
+    // a row without hybrid inputs was written with a trailing comma
+    split_text(std::string_view(line).substr(0, line.size() - (line.ends_with(',') ? 1 : 0)), ',',
+               p);
     if (p.size() != columns)
       throw InputError(
-          fmt::format("{}: row {} has {} columns, expected {} (a damaged cache: "
-                      "delete it)",
-                      path, rows + 1, p.size(), columns));
-    const auto k = static_cast<std::size_t>(number(p[0]));
+          fmt::format("{}: row {} has {} columns, expected {} (a damaged cache: delete it)", path,
+                      row, p.size(), columns));
+    const auto k = static_cast<std::size_t>(cache_number(path, p[0]));
     if (k >= d.branches.size()) throw InputError(fmt::format("{}: unknown branch {}", path, k));
     PaperWindowStatistics s;
     double* fields[] = {&s.end_s,
@@ -263,13 +274,23 @@ std::optional<ConditionData> read_condition_cache(const std::string& path, const
                         &s.sd_z,
                         &s.lpi,
                         &s.fi};
-    for (std::size_t f = 0; f < 10; ++f) *fields[f] = number(p[f + 1]);
+    for (std::size_t f = 0; f < 10; ++f) *fields[f] = cache_number(path, p[f + 1]);
     std::vector<double> h;
-    for (std::size_t f = 11; f < columns; ++f) h.push_back(number(p[f]));
+    for (std::size_t f = 11; f < columns; ++f) h.push_back(cache_number(path, p[f]));
     d.branches[k].paper.push_back(s);
     d.branches[k].hybrid.push_back(std::move(h));
-    ++rows;
   }
+}
+
+}  // namespace
+
+std::optional<ConditionData> read_condition_cache(const std::string& path, const std::string& key,
+                                                  const std::vector<std::string>& wanted) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  ConditionData d;
+  if (!read_cache_header(in, path, key, d)) return std::nullopt;  // another configuration's data
+  read_cache_rows(in, path, d);
   std::vector<BranchWindows> kept;
   for (const std::string& name : wanted) {
     auto it = std::find_if(d.branches.begin(), d.branches.end(),
