@@ -1336,7 +1336,9 @@ void identify_backlash(const std::vector<Recording>& recordings,
 ParameterEstimate estimate_of(const Parameter& p, Eigen::Index f, const std::vector<int>& free,
                               const ParameterSet& ps, const LeastSquaresSummary& s,
                               const IdentificationOptions& options) {
-  ParameterEstimate e{p.name, p.unit, s.parameters[f], 0.0, p.value, false, {}};
+  // Ipopt may end a hair outside a bound (its bound relaxation): report the bounded value.
+  ParameterEstimate e{p.name, p.unit, std::clamp(s.parameters[f], p.min, p.max), 0.0, p.value,
+                      false,  {}};
   e.standard_error = s.standard_errors.size() ? s.standard_errors[f] : NAN;
   const double range = p.max - p.min;
   if (e.value - p.min < options.bound_tolerance * range ||
@@ -1418,8 +1420,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
     }
     result.parameters.push_back(
         estimate_of(p, static_cast<Eigen::Index>(it - free.begin()), free, ps, s, options));
-    result.model.parameters().set_value(p.name,
-                                        std::clamp(result.parameters.back().value, p.min, p.max));
+    result.model.parameters().set_value(p.name, result.parameters.back().value);
   }
   identify_backlash(recordings, options, result);
   flag_estimates_resting_on_the_noise_model(free, s, options.max_noise_share, result.parameters);

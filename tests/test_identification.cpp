@@ -259,6 +259,42 @@ TEST(Identification, ConstantSpeedCannotSeparateViscousFromCoulombAndSaysSo) {
       << all;
 }
 
+// Dry friction fitted on recordings that have none: the estimate wants to be near zero, and on
+// some seeds below it. What is reported then lies inside the bounds (Ipopt can end a hair outside
+// them) and says so, and the written model holds the same value.
+TEST(Identification, AnEstimatePressedAgainstItsBoundIsReportedAtItAndFlagged) {
+  const EmaModel start({"coulomb_friction"});
+  std::vector<std::string> free = kMechanics;
+  free.push_back("coulomb_friction_Nm");
+  int at_bound = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const IdentificationResult r =
+        identify_parameters(start, {simulate("sine-spring-high-nominal", 5.0, {}, true, seed)},
+                            fitting_only(start, free));
+    ASSERT_TRUE(r.converged()) << r.summary.message;
+    const Parameter& spec =
+        start.parameters().all()[start.parameters().index("coulomb_friction_Nm")];
+    for (const ParameterEstimate& e : r.parameters) {
+      if (e.name != "coulomb_friction_Nm") continue;
+      std::printf("seed %d: coulomb_friction_Nm %.3g +- %.2g%s\n", static_cast<int>(seed), e.value,
+                  e.standard_error, e.flags.empty() ? "" : ("  <- " + e.flags.front()).c_str());
+      EXPECT_GE(e.value, spec.min);
+      EXPECT_LE(e.value, spec.max);
+      EXPECT_EQ(r.model.parameter(e.name), e.value);
+      EXPECT_LT(e.value,
+                0.03);  // three of its standard errors (about 0.006 N m) above the truth, 0
+      const bool near =
+          e.value - spec.min < IdentificationOptions{}.bound_tolerance * (spec.max - spec.min);
+      const bool flagged = std::any_of(e.flags.begin(), e.flags.end(), [](const std::string& f) {
+        return f.rfind("at its bound", 0) == 0;
+      });
+      EXPECT_EQ(near, flagged) << "seed " << seed;
+      at_bound += near;
+    }
+  }
+  EXPECT_GE(at_bound, 1);  // the case the test is about does occur
+}
+
 IdentificationResult identify_from_csv(int slow_decimation, bool paper_units,
                                        const std::string& tag) {
   TestStandConfig c = stand("sine-spring-high-nominal", 10.0);
