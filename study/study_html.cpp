@@ -76,8 +76,10 @@ std::string metric_bars(const ExperimentResult& e) {
   for (int k = 0; k < 4; ++k) {
     const Spread& x = dd[kMetricNames[k]];
     const Spread& y = hy[kMetricNames[k]];
-    a.y.push_back(100 * x.mean), a.lo.push_back(100 * x.ci_lo), a.hi.push_back(100 * x.ci_hi);
-    b.y.push_back(100 * y.mean), b.lo.push_back(100 * y.ci_lo), b.hi.push_back(100 * y.ci_hi);
+    // a rate's interval, in [0, 100] % like the rate itself
+    const auto percent = [](double rate) { return 100 * std::clamp(rate, 0.0, 1.0); };
+    a.y.push_back(100 * x.mean), a.lo.push_back(percent(x.ci_lo)), a.hi.push_back(percent(x.ci_hi));
+    b.y.push_back(100 * y.mean), b.lo.push_back(percent(y.ci_lo)), b.hi.push_back(percent(y.ci_hi));
     p.y.push_back(100 * kPapers[k]);
   }
   PlotAxes axes{"FP, FN, MC, NI: " + e.split + " split", "", "% of windows"};
@@ -190,7 +192,7 @@ std::string sweep_plots(const StudyResult& r) {
           series->x.push_back(e->level);
           series->y.push_back(spreadv.mean);
           series->lo.push_back(std::max(0.0, spreadv.ci_lo));
-          series->hi.push_back(spreadv.ci_hi);
+          series->hi.push_back(std::min(1.0, spreadv.ci_hi));
         }
       }
       std::string name = std::string(m).substr(0, 2);

@@ -22,6 +22,7 @@ add_executable(emadiag_tests
   test_study.cpp
   test_workbench.cpp
   test_excitation.cpp
+  test_svg_plot.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE

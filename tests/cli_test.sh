@@ -114,9 +114,17 @@ expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-no
 expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
 expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
-if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, count the plots
-  chromium --headless --no-sandbox --disable-gpu --dump-dom "file://$dir/wb/rep/report.html" > "$dir/wb/dom.html" 2>/dev/null
-  [ "$(grep -o '<svg' "$dir/wb/dom.html" | wc -l)" -ge 4 ] && echo "ok: chromium renders the report's plots" || { echo "FAIL: chromium render"; failures=$((failures + 1)); }
+if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, look at it
+  # Flags as this machine class needs them headless as root: no sandbox, no GPU, and none of the
+  # background connections a closed network refuses.
+  browse=(timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking
+    --disable-component-update --disable-sync --no-first-run --user-data-dir="$dir/chromium")
+  "${browse[@]}" --dump-dom "file://$dir/wb/rep/report.html" > "$dir/wb/dom.html" 2>/dev/null
+  [ "$(grep -o '<svg' "$dir/wb/dom.html" | wc -l)" -ge 4 ] && echo "ok: chromium parses the report's plots" || { echo "FAIL: chromium DOM"; failures=$((failures + 1)); }
+  "${browse[@]}" --window-size=1100,1300 --screenshot="$dir/wb/shot.png" "file://$dir/wb/rep/report.html" > /dev/null 2>&1
+  read -r ink colours < <(/usr/bin/python3 "$(dirname "$0")/png_ink.py" "$dir/wb/shot.png" 2>/dev/null || echo "0 0")
+  # the page's first screen: tables, bars and lines in red and blue on white (about 12 % drawn)
+  awk -v i="$ink" -v c="$colours" 'BEGIN { exit !(i > 0.03 && c >= 4) }' && echo "ok: chromium draws the report's plots ($ink of the screen, $colours colours)" || { echo "FAIL: chromium render ($ink drawn, $colours colours)"; failures=$((failures + 1)); }
 else
   echo "skip: chromium not installed, the report was not rendered"
 fi

@@ -79,7 +79,7 @@ std::string regime_plot(const Comparison& now, const Comparison* before) {
   PlotSeries a{"now", {}, {}, {}, {}, "#d62728"};
   PlotSeries b{"before", {}, {}, {}, {}, "#7f7f7f"};
   for (const RegimeBin& r : now.regimes) {
-    cats.push_back(r.bin.substr(0, 14));
+    cats.push_back(r.bin);
     a.y.push_back(r.rms);
     if (before)
       for (const RegimeBin& q : before->regimes)
@@ -133,7 +133,7 @@ std::string ranking(const Explanation& x) {
       "<table><tr><th>effect</th><th>screen chi2</th><th>dBIC</th><th>explained"
       "</th><th>evidence</th></tr>";
   for (const CandidateEffect& c : x.candidates) {
-    cats.push_back(c.effect.substr(0, 12));
+    cats.push_back(c.effect);
     s.y.push_back(std::log10(1.0 + c.score));
     table += fmt::format(
         "<tr><td>{}</td><td>{:.1f}</td><td>{}</td><td>{}</td><td style=\"text-"
