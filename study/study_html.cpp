@@ -16,9 +16,12 @@ constexpr const char* kPaperColor = "#7f7f7f";
 constexpr const char* kMetricNames[] = {"fp", "fn", "mc", "ni"};
 constexpr double kPapers[] = {0.0346, 0.0121, 0.0029, 0.038};
 
+// A rate's mean, its standard deviation over the networks and its 95 % interval, the interval
+// shown inside [0, 100] % like the rate itself (Student's t on five networks can reach past it).
 std::string percent(const Spread& s) {
   return fmt::format("{:.2f} % <span class=\"ci\">&plusmn;{:.2f} [{:.2f}, {:.2f}]</span>",
-                     100 * s.mean, 100 * s.sd, 100 * s.ci_lo, 100 * s.ci_hi);
+                     100 * s.mean, 100 * s.sd, 100 * std::clamp(s.ci_lo, 0.0, 1.0),
+                     100 * std::clamp(s.ci_hi, 0.0, 1.0));
 }
 
 /// "better", "worse" or "no different" by the two 95 % intervals (lower is better).
@@ -229,7 +232,16 @@ std::string study_report_html(const StudyResult& r) {
                      html_escape(fmt::format("{}", fmt::join(c.leave_out, ", "))));
   std::string timing;
   for (const auto& [k, v] : r.seconds) timing += fmt::format("{} {:.1f} s; ", k, v);
-  s += fmt::format("<p>Wall time: {}peak memory {:.0f} MB.</p>", timing, r.peak_memory_mb);
+  const std::size_t experiments = r.splits.size() + r.sweeps.size();
+  const std::string resumed =
+      r.conditions_cached + r.experiments_cached == 0
+          ? ""
+          : fmt::format(
+                " This run resumed: {} of {} conditions' data and {} of {} experiments were "
+                "read from the cache, so its times are not the study's.",
+                r.conditions_cached, c.conditions.size(), r.experiments_cached, experiments);
+  s += fmt::format("<p>Wall time: {}peak memory {:.0f} MB.{}</p>", timing, r.peak_memory_mb,
+                   resumed);
   for (const auto& e : r.splits) {
     s += fmt::format("<h2>Split: {}</h2>", html_escape(e.split));
     s += verdict(e) + metrics_table(e);
