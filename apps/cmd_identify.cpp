@@ -95,6 +95,11 @@ nlohmann::json report_identification(const IdentificationResult& result) {
   }
   for (const std::string& w : result.warnings) fmt::print("  note: {}\n", w);
   nlohmann::json fit = nlohmann::json::object();
+  // Two fits per channel are printed: these, of the fit's own predictions (one step ahead, and
+  // the thermal model from fitted initial temperatures), and the ledger's, of compare (the
+  // temperatures from the first samples on), which can differ by tens of points on a thermometer.
+  if (!result.fit_percent.empty())
+    fmt::print("  fit of the identification's predictions (compare's is in the ledger line):\n");
   for (const auto& [c, f] : result.fit_percent) {
     fmt::print("  fit {:<12} {:6.2f} %\n", c, f);
     fit[c] = f;
