@@ -10,12 +10,25 @@
 namespace emadiag {
 namespace {
 
-/// At most `n` evenly spaced samples of a series, for plotting.
+/// At most `n` evenly spaced samples of a series, for plotting, at `at` (their times; empty:
+/// their indices).
 void thin(const std::vector<double>& y, std::size_t n, std::vector<double>& x,
-          std::vector<double>& out) {
+          std::vector<double>& out, const std::vector<double>& at = {}) {
   const std::size_t step = std::max<std::size_t>(1, y.size() / n);
   for (std::size_t k = 0; k < y.size(); k += step)
-    x.push_back(static_cast<double>(k)), out.push_back(y[k]);
+    x.push_back(at.size() == y.size() ? at[k] : static_cast<double>(k)), out.push_back(y[k]);
+}
+
+/// The times of a channel's rows [s] when they all come from one recording (several recordings
+/// each start at 0 s: then empty, and the plots count rows).
+std::vector<double> channel_times(const ModelFit& fit, const std::string& channel) {
+  std::vector<double> t;
+  for (const ResidualRow& row : fit.rows) {
+    if (row.channel != channel) continue;
+    if (row.recording != 0) return {};
+    t.push_back(row.time_s);
+  }
+  return t;
 }
 
 std::string channel_plots(const Comparison& c) {
@@ -26,20 +39,25 @@ std::string channel_plots(const Comparison& c) {
   if (c.kinematic) plots.emplace_back(c.kinematic->channel, &c.kinematic_position);
   for (const auto& [name, p] : plots) {
     const auto& yy = *p;
+    std::vector<double> t = channel_times(c.fit, name);
+    if (t.size() != yy.first.size()) t.clear();  // the kinematic parity has rows of its own
     PlotSeries measured{"measured", {}, {}, {}, {}, "#444"};
     PlotSeries model{"model", {}, {}, {}, {}, "#d62728", true};
-    const std::size_t n = std::min<std::size_t>(yy.first.size(), 2000);
-    std::vector<double> head(yy.first.begin(), yy.first.begin() + static_cast<long>(n));
-    std::vector<double> mhead(yy.second.begin(), yy.second.begin() + static_cast<long>(n));
-    thin(head, 400, measured.x, measured.y);
-    thin(mhead, 400, model.x, model.y);
-    PlotAxes a{"measured vs model: " + name, "row (first " + std::to_string(n) + ")", name};
+    const auto n = static_cast<long>(std::min<std::size_t>(yy.first.size(), 2000));
+    const std::vector<double> head(yy.first.begin(), yy.first.begin() + n),
+        mhead(yy.second.begin(), yy.second.begin() + n),
+        thead(t.begin(), t.begin() + (t.empty() ? 0 : n));
+    thin(head, 400, measured.x, measured.y, thead);
+    thin(mhead, 400, model.x, model.y, thead);
+    const std::string x_label = t.empty() ? fmt::format("row (first {})", n)
+                                          : fmt::format("time [s] (first {} samples)", n);
+    PlotAxes a{"measured vs model: " + name, x_label, name};
     s += svg_line_plot(a, {measured, model});
     PlotSeries r{"residual", {}, {}, {}, {}, "#1f77b4"};
     std::vector<double> res;
     for (std::size_t k = 0; k < yy.first.size(); ++k) res.push_back(yy.second[k] - yy.first[k]);
-    thin(res, 600, r.x, r.y);
-    PlotAxes b{"residual (model - measured): " + name, "row", name};
+    thin(res, 600, r.x, r.y, t);
+    PlotAxes b{"residual (model - measured): " + name, t.empty() ? "row" : "time [s]", name};
     s += svg_line_plot(b, {r});
   }
   return s + "</div>";
