@@ -1362,8 +1362,11 @@ ParameterEstimate estimate_of(const Parameter& p, Eigen::Index f, const std::vec
 // every direction is determined).
 void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std::string>& names,
                              std::vector<std::string>& warnings) {
+  // The eigenvalues are of the unit-diagonal J'J (least_squares.h): on the tests' recordings an
+  // exact collinearity gives 1e-16, b against T_c at constant speed 4e-7, and every direction a
+  // recording determines 1.4e-4 or more.
   if (!(s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
-        s.jtj_eigenvalues[0] < 1e-8 * s.jtj_eigenvalues.maxCoeff()))
+        s.jtj_eigenvalues[0] < 1e-6 * s.jtj_eigenvalues.maxCoeff()))
     return;
   const Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
   const double largest = v.cwiseAbs().maxCoeff();
@@ -1382,10 +1385,13 @@ void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std
                     "them apart; {}",
                     pair[0], pair[1], advice));
   } else if (up.size() == 1 && down.size() == 1) {
+    // in the parameters' order: an eigenvector's sign, and so which one is "up", is arbitrary
+    const auto at = [&](const std::string& p) { return std::find(names.begin(), names.end(), p); };
+    const bool in_order = at(up[0]) < at(down[0]);
     warnings.push_back(
         fmt::format("{} and {} trade off against each other here (one up, the other down, the "
                     "fit unchanged): {}",
-                    up[0], down[0], advice));
+                    in_order ? up[0] : down[0], in_order ? down[0] : up[0], advice));
   } else {
     warnings.push_back(fmt::format("{} rising against {} falling leaves the fit unchanged: {}",
                                    fmt::join(up, ", "), fmt::join(down, ", "), advice));

@@ -377,8 +377,26 @@ double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
   return best;
 }
 
-// Standard errors, correlations and the eigensystem of the scaled J'J at the solution, from r, J
-// and the cost term's Gauss-Newton Hessian T there (unscaled).
+// diag(H)^-1/2 (1 where a column has no information at all).
+Eigen::VectorXd inverse_root_diagonal(const Eigen::MatrixXd& H) {
+  return H.diagonal().unaryExpr([](double h) { return h > 0.0 ? 1.0 / std::sqrt(h) : 1.0; });
+}
+
+// H's pseudo-inverse through the unit-diagonal D H D, D = diag(H)^-1/2: directions below 1e-12
+// of its largest eigenvalue (at most n) are undetermined. Taken on H itself, the cut followed
+// the best-determined column: the nuisance initial temperatures (300 K known to millikelvin)
+// put the largest eigenvalue of the scaled J'J at 2e12, and a friction direction with 0.8 (a
+// standard error of 0.006 N m) fell under it, giving every parameter of a 10 s fit 1e145.
+// `eig` receives the eigensystem of D H D.
+Eigen::MatrixXd normalized_pseudo_inverse(const Eigen::MatrixXd& H, bool undetermined,
+                                          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
+  const Eigen::VectorXd d = inverse_root_diagonal(H);
+  eig.compute(d.asDiagonal() * H * d.asDiagonal());
+  return d.asDiagonal() * pseudo_inverse(eig, undetermined) * d.asDiagonal();
+}
+
+// Standard errors, correlations and the eigensystem of the normalized J'J at the solution, from
+// r, J and the cost term's Gauss-Newton Hessian T there (unscaled).
 void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd& r,
                       const Eigen::MatrixXd& J, const Eigen::MatrixXd& T,
                       const Eigen::VectorXd& scale, LeastSquaresSummary& s) {
@@ -387,24 +405,26 @@ void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd&
   s.degrees_of_freedom = m - n;
   s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
   const Eigen::MatrixXd B = scaled_normal_matrix(problem, J, scale);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(B);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
+  const Eigen::MatrixXd B_inv = normalized_pseudo_inverse(B, true, eig);
   s.jtj_eigenvalues = eig.eigenvalues();
   s.jtj_eigenvectors = eig.eigenvectors();
   Eigen::MatrixXd cov_s;
   if (T.size() == 0 || !T.allFinite() || T.isZero(0.0)) {
-    cov_s = pseudo_inverse(eig);
+    cov_s = B_inv;
   } else {
     // The cost term changes the estimator: its curvature is A = J'J + T, while the gradient's
     // noise is still J'r's, with covariance s^2 J'J. The sandwich A^-1 J'J A^-1 is its
     // covariance; where T cancels most of J'J's curvature in a direction (the part of it that
     // the inputs' noise makes), a small J'J-only standard error would claim what the
     // compensated fit cannot deliver.
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_a(B + scale.asDiagonal() * T *
-                                                                       scale.asDiagonal());
-    const Eigen::MatrixXd A_inv = pseudo_inverse(eig_a, false);
-    cov_s = A_inv * B * A_inv + undetermined_part(eig_a);
+    const Eigen::MatrixXd A = B + scale.asDiagonal() * T * scale.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_a;
+    const Eigen::MatrixXd A_inv = normalized_pseudo_inverse(A, false, eig_a);
+    const Eigen::VectorXd d_a = inverse_root_diagonal(A);
+    cov_s = A_inv * B * A_inv + d_a.asDiagonal() * undetermined_part(eig_a) * d_a.asDiagonal();
     s.standard_errors_without_term =
-        (s.residual_variance * pseudo_inverse(eig).diagonal()).cwiseMax(0.0).cwiseSqrt();
+        (s.residual_variance * B_inv.diagonal()).cwiseMax(0.0).cwiseSqrt();
     s.standard_errors_without_term.array() *= scale.array();
   }
   const Eigen::MatrixXd cov = s.residual_variance * scale.asDiagonal() * cov_s * scale.asDiagonal();

@@ -108,9 +108,12 @@ struct LeastSquaresSummary {
   /// standard_errors / this is large, the term cancels much of a parameter's information.
   Eigen::VectorXd standard_errors_without_term;
   Eigen::MatrixXd correlation;
-  Eigen::VectorXd jtj_eigenvalues;   ///< of the scaled J'J, ascending (identifiability)
-  Eigen::MatrixXd jtj_eigenvectors;  ///< columns, in the same order
-  double residual_variance = 0;      ///< s^2
+  /// Of J'J normalized to a unit diagonal (D J'J D, D = diag(J'J)^-1/2), ascending: 0 for an
+  /// exact collinearity, n at most; directions below 1e-12 of the largest are undetermined
+  /// (identifiability). Columns of eigenvectors in the same order, in D's coordinates.
+  Eigen::VectorXd jtj_eigenvalues;
+  Eigen::MatrixXd jtj_eigenvectors;
+  double residual_variance = 0;  ///< s^2
   int degrees_of_freedom = 0;
   std::string report() const;
 };

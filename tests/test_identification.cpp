@@ -254,7 +254,7 @@ TEST(Identification, ConstantSpeedCannotSeparateViscousFromCoulombAndSaysSo) {
             std::string::npos)
       << all;
   EXPECT_NE(
-      all.find("coulomb_friction_Nm and viscous_friction_Nm_s_rad trade off against each other"),
+      all.find("viscous_friction_Nm_s_rad and coulomb_friction_Nm trade off against each other"),
       std::string::npos)
       << all;
 }
@@ -293,6 +293,36 @@ TEST(Identification, AnEstimatePressedAgainstItsBoundIsReportedAtItAndFlagged) {
     }
   }
   EXPECT_GE(at_bound, 1);  // the case the test is about does occur
+}
+
+// The standard errors do not depend on which scale the best-determined column has. On 10 s of
+// 6 kHz sine-spring-high with dry friction added, leaving out the two start-from-rest rows took
+// the smallest eigenvalue of the magnitude-scaled J'J from 70 to 0.8, under 1e-12 of its largest
+// (2e12: the nuisance initial temperatures, 300 K known to millikelvin), and every mechanical
+// parameter was reported "not determined at all" (1e145). On the unit-diagonal J'J that
+// direction is 0.0025 of the largest either way.
+TEST(Identification, StandardErrorsDoNotHingeOnTheBestDeterminedColumn) {
+  TestStandConfig c = stand("sine-spring-high-nominal", 10.0, {}, 1);
+  c.slow_decimation = 4;
+  const Recording r = slow_group_of(c);
+  const EmaModel start({"coulomb_friction"});
+  IdentificationOptions o =
+      fitting_only(start, {"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
+                           "viscous_friction_Nm_s_rad", "coulomb_friction_Nm"});
+  const IdentificationResult with_rows_left_out = identify_parameters(start, {r}, o);
+  o.outlier_sigma = 0.0;
+  const IdentificationResult every_row = identify_parameters(start, {r}, o);
+  ASSERT_TRUE(with_rows_left_out.converged() && every_row.converged());
+  EXPECT_GT(with_rows_left_out.left_out_rows, 0);
+  for (std::size_t j = 0; j < every_row.parameters.size(); ++j) {
+    const ParameterEstimate &a = with_rows_left_out.parameters[j], &b = every_row.parameters[j];
+    if (a.fixed) continue;
+    std::printf("%-28s %.4g +- %.3g (rows left out) | %.4g +- %.3g (every row)\n", a.name.c_str(),
+                a.value, a.standard_error, b.value, b.standard_error);
+    EXPECT_NEAR(a.standard_error, b.standard_error, 0.1 * b.standard_error) << a.name;
+    // 5 % of the value; dry friction, truly 0, to 0.01 N m (a fifth of the catalog's default)
+    EXPECT_LT(a.standard_error, 0.05 * std::max(std::abs(a.value), 0.2)) << a.name;
+  }
 }
 
 IdentificationResult identify_from_csv(int slow_decimation, bool paper_units,
