@@ -37,6 +37,15 @@ TEST(SvgPlot, TicksAreRoundNumbersSpanningTheData) {
   EXPECT_GE(d.values.back(), 2.1e-5);
 }
 
+// A flat series and a range with no numbers in it still get a finite, readable axis.
+TEST(SvgPlot, TicksOfNoRangeOrNoNumbersAreStillAFewTicks) {
+  EXPECT_EQ(axis_ticks(5.0, 5.0).labels,
+            (std::vector<std::string>{"5.0", "5.2", "5.4", "5.6", "5.8", "6.0"}));
+  const std::vector<std::string> unit{"0", "0.2", "0.4", "0.6", "0.8", "1.0"};
+  EXPECT_EQ(axis_ticks(NAN, 1.0).labels, unit);
+  EXPECT_EQ(axis_ticks(-INFINITY, INFINITY).labels, unit);
+}
+
 TEST(SvgPlot, MarkersOnlyOnShortSeries) {
   PlotSeries few{"few", {}, {}, {}, {}, "#000"}, many{"many", {}, {}, {}, {}, "#000"};
   for (int k = 0; k < 30; ++k) few.x.push_back(k), few.y.push_back(k % 3);

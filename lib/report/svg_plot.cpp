@@ -135,6 +135,7 @@ std::string legend(const std::vector<PlotSeries>& series, const Frame& f) {
 }  // namespace
 
 AxisTicks axis_ticks(double lo, double hi, int target) {
+  if (!std::isfinite(lo) || !std::isfinite(hi - lo)) lo = 0.0, hi = 1.0;  // nothing to scale by
   if (!(hi > lo)) hi = lo + 1.0;
   const double step = nice_step(hi - lo, target);
   const double first = std::floor(lo / step + 1e-9) * step,
