@@ -1368,8 +1368,15 @@ void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std
   if (!(s.jtj_eigenvalues.size() > 1 && s.jtj_eigenvalues.maxCoeff() > 0 &&
         s.jtj_eigenvalues[0] < 1e-6 * s.jtj_eigenvalues.maxCoeff()))
     return;
-  const Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
+  Eigen::VectorXd v = s.jtj_eigenvectors.col(0);
   const double largest = v.cwiseAbs().maxCoeff();
+  // An eigenvector's sign is arbitrary: the first parameter taking part is the one "rising", so
+  // the sentence does not change with round-off.
+  for (Eigen::Index j = 0; j < v.size(); ++j)
+    if (std::abs(v[j]) > 0.2 * largest) {
+      if (v[j] < 0) v = -v;
+      break;
+    }
   std::vector<std::string> up, down;
   for (Eigen::Index j = 0; j < v.size(); ++j)
     if (std::abs(v[j]) > 0.2 * largest)
@@ -1378,20 +1385,16 @@ void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std
   if (up.size() + down.size() == 1) {
     warnings.push_back(fmt::format("{} is not determined by this recording: {}",
                                    up.empty() ? down[0] : up[0], advice));
-  } else if (up.size() == 2 || down.size() == 2) {
-    const auto& pair = up.size() == 2 ? up : down;
+  } else if (up.size() == 2 && down.empty()) {
     warnings.push_back(
         fmt::format("{} and {} only enter together here (as their ratio): the data cannot tell "
                     "them apart; {}",
-                    pair[0], pair[1], advice));
+                    up[0], up[1], advice));
   } else if (up.size() == 1 && down.size() == 1) {
-    // in the parameters' order: an eigenvector's sign, and so which one is "up", is arbitrary
-    const auto at = [&](const std::string& p) { return std::find(names.begin(), names.end(), p); };
-    const bool in_order = at(up[0]) < at(down[0]);
     warnings.push_back(
         fmt::format("{} and {} trade off against each other here (one up, the other down, the "
                     "fit unchanged): {}",
-                    in_order ? up[0] : down[0], in_order ? down[0] : up[0], advice));
+                    up[0], down[0], advice));
   } else {
     warnings.push_back(fmt::format("{} rising against {} falling leaves the fit unchanged: {}",
                                    fmt::join(up, ", "), fmt::join(down, ", "), advice));

@@ -259,6 +259,26 @@ TEST(Identification, ConstantSpeedCannotSeparateViscousFromCoulombAndSaysSo) {
       << all;
 }
 
+// On a warm steady run the temperatures above ambient are the losses times the thermal
+// resistances: both resistances up and the ambient down leave every reading where it was. The
+// note names all three (it had named the two resistances "only together, as their ratio"), in
+// the same words whatever the eigenvector's sign.
+TEST(Identification, AThreeWayTradeOffIsNamedWhole) {
+  const EmaModel start;
+  IdentificationOptions o;
+  o.fixed = {"winding_resistance_ohm"};
+  const IdentificationResult r =
+      identify_parameters(start, {simulate("sine-spring-high-nominal", 20.0, {}, true, 1)}, o);
+  ASSERT_TRUE(r.converged()) << r.summary.message;
+  std::string all;
+  for (const std::string& w : r.warnings) all += w + "\n";
+  std::printf("%s", all.c_str());
+  EXPECT_NE(all.find("winding_thermal_resistance_K_W, nut_thermal_resistance_K_W rising against "
+                     "ambient_temperature_K falling leaves the fit unchanged"),
+            std::string::npos)
+      << all;
+}
+
 // Dry friction fitted on recordings that have none: the estimate wants to be near zero, and on
 // some seeds below it. What is reported then lies inside the bounds (Ipopt can end a hair outside
 // them) and says so, and the written model holds the same value.
