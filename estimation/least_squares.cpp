@@ -74,26 +74,20 @@ bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
 
 namespace {
 
-// Pseudo-inverse of a symmetric matrix from its eigensystem: directions below 1e-12 of the largest
-// eigenvalue carry no information, and the parameters that take part in one get a standard error
-// of ~1e150 (correlations of +-1 among them; with `undetermined`, else they are left out).
+// A huge variance (1e300 in D's coordinates, ~1e150 standard errors) on each undetermined
+// direction of g, for the parameters that take part in it (correlations of +-1 among them).
 // Components of such a direction below 1e-6 are the eigensolver's round-off, not a part: kept,
 // they gave every parameter of a fit with one undetermined pair that error.
-Eigen::MatrixXd undetermined_part(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
-  const Eigen::Index n = eig.eigenvalues().size();
+Eigen::MatrixXd undetermined_part(const NormalizedGram& g) {
+  const Eigen::Index n = g.eig.eigenvalues().size();
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index k = 0; k < n; ++k) {
-    if (eig.eigenvalues()[k] > determined_cut(eig)) continue;
-    const Eigen::VectorXd v =
-        (eig.eigenvectors().col(k).array().abs() >= 1e-6).select(eig.eigenvectors().col(k), 0.0);
+    if (g.eig.eigenvalues()[k] > determined_cut(g.eig)) continue;
+    const Eigen::VectorXd v = (g.eig.eigenvectors().col(k).array().abs() >= 1e-6)
+                                  .select(g.eig.eigenvectors().col(k), 0.0);
     out += 1e300 * v * v.transpose();
   }
-  return out;
-}
-Eigen::MatrixXd pseudo_inverse(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig,
-                               bool undetermined = true) {
-  const Eigen::MatrixXd out = determined_inverse(eig);
-  return undetermined ? Eigen::MatrixXd(out + undetermined_part(eig)) : out;
+  return g.d.asDiagonal() * out * g.d.asDiagonal();
 }
 
 // S J' J S with S = diag(scale): the Gauss-Newton Hessian in the scaled variables, without a
@@ -377,24 +371,6 @@ double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
   return best;
 }
 
-// diag(H)^-1/2 (1 where a column has no information at all).
-Eigen::VectorXd inverse_root_diagonal(const Eigen::MatrixXd& H) {
-  return H.diagonal().unaryExpr([](double h) { return h > 0.0 ? 1.0 / std::sqrt(h) : 1.0; });
-}
-
-// H's pseudo-inverse through the unit-diagonal D H D, D = diag(H)^-1/2: directions below 1e-12
-// of its largest eigenvalue (at most n) are undetermined. Taken on H itself, the cut followed
-// the best-determined column: the nuisance initial temperatures (300 K known to millikelvin)
-// put the largest eigenvalue of the scaled J'J at 2e12, and a friction direction with 0.8 (a
-// standard error of 0.006 N m) fell under it, giving every parameter of a 10 s fit 1e145.
-// `eig` receives the eigensystem of D H D.
-Eigen::MatrixXd normalized_pseudo_inverse(const Eigen::MatrixXd& H, bool undetermined,
-                                          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig) {
-  const Eigen::VectorXd d = inverse_root_diagonal(H);
-  eig.compute(d.asDiagonal() * H * d.asDiagonal());
-  return d.asDiagonal() * pseudo_inverse(eig, undetermined) * d.asDiagonal();
-}
-
 // Standard errors, correlations and the eigensystem of the normalized J'J at the solution, from
 // r, J and the cost term's Gauss-Newton Hessian T there (unscaled).
 void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd& r,
@@ -404,11 +380,15 @@ void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd&
   const int m = problem.active_residual_count();
   s.degrees_of_freedom = m - n;
   s.residual_variance = s.degrees_of_freedom > 0 ? r.squaredNorm() / s.degrees_of_freedom : NAN;
+  // Undetermined directions are judged on the unit-diagonal J'J (NormalizedGram): on the
+  // magnitude-scaled one the cut followed the nuisance initial temperatures (300 K known to
+  // millikelvin, eigenvalue 2e12), and a friction direction with 0.8 (a standard error of
+  // 0.006 N m) fell under it, giving every parameter of a 10 s fit 1e145.
   const Eigen::MatrixXd B = scaled_normal_matrix(problem, J, scale);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
-  const Eigen::MatrixXd B_inv = normalized_pseudo_inverse(B, true, eig);
-  s.jtj_eigenvalues = eig.eigenvalues();
-  s.jtj_eigenvectors = eig.eigenvectors();
+  const NormalizedGram b(B);
+  s.jtj_eigenvalues = b.eig.eigenvalues();
+  s.jtj_eigenvectors = b.eig.eigenvectors();
+  const Eigen::MatrixXd B_inv = b.determined_inverse() + undetermined_part(b);
   Eigen::MatrixXd cov_s;
   if (T.size() == 0 || !T.allFinite() || T.isZero(0.0)) {
     cov_s = B_inv;
@@ -418,11 +398,9 @@ void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd&
     // covariance; where T cancels most of J'J's curvature in a direction (the part of it that
     // the inputs' noise makes), a small J'J-only standard error would claim what the
     // compensated fit cannot deliver.
-    const Eigen::MatrixXd A = B + scale.asDiagonal() * T * scale.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_a;
-    const Eigen::MatrixXd A_inv = normalized_pseudo_inverse(A, false, eig_a);
-    const Eigen::VectorXd d_a = inverse_root_diagonal(A);
-    cov_s = A_inv * B * A_inv + d_a.asDiagonal() * undetermined_part(eig_a) * d_a.asDiagonal();
+    const NormalizedGram a(B + scale.asDiagonal() * T * scale.asDiagonal());
+    const Eigen::MatrixXd A_inv = a.determined_inverse();
+    cov_s = A_inv * B * A_inv + undetermined_part(a);
     s.standard_errors_without_term =
         (s.residual_variance * B_inv.diagonal()).cwiseMax(0.0).cwiseSqrt();
     s.standard_errors_without_term.array() *= scale.array();

@@ -11,25 +11,15 @@
 
 namespace emadiag {
 
-namespace {
-
-// (D H D)^+ with D = diag(H)^-1/2 (columns of very different scales), directions below 1e-12 of
-// the largest eigenvalue left out, back in the unscaled parameters.
-Eigen::MatrixXd scaled_pseudo_inverse(const Eigen::MatrixXd& H, const Eigen::VectorXd& d) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * H * d.asDiagonal());
-  return d.asDiagonal() * determined_inverse(eig) * d.asDiagonal();
-}
-
-}  // namespace
-
 FewRowsInfluence influence_of_few_rows(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
                                        const Eigen::MatrixXd& H, int k) {
   const Eigen::Index m = J.rows(), n = J.cols();
   EMADIAG_CHECK(r.size() == m && H.rows() == n && H.cols() == n && k >= 1 && k < m,
                 "influence: sizes");
-  const Eigen::VectorXd d =
-      H.diagonal().unaryExpr([](double h) { return h > 0.0 ? 1.0 / std::sqrt(h) : 1.0; });
-  const Eigen::MatrixXd JG = J * scaled_pseudo_inverse(H, d);
+  // columns of very different scales: H's pseudo-inverse through its unit-diagonal form
+  const NormalizedGram h(H);
+  const Eigen::VectorXd& d = h.d;
+  const Eigen::MatrixXd JG = J * h.determined_inverse();
   const Eigen::VectorXd leverage = JG.cwiseProduct(J).rowwise().sum();
   FewRowsInfluence out;
   out.rows = k;

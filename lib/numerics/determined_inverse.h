@@ -4,6 +4,7 @@
 // and are left out (their inverse is 0).
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 namespace emadiag {
 
@@ -19,5 +20,22 @@ inline Eigen::MatrixXd determined_inverse(
       [cut = determined_cut(eig)](double l) { return l > cut ? 1.0 / l : 0.0; });
   return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
 }
+
+/// A symmetric positive semi-definite H seen through D H D, D = diag(H)^-1/2 (1 where a column
+/// has no information at all): its unit diagonal makes the eigenvalues measure collinearity
+/// alone (at most n), whatever the columns' scales. Judged on H itself, the cut follows the
+/// best-determined column (doc/decisions.md §50).
+struct NormalizedGram {
+  Eigen::VectorXd d;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;  ///< of D H D
+
+  explicit NormalizedGram(const Eigen::MatrixXd& H)
+      : d(H.diagonal().unaryExpr([](double h) { return h > 0.0 ? 1.0 / std::sqrt(h) : 1.0; })),
+        eig(d.asDiagonal() * H * d.asDiagonal()) {}
+  /// D (D H D)^+ D: H's pseudo-inverse on the determined directions.
+  Eigen::MatrixXd determined_inverse() const {
+    return d.asDiagonal() * emadiag::determined_inverse(eig) * d.asDiagonal();
+  }
+};
 
 }  // namespace emadiag
