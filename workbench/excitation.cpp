@@ -7,20 +7,9 @@
 #include <optional>
 
 #include "lib/numerics/noise_sigma.h"
+#include "lib/numerics/upper_median.h"
 
 namespace emadiag {
-namespace {
-
-// The median of v (the upper one of an even count).
-template <class T>
-double median_of(std::vector<T> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return static_cast<double>(*mid);
-}
-
-}  // namespace
-
 double median_slow_pass_samples(const std::vector<Recording>& recordings, double band) {
   std::vector<int> passes;
   for (const Recording& r : recordings) {
@@ -34,7 +23,7 @@ double median_slow_pass_samples(const std::vector<Recording>& recordings, double
     }
     if (passing) passes.push_back(in_band);
   }
-  return passes.empty() ? 0.0 : median_of(passes);
+  return passes.empty() ? 0.0 : upper_median(passes);
 }
 
 double median_load_reversal_samples(const std::vector<Recording>& recordings) {
@@ -46,7 +35,7 @@ double median_load_reversal_samples(const std::vector<Recording>& recordings) {
     if (F.size() < 3) continue;
     std::vector<double> magnitude(F.size());
     std::transform(F.begin(), F.end(), magnitude.begin(), [](double f) { return std::abs(f); });
-    const double level = 0.9 * median_of(magnitude);
+    const double level = 0.9 * upper_median(magnitude);
     if (!(level > 10.0 * noise_sigma(F))) continue;
     loaded = true;
     std::optional<std::size_t> last;  // the last sample at the level
@@ -57,7 +46,7 @@ double median_load_reversal_samples(const std::vector<Recording>& recordings) {
     }
   }
   if (!loaded) return std::numeric_limits<double>::infinity();
-  return reversals.empty() ? 0.0 : median_of(reversals);
+  return reversals.empty() ? 0.0 : upper_median(reversals);
 }
 
 }  // namespace emadiag

@@ -4,7 +4,10 @@
 // sigma = 1.4826 median|d2| / sqrt(6) (the MAD's normal consistency factor).
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
+
+#include "lib/numerics/upper_median.h"
 
 namespace emadiag {
 
@@ -14,8 +17,7 @@ inline double noise_sigma(const std::vector<double>& y) {
   d.reserve(y.size());
   for (std::size_t k = 1; k + 1 < y.size(); ++k)
     d.push_back(std::abs(y[k + 1] - 2.0 * y[k] + y[k - 1]));
-  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-  return std::max(1.4826 * d[d.size() / 2] / std::sqrt(6.0), 1e-12);
+  return std::max(1.4826 * upper_median(std::move(d)) / std::sqrt(6.0), 1e-12);
 }
 
 }  // namespace emadiag
