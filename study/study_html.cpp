@@ -16,12 +16,17 @@ constexpr const char* kPaperColor = "#7f7f7f";
 constexpr const char* kMetricNames[] = {"fp", "fn", "mc", "ni"};
 constexpr double kPapers[] = {0.0346, 0.0121, 0.0029, 0.038};
 
-// A rate's mean, its standard deviation over the networks and its 95 % interval, the interval
-// shown inside [0, 100] % like the rate itself (Student's t on five networks can reach past it).
+// An end of a rate's 95 % interval as the report shows it: inside [0, 1] like the rate itself
+// (Student's t on five networks can reach past it; summary.json keeps the raw interval).
+double shown_bound(double rate) {
+  return std::clamp(rate, 0.0, 1.0);
+}
+
+// A rate's mean, its standard deviation over the networks and its 95 % interval.
 std::string percent(const Spread& s) {
   return fmt::format("{:.2f} % <span class=\"ci\">&plusmn;{:.2f} [{:.2f}, {:.2f}]</span>",
-                     100 * s.mean, 100 * s.sd, 100 * std::clamp(s.ci_lo, 0.0, 1.0),
-                     100 * std::clamp(s.ci_hi, 0.0, 1.0));
+                     100 * s.mean, 100 * s.sd, 100 * shown_bound(s.ci_lo),
+                     100 * shown_bound(s.ci_hi));
 }
 
 /// "better", "worse" or "no different" by the two 95 % intervals (lower is better).
@@ -79,10 +84,10 @@ std::string metric_bars(const ExperimentResult& e) {
   for (int k = 0; k < 4; ++k) {
     const Spread& x = dd[kMetricNames[k]];
     const Spread& y = hy[kMetricNames[k]];
-    // a rate's interval, in [0, 100] % like the rate itself
-    const auto percent = [](double rate) { return 100 * std::clamp(rate, 0.0, 1.0); };
-    a.y.push_back(100 * x.mean), a.lo.push_back(percent(x.ci_lo)), a.hi.push_back(percent(x.ci_hi));
-    b.y.push_back(100 * y.mean), b.lo.push_back(percent(y.ci_lo)), b.hi.push_back(percent(y.ci_hi));
+    a.y.push_back(100 * x.mean), a.lo.push_back(100 * shown_bound(x.ci_lo)),
+        a.hi.push_back(100 * shown_bound(x.ci_hi));
+    b.y.push_back(100 * y.mean), b.lo.push_back(100 * shown_bound(y.ci_lo)),
+        b.hi.push_back(100 * shown_bound(y.ci_hi));
     p.y.push_back(100 * kPapers[k]);
   }
   PlotAxes axes{"FP, FN, MC, NI: " + e.split + " split", "", "% of windows"};
@@ -194,8 +199,8 @@ std::string sweep_plots(const StudyResult& r) {
         for (auto [series, spreadv] : {std::pair{&a, dd[m]}, std::pair{&b, hy[m]}}) {
           series->x.push_back(e->level);
           series->y.push_back(spreadv.mean);
-          series->lo.push_back(std::max(0.0, spreadv.ci_lo));
-          series->hi.push_back(std::min(1.0, spreadv.ci_hi));
+          series->lo.push_back(shown_bound(spreadv.ci_lo));
+          series->hi.push_back(shown_bound(spreadv.ci_hi));
         }
       }
       std::string name = std::string(m).substr(0, 2);
