@@ -4,19 +4,21 @@
 
 #include <filesystem>
 
+#include "lib/error.h"
 #include "lib/io/atomic_file.h"
 #include "lib/report/svg_plot.h"
 
 namespace emadiag {
 namespace {
 
-/// At most `n` evenly spaced samples of a series, for plotting, at `at` (their times; empty:
-/// their indices).
+/// At most `n` evenly spaced samples of a series, for plotting, at `at` (their times, one per
+/// sample; empty: their indices).
 void thin(const std::vector<double>& y, std::size_t n, std::vector<double>& x,
           std::vector<double>& out, const std::vector<double>& at = {}) {
+  EMADIAG_CHECK(at.empty() || at.size() == y.size(), "a time per sample");
   const std::size_t step = std::max<std::size_t>(1, y.size() / n);
   for (std::size_t k = 0; k < y.size(); k += step)
-    x.push_back(at.size() == y.size() ? at[k] : static_cast<double>(k)), out.push_back(y[k]);
+    x.push_back(at.empty() ? static_cast<double>(k) : at[k]), out.push_back(y[k]);
 }
 
 /// The times of a channel's rows [s] when they all come from one recording (several recordings
