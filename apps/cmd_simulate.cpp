@@ -172,8 +172,11 @@ void add_simulate(CLI::App& app) {
       ->required();
   cmd->add_option("--out", o.out, "output directory (DIR/NAME.3k.csv, DIR/NAME.24k.csv)")
       ->required();
-  cmd->add_option("--seconds", o.seconds, "run length [s] (default 180); the fault starts halfway")
-      ->check(CLI::PositiveNumber);
+  // A day at most: the 24 kHz file alone grows by 8.6 GB an hour, so a typo'd length would fill
+  // the disk rather than end.
+  cmd->add_option("--seconds", o.seconds,
+                  "run length [s] (default 180, at most 86400); the fault starts halfway")
+      ->check(CLI::Range(1e-3, 86400.0));
   cmd->add_option("--onset", o.onset, "fault onset [s] (default: halfway, 90 s of 180 s)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", o.seed,

@@ -51,6 +51,34 @@ Series series_of(const Recording& rec, std::size_t index) {
   return s;
 }
 
+// Where each recording's inputs and measured states are largest, for the error when the model
+// overflows on them: a corrupt value (a stray exponent) shows there as a far outlier.
+std::string largest_values(const std::vector<Series>& data) {
+  std::string text;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const Series& s = data[k];
+    const std::pair<const char*, const std::vector<double>*> channels[] = {
+        {"current [A]", &s.i}, {"load [N]", &s.f}, {"velocity [rad/s]", &s.w}};
+    for (const auto& [name, v] : channels) {
+      const auto it = std::max_element(
+          v->begin(), v->end(), [](double a, double b) { return std::abs(a) < std::abs(b); });
+      if (it == v->end()) continue;
+      const double t = s.h * static_cast<double>(it - v->begin());
+      text += fmt::format("{}recording {}: |{}| {:.3g} at {:.4f} s", text.empty() ? "" : "; ",
+                          k + 1, name, std::abs(*it), t);
+    }
+  }
+  return text;
+}
+
+// The model overflowed on these recordings' inputs (a solver's start, or a fit's evaluation).
+[[noreturn]] void throw_non_finite_prediction(const std::vector<Series>& data) {
+  throw InputError(fmt::format(
+      "the model's prediction on this recording is not finite (an overflow): check the inputs "
+      "for corrupt values; their largest magnitudes, from the recording's start: {}",
+      largest_values(data)));
+}
+
 // Samples per thermal block (the thermal model's step and its averaging window).
 std::size_t thermal_block_length(const Series& s, double thermal_step_s) {
   return std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(thermal_step_s / s.h)));
@@ -1416,6 +1444,7 @@ IdentificationResult identify_parameters(const EmaModel& start,
   Eigen::VectorXd q0, lo, hi;
   start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
   result.summary = solve_least_squares(problem, q0, lo, hi, options.solver);
+  if (result.summary.status == "Invalid_Start") throw_non_finite_prediction(data);
   leave_out_outlying_rows(problem, lo, hi, options, result);
   const LeastSquaresSummary& s = result.summary;
 
@@ -1481,8 +1510,7 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
   fit.nuisance_columns = static_cast<std::size_t>(temps.size());
   const bool ok =
       parameters.empty() ? problem.residuals(q0, fit.r) : problem.jacobian(q0, fit.r, fit.J);
-  if (!ok || !fit.J.allFinite())
-    throw InputError("the model cannot be evaluated on this recording (non-finite prediction)");
+  if (!ok || !fit.J.allFinite()) throw_non_finite_prediction(data);
   fit.cost = 0.5 * fit.r.squaredNorm();
   fit.rows = problem.row_info();
   EMADIAG_CHECK(fit.rows.size() == static_cast<std::size_t>(fit.r.size()), "one row per residual");

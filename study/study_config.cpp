@@ -187,9 +187,14 @@ void StudyConfig::validate() const {
   const auto fail = [](const std::string& key, const std::string& what) {
     throw InputError(fmt::format("'{}': {}", key, what));
   };
-  if (threads < 1) fail("threads", "need at least 1");
+  if (threads < 1 || threads > kMaxThreads)
+    fail("threads", fmt::format("between 1 and {}", kMaxThreads));
   if (conditions.empty()) fail("data.conditions", "no conditions");
   if (!(duration_s >= 20.0)) fail("data.duration_s", "runs shorter than 20 s leave no windows");
+  if (!(duration_s <= kMaxDurationS))
+    fail("data.duration_s",
+         fmt::format("at most {} s per run (the default study's 180 s take about 3 minutes)",
+                     kMaxDurationS));
   if (!(onset_s >= 10.0 && onset_s <= duration_s - 5.0))
     fail("data.onset_s", fmt::format("the onset must leave 10 s before and 5 s after it in a {} s "
                                      "run",

@@ -15,10 +15,15 @@
 //   networks = 30                 # per ensemble
 //   epochs = 200
 //   threshold = 0.5               # decision threshold on the outputs
-//   nominal_reference = "recording"  # or "training": where TD's range and DI's thresholds come
-//   from [splits] names = ["load", "time_blocks"] [sweeps] networks = 30                 # per
-//   sweep point tc_bias = [0.0, 0.2, ...]     # fraction of the pre-onset peak-to-peak (1.0 = 100
-//   %) tc_drift = [0.005, ...]       # degF/s accel_z_scaling = [0.1, ...]  # factor
+//   nominal_reference = "recording"  # or "training": where TD's range and DI's thresholds
+//                                    # come from
+//   [splits]
+//   names = ["load", "time_blocks"]
+//   [sweeps]
+//   networks = 30                 # per sweep point
+//   tc_bias = [0.0, 0.2, ...]     # fraction of the pre-onset peak-to-peak (1.0 = 100 %)
+//   tc_drift = [0.005, ...]       # degF/s
+//   accel_z_scaling = [0.1, ...]  # factor
 //
 // Unknown keys, wrong types and impossible values are InputErrors naming the key.
 #include <cstdint>
@@ -38,6 +43,11 @@ inline constexpr const char* kStudySplits[] = {"load", "time_blocks"};
 
 /// The sweepable sensor faults and their unit in the config.
 inline constexpr const char* kSweepFaults[] = {"tc_bias", "tc_drift", "accel_z_scaling"};
+
+/// Limits on the config's sizes, so that a typo (1e30 s) is an error rather than a run that never
+/// ends: an hour per run is 20 times the default study's 180 s.
+inline constexpr double kMaxDurationS = 3600.0;
+inline constexpr int kMaxThreads = 256;
 
 struct StudyConfig {
   std::uint64_t seed = 1;

@@ -40,6 +40,9 @@ expect_in "$dir/sim/sine-constant-low-nominal.3k.csv" "extra_sensor_fault_1: bia
 expect_status 1 "bad sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:1:F --out "$dir/sim2"
 expect_in "$dir/err" "unit 'F' does not fit load" "bad fault unit named"
 [ ! -e "$dir/sim2" ] && echo "ok: nothing written for a bad option" || { echo "FAIL: output for a bad option"; failures=$((failures + 1)); }
+expect_status 2 "a run length beyond a day" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1e300 --out "$dir/simlong"
+expect_in "$dir/err" "--seconds: Value 1e300 not in range" "the run length's limit named"
+[ ! -e "$dir/simlong" ] && echo "ok: nothing written for a run length beyond a day" || { echo "FAIL: output for a run length beyond a day"; failures=$((failures + 1)); }
 expect_status 0 "simulate at another rate" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 6000 --out "$dir/sim6"
 [ -e "$dir/sim6/sine-constant-low-nominal.6k.csv" ] && echo "ok: --rate 6000 writes the 6 kHz group" || { echo "FAIL: no 6k file"; failures=$((failures + 1)); }
 expect_status 0 "a rate that does not divide the stand's step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 10000 --out "$dir/sim10"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 #include "datasets/scenarios.h"
 #include "estimation/ema_identification.h"
@@ -534,6 +535,20 @@ TEST(Identification, MissingChannelIsNamed) {
   r.groups[0] = g;
   const std::string message = testing::error_of([&] { identify_parameters(EmaModel(), {r}); });
   EXPECT_NE(message.find("'load'"), std::string::npos) << message;
+}
+
+TEST(Identification, ACorruptInputIsAnErrorNamingWhereItIs) {
+  // One current sample with a stray exponent overflows the torque balance: an error that says
+  // where the inputs are largest, from identify (whose solver's start fails) and from a fit.
+  Recording r = simulate("sine-spring-high-nominal", 2.0);
+  r.groups[0].channel("current").samples[1500] = 1e308;
+  for (const auto& run : std::vector<std::function<void()>>{
+           [&] { identify_parameters(EmaModel(), {r}); },
+           [&] { evaluate_model_fit(EmaModel(), {r}, {}, IdentificationOptions{}); }}) {
+    const std::string message = testing::error_of(run);
+    EXPECT_NE(message.find("not finite"), std::string::npos) << message;
+    EXPECT_NE(message.find("|current [A]| 1e+308 at 0.5000 s"), std::string::npos) << message;
+  }
 }
 
 }  // namespace

@@ -25,8 +25,12 @@ RateGroup random_group(std::size_t rows, double rate, std::uint64_t seed) {
     Channel c{name,
               name == std::string("position") ? "m" : (name == std::string("load") ? "N" : "K"),
               {}};
-    for (std::size_t k = 0; k < rows; ++k)
-      c.samples.push_back(rng.normal() * std::pow(10.0, rng.uniform(-12, 12)));
+    // 24 decades of magnitude, both signs; a temperature (K) only positive, as the reader checks.
+    const bool positive = name == std::string("temp_nut");
+    for (std::size_t k = 0; k < rows; ++k) {
+      const double v = rng.normal() * std::pow(10.0, rng.uniform(-12, 12));
+      c.samples.push_back(positive ? std::abs(v) : v);
+    }
     g.add(std::move(c));
   }
   return g;
@@ -135,6 +139,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "time_s,position_m,load_N\n0,1,2\n1,abc,2\n",
                 {":3", "position_m", "not a number"}},
         BadCase{"ragged", "time_s,position_m,load_N\n0,1,2\n1,1\n", {":3", "ragged", "2 fields"}},
+        BadCase{"below_absolute_zero",
+                "time_s,temp_nut_K,temp_motor_F\n0,300,80\n1,300,-460\n",
+                {":3", "temp_motor_F", "below absolute zero", "-0.18 K"}},
         BadCase{"duplicate",
                 "time_s,position_m,position_m\n0,1,2\n1,1,2\n",
                 {":1", "position_m", "duplicate"}},

@@ -50,6 +50,11 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(config_error("[classifier]\nleave_out = [\"FI\", \"FI\"]\n").find("listed twice"),
             std::string::npos);
+  // A typo'd size is an error, not a run that never ends.
+  EXPECT_NE(config_error("[data]\nduration_s = 1e30\n").find("'data.duration_s': at most 3600 s"),
+            std::string::npos);
+  EXPECT_NE(config_error("threads = 100000\n").find("'threads': between 1 and 256"),
+            std::string::npos);
   EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
 }
 

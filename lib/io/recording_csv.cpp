@@ -37,6 +37,7 @@ double snap_rate(double rate, double tolerance) {
 
 // Longest text one value can take (general format of a double, or a fixed one up to 1e9).
 constexpr std::size_t kMaxValueChars = 40;
+constexpr double kAbsoluteZeroMargin_K = 0.01;  // below 0 K by more than a written rounding
 
 // Writes v with `decimals` fixed decimals at p, trailing zeros dropped (one kept after the point);
 // returns the end. Values under ~9e15 after scaling go through integer arithmetic: the fraction's
@@ -201,8 +202,16 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
       check_time(v);
       values[0] = v;
     } else {
-      values[static_cast<std::size_t>(slot) + 1] =
-          to_si(file_units_[static_cast<std::size_t>(slot)], v);
+      const Unit& unit = file_units_[static_cast<std::size_t>(slot)];
+      const double si = to_si(unit, v);
+      // No thermometer reads below absolute zero: such a cell is a unit or file mistake (degC
+      // written under _K), and would drive the thermal fit anywhere. 0 K itself is a dead sensor's
+      // zero output, a fault to diagnose; the margin covers a degF zero's written rounding.
+      if (unit.dimension == Dimension::kTemperature && si < -kAbsoluteZeroMargin_K)
+        throw InputError(located(
+            path_, line_number_, header_[c],
+            fmt::format("'{}' is below absolute zero ({:.2f} K); is the unit right?", f, si)));
+      values[static_cast<std::size_t>(slot) + 1] = si;
     }
   }
   ++rows_seen_;
