@@ -1182,7 +1182,10 @@ void flag_estimates_resting_on_few_rows(const EmaOutputError& problem, const std
 void flag_estimates_resting_on_the_noise_model(const std::vector<int>& free,
                                                const LeastSquaresSummary& s, double max_share,
                                                std::vector<ParameterEstimate>& estimates) {
-  if (s.standard_errors_without_term.size() != s.standard_errors.size()) return;
+  // No uncertainty (a solve that failed before it) leaves both empty: nothing to compare.
+  if (s.standard_errors.size() == 0 ||
+      s.standard_errors_without_term.size() != s.standard_errors.size())
+    return;
   for (std::size_t f = 0; f < free.size(); ++f) {
     ParameterEstimate& e = estimates[static_cast<std::size_t>(free[f])];
     const double plain = s.standard_errors_without_term[static_cast<Eigen::Index>(f)];
