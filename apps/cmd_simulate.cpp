@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "datasets/scenarios.h"
 #include "lib/error.h"
+#include "lib/io/output_directory.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/parse_number.h"
 
@@ -142,10 +143,7 @@ void run_simulate(const SimulateOptions& o) {
   for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
   const auto formats = test_stand_csv_formats(paper_units(o.units));
   const StandRates rates = stand_rates(o.rate_hz);
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec)
-    throw InputError(fmt::format("--out {}: cannot create the directory: {}", o.out, ec.message()));
+  create_output_directory("--out", o.out);
   simulate_all(chosen, o, formats, [&](const Scenario& s) {
     std::vector<SensorFaultSpec> extra;
     for (const std::string& f : o.sensor_faults) extra.push_back(parse_sensor_fault(f, s.onset_s));

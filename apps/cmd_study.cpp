@@ -3,10 +3,10 @@
 
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 
 #include "apps/commands.h"
 #include "lib/error.h"
+#include "lib/io/output_directory.h"
 #include "study/study.h"
 #include "study/study_report.h"
 
@@ -24,7 +24,7 @@ void run_study_command(const StudyOptions& o) {
   if (!o.config.empty()) c = StudyConfig::from_toml(o.config, c);
   if (o.threads > 0) c.threads = o.threads;
   c.validate();
-  std::filesystem::create_directories(o.out);
+  create_output_directory("--out", o.out);
   const auto t0 = std::chrono::steady_clock::now();
   StudyResult r = run_study(c, o.out, [](const std::string& line) {
     std::fprintf(stderr, "%s\n", line.c_str());

@@ -7,6 +7,7 @@
 #include "apps/cli_support.h"
 #include "apps/commands.h"
 #include "lib/error.h"
+#include "lib/io/output_directory.h"
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
 #include "workbench/explain.h"
@@ -99,6 +100,7 @@ void print_comparison(const Comparison& c) {
 }
 
 void run_compare(const WorkbenchOptions& o) {
+  if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
   const EmaModel model = load_model(o.model);
   const std::vector<Recording> recordings = read_recordings(o.data);
   const Comparison c = compare_model(model, recordings);
@@ -121,6 +123,7 @@ void run_compare(const WorkbenchOptions& o) {
 }
 
 void run_explain(const WorkbenchOptions& o) {
+  if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
   const EmaModel model = load_model(o.model);
   const Explanation x = explain_residual(model, read_recordings(o.data));
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses

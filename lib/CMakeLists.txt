@@ -8,6 +8,7 @@ add_library(emadiag_lib
   recording.cpp
   io/recording_csv.cpp
   io/atomic_file.cpp
+  io/output_directory.cpp
   io/recording_sink.cpp
   model/parameter.cpp
   model/effects_catalog.cpp

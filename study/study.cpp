@@ -15,6 +15,7 @@
 #include "classifier/ensemble.h"
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
+#include "lib/io/output_directory.h"
 #include "lib/model/model_toml.h"
 #include "lib/random.h"
 
@@ -477,7 +478,7 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
   c.validate();
   const auto t0 = Clock::now();
   const std::string cache = out_dir + "/cache";
-  std::filesystem::create_directories(cache + "/results");
+  create_output_directory("the study's cache", cache + "/results");
   StudyResult result;
   result.config = c;
 

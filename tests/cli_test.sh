@@ -131,6 +131,11 @@ if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the pa
 else
   echo "skip: chromium not installed, the report was not rendered"
 fi
+: > "$dir/wb/a-file"
+expect_status 1 "a report directory that is a file" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --report "$dir/wb/a-file"
+expect_in "$dir/err" "that is a file, not a directory" "a report path that is a file is named"
+expect_status 1 "a study directory that is a file" "$emadiag" study --quick --out "$dir/wb/a-file"
+expect_in "$dir/err" "--out $dir/wb/a-file: that is a file" "a study path that is a file is named"
 awk 'BEGIN { print "time_s,velocity_rad_s,current_A,load_N"; for (k = 0; k <= 3000; k++) printf "%.3f,0.01,0.1,10\n", k / 1000 }' > "$dir/wb/still.csv"
 expect_status 1 "compare on a recording with no motion" "$emadiag" compare --data "$dir/wb/still.csv" --model base --json "$dir/wb/still.json"
 expect_in "$dir/err" "barely moves" "no motion is said"

@@ -2,10 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <filesystem>
-
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
+#include "lib/io/output_directory.h"
 #include "lib/report/svg_plot.h"
 
 namespace emadiag {
@@ -171,7 +170,7 @@ std::string ranking(const Explanation& x) {
 }  // namespace
 
 void write_workbench_report(const WorkbenchReport& r, const std::string& dir) {
-  std::filesystem::create_directories(dir);
+  create_output_directory("--report", dir);
   std::string s =
       "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
       html_escape(r.title) +
