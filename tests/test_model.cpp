@@ -227,6 +227,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadModel{"min_above_max",
                  "[parameters]\nefficiency = { value = 0.5, min = 0.9, max = 0.3 }\n",
                  {"efficiency", "min 0.9", "max 0.3"}},
+        // Bounds a file may widen, but not past physics: an efficiency of 0 divides by zero.
+        BadModel{"efficiency_bound_outside_physics",
+                 "[parameters]\nefficiency = { value = 0.9, min = 0.0, max = 0.99 }\n",
+                 {"bad.toml:2", "efficiency", "min 0", "physical range (0, 1]"}},
+        BadModel{"negative_inertia_bound",
+                 "[parameters]\ninertia_kg_m2 = { value = 2e-4, min = -1.0, max = 0.1 }\n",
+                 {"inertia_kg_m2", "min -1", "physical range (0, inf)"}},
+        BadModel{"negative_friction_bound",
+                 "[model]\neffects = [\"coulomb_friction\"]\n[parameters]\n"
+                 "coulomb_friction_Nm = { value = 0.1, min = -1.0, max = 5.0 }\n",
+                 {"coulomb_friction_Nm", "physical range [0, inf)"}},
         BadModel{"unknown_field",
                  "[parameters]\nefficiency = { value = 0.5, lower = 0.1 }\n",
                  {"efficiency.lower", "value, min, max"}},

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <utility>
+
 #include "lib/error.h"
 
 namespace emadiag {
@@ -12,7 +15,19 @@ void ParameterSet::add(const ParameterSpec& spec) {
                 "default outside bounds for " + std::string(spec.name));
   parameters_.push_back(Parameter{std::string(spec.name), std::string(spec.unit),
                                   spec.default_value, spec.min, spec.max,
-                                  std::string(spec.description)});
+                                  std::string(spec.description), PhysicalRange::of(spec)});
+}
+
+PhysicalRange PhysicalRange::of(const ParameterSpec& spec) {
+  PhysicalRange r;
+  if (spec.min >= 0.0) r.lower = 0.0, r.lower_open = spec.min > 0.0;
+  if (spec.unit == "-" && spec.max <= 1.0) r.upper = 1.0;
+  return r;
+}
+
+std::string PhysicalRange::text() const {
+  return fmt::format("{}{}, {}{}", lower_open || std::isinf(lower) ? "(" : "[", lower, upper,
+                     std::isinf(upper) ? ")" : "]");
 }
 
 const Parameter* ParameterSet::find(std::string_view name) const {
@@ -39,6 +54,10 @@ void ParameterSet::set(std::string_view name, double value, double min, double m
   Parameter& p = parameters_[index(name)];
   if (!(min <= max))
     throw InputError(fmt::format("parameter '{}': min {} is greater than max {}", name, min, max));
+  for (const auto& [what, bound] : {std::pair{"min", min}, std::pair{"max", max}})
+    if (!p.physical.contains(bound))
+      throw InputError(fmt::format("parameter '{}': {} {} is outside its physical range {}", name,
+                                   what, bound, p.physical.text()));
   if (!(value >= min && value <= max))
     throw InputError(
         fmt::format("parameter '{}' = {} is outside its bounds [{}, {}]", name, value, min, max));

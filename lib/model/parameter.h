@@ -23,6 +23,21 @@ struct ParameterSpec {
   double absent_value = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Where a parameter's bounds may lie at all, whatever a model file asks: no negative inertia, no
+/// efficiency of 0 or above 1. It follows from the spec's default bounds: a default lower bound
+/// above 0 makes the parameter positive (a lead, an inertia, a heat capacity), one at 0 makes it
+/// non-negative (a friction, a play), one below 0 leaves it free; a dimensionless parameter ("-")
+/// whose default upper bound is at most 1 is also at most 1 (an efficiency, a factor).
+struct PhysicalRange {
+  double lower = -std::numeric_limits<double>::infinity();
+  bool lower_open = false;  ///< the lower end itself excluded (x > lower)
+  double upper = std::numeric_limits<double>::infinity();
+
+  static PhysicalRange of(const ParameterSpec& spec);
+  bool contains(double x) const { return (lower_open ? x > lower : x >= lower) && x <= upper; }
+  std::string text() const;  ///< "(0, 1]", "[0, inf)"
+};
+
 struct Parameter {
   std::string name;
   std::string unit;
@@ -30,6 +45,7 @@ struct Parameter {
   double min;
   double max;
   std::string description;
+  PhysicalRange physical;
 };
 
 class ParameterSet {
@@ -43,7 +59,8 @@ class ParameterSet {
   double value(std::string_view name) const { return parameters_[index(name)].value; }
   /// Sets a value; InputError naming the parameter and its bounds when outside them.
   void set_value(std::string_view name, double value);
-  /// Sets bounds and value together (TOML); InputError when min > max or value outside.
+  /// Sets bounds and value together (TOML); InputError when min > max, value outside them, or a
+  /// bound outside the parameter's physical range.
   void set(std::string_view name, double value, double min, double max);
   const Parameter* find(std::string_view name) const;
   const std::vector<Parameter>& all() const { return parameters_; }
