@@ -318,8 +318,13 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
     try {
       for (std::size_t k; (k = next++) < data.size();) {
         const std::string path = cache_dir + "/" + c.conditions[k].name() + ".windows.csv";
-        std::optional<ConditionData> d =
-            read_condition_cache(path, key, condition_branch_names(c, c.conditions[k]));
+        std::optional<ConditionData> d;
+        std::string damaged;  // a cache that cannot be read is generated again, and said so
+        try {
+          d = read_condition_cache(path, key, condition_branch_names(c, c.conditions[k]));
+        } catch (const InputError& e) {
+          damaged = fmt::format(" ({}: generated again)", e.what());
+        }
         const bool hit = d.has_value();
         if (!hit) {
           d = generate_condition(c, c.conditions[k], model);
@@ -329,9 +334,10 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
         from_cache += hit;
         std::lock_guard<std::mutex> lock(log);
         if (progress)
-          progress(fmt::format("[data {}/{}] {}: {} runs x windows {}", ++done, data.size(),
+          progress(fmt::format("[data {}/{}] {}: {} runs x windows {}{}", ++done, data.size(),
                                c.conditions[k].name(), data[k].branches.size(),
-                               hit ? "(cached)" : fmt::format("in {:.1f} s", data[k].seconds)));
+                               hit ? "(cached)" : fmt::format("in {:.1f} s", data[k].seconds),
+                               damaged));
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(log);
@@ -352,16 +358,22 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
 /// The identified model, cached as TOML beside its summary. The key names the identification's
 /// formulation too: a cache from before its defaults changed (v2: input-noise compensation and
 /// outlying rows left out; v3: the step test and the sandwich standard errors) must not be taken
-/// for this one's.
+/// for this one's. A cached model that cannot be read is identified again; `damaged` says why.
 constexpr const char* kIdentificationVersion = "identification-v3";
-EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::string& summary) {
+EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::string& summary,
+                     std::string& damaged) {
   const std::string key = hash_text(fmt::format("{} {}", kIdentificationVersion, c.data_key()));
   const std::string toml = cache_dir + "/identified-" + key + ".toml";
   const std::string text = cache_dir + "/identified-" + key + ".txt";
   if (std::filesystem::exists(toml) && std::filesystem::exists(text)) {
     std::ifstream in(text);
     std::getline(in, summary);
-    return load_model(toml);
+    try {
+      return load_model(toml);
+    } catch (const InputError& e) {  // a damaged cache: identified again, and said so
+      summary.clear();
+      damaged = fmt::format("{}: identified again", e.what());
+    }
   }
   EmaModel m = identify_study_model(c, &summary);
   write_file_atomically(text, summary + "\n");
@@ -483,8 +495,10 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
   result.config = c;
 
   auto t = Clock::now();
-  const EmaModel model = study_model(c, cache, result.identification);
+  std::string damaged;
+  const EmaModel model = study_model(c, cache, result.identification, damaged);
   result.seconds["identification"] = since(t);
+  if (progress && !damaged.empty()) progress("[model] " + damaged);
   if (progress) progress("[model] " + result.identification);
 
   t = Clock::now();

@@ -210,8 +210,7 @@ namespace {
 // One number of a cache file, or an error naming the file.
 double cache_number(const std::string& path, std::string_view text) {
   if (const std::optional<double> v = parse_whole_number(text)) return *v;
-  throw InputError(
-      fmt::format("{}: '{}' is not a number (a damaged cache: delete it)", path, text));
+  throw InputError(fmt::format("{}: '{}' is not a number (a damaged cache)", path, text));
 }
 
 // The cache's '#' lines up to its column header: condition, length, hybrid names, branches.
@@ -258,9 +257,8 @@ void read_cache_rows(std::istream& in, const std::string& path, ConditionData& d
     split_text(std::string_view(line).substr(0, line.size() - (line.ends_with(',') ? 1 : 0)), ',',
                p);
     if (p.size() != columns)
-      throw InputError(
-          fmt::format("{}: row {} has {} columns, expected {} (a damaged cache: delete it)", path,
-                      row, p.size(), columns));
+      throw InputError(fmt::format("{}: row {} has {} columns, expected {} (a damaged cache)", path,
+                                   row, p.size(), columns));
     const auto k = static_cast<std::size_t>(cache_number(path, p[0]));
     if (k >= d.branches.size()) throw InputError(fmt::format("{}: unknown branch {}", path, k));
     PaperWindowStatistics s;

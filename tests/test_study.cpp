@@ -125,6 +125,28 @@ void expect_resume(const StudyConfig& c, const std::string& dir, const StudyResu
   EXPECT_EQ(a["data_driven"]["per_condition"], b["data_driven"]["per_condition"]);
 }
 
+// A cache file that cannot be read (cut short, overwritten) is generated again, said in the
+// progress, and the numbers stay the same: the condition's windows and the model are deterministic.
+void expect_damaged_cache_regenerated(const StudyConfig& c, const std::string& dir,
+                                      const StudyResult& r) {
+  const std::string windows = dir + "/cache/" + c.conditions[0].name() + ".windows.csv";
+  std::filesystem::resize_file(windows, std::filesystem::file_size(windows) / 3);
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/cache"))
+    if (f.path().extension() == ".toml") std::ofstream(f.path()) << "garbage\n";
+  std::vector<std::string> lines;
+  const StudyResult again = run_study(c, dir, [&](const std::string& l) { lines.push_back(l); });
+  EXPECT_EQ(again.conditions_cached, 3);
+  const auto said = [&](const std::string& what) {
+    return std::any_of(lines.begin(), lines.end(),
+                       [&](const std::string& l) { return l.find(what) != std::string::npos; });
+  };
+  EXPECT_TRUE(said("(a damaged cache): generated again"));
+  EXPECT_TRUE(said(": identified again"));
+  const nlohmann::json a = study_summary_json(again), b = study_summary_json(r);
+  EXPECT_EQ(a["data_driven"]["fp"], b["data_driven"]["fp"]);
+  EXPECT_EQ(a["hybrid"]["ni"], b["hybrid"]["ni"]);
+}
+
 // An ablation, FI left out: the windows come from the cache, FI is no longer an input, and the
 // 1800 lbf constant load's windows are no longer all outside the training range.
 void expect_ablation(StudyConfig c, const std::string& dir, const StudyResult& r) {
@@ -170,6 +192,7 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   // the sweep's own metrics exist for the swept fault
   EXPECT_TRUE(r.sweeps.front().data_driven.metrics(r.sweeps.front().sweep_fault).count("fn_i"));
   expect_resume(c, dir.path().string(), r);
+  expect_damaged_cache_regenerated(c, dir.path().string(), r);
   expect_ablation(c, dir.path().string(), r);
   expect_report(r, dir);
 }
