@@ -1137,13 +1137,17 @@ void warn_unresolved_inputs(const std::vector<Series>& data, std::vector<std::st
 // its 0.1 % most influential rows (1 to 50) moves it by more than 3 standard errors and by more
 // than max_few_rows_shift of its value. The standard error assumes the model right at every row;
 // at such rows it is usually not (inputs the samples do not resolve), so the estimate is less
-// certain than it says.
+// certain than it says. Only at a converged solution: the shifts are Newton steps from a minimum,
+// and away from one the remaining gradient moves every estimate (a 12 s warm run with every
+// thermal parameter free stops at the iteration limit, and all three mechanical estimates read as
+// resting on 36 rows).
 void flag_estimates_resting_on_few_rows(const EmaOutputError& problem, const std::vector<int>& free,
                                         const LeastSquaresSummary& s, double max_shift,
                                         std::vector<ParameterEstimate>& estimates) {
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  if (s.standard_errors.size() == 0 || !problem.jacobian(s.parameters, r, J) || !J.allFinite())
+  if (!s.converged || s.standard_errors.size() == 0 || !problem.jacobian(s.parameters, r, J) ||
+      !J.allFinite())
     return;
   const int k =
       std::clamp(static_cast<int>(std::lround(1e-3 * static_cast<double>(r.size()))), 1, 50);
