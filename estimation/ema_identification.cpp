@@ -58,7 +58,10 @@ std::string largest_values(const std::vector<Series>& data) {
   for (std::size_t k = 0; k < data.size(); ++k) {
     const Series& s = data[k];
     const std::pair<const char*, const std::vector<double>*> channels[] = {
-        {"current [A]", &s.i}, {"load [N]", &s.f}, {"velocity [rad/s]", &s.w}};
+        {"current [A]", &s.i},
+        {"load [N]", &s.f},
+        {"velocity [rad/s]", &s.w},
+        {"position [m]", &s.x}};
     for (const auto& [name, v] : channels) {
       const auto it = std::max_element(
           v->begin(), v->end(), [](double a, double b) { return std::abs(a) < std::abs(b); });
@@ -69,6 +72,19 @@ std::string largest_values(const std::vector<Series>& data) {
     }
   }
   return text;
+}
+
+// A measured sample so far from the model (a corrupt value: a stray exponent) that its weighted
+// residual's square overflows the cost; the first such row, by channel and time.
+void throw_if_a_residual_overflows(const Eigen::VectorXd& r, const std::vector<ResidualRow>& rows) {
+  for (Eigen::Index k = 0; k < r.size(); ++k)
+    if (std::isfinite(r[k]) && !std::isfinite(r[k] * r[k])) {
+      const ResidualRow& row = rows[static_cast<std::size_t>(k)];
+      throw InputError(fmt::format(
+          "recording {}, {} near {:.4f} s: the measurement is {:.3g} noise sigmas from the model's "
+          "prediction, beyond any misfit (a corrupt value?): check the recording there",
+          row.recording + 1, row.channel, row.time_s, std::abs(r[k])));
+    }
 }
 
 // The model overflowed on these recordings' inputs (a solver's start, or a fit's evaluation).
@@ -1451,7 +1467,11 @@ IdentificationResult identify_parameters(const EmaModel& start,
   Eigen::VectorXd q0, lo, hi;
   start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
   result.summary = solve_least_squares(problem, q0, lo, hi, options.solver);
-  if (result.summary.status == "Invalid_Start") throw_non_finite_prediction(data);
+  if (result.summary.status == "Invalid_Start") {
+    Eigen::VectorXd r;
+    if (problem.residuals_of_every_row(q0, r)) throw_if_a_residual_overflows(r, problem.row_info());
+    throw_non_finite_prediction(data);
+  }
   leave_out_outlying_rows(problem, lo, hi, options, result);
   const LeastSquaresSummary& s = result.summary;
 
@@ -1518,8 +1538,9 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
   const bool ok =
       parameters.empty() ? problem.residuals(q0, fit.r) : problem.jacobian(q0, fit.r, fit.J);
   if (!ok || !fit.J.allFinite()) throw_non_finite_prediction(data);
-  fit.cost = 0.5 * fit.r.squaredNorm();
   fit.rows = problem.row_info();
+  throw_if_a_residual_overflows(fit.r, fit.rows);
+  fit.cost = 0.5 * fit.r.squaredNorm();
   EMADIAG_CHECK(fit.rows.size() == static_cast<std::size_t>(fit.r.size()), "one row per residual");
   fit.channels = problem.predictions(fit.r);  // from the residuals just computed
   fit.sigma = problem.channel_sigmas();

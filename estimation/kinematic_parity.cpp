@@ -158,7 +158,7 @@ double best_gap(const std::vector<ParityData>& data, double max_gap) {
 }  // namespace
 
 double KinematicParity::effective_fraction() const {
-  const double rho = std::clamp(lag1_with, 0.0, 0.99);
+  const double rho = std::isfinite(lag1_with) ? std::clamp(lag1_with, 0.0, 0.99) : 0.0;
   return (1.0 - rho) / (1.0 + rho);
 }
 

@@ -549,6 +549,17 @@ TEST(Identification, ACorruptInputIsAnErrorNamingWhereItIs) {
     EXPECT_NE(message.find("not finite"), std::string::npos) << message;
     EXPECT_NE(message.find("|current [A]| 1e+308 at 0.5000 s"), std::string::npos) << message;
   }
+  // A measured position of 1e213 m leaves the model finite, but its residual's square overflows
+  // the cost: the error names the channel and the time instead of printing a fit of -inf %.
+  Recording p = simulate("sine-spring-high-nominal", 2.0);
+  p.groups[0].channel("position").samples[1500] = -1e213;
+  for (const auto& run : std::vector<std::function<void()>>{
+           [&] { identify_parameters(EmaModel(), {p}); },
+           [&] { evaluate_model_fit(EmaModel(), {p}, {}, IdentificationOptions{}); }}) {
+    const std::string message = testing::error_of(run);
+    EXPECT_NE(message.find("recording 1, position near 0.50"), std::string::npos) << message;
+    EXPECT_NE(message.find("a corrupt value?"), std::string::npos) << message;
+  }
 }
 
 }  // namespace

@@ -178,7 +178,8 @@ double lag1(const ModelFit& f) {
   for (std::size_t k = 0; k < f.rows.size(); ++k)
     if (f.rows[k].channel == "velocity") r.push_back(f.r[static_cast<Eigen::Index>(k)]);
   if (r.size() < 3) return 0.0;
-  return autocorrelation(r, 1)[1];
+  const double rho = autocorrelation(r, 1)[1];
+  return std::isfinite(rho) ? rho : 0.0;  // a residual of zeros has none
 }
 
 /// Per channel: the cost above white noise, and the share of it in 1 s window means.
