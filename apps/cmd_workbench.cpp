@@ -2,6 +2,7 @@
 // emadiag explain --data REC.csv --model M [--json OUT]
 #include <fmt/format.h>
 
+#include <cmath>
 #include <optional>
 
 #include "apps/cli_support.h"
@@ -78,16 +79,19 @@ nlohmann::json comparison_json(const Comparison& c) {
 }
 
 void print_channel(const ChannelComparison& ch) {
-  fmt::print("  {:<12} {:>9.3f} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
-             ch.channel, ch.fit_percent, ch.rmse, ch.unit, ch.white ? "white" : "NOT white",
-             100 * ch.outside_fraction);
+  fmt::print("  {:<12} {:>9} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
+             ch.channel, fit_text(ch.fit_percent), ch.rmse, ch.unit,
+             ch.white ? "white" : "NOT white", 100 * ch.outside_fraction);
+  if (!std::isfinite(ch.fit_percent))
+    fmt::print("  {:<12} does not vary: its fit is undefined (a stuck or dead sensor?)\n",
+               ch.channel);
 }
 
 void print_comparison(const Comparison& c) {
   fmt::print("  {:<12} {:>9} {:>12}  {:<6} {}\n", "channel", "fit %", "RMSE", "unit", "residual");
   for (const ChannelComparison& ch : c.channels) print_channel(ch);
-  fmt::print("  overall fit {:.3f} %\n  speed residual by regime (normalized; RMS 1 = noise):\n",
-             c.overall_fit_percent);
+  fmt::print("  overall fit {} %\n  speed residual by regime (normalized; RMS 1 = noise):\n",
+             fit_text(c.overall_fit_percent));
   for (const RegimeBin& b : c.regimes)
     fmt::print("    {:<16} {:<42} RMS {:6.3f}  mean {:+.3f}\n", b.regime, b.bin, b.rms, b.mean);
   if (c.kinematic) {
@@ -108,11 +112,11 @@ void run_compare(const WorkbenchOptions& o) {
   if (!o.before.empty()) before = compare_model(load_model(o.before), recordings);
   if (before)
     for (std::size_t k = 0; k < c.channels.size() && k < before->channels.size(); ++k)
-      fmt::print("  {:<12} fit {:9.3f} % -> {:9.3f} %\n", c.channels[k].channel,
-                 before->channels[k].fit_percent, c.channels[k].fit_percent);
+      fmt::print("  {:<12} fit {:>9} % -> {:>9} %\n", c.channels[k].channel,
+                 fit_text(before->channels[k].fit_percent), fit_text(c.channels[k].fit_percent));
   if (before && before->kinematic && c.kinematic)
-    fmt::print("  {:<12} fit {:9.3f} % -> {:9.3f} %\n", c.kinematic->channel,
-               before->kinematic->fit_percent, c.kinematic->fit_percent);
+    fmt::print("  {:<12} fit {:>9} % -> {:>9} %\n", c.kinematic->channel,
+               fit_text(before->kinematic->fit_percent), fit_text(c.kinematic->fit_percent));
   print_comparison(c);
   if (!o.json.empty()) write_json(o.json, comparison_json(c));
   if (!o.report.empty()) {

@@ -1,9 +1,11 @@
 // The workbench on recordings with a hidden effect: compare shows where, explain names it (a fast
 // subset of doc/workbench.md's confusion table), says nothing is missing when nothing is, and calls
 // a step in one sensor a sensor fault; the ledger keeps the versions.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -74,6 +76,28 @@ TEST(Compare, HiddenCoulombFrictionShowsWithTheSignOfTheSpeed) {
     if (ch.channel == "velocity") {
       EXPECT_FALSE(ch.white);
     }
+}
+
+// A thermocouple stuck at one reading: its fit is undefined (NaN, "n/a"), and the overall fit is
+// the mean of the other channels' instead of NaN.
+TEST(Compare, AChannelThatDoesNotVaryHasNoFitAndLeavesTheOverallFit) {
+  Recording r = hidden({}, 1, {}, 4.0);
+  const Comparison healthy = compare_model(EmaModel(), {r});
+  for (double& t : r.groups[0].channel("temp_nut").samples) t = 300.0;
+  const Comparison c = compare_model(EmaModel(), {r});
+  double others = 0;
+  int n = 0;
+  for (const ChannelComparison& ch : c.channels)
+    if (ch.channel == "temp_nut") {
+      EXPECT_TRUE(std::isnan(ch.fit_percent));
+      EXPECT_EQ(fit_text(ch.fit_percent), "n/a");
+    } else {
+      others += ch.fit_percent, ++n;
+    }
+  ASSERT_EQ(n, static_cast<int>(c.channels.size()) - 1);
+  EXPECT_NEAR(c.overall_fit_percent, others / n, 1e-12);
+  EXPECT_EQ(fit_text(healthy.overall_fit_percent),
+            fmt::format("{:.3f}", healthy.overall_fit_percent));
 }
 
 // A fast subset of the confusion table: three hidden effects and the nominal case.

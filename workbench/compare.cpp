@@ -182,12 +182,17 @@ std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag) {
   return out;
 }
 
+std::string fit_text(double fit_percent) {
+  return std::isfinite(fit_percent) ? fmt::format("{:.3f}", fit_percent) : "n/a";
+}
+
 Comparison compare_model(const EmaModel& model, const std::vector<Recording>& recordings,
                          const CompareOptions& o) {
   Comparison c;
   c.fit = evaluate_model_fit(model, recordings, {}, o.identification);
   const ModelFit& f = c.fit;
   double fits = 0;
+  int defined = 0;
   for (const auto& [name, yy] : f.channels) {
     std::vector<double> r, current, load;
     for (std::size_t k = 0; k < f.rows.size(); ++k)
@@ -198,11 +203,12 @@ Comparison compare_model(const EmaModel& model, const std::vector<Recording>& re
     c.channels.push_back(channel_comparison(
         name, std::string(si_unit(find_canonical_channel(name)->dimension).suffix), yy, r, current,
         load, o.max_lag));
-    fits += c.channels.back().fit_percent / static_cast<double>(f.channels.size());
+    if (std::isfinite(c.channels.back().fit_percent))
+      fits += c.channels.back().fit_percent, ++defined;
   }
   if (has_kinematic_parity(recordings))
     c.kinematic = kinematic_comparison(model, recordings, o, c.kinematic_position);
-  c.overall_fit_percent = fits;
+  c.overall_fit_percent = defined > 0 ? fits / defined : NAN;
   c.regimes = regimes(f);
   // windows over time (speed rows)
   std::map<std::pair<std::size_t, long>, std::vector<std::size_t>> windows;

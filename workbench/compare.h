@@ -28,13 +28,18 @@ struct CompareOptions {
 
 struct ChannelComparison {
   std::string channel, unit;
-  double fit_percent = 0, rmse = 0;
+  /// NRMSE fit; NaN when the measurement does not vary (a stuck or dead sensor): undefined.
+  double fit_percent = 0;
+  double rmse = 0;
   std::vector<double> autocorrelation;                           ///< lags 0..max_lag
   std::map<std::string, std::vector<double>> cross_correlation;  ///< input -> lags -M..M
   double band = 0;                                               ///< 99 % band of both
   double outside_fraction = 0;  ///< of the autocorrelation lags 1..M outside the band
   bool white = false;
 };
+
+/// A fit for print: "97.657", or "n/a" when undefined (the measurement does not vary).
+std::string fit_text(double fit_percent);
 
 struct RegimeBin {
   std::string regime, bin;
@@ -57,7 +62,7 @@ struct Comparison {
   std::optional<ChannelComparison> kinematic;
   /// Its measured rod position and one-step prediction, recordings one after the other [m].
   std::pair<std::vector<double>, std::vector<double>> kinematic_position;
-  double overall_fit_percent = 0;  ///< mean over channels
+  double overall_fit_percent = 0;  ///< mean over the channels whose fit is defined
   std::vector<RegimeBin> regimes;
   std::vector<ResidualWindow> over_time;  ///< every window, in time order
   std::vector<ResidualWindow> worst;      ///< largest RMS first

@@ -81,11 +81,11 @@ std::string fit_table(const Comparison& now, const Comparison* before) {
     if (before) {
       std::string cell = "<td>-</td>";
       for (const ChannelComparison* b : before_rows)
-        if (b->channel == ch.channel) cell = fmt::format("<td>{:.3f}</td>", b->fit_percent);
+        if (b->channel == ch.channel) cell = fmt::format("<td>{}</td>", fit_text(b->fit_percent));
       s += cell;
     }
     s += fmt::format(
-        "<td>{:.3f}</td><td>{:.4g}</td><td>{}</td><td>{}</td></tr>", ch.fit_percent, ch.rmse,
+        "<td>{}</td><td>{:.4g}</td><td>{}</td><td>{}</td></tr>", fit_text(ch.fit_percent), ch.rmse,
         html_escape(ch.unit),
         ch.white ? "white"
                  : fmt::format("not white ({:.0f} % of lags outside)", 100 * ch.outside_fraction));
