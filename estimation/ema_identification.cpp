@@ -77,6 +77,7 @@ std::string largest_values(const std::vector<Series>& data) {
 // A measured sample so far from the model (a corrupt value: a stray exponent) that its weighted
 // residual's square overflows the cost; the first such row, by channel and time.
 void throw_if_a_residual_overflows(const Eigen::VectorXd& r, const std::vector<ResidualRow>& rows) {
+  EMADIAG_CHECK(rows.size() == static_cast<std::size_t>(r.size()), "one row per residual");
   for (Eigen::Index k = 0; k < r.size(); ++k)
     if (std::isfinite(r[k]) && !std::isfinite(r[k] * r[k])) {
       const ResidualRow& row = rows[static_cast<std::size_t>(k)];
@@ -1539,9 +1540,9 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
       parameters.empty() ? problem.residuals(q0, fit.r) : problem.jacobian(q0, fit.r, fit.J);
   if (!ok || !fit.J.allFinite()) throw_non_finite_prediction(data);
   fit.rows = problem.row_info();
+  EMADIAG_CHECK(fit.rows.size() == static_cast<std::size_t>(fit.r.size()), "one row per residual");
   throw_if_a_residual_overflows(fit.r, fit.rows);
   fit.cost = 0.5 * fit.r.squaredNorm();
-  EMADIAG_CHECK(fit.rows.size() == static_cast<std::size_t>(fit.r.size()), "one row per residual");
   fit.channels = problem.predictions(fit.r);  // from the residuals just computed
   fit.sigma = problem.channel_sigmas();
   return fit;
