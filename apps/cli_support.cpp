@@ -1,11 +1,49 @@
 #include "apps/cli_support.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "lib/error.h"
 #include "lib/io/atomic_file.h"
+#include "lib/io/recording_csv.h"
 
 namespace emadiag::cli {
 
 void write_json(const std::string& path, const nlohmann::json& value) {
   write_file_atomically(path, value.dump(2) + "\n");
+}
+
+std::vector<Recording> read_recordings(const std::vector<std::string>& paths,
+                                       const RecordingNeeds& needs) {
+  std::vector<Recording> out;
+  for (const std::string& path : paths) {
+    std::vector<std::string> notices;
+    Recording r = read_recording_csv({path}, &notices);
+    for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
+    if (needs.keep_seconds > 0.0)
+      for (RateGroup& g : r.groups)
+        for (Channel& c : g.channels())
+          c.samples.resize(std::min(
+              c.samples.size(), static_cast<std::size_t>(needs.keep_seconds * g.sample_rate_hz())));
+    const RateGroup* g = r.group_of("velocity");
+    if (g && g->duration_s() < needs.min_seconds)
+      throw InputError(fmt::format("{}: {:.3f} s of data; {} needs at least {:g} s", path,
+                                   g->duration_s(), needs.task, needs.min_seconds));
+    if (g) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (double w : g->channel("velocity").samples) lo = std::min(lo, w), hi = std::max(hi, w);
+      if (hi - lo < 1.0)
+        throw InputError(
+            fmt::format("{}: the shaft barely moves (speed {:.3g} to {:.3g} rad/s): nothing for "
+                        "{} to fit a model of the motion to",
+                        path, lo, hi, needs.task));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 }  // namespace emadiag::cli

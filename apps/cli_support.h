@@ -3,10 +3,27 @@
 // mapping of errors to exit status (1: the data or model is wrong; 2: usage).
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "lib/recording.h"
 
 namespace emadiag::cli {
 
 /// Writes JSON to path atomically (pretty, 2-space indent).
 void write_json(const std::string& path, const nlohmann::json& value);
+
+/// What a task needs of each recording it reads.
+struct RecordingNeeds {
+  const char* task;         ///< "the workbench", "identification": for the messages
+  double min_seconds;       ///< of the velocity group
+  double keep_seconds = 0;  ///< > 0: only the first this many seconds are used (identify --seconds)
+};
+
+/// Reads each path (one recording each), printing the reader's notices; an InputError naming the
+/// file when its velocity group is shorter than needs.min_seconds or the shaft barely moves (its
+/// speed spans under 1 rad/s: a stuck resolver, or a stand at rest), since neither compares nor
+/// identifies a model of the motion.
+std::vector<Recording> read_recordings(const std::vector<std::string>& paths,
+                                       const RecordingNeeds& needs);
 
 }  // namespace emadiag::cli

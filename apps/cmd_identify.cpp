@@ -54,27 +54,6 @@ IdentificationOptions identification_options(const IdentifyOptions& o, EmaModel&
   return options;
 }
 
-// The --data recordings, cut to --seconds; an error naming the file when one is under 1 s.
-std::vector<Recording> read_recordings(const IdentifyOptions& o) {
-  std::vector<Recording> recordings;
-  for (const std::string& path : o.data) {
-    std::vector<std::string> notices;
-    Recording r = read_recording_csv({path}, &notices);
-    for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
-    if (o.seconds > 0.0)
-      for (RateGroup& g : r.groups)
-        for (Channel& c : g.channels())
-          c.samples.resize(
-              std::min(c.samples.size(), static_cast<std::size_t>(o.seconds * g.sample_rate_hz())));
-    const RateGroup* g = r.group_of("velocity");
-    if (g && g->duration_s() < 1.0)
-      throw InputError(fmt::format("{}: {:.3f} s of data; identification needs at least 1 s", path,
-                                   g->duration_s()));
-    recordings.push_back(std::move(r));
-  }
-  return recordings;
-}
-
 // Prints the solver's report, the estimates, notes and fits; returns them as --json's object.
 nlohmann::json report_identification(const IdentificationResult& result) {
   const LeastSquaresSummary& s = result.summary;
@@ -126,7 +105,8 @@ void run_identify(const IdentifyOptions& o) {
   EmaModel model = load_model(o.model);
   for (const std::string& e : o.add) model.add_effect(e);
   const IdentificationOptions options = identification_options(o, model);
-  const std::vector<Recording> recordings = read_recordings(o);
+  const std::vector<Recording> recordings =
+      read_recordings(o.data, {"identification", 1.0, o.seconds});
   const IdentificationResult result = identify_parameters(model, recordings, options);
   const nlohmann::json summary = report_identification(result);
   if (!o.json.empty()) write_json(o.json, summary);

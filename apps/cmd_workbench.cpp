@@ -22,29 +22,8 @@ struct WorkbenchOptions {
   std::string model = "base", json, report, before;
 };
 
-std::vector<Recording> read_recordings(const std::vector<std::string>& paths) {
-  std::vector<Recording> out;
-  for (const std::string& path : paths) {
-    std::vector<std::string> notices;
-    Recording r = read_recording_csv({path}, &notices);
-    for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
-    const RateGroup* g = r.group_of("velocity");
-    if (g && g->duration_s() < 2.0)
-      throw InputError(fmt::format("{}: {:.3f} s of data; the workbench needs at least 2 s", path,
-                                   g->duration_s()));
-    if (g && g->has("velocity")) {
-      double lo = INFINITY, hi = -INFINITY;
-      for (double w : g->channel("velocity").samples) lo = std::min(lo, w), hi = std::max(hi, w);
-      if (hi - lo < 1.0)
-        throw InputError(
-            fmt::format("{}: the shaft barely moves (speed {:.3g} to {:.3g} rad/s): "
-                        "nothing to compare a model of the motion with",
-                        path, lo, hi));
-    }
-    out.push_back(std::move(r));
-  }
-  return out;
-}
+// What the workbench needs of a recording.
+const RecordingNeeds kWorkbenchNeeds{"the workbench", 2.0};
 
 nlohmann::json channel_json(const ChannelComparison& ch) {
   return {{"fit_percent", ch.fit_percent},
@@ -106,7 +85,7 @@ void print_comparison(const Comparison& c) {
 void run_compare(const WorkbenchOptions& o) {
   if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
   const EmaModel model = load_model(o.model);
-  const std::vector<Recording> recordings = read_recordings(o.data);
+  const std::vector<Recording> recordings = read_recordings(o.data, kWorkbenchNeeds);
   const Comparison c = compare_model(model, recordings);
   std::optional<Comparison> before;
   if (!o.before.empty()) before = compare_model(load_model(o.before), recordings);
@@ -129,7 +108,7 @@ void run_compare(const WorkbenchOptions& o) {
 void run_explain(const WorkbenchOptions& o) {
   if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
   const EmaModel model = load_model(o.model);
-  const Explanation x = explain_residual(model, read_recordings(o.data));
+  const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds));
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
   fmt::print("  {:<32} {:>10} {:>9} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "resolved",
              "explained");

@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 
 #include "datasets/scenarios.h"
 #include "estimation/ema_identification.h"
 #include "estimation/model_fit.h"
 #include "lib/io/recording_csv.h"
+#include "lib/numerics/noise_sigma.h"
 #include "lib/random.h"
 #include "test_helpers.h"
 
@@ -525,6 +527,35 @@ TEST(Identification, WarnsWhereTheInputsJumpWithinASample) {
   EXPECT_TRUE(warned("triangle-constant-high-nominal"));
   EXPECT_FALSE(warned("sine-spring-high-nominal"));
   EXPECT_FALSE(warned("sine-constant-high-nominal"));
+}
+
+TEST(NoiseSigma, WhiteNoiseAndTheQuantizationFloor) {
+  Rng rng(3);
+  std::vector<double> white(20000), quantized(20000);
+  for (std::size_t k = 0; k < white.size(); ++k) {
+    white[k] = 0.1 * rng.normal() + std::sin(1e-3 * static_cast<double>(k));
+    // a slow ramp logged in steps of 0.5: most samples equal the last, median |d2| = 0
+    quantized[k] = 0.5 * std::round((1e-4 * static_cast<double>(k) + 0.01 * rng.normal()) / 0.5);
+  }
+  EXPECT_NEAR(noise_sigma(white), 0.1, 0.005);  // the robust estimate, untouched by the floor
+  EXPECT_DOUBLE_EQ(noise_sigma(quantized), 0.5 / std::sqrt(12.0));
+  EXPECT_EQ(noise_sigma(std::vector<double>(100, 300.0)), 1e-12);  // never changes: the floor
+}
+
+TEST(Identification, AQuantizedThermometerDoesNotOutweighTheMechanics) {
+  // Both temperatures logged in whole degF (0.556 K steps), as a slow data logger writes them:
+  // their second differences are mostly 0, and a noise estimate from them alone (1e-12 K) gave
+  // the thermal rows 10^22 times their weight; the inertia came out 11 % off, "not determined".
+  Recording r = simulate("sine-spring-high-nominal", 12.0);
+  const double q = 5.0 / 9.0;
+  for (const char* c : {"temp_motor", "temp_nut"})
+    for (double& t : r.groups[0].channel(c).samples) t = q * std::round(t / q);
+  IdentificationOptions o = fitting_only(EmaModel(), kMechanics);
+  o.fixed.push_back("screw_lead_m");
+  const IdentificationResult fit = identify_parameters(EmaModel(), {r}, o);
+  EXPECT_TRUE(fit.summary.converged) << fit.summary.message;
+  EXPECT_NEAR(fit.model.parameter("inertia_kg_m2"), 2e-4, 0.02 * 2e-4);
+  EXPECT_NEAR(fit.model.parameter("efficiency"), 0.9, 0.002);
 }
 
 TEST(Identification, MissingChannelIsNamed) {
