@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <cmath>
+
 #include "apps/cli_support.h"
 #include "apps/commands.h"
 #include "estimation/ema_identification.h"
@@ -10,6 +12,7 @@
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
 #include "lib/parse_number.h"
+#include "workbench/compare.h"
 #include "workbench/model_ledger.h"
 
 namespace emadiag::cli {
@@ -80,7 +83,7 @@ nlohmann::json report_identification(const IdentificationResult& result) {
   if (!result.fit_percent.empty())
     fmt::print("  fit of the identification's predictions (compare's is in the ledger line):\n");
   for (const auto& [c, f] : result.fit_percent) {
-    fmt::print("  fit {:<12} {:6.2f} %\n", c, f);
+    fmt::print("  fit {:<12} {:>6} %\n", c, std::isfinite(f) ? fmt::format("{:.2f}", f) : "n/a");
     fit[c] = f;
   }
   return {{"converged", s.converged},   {"iterations", s.iterations}, {"message", s.message},
@@ -93,7 +96,7 @@ void print_ledger(const nlohmann::json& ledger) {
   for (const auto& v : ledger) {
     std::string fits;
     for (const auto& [ch, f] : v["fit_percent"].items())
-      fits += fmt::format(" {} {:.3f} %{}", ch, f.get<double>(),
+      fits += fmt::format(" {} {} %{}", ch, fit_text(f.is_number() ? f.get<double>() : NAN),
                           v["white"][ch].get<bool>() ? " (white)" : "");
     fmt::print("  v{} [{}] BIC {:.1f}:{}\n", v["version"].get<int>(),
                fmt::join(v["effects"].get<std::vector<std::string>>(), " "), v["bic"].get<double>(),

@@ -1455,10 +1455,33 @@ void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std
 
 }  // namespace
 
+namespace {
+
+// A measured output that never changes is a stuck or dead sensor: its noise cannot be estimated
+// (sigma at the 1e-12 floor), and its rows would outweigh every other by 10^20 and more. compare
+// and explain take such a recording (explain calls it a sensor fault); identification refuses it.
+void require_varying_outputs(const std::vector<Series>& data) {
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const Series& s = data[k];
+    const std::pair<const char*, const std::vector<double>*> outputs[] = {
+        {"position", &s.x}, {"temp_motor", &s.tw}, {"temp_nut", &s.tn}};
+    for (const auto& [name, y] : outputs)
+      if (!y->empty() &&
+          std::all_of(y->begin(), y->end(), [&](double v) { return v == y->front(); }))
+        throw InputError(fmt::format(
+            "recording {}: {} reads {} at every sample (a stuck or dead sensor?): identification "
+            "cannot weigh it; leave the column out of the file, or check the sensor",
+            k + 1, name, y->front()));
+  }
+}
+
+}  // namespace
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
   const std::vector<Series> data = series_of(recordings);
+  require_varying_outputs(data);
   IdentificationResult result;
   result.model = start;
   const ParameterSet& ps = start.parameters();

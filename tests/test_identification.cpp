@@ -558,6 +558,16 @@ TEST(Identification, AQuantizedThermometerDoesNotOutweighTheMechanics) {
   EXPECT_NEAR(fit.model.parameter("efficiency"), 0.9, 0.002);
 }
 
+TEST(Identification, AStuckSensorIsAnErrorNamingIt) {
+  // A thermocouple reading 300 K throughout has no estimable noise (sigma 1e-12): its rows would
+  // outweigh the rest by 10^20; identification names it instead of fitting to it.
+  Recording r = simulate("sine-spring-high-nominal", 2.0);
+  for (double& t : r.groups[0].channel("temp_nut").samples) t = 300.0;
+  const std::string message = testing::error_of([&] { identify_parameters(EmaModel(), {r}); });
+  EXPECT_NE(message.find("recording 1: temp_nut reads 300 at every sample"), std::string::npos)
+      << message;
+}
+
 TEST(Identification, MissingChannelIsNamed) {
   Recording r = simulate("sine-spring-high-nominal", 1.0);
   RateGroup g(r.groups[0].sample_rate_hz(), 0.0);
