@@ -8,6 +8,7 @@
 
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
+#include "lib/numerics/effective_fraction.h"
 #include "lib/numerics/noise_sigma.h"
 
 namespace emadiag {
@@ -158,8 +159,7 @@ double best_gap(const std::vector<ParityData>& data, double max_gap) {
 }  // namespace
 
 double KinematicParity::effective_fraction() const {
-  const double rho = std::isfinite(lag1_with) ? std::clamp(lag1_with, 0.0, 0.99) : 0.0;
-  return (1.0 - rho) / (1.0 + rho);
+  return effective_sample_fraction(lag1_with);
 }
 
 bool has_kinematic_parity(const std::vector<Recording>& recordings) {

@@ -15,6 +15,7 @@
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/numerics/chi_square.h"
+#include "lib/numerics/effective_fraction.h"
 #include "lib/numerics/noise_sigma.h"
 #include "workbench/excitation.h"
 
@@ -178,8 +179,7 @@ double lag1(const ModelFit& f) {
   for (std::size_t k = 0; k < f.rows.size(); ++k)
     if (f.rows[k].channel == "velocity") r.push_back(f.r[static_cast<Eigen::Index>(k)]);
   if (r.size() < 3) return 0.0;
-  const double rho = autocorrelation(r, 1)[1];
-  return std::isfinite(rho) ? rho : 0.0;  // a residual of zeros has none
+  return autocorrelation(r, 1)[1];
 }
 
 /// Per channel: the cost above white noise, and the share of it in 1 s window means.
@@ -872,8 +872,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   co.identification = o.identification;
   out.comparison = compare_model(model, recordings, co);
   const ModelFit& f0 = out.comparison.fit;
-  const double rho = std::clamp(lag1(f0), 0.0, 0.99);
-  out.effective_fraction = (1.0 - rho) / (1.0 + rho);
+  out.effective_fraction = effective_sample_fraction(lag1(f0));
   const Context x{
       model, recordings, o, f0, out.effective_fraction, static_cast<double>(f0.r.size())};
 
