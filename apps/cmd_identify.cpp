@@ -12,7 +12,6 @@
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
 #include "lib/parse_number.h"
-#include "workbench/compare.h"
 #include "workbench/model_ledger.h"
 
 namespace emadiag::cli {
@@ -83,7 +82,7 @@ nlohmann::json report_identification(const IdentificationResult& result) {
   if (!result.fit_percent.empty())
     fmt::print("  fit of the identification's predictions (compare's is in the ledger line):\n");
   for (const auto& [c, f] : result.fit_percent) {
-    fmt::print("  fit {:<12} {:>6} %\n", c, std::isfinite(f) ? fmt::format("{:.2f}", f) : "n/a");
+    fmt::print("  fit {:<12} {:>6} %\n", c, fit_text(f, 2));
     fit[c] = f;
   }
   return {{"converged", s.converged},   {"iterations", s.iterations}, {"message", s.message},

@@ -1083,6 +1083,10 @@ double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat
   return d > 0 ? 100.0 * (1.0 - std::sqrt(e / d)) : NAN;
 }
 
+std::string fit_text(double fit_percent, int decimals) {
+  return std::isfinite(fit_percent) ? fmt::format("{:.{}f}", fit_percent, decimals) : "n/a";
+}
+
 DerivativeCheck check_identification_derivatives(const EmaModel& start,
                                                  const std::vector<Recording>& recordings,
                                                  const IdentificationOptions& options) {

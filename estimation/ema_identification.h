@@ -108,6 +108,8 @@ const std::vector<std::string>& thermal_only_parameters();
 
 /// MATLAB compare's NRMSE fit: 100 (1 - |y - yhat| / |y - mean(y)|) [%]; NaN for a constant y.
 double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat);
+/// A fit for print: "97.657" (`decimals`), or "n/a" when undefined (the measurement does not vary).
+std::string fit_text(double fit_percent, int decimals = 3);
 
 /// The derivative check: the exact (automatic-differentiation) Jacobian of the identification's
 /// weighted residuals against central finite differences, at the start model's free parameters.

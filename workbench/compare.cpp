@@ -182,10 +182,6 @@ std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag) {
   return out;
 }
 
-std::string fit_text(double fit_percent) {
-  return std::isfinite(fit_percent) ? fmt::format("{:.3f}", fit_percent) : "n/a";
-}
-
 Comparison compare_model(const EmaModel& model, const std::vector<Recording>& recordings,
                          const CompareOptions& o) {
   Comparison c;

@@ -38,9 +38,6 @@ struct ChannelComparison {
   bool white = false;
 };
 
-/// A fit for print: "97.657", or "n/a" when undefined (the measurement does not vary).
-std::string fit_text(double fit_percent);
-
 struct RegimeBin {
   std::string regime, bin;
   std::size_t rows = 0;

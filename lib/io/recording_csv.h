@@ -8,8 +8,9 @@
 // Reading converts every unit suffix to SI, checks that time is strictly increasing and uniform
 // (consecutive steps equal to within `max_time_jitter` of the first step), and rejects empty cells,
 // NaN/inf, text in a numeric column, a temperature below absolute zero and ragged rows with an
-// InputError naming file, row (the line number in the file) and column. A column whose quantity emadiag does not know is ignored with one
-// notice; a canonical quantity with a unit of the wrong dimension is an error.
+// InputError naming file, row (the line number in the file) and column. A column whose quantity
+// emadiag does not know is ignored with one notice; a canonical quantity with a unit of the wrong
+// dimension is an error.
 //
 // RecordingCsvReader streams: memory is one chunk, however long the file. RecordingCsvWriter
 // streams too and writes to a temporary file renamed into place on commit(), so an interrupted or
