@@ -578,29 +578,29 @@ TEST(Identification, MissingChannelIsNamed) {
   EXPECT_NE(message.find("'load'"), std::string::npos) << message;
 }
 
-TEST(Identification, ACorruptInputIsAnErrorNamingWhereItIs) {
-  // One current sample with a stray exponent overflows the torque balance: an error that says
-  // where the inputs are largest, from identify (whose solver's start fails) and from a fit.
+// The 2 s recording with one sample of `channel` set to `value`: identify (whose solver's start
+// fails) and a fit of it must both end in an error that mentions every one of `expected`.
+void expect_corrupt_sample_named(const std::string& channel, double value,
+                                 const std::vector<std::string>& expected) {
   Recording r = simulate("sine-spring-high-nominal", 2.0);
-  r.groups[0].channel("current").samples[1500] = 1e308;
+  r.groups[0].channel(channel).samples[1500] = value;
   for (const auto& run : std::vector<std::function<void()>>{
            [&] { identify_parameters(EmaModel(), {r}); },
            [&] { evaluate_model_fit(EmaModel(), {r}, {}, IdentificationOptions{}); }}) {
     const std::string message = testing::error_of(run);
-    EXPECT_NE(message.find("not finite"), std::string::npos) << message;
-    EXPECT_NE(message.find("|current [A]| 1e+308 at 0.5000 s"), std::string::npos) << message;
+    for (const std::string& e : expected)
+      EXPECT_NE(message.find(e), std::string::npos) << channel << ": " << message;
   }
+}
+
+TEST(Identification, ACorruptInputIsAnErrorNamingWhereItIs) {
+  // One current sample with a stray exponent overflows the torque balance: the error says where
+  // the inputs are largest.
+  expect_corrupt_sample_named("current", 1e308, {"not finite", "|current [A]| 1e+308 at 0.5000 s"});
   // A measured position of 1e213 m leaves the model finite, but its residual's square overflows
   // the cost: the error names the channel and the time instead of printing a fit of -inf %.
-  Recording p = simulate("sine-spring-high-nominal", 2.0);
-  p.groups[0].channel("position").samples[1500] = -1e213;
-  for (const auto& run : std::vector<std::function<void()>>{
-           [&] { identify_parameters(EmaModel(), {p}); },
-           [&] { evaluate_model_fit(EmaModel(), {p}, {}, IdentificationOptions{}); }}) {
-    const std::string message = testing::error_of(run);
-    EXPECT_NE(message.find("recording 1, position near 0.50"), std::string::npos) << message;
-    EXPECT_NE(message.find("a corrupt value?"), std::string::npos) << message;
-  }
+  expect_corrupt_sample_named("position", -1e213,
+                              {"recording 1, position near 0.50", "a corrupt value?"});
 }
 
 }  // namespace
