@@ -20,7 +20,7 @@ namespace {
 struct IdentifyOptions {
   std::vector<std::string> data, add, fix;
   std::string model = "base", out, json, hessian = "gauss-newton", derivatives = "exact";
-  bool global = false;
+  bool global = false, fit_undetermined = false;
   int max_iterations = 200;
   double seconds = 0.0;
   bool compensate_input_noise = IdentificationOptions().compensate_input_noise;
@@ -53,6 +53,7 @@ IdentificationOptions identification_options(const IdentifyOptions& o, EmaModel&
   options.solver.max_iterations = o.max_iterations;
   options.compensate_input_noise = o.compensate_input_noise;
   options.outlier_sigma = o.leave_out_beyond;
+  options.hold_undetermined = !o.fit_undetermined;
   return options;
 }
 
@@ -85,9 +86,15 @@ nlohmann::json report_identification(const IdentificationResult& result) {
     fmt::print("  fit {:<12} {:>6} %\n", c, fit_text(f, 2));
     fit[c] = f;
   }
-  return {{"converged", s.converged},   {"iterations", s.iterations}, {"message", s.message},
-          {"final_cost", s.final_cost}, {"seconds", s.seconds},       {"parameters", params},
-          {"fit_percent", fit},         {"warnings", result.warnings}};
+  return {{"converged", s.converged},
+          {"iterations", s.iterations},
+          {"message", s.message},
+          {"final_cost", s.final_cost},
+          {"seconds", s.seconds},
+          {"parameters", params},
+          {"fit_percent", fit},
+          {"warnings", result.warnings},
+          {"held_undetermined", result.held_undetermined}};
 }
 
 // One line per model version of the ledger: its effects, BIC and fit per channel.
@@ -144,6 +151,9 @@ void add_identify(CLI::App& app) {
       "--json", o.json,
       "result JSON: converged, iterations, parameters (value, stderr, unit), fit_percent");
   cmd->add_flag("--global", o.global, "NLopt global search over the bounds before Ipopt");
+  cmd->add_flag("--fit-undetermined", o.fit_undetermined,
+                "also fit the parameters the recordings cannot determine (by default they are "
+                "held at their start values, with a note each; doc/identification.md)");
   cmd->add_option("--hessian", o.hessian, "gauss-newton (default) or lbfgs");
   cmd->add_option("--derivatives", o.derivatives,
                   "exact (default, automatic differentiation) or fd");

@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numeric>
 #include <optional>
 #include <type_traits>
 
 #include "estimation/kinematic_parity.h"
 #include "estimation/row_influence.h"
 #include "lib/error.h"
+#include "lib/numerics/determined_inverse.h"
 #include "lib/numerics/noise_sigma.h"
 #include "lib/numerics/runge_kutta.h"
 #include "lib/numerics/tall_gram.h"
@@ -1058,6 +1060,89 @@ void start_and_bounds(const EmaModel& start, const std::vector<Series>& data,
   }
 }
 
+// The free parameter (an index into `active`, below `parameters`) whose standard error, from
+// the inverse `cov` of J'J on the active columns, is the largest multiple of its scale; and that
+// multiple.
+std::pair<std::size_t, double> least_determined(const Eigen::MatrixXd& cov,
+                                                const std::vector<int>& active,
+                                                const Eigen::VectorXd& scale, int parameters) {
+  std::pair<std::size_t, double> worst{0, -1.0};
+  for (std::size_t a = 0; a < active.size(); ++a) {
+    if (active[a] >= parameters) continue;  // the nuisance initial temperatures are never held
+    const auto i = static_cast<Eigen::Index>(a);
+    const double ratio = std::sqrt(std::max(cov(i, i), 0.0)) / scale[active[a]];
+    if (ratio > worst.second) worst = {a, ratio};
+  }
+  return worst;
+}
+
+// The warning for a parameter held as undetermined: the error it would have had, and the active
+// column it is most correlated with when beyond max_correlation.
+std::string held_warning(const Parameter& p, double standard_error, const Eigen::MatrixXd& cov,
+                         std::size_t a, const std::vector<std::string>& names,
+                         const std::vector<int>& active, double max_correlation) {
+  const auto i = static_cast<Eigen::Index>(a);
+  std::string partner;
+  double rho_max = max_correlation;
+  for (std::size_t b = 0; b < active.size(); ++b) {
+    const auto j = static_cast<Eigen::Index>(b);
+    const double rho = cov(i, j) / (std::sqrt(cov(i, i)) * std::sqrt(cov(j, j)));
+    if (b != a && std::abs(rho) > rho_max)
+      rho_max = std::abs(rho),
+      partner = fmt::format(", trading off against {} (rho = {:+.4f})",
+                            names[static_cast<std::size_t>(active[b])], rho);
+  }
+  const std::string how = standard_error > 1e100 ? std::string("does not determine it at all")
+                                                 : fmt::format("determines it only to +-{:.3g} {}",
+                                                               standard_error, p.unit);
+  return fmt::format(
+      "{} held at its start {:g} {}: the recording {}{}; fix it from a datasheet, or record what "
+      "informs it (--fit-undetermined fits it anyway)",
+      p.name, p.value, p.unit, how, partner);
+}
+
+// options.hold_undetermined: of `free`, the parameters the fit keeps, after holding those the
+// recordings cannot determine at the start (IdentificationOptions), each with a warning.
+std::vector<int> hold_undetermined(const EmaModel& start, const std::vector<Series>& data,
+                                   const std::vector<int>& free,
+                                   const IdentificationOptions& options,
+                                   IdentificationResult& result) {
+  if (!options.hold_undetermined || free.empty()) return free;
+  const EmaOutputError problem(start, data, free, options);
+  Eigen::VectorXd q0, lo, hi, r;
+  std::vector<std::string> names;
+  start_and_bounds(start, data, free, q0, lo, hi, names);
+  Eigen::MatrixXd J;
+  if (!problem.jacobian(q0, r, J) || !J.allFinite()) return free;  // the solve says why
+  const Eigen::MatrixXd H = problem.normal_matrix(J);
+  // A parameter's scale: its start, or its typical magnitude when that is larger (a friction
+  // added at 0 is judged on the catalog's 0.05 N m, not on nothing); the initial temperatures'
+  // are never used (they are never held).
+  Eigen::VectorXd scale = q0.cwiseAbs();
+  for (std::size_t j = 0; j < free.size(); ++j) {
+    const Parameter& p = start.parameters().all()[static_cast<std::size_t>(free[j])];
+    scale[static_cast<Eigen::Index>(j)] =
+        std::max({std::abs(p.value), std::abs(p.typical), 1e-3 * (p.max - p.min)});
+  }
+  std::vector<int> active(static_cast<std::size_t>(q0.size()));
+  std::iota(active.begin(), active.end(), 0);
+  const int parameters = static_cast<int>(free.size());
+  while (true) {
+    const Eigen::MatrixXd cov = NormalizedGram(H(active, active)).covariance();
+    const auto [a, ratio] = least_determined(cov, active, scale, parameters);
+    if (!(ratio > options.max_prior_relative_stderr)) break;
+    const Parameter& p = start.parameters().all()[static_cast<std::size_t>(free[active[a]])];
+    result.warnings.push_back(
+        held_warning(p, ratio * scale[active[a]], cov, a, names, active, options.max_correlation));
+    result.held_undetermined.push_back(p.name);
+    active.erase(active.begin() + static_cast<std::ptrdiff_t>(a));
+  }
+  std::vector<int> kept;
+  for (int c : active)
+    if (c < parameters) kept.push_back(free[static_cast<std::size_t>(c)]);
+  return kept;
+}
+
 }  // namespace
 
 const std::vector<std::string>& thermal_only_parameters() {
@@ -1451,6 +1536,9 @@ void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std
         fmt::format("{} and {} trade off against each other here (one up, the other down, the "
                     "fit unchanged): {}",
                     up[0], down[0], advice));
+  } else if (down.empty()) {
+    warnings.push_back(
+        fmt::format("{} rising together leave the fit unchanged: {}", fmt::join(up, ", "), advice));
   } else {
     warnings.push_back(fmt::format("{} rising against {} falling leaves the fit unchanged: {}",
                                    fmt::join(up, ", "), fmt::join(down, ", "), advice));
@@ -1490,7 +1578,8 @@ IdentificationResult identify_parameters(const EmaModel& start,
   result.model = start;
   const ParameterSet& ps = start.parameters();
   warn_unresolved_inputs(data, result.warnings);
-  const std::vector<int> free = free_parameters(start, data, options, result.warnings);
+  const std::vector<int> free = hold_undetermined(
+      start, data, free_parameters(start, data, options, result.warnings), options, result);
   EmaOutputError problem(start, data, free, options);
   Eigen::VectorXd q0, lo, hi;
   start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
@@ -1509,6 +1598,9 @@ IdentificationResult identify_parameters(const EmaModel& start,
     const auto it = std::find(free.begin(), free.end(), static_cast<int>(j));
     if (it == free.end()) {
       result.parameters.push_back({p.name, p.unit, p.value, 0.0, p.value, true, {}});
+      if (std::count(result.held_undetermined.begin(), result.held_undetermined.end(), p.name))
+        result.parameters.back().flags.push_back(
+            "held: the recording does not determine it (see the note)");
       continue;
     }
     result.parameters.push_back(

@@ -48,6 +48,18 @@ struct IdentificationOptions {
   double thermal_step_s = 0.1;  ///< step (and averaging block) of the thermal model
   /// Parameters held at their values (`--fix NAME=VALUE` sets the value first).
   std::vector<std::string> fixed;
+  /// Before the fit, hold at its start value each free parameter the recordings cannot
+  /// determine: one whose standard error at the start, with unit residual variance (the rows are
+  /// weighted by their noise: what a fit of the right model would reach), exceeds
+  /// max_prior_relative_stderr times its scale, the larger of |start|, its
+  /// catalog default's magnitude (Parameter::typical) and 1e-3 (max - min). Worst first, the
+  /// rest judged again after each: holding one side of a trade-off determines the other. A
+  /// warning names each, with the error it would have had and its partner in the trade-off.
+  /// On a warm stand the thermal block is such (the winding's heat capacity, standard error
+  /// 1e149 J/K on 12 s); fitted anyway, Ipopt wanders along the flat directions to its
+  /// iteration limit and the mechanics come out 4 % off.
+  bool hold_undetermined = true;
+  double max_prior_relative_stderr = 1.0;
   /// Flags: relative standard error above this, |correlation| above max_correlation, or within
   /// bound_tolerance (relative to the range) of a bound.
   double max_relative_stderr = 0.2;
@@ -95,6 +107,8 @@ struct IdentificationResult {
   std::map<std::string, double> fit_percent;  ///< per channel, NRMSE fit of the identified model
   std::map<std::string, double> noise_sigma;  ///< the weights' sigmas, per channel
   std::vector<std::string> warnings;          ///< identifiability in words
+  /// Held before the fit as undetermined by the recordings (hold_undetermined), in that order.
+  std::vector<std::string> held_undetermined;
   /// Rows left out of the fit as outlying (outlier_sigma), of the rows in total.
   int left_out_rows = 0, rows = 0;
   /// 1/2 |r|^2 over every row at the estimate, the left-out ones too, without the cost term: the

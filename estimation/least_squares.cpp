@@ -74,22 +74,6 @@ bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
 
 namespace {
 
-// A huge variance (1e300 in D's coordinates, ~1e150 standard errors) on each undetermined
-// direction of g, for the parameters that take part in it (correlations of +-1 among them).
-// Components of such a direction below 1e-6 are the eigensolver's round-off, not a part: kept,
-// they gave every parameter of a fit with one undetermined pair that error.
-Eigen::MatrixXd undetermined_part(const NormalizedGram& g) {
-  const Eigen::Index n = g.eig.eigenvalues().size();
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    if (g.eig.eigenvalues()[k] > determined_cut(g.eig)) continue;
-    const Eigen::VectorXd v = (g.eig.eigenvectors().col(k).array().abs() >= 1e-6)
-                                  .select(g.eig.eigenvectors().col(k), 0.0);
-    out += 1e300 * v * v.transpose();
-  }
-  return g.d.asDiagonal() * out * g.d.asDiagonal();
-}
-
 // S J' J S with S = diag(scale): the Gauss-Newton Hessian in the scaled variables, without a
 // scaled copy of J.
 Eigen::MatrixXd scaled_normal_matrix(const LeastSquaresProblem& problem, const Eigen::MatrixXd& J,
@@ -388,7 +372,7 @@ void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd&
   const NormalizedGram b(B);
   s.jtj_eigenvalues = b.eig.eigenvalues();
   s.jtj_eigenvectors = b.eig.eigenvectors();
-  const Eigen::MatrixXd B_inv = b.determined_inverse() + undetermined_part(b);
+  const Eigen::MatrixXd B_inv = b.covariance();
   Eigen::MatrixXd cov_s;
   if (T.size() == 0 || !T.allFinite() || T.isZero(0.0)) {
     cov_s = B_inv;
@@ -400,7 +384,7 @@ void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd&
     // compensated fit cannot deliver.
     const NormalizedGram a(B + scale.asDiagonal() * T * scale.asDiagonal());
     const Eigen::MatrixXd A_inv = a.determined_inverse();
-    cov_s = A_inv * B * A_inv + undetermined_part(a);
+    cov_s = A_inv * B * A_inv + a.undetermined_part();
     s.standard_errors_without_term =
         (s.residual_variance * B_inv.diagonal()).cwiseMax(0.0).cwiseSqrt();
     s.standard_errors_without_term.array() *= scale.array();

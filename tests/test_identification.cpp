@@ -183,6 +183,8 @@ TEST(Identification, RecoversTheMechanicsFrom20RandomStartsWithTheGlobalStart) {
     o.solver.global_start = true;
     o.solver.global_seed = static_cast<unsigned>(run + 1);
     const IdentificationResult res = identify_parameters(start, {r}, o);
+    EXPECT_TRUE(res.held_undetermined.empty()) << "run " << run << ": from a start far off, "
+                                               << res.held_undetermined.front() << " was held";
     bool ok = res.converged();
     for (const ParameterEstimate& e : res.parameters) {
       if (e.fixed) continue;
@@ -246,8 +248,23 @@ TEST(Identification, ConstantSpeedCannotSeparateViscousFromCoulombAndSaysSo) {
                     std::vector<double>(ch.samples.begin() + 1800, ch.samples.begin() + 4200)});
   r.groups[0] = cut;
   const EmaModel start({"coulomb_friction"});
-  const IdentificationResult res = identify_parameters(
-      start, {r}, fitting_only(start, {"viscous_friction_Nm_s_rad", "coulomb_friction_Nm"}));
+  IdentificationOptions o =
+      fitting_only(start, {"viscous_friction_Nm_s_rad", "coulomb_friction_Nm"});
+  // By default one of the two is held before the fit, and the note names the other.
+  const IdentificationResult held = identify_parameters(start, {r}, o);
+  ASSERT_EQ(held.held_undetermined.size(), 1u);
+  std::string notes;
+  for (const std::string& w : held.warnings) notes += w + "\n";
+  std::printf("%s", notes.c_str());
+  EXPECT_NE(notes.find("trading off against"), std::string::npos) << notes;
+  EXPECT_NE(notes.find(held.held_undetermined[0] == "coulomb_friction_Nm"
+                           ? "viscous_friction_Nm_s_rad (rho = "
+                           : "coulomb_friction_Nm (rho = "),
+            std::string::npos)
+      << notes;
+  // Fitted anyway, the estimates say so after the fit.
+  o.hold_undetermined = false;
+  const IdentificationResult res = identify_parameters(start, {r}, o);
   std::string all;
   for (const ParameterEstimate& e : res.parameters)
     for (const std::string& f : e.flags) all += e.name + ": " + f + "\n";
@@ -270,6 +287,7 @@ TEST(Identification, AThreeWayTradeOffIsNamedWhole) {
   const EmaModel start;
   IdentificationOptions o;
   o.fixed = {"winding_resistance_ohm"};
+  o.hold_undetermined = false;  // the note after a fit of everything (held, see below)
   const IdentificationResult r =
       identify_parameters(start, {simulate("sine-spring-high-nominal", 20.0, {}, true, 1)}, o);
   ASSERT_TRUE(r.converged()) << r.summary.message;
@@ -280,6 +298,89 @@ TEST(Identification, AThreeWayTradeOffIsNamedWhole) {
                      "ambient_temperature_K falling leaves the fit unchanged"),
             std::string::npos)
       << all;
+}
+
+// Every parameter free on 12 s of a warm stand: the heat capacities barely act (the temperatures
+// hardly move) and the thermal resistances trade off against the winding resistance and the
+// ambient. Fitted anyway, Ipopt wandered along those flat directions to its iteration limit with
+// the inertia 4 % off. Held before the fit, each with a note, the rest converges to the truth.
+TEST(Identification, AWarmStandHoldsWhatItCannotDetermineAndFitsTheRest) {
+  const EmaModel start;
+  const Recording r = simulate("sine-spring-high-nominal", 12.0, {}, true, 1);
+  IdentificationOptions o;
+  o.hold_undetermined = false;
+  ASSERT_FALSE(identify_parameters(start, {r}, o).converged());  // the case this test is about
+  o.hold_undetermined = true;
+  const IdentificationResult res = identify_parameters(start, {r}, o);
+  ASSERT_TRUE(res.converged()) << res.summary.message;
+  std::string notes;
+  for (const std::string& w : res.warnings) notes += w + "\n";
+  std::printf("%s", notes.c_str());
+  const std::vector<std::string> thermal{
+      "winding_resistance_ohm", "winding_heat_capacity_J_K",  "winding_thermal_resistance_K_W",
+      "nut_heat_capacity_J_K",  "nut_thermal_resistance_K_W", "ambient_temperature_K"};
+  ASSERT_GE(res.held_undetermined.size(), 2u);
+  for (const std::string& h : res.held_undetermined) {
+    EXPECT_TRUE(std::count(thermal.begin(), thermal.end(), h)) << h << " held";
+    EXPECT_EQ(res.model.parameter(h), start.parameter(h)) << h;
+    EXPECT_NE(notes.find(h + " held at its start"), std::string::npos) << h;
+  }
+  const EmaModel truth;
+  for (const char* n : {"inertia_kg_m2", "efficiency", "viscous_friction_Nm_s_rad"}) {
+    std::printf("%-26s %.6g (truth %.6g)\n", n, res.model.parameter(n), truth.parameter(n));
+    EXPECT_NEAR(res.model.parameter(n), truth.parameter(n), 0.01 * truth.parameter(n)) << n;
+  }
+  // What it fits is determined: no estimate's standard error reaches its value.
+  for (const ParameterEstimate& e : res.parameters)
+    if (!e.fixed) {
+      EXPECT_LT(e.standard_error, std::abs(e.value)) << e.name;
+    }
+}
+
+// From a cold start the winding's temperature rise fixes R_w / C_w and R_w R_th, not the three
+// apart: (R, C, R_th) -> (kR, kC, R_th / k) leaves every reading as it was, and the fit of all
+// three stopped at the iteration limit. Holding one makes the rest converge, near the truth.
+TEST(Identification, AColdStartIsIdentifiedWithTheWindingsScaleHeld) {
+  TestStandConfig c = stand("sine-constant-high-nominal", 60.0, {}, 1);
+  c.warm_start = false;
+  const Recording r = slow_group_of(c);
+  const EmaModel start;
+  const IdentificationResult res = identify_parameters(start, {r}, IdentificationOptions{});
+  ASSERT_TRUE(res.converged()) << res.summary.message;
+  ASSERT_EQ(res.held_undetermined.size(), 1u);
+  const std::vector<std::string> winding{"winding_resistance_ohm", "winding_heat_capacity_J_K",
+                                         "winding_thermal_resistance_K_W"};
+  EXPECT_TRUE(std::count(winding.begin(), winding.end(), res.held_undetermined[0]))
+      << res.held_undetermined[0];
+  const EmaModel truth;
+  for (const Parameter& p : truth.parameters().all()) {
+    if (p.name == "backlash_m" || p.name == "screw_lead_m") continue;
+    const double v = res.model.parameter(p.name);
+    std::printf("%-32s %.6g (truth %.6g)\n", p.name.c_str(), v, p.value);
+    EXPECT_NEAR(v, p.value, 0.02 * std::abs(p.value)) << p.name;
+  }
+  // With R_w fixed instead, the flattest direction has every member rising: said in words.
+  IdentificationOptions o;
+  o.fixed = {"winding_resistance_ohm"};
+  for (const std::string& w : identify_parameters(start, {r}, o).warnings) {
+    std::printf("%s\n", w.c_str());
+    EXPECT_EQ(w.find("against  falling"), std::string::npos) << w;
+  }
+}
+
+// A parameter whose start is 0 is judged on 1e-3 of its range, not on its value: the recording
+// that shows dry friction determines it, and it is fitted, not held.
+TEST(Identification, AnEffectStartingAtZeroThatTheRecordingShowsIsFitted) {
+  const Recording r = simulate("sine-spring-high-nominal", 5.0, {"coulomb_friction"});
+  EmaModel start({"coulomb_friction"});
+  start.parameters().set_value("coulomb_friction_Nm", 0.0);
+  std::vector<std::string> free = kMechanics;
+  free.push_back("coulomb_friction_Nm");
+  const IdentificationResult res = identify_parameters(start, {r}, fitting_only(start, free));
+  ASSERT_TRUE(res.converged()) << res.summary.message;
+  for (const std::string& w : res.warnings) std::printf("%s\n", w.c_str());
+  EXPECT_TRUE(res.held_undetermined.empty());
+  EXPECT_NEAR(res.model.parameter("coulomb_friction_Nm"), 0.05, 0.1 * 0.05);
 }
 
 // Dry friction fitted on recordings that have none: the estimate wants to be near zero, and on

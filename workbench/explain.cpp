@@ -167,6 +167,7 @@ IdentificationOptions refit_options(const IdentificationOptions& base, const Ema
   IdentificationOptions o = base;
   o.compensate_input_noise = false;
   o.outlier_sigma = 0.0;
+  o.hold_undetermined = false;  // the same parameters in the fits with and without a candidate
   for (const Parameter& p : m.parameters().all())
     if (!std::count(group.begin(), group.end(), p.name) &&
         !std::count(own.begin(), own.end(), p.name))

@@ -13,9 +13,9 @@ void ParameterSet::add(const ParameterSpec& spec) {
   EMADIAG_CHECK(!has(spec.name), "duplicate parameter " + std::string(spec.name));
   EMADIAG_CHECK(spec.min <= spec.default_value && spec.default_value <= spec.max,
                 "default outside bounds for " + std::string(spec.name));
-  parameters_.push_back(Parameter{std::string(spec.name), std::string(spec.unit),
-                                  spec.default_value, spec.min, spec.max,
-                                  std::string(spec.description), PhysicalRange::of(spec)});
+  parameters_.push_back(Parameter{
+      std::string(spec.name), std::string(spec.unit), spec.default_value, spec.min, spec.max,
+      std::string(spec.description), PhysicalRange::of(spec), spec.default_value});
 }
 
 PhysicalRange PhysicalRange::of(const ParameterSpec& spec) {

@@ -46,6 +46,9 @@ struct Parameter {
   double max;
   std::string description;
   PhysicalRange physical;
+  /// The catalog's default value: a typical magnitude, whatever value a model file sets (the
+  /// identification judges what a recording determines against it when the start is 0).
+  double typical = 0.0;
 };
 
 class ParameterSet {

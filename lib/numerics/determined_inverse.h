@@ -36,6 +36,24 @@ struct NormalizedGram {
   Eigen::MatrixXd determined_inverse() const {
     return d.asDiagonal() * emadiag::determined_inverse(eig) * d.asDiagonal();
   }
+  /// D (sum over the undetermined directions v of 1e300 v v') D: added to determined_inverse(),
+  /// it gives the parameters that take part in an undetermined direction ~1e150 standard errors
+  /// (correlations of +-1 among them), and the others theirs. Components of such a direction
+  /// below 1e-6 are the eigensolver's round-off, not a part: kept, they gave every parameter of a
+  /// fit with one undetermined pair that error.
+  Eigen::MatrixXd undetermined_part() const {
+    const Eigen::Index n = eig.eigenvalues().size();
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (eig.eigenvalues()[k] > determined_cut(eig)) continue;
+      const Eigen::VectorXd v =
+          (eig.eigenvectors().col(k).array().abs() >= 1e-6).select(eig.eigenvectors().col(k), 0.0);
+      out += 1e300 * v * v.transpose();
+    }
+    return d.asDiagonal() * out * d.asDiagonal();
+  }
+  /// determined_inverse() + undetermined_part(): H^-1 where H determines, "infinite" elsewhere.
+  Eigen::MatrixXd covariance() const { return determined_inverse() + undetermined_part(); }
 };
 
 }  // namespace emadiag
