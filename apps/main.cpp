@@ -5,8 +5,10 @@
 
 #include "apps/commands.h"
 #include "lib/error.h"
+#include "lib/io/part_files.h"
 
 int main(int argc, char** argv) {
+  emadiag::remove_part_files_on_signals();
   CLI::App app{"emadiag: model-based diagnosis of ballscrew electro-mechanical actuators"};
   app.require_subcommand(1);
   emadiag::cli::add_inspect(app);

@@ -9,6 +9,7 @@ add_library(emadiag_lib
   io/recording_csv.cpp
   io/atomic_file.cpp
   io/output_directory.cpp
+  io/part_files.cpp
   io/recording_sink.cpp
   model/parameter.cpp
   model/effects_catalog.cpp

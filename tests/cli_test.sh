@@ -57,6 +57,16 @@ expect_in "$dir/err" "--load-step '3:0.5': the step at 3 s is after the end of t
 expect_status 1 "a malformed load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 1:x --out "$dir/stepx"
 expect_in "$dir/err" "--load-step '1:x': expected SECONDS:FACTOR" "malformed load step named"
 [ ! -e "$dir/step3" ] && [ ! -e "$dir/stepx" ] && echo "ok: nothing written for a bad load step" || { echo "FAIL: output for a bad load step"; failures=$((failures + 1)); }
+# Stopped by a signal mid-write, simulate leaves no NAME.*.csv.part behind (lib/io/part_files.h).
+"$emadiag" simulate --scenario all --seconds 180 --threads 2 --out "$dir/killed" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 100); do compgen -G "$dir/killed/*.part" >/dev/null && break; sleep 0.1; done
+compgen -G "$dir/killed/*.part" >/dev/null && echo "ok: simulate is writing" || { echo "FAIL: no .part file while simulating"; failures=$((failures + 1)); }
+kill -TERM "$pid"
+wait "$pid"
+got=$?
+[ "$got" -eq 143 ] && echo "ok: SIGTERM ends simulate with 128 + 15" || { echo "FAIL: exit $got after SIGTERM, expected 143"; failures=$((failures + 1)); }
+! compgen -G "$dir/killed/*.part" >/dev/null && echo "ok: no .part file left after SIGTERM" || { echo "FAIL: .part files left: $(ls "$dir/killed")"; failures=$((failures + 1)); }
 expect_status 0 "inspect" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/inspect.json"
 expect_in "$dir/inspect.json" '"sample_rate_hz": 3000.0' "inspect JSON has the rate"
 expect_in "$dir/inspect.json" '"temp_nut"' "inspect JSON has the channels"

@@ -6,11 +6,13 @@
 #include <filesystem>
 
 #include "lib/error.h"
+#include "lib/io/part_files.h"
 
 namespace emadiag {
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
   const std::string temp = path + ".part";
+  const PartFileRegistration removed_on_a_signal(temp);
   std::FILE* f = std::fopen(temp.c_str(), "wb");
   if (!f) throw InputError(fmt::format("{}: cannot open for writing", temp));
   const bool written = std::fwrite(contents.data(), 1, contents.size(), f) == contents.size();

@@ -305,6 +305,7 @@ RecordingCsvWriter::RecordingCsvWriter(const std::string& path, const Metadata& 
                                        double start_time_s, CsvWriteOptions options)
     : path_(path),
       temp_path_(path + ".part"),
+      removed_on_a_signal_(temp_path_),
       units_(units),
       sample_rate_hz_(sample_rate_hz),
       start_time_s_(start_time_s),
@@ -383,6 +384,7 @@ void RecordingCsvWriter::commit() {
   }
   std::filesystem::rename(temp_path_, path_, ec);
   if (ec) throw InputError(fmt::format("{}: cannot rename into place: {}", path_, ec.message()));
+  removed_on_a_signal_.release();
 }
 
 void write_rate_group_csv(const std::string& path, const RateGroup& group, const Metadata& metadata,

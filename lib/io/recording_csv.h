@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "lib/io/part_files.h"
 #include "lib/recording.h"
 #include "lib/units.h"
 
@@ -123,6 +124,7 @@ class RecordingCsvWriter {
  private:
   void flush_buffer();
   std::string path_, temp_path_;
+  PartFileRegistration removed_on_a_signal_;
   std::FILE* file_ = nullptr;
   std::vector<Unit> units_;
   double sample_rate_hz_, start_time_s_;
