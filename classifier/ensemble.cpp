@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cmath>
+#include <numeric>
 #include <thread>
 
 #include "lib/error.h"
@@ -44,8 +46,46 @@ std::vector<std::vector<int>> Ensemble::decide(const Eigen::MatrixXd& X) const {
   return out;
 }
 
+namespace {
+
+// Network k's training and validation samples: a random validation_fraction of the columns of
+// (Z, T) held out, the rest in their order.
+struct HeldOut {
+  Eigen::MatrixXd X, T;
+  ValidationSet validation;
+};
+HeldOut hold_out(const Eigen::MatrixXd& Z, const Eigen::MatrixXd& T, const EnsembleOptions& o,
+                 std::size_t k) {
+  const auto N = static_cast<std::size_t>(Z.cols());
+  std::vector<std::size_t> order(N);
+  std::iota(order.begin(), order.end(), 0);
+  Rng rng = Rng::derive(o.seed, fmt::format("validation:{}", k));
+  for (std::size_t i = N; i > 1; --i)  // Fisher-Yates with our own generator: the same everywhere
+    std::swap(order[i - 1],
+              order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<long>(i) - 1))]);
+  const auto m =
+      static_cast<std::size_t>(std::lround(o.validation_fraction * static_cast<double>(N)));
+  std::vector<bool> held(N, false);
+  for (std::size_t i = 0; i < m; ++i) held[order[i]] = true;
+  std::vector<Eigen::Index> train, valid;
+  for (std::size_t j = 0; j < N; ++j)
+    (held[j] ? valid : train).push_back(static_cast<Eigen::Index>(j));
+  HeldOut h;
+  h.X = Z(Eigen::all, train);
+  h.T = T(Eigen::all, train);
+  h.validation.X = Z(Eigen::all, valid);
+  h.validation.T = T(Eigen::all, valid);
+  h.validation.max_failures = o.max_validation_failures;
+  return h;
+}
+
+}  // namespace
+
 Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels,
                         const EnsembleOptions& options) {
+  if (!(options.validation_fraction >= 0.0 && options.validation_fraction < 0.5))
+    throw InputError(fmt::format("validation_fraction = {}: expected 0 (none) to below 0.5",
+                                 options.validation_fraction));
   if (options.networks < 1)
     throw InputError(
         fmt::format("networks = {}: an ensemble needs at least one network", options.networks));
@@ -71,7 +111,12 @@ Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels
     for (std::size_t k; (k = next++) < n;) {
       Rng rng = Rng::derive(options.seed, fmt::format("network:{}", k));
       e.networks[k].initialize(lo, hi, rng);
-      e.training[k] = train_rprop(e.networks[k], Z, T, options.rprop);
+      if (options.validation_fraction > 0) {
+        const HeldOut h = hold_out(Z, T, options, k);
+        e.training[k] = train_rprop(e.networks[k], h.X, h.T, options.rprop, {}, &h.validation);
+      } else {
+        e.training[k] = train_rprop(e.networks[k], Z, T, options.rprop);
+      }
     }
   };
   std::vector<std::thread> pool;

@@ -31,6 +31,12 @@ struct EnsembleOptions {
   RpropOptions rprop;
   int threads = 2;         ///< networks trained in parallel
   double threshold = 0.5;  ///< decision threshold on the outputs
+  /// > 0: network k holds out this share of the training samples (drawn from
+  /// Rng::derive(seed, "validation:k")) as its validation set and stops early on it
+  /// (ValidationSet, MATLAB train's default of 0.15 with max_fail 6); 0 (default): every
+  /// sample trains, for rprop.epochs.
+  double validation_fraction = 0.0;
+  int max_validation_failures = 6;
 };
 
 struct Ensemble {

@@ -140,8 +140,7 @@ double Mlp::loss_and_gradient(const SampleRows& data, Eigen::VectorXd& gradient,
         ws.delta.array() *= 1.0 - a.array().square();
       else
         ws.delta.array() *= a.array() * (1.0 - a.array());
-      Eigen::Map<Eigen::MatrixXd>(gradient.data() + offset_W(l), shape_.layers[l],
-                                  layer_inputs(l))
+      Eigen::Map<Eigen::MatrixXd>(gradient.data() + offset_W(l), shape_.layers[l], layer_inputs(l))
           .noalias() += ws.delta.transpose().lazyProduct(input(l));
       Eigen::Map<Eigen::VectorXd>(gradient.data() + offset_b(l), shape_.layers[l]) +=
           ws.delta.colwise().sum().transpose();

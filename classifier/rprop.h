@@ -28,15 +28,29 @@ struct RpropOptions {
 };
 
 struct RpropSummary {
-  int epochs = 0;
+  int epochs = 0;                           ///< epochs run (fewer than asked after a stop)
   double initial_loss = 0, final_loss = 0;  ///< mse before the first and after the last step
   std::vector<double> loss;                 ///< mse at the start of each epoch
+  /// With a validation set: its mse before training and after each epoch, and the epoch whose
+  /// weights the network was returned to (0: the initial ones).
+  std::vector<double> validation_loss;
+  int best_epoch = -1;
 };
 
-/// Trains `net` on inputs X (inputs x N) and targets T (outputs x N). `after_epoch(e, net)` is
-/// called after each epoch's update (e = 1..epochs) when given.
+/// Early stopping on held-out samples, as MATLAB's train does by default (max_fail 6): after
+/// each epoch the validation mse; when it has not fallen below its best for `max_failures`
+/// epochs in a row, training stops, and the network returns to the best epoch's weights.
+struct ValidationSet {
+  Eigen::MatrixXd X, T;  ///< inputs x M, outputs x M
+  int max_failures = 6;
+};
+
+/// Trains `net` on inputs X (inputs x N) and targets T (outputs x N), for options.epochs or
+/// until `validation` stops it. `after_epoch(e, net)` is called after each epoch's update (e =
+/// 1..epochs) when given.
 RpropSummary train_rprop(Mlp& net, const Eigen::MatrixXd& X, const Eigen::MatrixXd& T,
                          const RpropOptions& options = {},
-                         const std::function<void(int, const Mlp&)>& after_epoch = {});
+                         const std::function<void(int, const Mlp&)>& after_epoch = {},
+                         const ValidationSet* validation = nullptr);
 
 }  // namespace emadiag

@@ -234,6 +234,8 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
   o.rprop.epochs = c.epochs;
   o.threads = c.threads;
   o.threshold = c.threshold;
+  o.validation_fraction = c.validation_fraction;
+  o.max_validation_failures = c.max_validation_failures;
   const Eigen::MatrixXd X_train = inputs(train, ref, hybrid, kept),
                         X_test = inputs(test, ref, hybrid, kept);
   const Ensemble e = train_ensemble(X_train, train.label, o);
@@ -509,9 +511,12 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
 
   t = Clock::now();
   const std::string results_key = hash_text(fmt::format(
-      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}",
+      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}{}",
       kResultsVersion, key, c.networks, c.sweep_networks, c.epochs, c.threshold,
-      c.nominal_reference, fmt::join(c.leave_out, ",")));
+      c.nominal_reference, fmt::join(c.leave_out, ","),
+      c.validation_fraction > 0  // absent when off: the caches of before it stay valid
+          ? fmt::format(" validation={}:{}", c.validation_fraction, c.max_validation_failures)
+          : std::string()));
   std::vector<ExperimentResult> plan = experiment_plan(c);
   for (std::size_t k = 0; k < plan.size(); ++k) {
     ExperimentResult& e = plan[k];

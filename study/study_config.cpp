@@ -144,6 +144,9 @@ void read_classifier(TableReader& r, StudyConfig& c) {
   c.networks = static_cast<int>(r.integer("networks", c.networks));
   c.epochs = static_cast<int>(r.integer("epochs", c.epochs));
   c.threshold = r.number("threshold", c.threshold);
+  c.validation_fraction = r.number("validation_fraction", c.validation_fraction);
+  c.max_validation_failures =
+      static_cast<int>(r.integer("max_validation_failures", c.max_validation_failures));
   if (const toml::node* n = r.get("nominal_reference")) {
     const auto v = n->value<std::string>();
     if (!v || (*v != "recording" && *v != "training"))
@@ -203,6 +206,9 @@ void StudyConfig::validate() const {
     fail("identification.seconds", "between 1 s and the run length");
   if (networks < 1) fail("classifier.networks", "an ensemble needs at least one network");
   if (epochs < 1) fail("classifier.epochs", "need at least one epoch");
+  if (!(validation_fraction >= 0.0 && validation_fraction < 0.5))
+    fail("classifier.validation_fraction", "0 (no early stopping) to below 0.5");
+  if (max_validation_failures < 1) fail("classifier.max_validation_failures", "at least 1 epoch");
   if (!(threshold > 0 && threshold < 1)) fail("classifier.threshold", "in (0, 1)");
   for (std::size_t k = 0; k < leave_out.size(); ++k) {
     const std::string& f = leave_out[k];

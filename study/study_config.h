@@ -15,6 +15,8 @@
 //   networks = 30                 # per ensemble
 //   epochs = 200
 //   threshold = 0.5               # decision threshold on the outputs
+//   validation_fraction = 0.0     # > 0: each network holds out this share and stops early
+//   max_validation_failures = 6   #      after this many epochs without a better validation mse
 //   nominal_reference = "recording"  # or "training": where TD's range and DI's thresholds
 //                                    # come from
 //   [splits]
@@ -57,6 +59,10 @@ struct StudyConfig {
   double identification_s = 10.0;
   int networks = 30, epochs = 200;
   double threshold = 0.5;
+  /// Early stopping (EnsembleOptions): the share of training windows each network holds out,
+  /// 0 (default, the papers' 200 epochs) or up to 0.5; and MATLAB's max_fail.
+  double validation_fraction = 0.0;
+  int max_validation_failures = 6;
   std::vector<std::string> splits = {"load", "time_blocks"};
   /// Where TD's nominal temperature range and DI's slope thresholds come from: "recording" (the
   /// windows of the run's own fault-free calibration segment, as the observer bank calibrates) or

@@ -134,6 +134,66 @@ TEST(Rprop, LearnsASeparableProblemAndRejectsBadOptions) {
   EXPECT_THROW(train_ensemble(X, labels, o), InputError);
 }
 
+// Validation targets opposite to the training ones: every step that fits the training set spoils
+// the validation set, so the best epoch is the start, and training stops max_failures epochs
+// later with the network back at its initial weights. With the same targets the validation mse
+// falls with the training mse, and the 20 epochs run.
+TEST(Rprop, AValidationStopReturnsTheBestEpochsWeights) {
+  const Eigen::MatrixXd X = tiny_inputs(), T = tiny_targets();
+  RpropOptions options;
+  options.epochs = 20;
+  ValidationSet opposite{X, Eigen::MatrixXd::Ones(T.rows(), T.cols()) - T, 4};
+  Mlp net = tiny_network();
+  const Eigen::VectorXd start = net.theta();
+  RpropSummary s = train_rprop(net, X, T, options, {}, &opposite);
+  EXPECT_EQ(s.best_epoch, 0);
+  EXPECT_EQ(s.epochs, 4);
+  ASSERT_EQ(s.validation_loss.size(), 5u);
+  for (std::size_t e = 1; e < 5; ++e) EXPECT_GT(s.validation_loss[e], s.validation_loss[0]);
+  EXPECT_EQ(net.theta(), start);
+
+  ValidationSet same{X, T, 4};
+  net = tiny_network();
+  std::vector<Eigen::VectorXd> theta{net.theta()};
+  s = train_rprop(
+      net, X, T, options, [&](int, const Mlp& n) { theta.push_back(n.theta()); }, &same);
+  ASSERT_EQ(s.validation_loss.size(), static_cast<std::size_t>(s.epochs + 1));
+  const auto best = std::min_element(s.validation_loss.begin(), s.validation_loss.end());
+  EXPECT_EQ(s.best_epoch, best - s.validation_loss.begin());
+  EXPECT_GT(s.best_epoch, 10);
+  EXPECT_EQ(net.theta(), theta[static_cast<std::size_t>(s.best_epoch)]);
+  // same data: the best validation mse is the training mse of the weights returned
+  EXPECT_NEAR(*best, (net.predict(X) - T).squaredNorm() / static_cast<double>(T.size()), 1e-15);
+  ValidationSet none{X, T, 0};
+  EXPECT_THROW(train_rprop(net, X, T, options, {}, &none), InputError);
+}
+
+// Each network holds out its own 15 % (the same whatever the threads), and a share of 0.5 or
+// more is refused.
+TEST(Ensemble, EarlyStoppingHoldsOutItsShareAndStaysDeterministic) {
+  const Eigen::MatrixXd X = tiny_inputs();
+  std::vector<int> labels;
+  for (int j = 0; j < kSamples; ++j) labels.push_back(j % 7);
+  EnsembleOptions o;
+  o.networks = 3;
+  o.rprop.epochs = 30;
+  o.validation_fraction = 0.25;
+  o.max_validation_failures = 3;
+  o.threads = 1;
+  const Ensemble a = train_ensemble(X, labels, o);
+  o.threads = 2;
+  const Ensemble b = train_ensemble(X, labels, o);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(a.networks[k].theta(), b.networks[k].theta());
+    EXPECT_EQ(a.training[k].validation_loss.size(),
+              static_cast<std::size_t>(a.training[k].epochs + 1));
+    EXPECT_LE(a.training[k].epochs, 30);
+    EXPECT_GE(a.training[k].best_epoch, 0);
+  }
+  o.validation_fraction = 0.5;
+  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
+}
+
 TEST(Ensemble, SameSeedSameNetworksWhateverTheThreads) {
   const Eigen::MatrixXd X = tiny_inputs();
   std::vector<int> labels;

@@ -55,6 +55,12 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(config_error("threads = 100000\n").find("'threads': between 1 and 256"),
             std::string::npos);
+  EXPECT_NE(config_error("[classifier]\nvalidation_fraction = 0.6\n")
+                .find("'classifier.validation_fraction'"),
+            std::string::npos);
+  EXPECT_NE(config_error("[classifier]\nmax_validation_failures = 0\n")
+                .find("'classifier.max_validation_failures'"),
+            std::string::npos);
   EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
 }
 
