@@ -168,50 +168,36 @@ TEST(Rprop, AValidationStopReturnsTheBestEpochsWeights) {
   EXPECT_THROW(train_rprop(net, X, T, options, {}, &none), InputError);
 }
 
-// Each network holds out its own 15 % (the same whatever the threads), and a share of 0.5 or
-// more is refused.
-TEST(Ensemble, EarlyStoppingHoldsOutItsShareAndStaysDeterministic) {
-  const Eigen::MatrixXd X = tiny_inputs();
-  std::vector<int> labels;
-  for (int j = 0; j < kSamples; ++j) labels.push_back(j % 7);
-  EnsembleOptions o;
-  o.networks = 3;
-  o.rprop.epochs = 30;
-  o.validation_fraction = 0.25;
-  o.max_validation_failures = 3;
-  o.threads = 1;
-  const Ensemble a = train_ensemble(X, labels, o);
-  o.threads = 2;
-  const Ensemble b = train_ensemble(X, labels, o);
-  for (std::size_t k = 0; k < 3; ++k) {
-    EXPECT_EQ(a.networks[k].theta(), b.networks[k].theta());
-    EXPECT_EQ(a.training[k].validation_loss.size(),
-              static_cast<std::size_t>(a.training[k].epochs + 1));
-    EXPECT_LE(a.training[k].epochs, 30);
-    EXPECT_GE(a.training[k].best_epoch, 0);
-  }
-  o.validation_fraction = 0.5;
-  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
-}
-
+// With early stopping too (validation_fraction > 0), where each network holds out its own share
+// of the samples; a share of 0.5 or more is refused.
 TEST(Ensemble, SameSeedSameNetworksWhateverTheThreads) {
   const Eigen::MatrixXd X = tiny_inputs();
   std::vector<int> labels;
   for (int j = 0; j < kSamples; ++j) labels.push_back(j % 7);
-  EnsembleOptions o;
-  o.networks = 4;
-  o.rprop.epochs = 10;
-  o.threads = 1;
-  const Ensemble a = train_ensemble(X, labels, o);
-  o.threads = 3;
-  const Ensemble b = train_ensemble(X, labels, o);
-  o.seed = 2;
-  const Ensemble c = train_ensemble(X, labels, o);
-  for (std::size_t k = 0; k < 4; ++k) {
-    EXPECT_EQ(a.networks[k].theta(), b.networks[k].theta());
-    EXPECT_NE(a.networks[k].theta(), c.networks[k].theta());
+  for (const double fraction : {0.0, 0.25}) {
+    SCOPED_TRACE(fraction);
+    EnsembleOptions o;
+    o.networks = 4;
+    o.rprop.epochs = 10;
+    o.validation_fraction = fraction;
+    o.max_validation_failures = 3;
+    o.threads = 1;
+    const Ensemble a = train_ensemble(X, labels, o);
+    o.threads = 3;
+    const Ensemble b = train_ensemble(X, labels, o);
+    o.seed = 2;
+    const Ensemble c = train_ensemble(X, labels, o);
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_EQ(a.networks[k].theta(), b.networks[k].theta());
+      EXPECT_NE(a.networks[k].theta(), c.networks[k].theta());
+      EXPECT_EQ(a.training[k].validation_loss.size(),
+                fraction > 0 ? static_cast<std::size_t>(a.training[k].epochs + 1) : 0u);
+    }
+    EXPECT_NE(a.networks[0].theta(), a.networks[1].theta());
   }
-  EXPECT_NE(a.networks[0].theta(), a.networks[1].theta());
+  EnsembleOptions o;
+  o.validation_fraction = 0.5;
+  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
 }
 
 TEST(NguyenWidrow, RowsHaveLengthBetaInTheStandardizedRange) {
