@@ -11,7 +11,12 @@
 # IDENTIFY=1 follows doc/workbench.md's loop: identify the base model on the recording first (the
 # thermal parameters and the lead held at the datasheet's), then explain from that model;
 # WARM_UP=SECONDS:FACTOR starts the stand cold and steps the load by FACTOR at SECONDS (the
-# excitation of winding_resistance_temperature: doc/workbench.md, the warm-up table).
+# excitation of winding_resistance_temperature: doc/workbench.md, the warm-up table);
+# REFIT=1 also adds the hidden effect and refits (step 3 of doc/workbench.md: identify with the
+# datasheet's thermal parameters and lead, then identify --add EFFECT from that model, then
+# compare --before) and prints, per case, the affected channel's fit and whiteness before and
+# after (the kinematic parity for backlash, temp_motor for the winding's coefficient, else the
+# speed).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 emadiag=${EMADIAG:-$here/build/apps/emadiag}
@@ -48,6 +53,16 @@ for effect in $effects; do
         fi
         "$emadiag" explain --data "$data" --model "$model" \
           --json "$dir/$tag.json" > "$dir/$tag.log" 2>&1 || echo "explain failed: $tag" >&2
+        if [ "${REFIT:-0}" = 1 ] && [ "$effect" != none ]; then
+          refit="$dir/refit/$tag"
+          mkdir -p "$refit"
+          { "$emadiag" identify --data "$data" --model base "${datasheet[@]}" --out "$refit/m1.toml" &&
+            "$emadiag" identify --data "$data" --model "$refit/m1.toml" --add "$effect" \
+              "${datasheet[@]}" --out "$refit/m2.toml" &&
+            "$emadiag" compare --data "$data" --model "$refit/m1.toml" --json "$refit/before.json" &&
+            "$emadiag" compare --data "$data" --model "$refit/m2.toml" --json "$refit/after.json"
+          } > "$refit/log" 2>&1 || echo "refit failed: $tag" >&2
+        fi
       ) &
       jobs+=($!)
       if [ ${#jobs[@]} -ge "$(nproc)" ]; then wait "${jobs[0]}"; jobs=("${jobs[@]:1}"); fi
@@ -84,4 +99,28 @@ for h in effects:
 print(f"\n{right} of {total} right ({100 * right / max(1, total):.0f} %)")
 print(f"{shown_right} of the {shown} cases whose recording explain does not call unable to show "
       f"the hidden effect ({100 * shown_right / max(1, shown):.0f} %)")
+
+refits = sorted(glob.glob(os.path.join(d, "refit", "*", "after.json")))
+if refits:
+    def channel(j, name):
+        return j["kinematic_parity"] if name == "kinematic_parity" else j["channels"][name]
+    def outside(c):  # share of lags 1-25 outside the 99 % band
+        ac = c["autocorrelation"][1:]
+        return sum(abs(a) > c["band99"] for a in ac) / len(ac)
+    print("\n| case | channel | fit before | fit after | lags outside the 99 % band, before -> after |")
+    print("|---|---|---|---|---|")
+    raised = whitened = 0
+    for f in refits:
+        tag = os.path.basename(os.path.dirname(f))
+        hidden = tag.split(".")[0]
+        name = {"backlash": "kinematic_parity",
+                "winding_resistance_temperature": "temp_motor"}.get(hidden, "velocity")
+        b = channel(json.load(open(os.path.join(os.path.dirname(f), "before.json"))), name)
+        a = channel(json.load(open(f)), name)
+        raised += a["fit_percent"] > b["fit_percent"]
+        whitened += outside(a) < outside(b) or (a["white"] and b["white"])
+        print(f"| {tag} | {name} | {b['fit_percent']:.4f} % | {a['fit_percent']:.4f} % | "
+              f"{100 * outside(b):.0f} % -> {100 * outside(a):.0f} %{' (white)' if a['white'] else ''} |")
+    print(f"\nfit raised in {raised} of {len(refits)}; residual whiter (fewer lags outside the band, "
+          f"or white before and after) in {whitened} of {len(refits)}")
 PY
