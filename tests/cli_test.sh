@@ -97,6 +97,10 @@ expect_status 0 "identify by plain least squares" "$emadiag" identify --data "$d
 cmp -s "$dir/id/m.toml" "$dir/id/plain.toml" && { echo "FAIL: plain least squares gave the defaults' model"; failures=$((failures + 1)); } || echo "ok: plain least squares is another fit"
 expect_status 2 "identify --leave-out-beyond negative" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --leave-out-beyond -1 --out "$dir/id/x.toml"
 expect_in "$dir/id/m.json" '"fit_percent"' "identify JSON has the fits"
+expect_status 0 "identify with every parameter free holds what a warm stand cannot determine" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --out "$dir/id/free.toml" --json "$dir/id/free.json"
+expect_in "$dir/out" "held at its start" "each held parameter has a note"
+! grep -q '"held_undetermined": \[\]' "$dir/id/free.json" && echo "ok: the JSON lists the held parameters" || { echo "FAIL: nothing held on a warm stand"; failures=$((failures + 1)); }
+expect_status 1 "identify --fit-undetermined fits them, and does not converge" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fit-undetermined --out "$dir/id/free2.toml"
 expect_status 0 "the identified model reads back" "$emadiag" model check "$dir/id/m.toml"
 expect_status 1 "identify stopped at the iteration limit" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --max-iterations 1 --out "$dir/id/never.toml" --json "$dir/id/fail.json"
 expect_in "$dir/err" "did not converge" "non-convergence is said"
