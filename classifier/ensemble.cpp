@@ -65,6 +65,9 @@ HeldOut hold_out(const Eigen::MatrixXd& Z, const Eigen::MatrixXd& T, const Ensem
               order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<long>(i) - 1))]);
   const auto m =
       static_cast<std::size_t>(std::lround(o.validation_fraction * static_cast<double>(N)));
+  if (m == 0)
+    throw InputError(fmt::format("validation_fraction = {} of {} training samples holds out none",
+                                 o.validation_fraction, N));
   std::vector<bool> held(N, false);
   for (std::size_t i = 0; i < m; ++i) held[order[i]] = true;
   std::vector<Eigen::Index> train, valid;

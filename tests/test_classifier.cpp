@@ -198,6 +198,8 @@ TEST(Ensemble, SameSeedSameNetworksWhateverTheThreads) {
   EnsembleOptions o;
   o.validation_fraction = 0.5;
   EXPECT_THROW(train_ensemble(X, labels, o), InputError);
+  o.validation_fraction = 0.01;  // of 12 samples: none held out, nothing to stop on
+  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
 }
 
 TEST(NguyenWidrow, RowsHaveLengthBetaInTheStandardizedRange) {
