@@ -65,9 +65,6 @@ HeldOut hold_out(const Eigen::MatrixXd& Z, const Eigen::MatrixXd& T, const Ensem
               order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<long>(i) - 1))]);
   const auto m =
       static_cast<std::size_t>(std::lround(o.validation_fraction * static_cast<double>(N)));
-  if (m == 0)
-    throw InputError(fmt::format("validation_fraction = {} of {} training samples holds out none",
-                                 o.validation_fraction, N));
   std::vector<bool> held(N, false);
   for (std::size_t i = 0; i < m; ++i) held[order[i]] = true;
   std::vector<Eigen::Index> train, valid;
@@ -89,6 +86,11 @@ Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels
   if (!(options.validation_fraction >= 0.0 && options.validation_fraction < 0.5))
     throw InputError(fmt::format("validation_fraction = {}: expected 0 (none) to below 0.5",
                                  options.validation_fraction));
+  if (options.validation_fraction > 0 &&
+      std::lround(options.validation_fraction * static_cast<double>(X.cols())) < 1)
+    // here, not in the worker threads, where an exception would end the process
+    throw InputError(fmt::format("validation_fraction = {} of {} training samples holds out none",
+                                 options.validation_fraction, X.cols()));
   if (options.networks < 1)
     throw InputError(
         fmt::format("networks = {}: an ensemble needs at least one network", options.networks));
