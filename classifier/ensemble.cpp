@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <numeric>
 #include <thread>
 
@@ -112,22 +114,33 @@ Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels
   e.networks.assign(n, Mlp(shape));
   e.training.resize(n);
   std::atomic<std::size_t> next{0};
+  // An exception in a worker thread would end the process: the first is kept, the other
+  // workers stop taking networks, and it is thrown here once they are joined.
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
   auto work = [&] {
-    for (std::size_t k; (k = next++) < n;) {
-      Rng rng = Rng::derive(options.seed, fmt::format("network:{}", k));
-      e.networks[k].initialize(lo, hi, rng);
-      if (options.validation_fraction > 0) {
-        const HeldOut h = hold_out(Z, T, options, k);
-        e.training[k] = train_rprop(e.networks[k], h.X, h.T, options.rprop, {}, &h.validation);
-      } else {
-        e.training[k] = train_rprop(e.networks[k], Z, T, options.rprop);
+    try {
+      for (std::size_t k; (k = next++) < n;) {
+        Rng rng = Rng::derive(options.seed, fmt::format("network:{}", k));
+        e.networks[k].initialize(lo, hi, rng);
+        if (options.validation_fraction > 0) {
+          const HeldOut h = hold_out(Z, T, options, k);
+          e.training[k] = train_rprop(e.networks[k], h.X, h.T, options.rprop, {}, &h.validation);
+        } else {
+          e.training[k] = train_rprop(e.networks[k], Z, T, options.rprop);
+        }
       }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next = n;
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < std::max(1, options.threads); ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   return e;
 }
 

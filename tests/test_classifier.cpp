@@ -200,6 +200,14 @@ TEST(Ensemble, SameSeedSameNetworksWhateverTheThreads) {
   EXPECT_THROW(train_ensemble(X, labels, o), InputError);
   o.validation_fraction = 0.01;  // of 12 samples: none held out, nothing to stop on
   EXPECT_THROW(train_ensemble(X, labels, o), InputError);
+  // Bad options found inside the worker threads reach the caller as the error they are.
+  o.validation_fraction = 0.25;
+  o.max_validation_failures = 0;
+  o.threads = 3;
+  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
+  o.max_validation_failures = 6;
+  o.rprop.eta_minus = 1.5;
+  EXPECT_THROW(train_ensemble(X, labels, o), InputError);
 }
 
 TEST(NguyenWidrow, RowsHaveLengthBetaInTheStandardizedRange) {
