@@ -149,7 +149,8 @@ void add_identify(CLI::App& app) {
   cmd->add_option("--out", o.out, "identified model TOML")->required();
   cmd->add_option(
       "--json", o.json,
-      "result JSON: converged, iterations, parameters (value, stderr, unit), fit_percent");
+      "result JSON: converged, iterations, parameters (value, stderr, unit), fit_percent, "
+      "held_undetermined");
   cmd->add_flag("--global", o.global, "NLopt global search over the bounds before Ipopt");
   cmd->add_flag("--fit-undetermined", o.fit_undetermined,
                 "also fit the parameters the recordings cannot determine (by default they are "

@@ -51,10 +51,10 @@ struct IdentificationOptions {
   /// Before the fit, hold at its start value each free parameter the recordings cannot
   /// determine: one whose standard error at the start, with unit residual variance (the rows are
   /// weighted by their noise: what a fit of the right model would reach), exceeds
-  /// max_prior_relative_stderr times its scale, the larger of |start|, its
-  /// catalog default's magnitude (Parameter::typical) and 1e-3 (max - min). Worst first, the
-  /// rest judged again after each: holding one side of a trade-off determines the other. A
-  /// warning names each, with the error it would have had and its partner in the trade-off.
+  /// max_prior_relative_stderr times its scale, the largest of |start|, its catalog default's
+  /// magnitude (Parameter::typical) and 1e-3 (max - min). Worst first, the rest judged again
+  /// after each: holding one side of a trade-off determines the other. A warning names each,
+  /// with the error it would have had and its partner in the trade-off.
   /// On a warm stand the thermal block is such (the winding's heat capacity, standard error
   /// 1e149 J/K on 12 s); fitted anyway, Ipopt wanders along the flat directions to its
   /// iteration limit and the mechanics come out 4 % off.
