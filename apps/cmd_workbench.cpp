@@ -20,6 +20,7 @@ namespace {
 struct WorkbenchOptions {
   std::vector<std::string> data;
   std::string model = "base", json, report, before;
+  bool compensated_refits = false;
 };
 
 // What the workbench needs of a recording.
@@ -108,7 +109,9 @@ void run_compare(const WorkbenchOptions& o) {
 void run_explain(const WorkbenchOptions& o) {
   if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
   const EmaModel model = load_model(o.model);
-  const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds));
+  ExplainOptions options;
+  options.compensated_refits = o.compensated_refits;
+  const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
   fmt::print("  {:<32} {:>10} {:>9} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "resolved",
              "explained");
@@ -166,6 +169,8 @@ void add_workbench(CLI::App& app) {
   c->callback([]() { run_compare(compare); });
   auto* e = app.add_subcommand("explain", "which catalog effect the model is missing, in words");
   add_common(e, explain);
+  e->add_flag("--compensated-refits", explain.compensated_refits,
+              "experimental: the refits keep identify's input-noise term (doc/workbench.md)");
   e->callback([]() { run_explain(explain); });
 }
 

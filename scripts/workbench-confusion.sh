@@ -12,6 +12,7 @@
 # thermal parameters and the lead held at the datasheet's), then explain from that model;
 # WARM_UP=SECONDS:FACTOR starts the stand cold and steps the load by FACTOR at SECONDS (the
 # excitation of winding_resistance_temperature: doc/workbench.md, the warm-up table);
+# EXPLAIN_FLAGS="--compensated-refits" passes flags to explain;
 # REFIT=1 also adds the hidden effect and refits (step 3 of doc/workbench.md: identify with the
 # datasheet's thermal parameters and lead, then identify --add EFFECT from that model, then
 # compare --before) and prints, per case, the affected channel's fit and whiteness before and
@@ -51,7 +52,7 @@ for effect in $effects; do
           "$emadiag" identify --data "$data" --model base "${datasheet[@]}" --out "$model" \
             > "$dir/$tag.identify.log" 2>&1 || echo "identify failed: $tag" >&2
         fi
-        "$emadiag" explain --data "$data" --model "$model" \
+        "$emadiag" explain --data "$data" --model "$model" ${EXPLAIN_FLAGS:-} \
           --json "$dir/$tag.json" > "$dir/$tag.log" 2>&1 || echo "explain failed: $tag" >&2
         if [ "${REFIT:-0}" = 1 ] && [ "$effect" != none ]; then
           refit="$dir/refit/$tag"

@@ -114,6 +114,23 @@ TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
 }
 
+// The experimental option keeps identify's input-noise term in the refits. On 10 s of
+// sine-spring-high, seed 2, hidden Coulomb friction is the plain refits' one miss of
+// doc/workbench.md's 10 s spring table (dBIC +7.7, under 10); with the term it is named, and the
+// nominal recording of that seed still names nothing.
+TEST(Explain, CompensatedRefitsAreAnOptionThatNamesWhatPlainRefitsMiss) {
+  const Recording r = hidden({"coulomb_friction"}, 2);
+  const Explanation plain = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(plain.missing_effect.has_value()) << plain.verdict;
+  ExplainOptions o;
+  o.compensated_refits = true;
+  const Explanation compensated = explain_residual(EmaModel(), {r}, o);
+  ASSERT_TRUE(compensated.missing_effect.has_value()) << compensated.verdict;
+  EXPECT_EQ(*compensated.missing_effect, "coulomb_friction") << compensated.verdict;
+  const Explanation nominal = explain_residual(EmaModel(), {hidden({}, 2)}, o);
+  EXPECT_FALSE(nominal.missing_effect.has_value()) << nominal.verdict;
+}
+
 // Backlash shows only on the kinematic parity (the one-step rows restart from the LVDT): explain
 // says so in its evidence, identify --add backlash estimates the play there, and compare's
 // kinematic view of the refitted model fits better and is white where the base model's was not.

@@ -161,11 +161,11 @@ const std::vector<std::string>& refit_group(const std::string& effect) {
 /// two fits' sums of squares over the same rows, which leaving out outlying rows (each fit its
 /// own, and the misfit a missing effect causes among them) and the input-noise term (not a sum
 /// of squares) would both break.
-IdentificationOptions refit_options(const IdentificationOptions& base, const EmaModel& m,
+IdentificationOptions refit_options(const ExplainOptions& x, const EmaModel& m,
                                     const std::vector<std::string>& group,
                                     const std::vector<std::string>& own) {
-  IdentificationOptions o = base;
-  o.compensate_input_noise = false;
+  IdentificationOptions o = x.identification;
+  o.compensate_input_noise = x.compensated_refits && o.compensate_input_noise;
   o.outlier_sigma = 0.0;
   o.hold_undetermined = false;  // the same parameters in the fits with and without a candidate
   for (const Parameter& p : m.parameters().all())
@@ -503,9 +503,8 @@ class RefitsWithout {
     auto it = results_.find(&group);
     if (it == results_.end())
       it = results_
-               .emplace(&group, identify_parameters(
-                                    x_.model, x_.recordings,
-                                    refit_options(x_.o.identification, x_.model, group, {})))
+               .emplace(&group, identify_parameters(x_.model, x_.recordings,
+                                                    refit_options(x_.o, x_.model, group, {})))
                .first;
     return it->second;
   }
@@ -572,8 +571,8 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   for (const std::vector<double>& shape : shapes) {
     if (with && delta_bic(cost0 - with->summary.final_cost) <= x.o.min_delta_bic) break;
     const EmaModel m = with_shape(x.model, e, shape);
-    IdentificationResult r = identify_parameters(
-        m, x.recordings, refit_options(x.o.identification, m, group, free_of(e)));
+    IdentificationResult r =
+        identify_parameters(m, x.recordings, refit_options(x.o, m, group, free_of(e)));
     if (!with || r.summary.final_cost < with->summary.final_cost)
       with = std::move(r), sc.shape = shape;
   }
@@ -733,8 +732,8 @@ LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Scree
     a.left_without = left_by(channel_excess(without.fit(kThermalGroup)));
     a.effect_gain = 0.5 * (a.left_without - a.left_with);
     a.fault = sensor_fault_fit(x.model, without.result(kThermalGroup).model, x.recordings,
-                               refit_options(x.o.identification, x.model, kThermalGroup, {}),
-                               kThermalGroup, lead.channel);
+                               refit_options(x.o, x.model, kThermalGroup, {}), kThermalGroup,
+                               lead.channel);
     a.thermal_structure = a.left_with < 0.5 * a.left_without && a.effect_gain > a.fault.gain;
   }
   a.explains = best.explained_fraction * x.f0.cost * 2.0 > 0.5 * lead.excess ||

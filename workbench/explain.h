@@ -90,6 +90,12 @@ struct ExplainOptions {
   /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
   /// same rows.
   IdentificationOptions identification;
+  /// Experimental (`explain --compensated-refits`): the refits keep identification's
+  /// input-noise term, and dBIC compares their objectives, which then include it. On 240 s
+  /// spring-load warm-ups holding both of the papers' levels it removed the false efficiency
+  /// asymmetry of plain refits (+533 to +570); whether dBIC keeps its meaning with the term on
+  /// nominal data is not established (doc/workbench.md).
+  bool compensated_refits = false;
 };
 
 struct CandidateEffect {
