@@ -50,6 +50,11 @@ std::vector<std::vector<int>> Ensemble::decide(const Eigen::MatrixXd& X) const {
 
 namespace {
 
+// How many of N training samples a validation share holds out.
+std::size_t validation_count(double fraction, Eigen::Index N) {
+  return static_cast<std::size_t>(std::lround(fraction * static_cast<double>(N)));
+}
+
 // Network k's training and validation samples: a random validation_fraction of the columns of
 // (Z, T) held out, the rest in their order.
 struct HeldOut {
@@ -65,8 +70,7 @@ HeldOut hold_out(const Eigen::MatrixXd& Z, const Eigen::MatrixXd& T, const Ensem
   for (std::size_t i = N; i > 1; --i)  // Fisher-Yates with our own generator: the same everywhere
     std::swap(order[i - 1],
               order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<long>(i) - 1))]);
-  const auto m =
-      static_cast<std::size_t>(std::lround(o.validation_fraction * static_cast<double>(N)));
+  const std::size_t m = validation_count(o.validation_fraction, Z.cols());
   std::vector<bool> held(N, false);
   for (std::size_t i = 0; i < m; ++i) held[order[i]] = true;
   std::vector<Eigen::Index> train, valid;
@@ -89,7 +93,7 @@ Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels
     throw InputError(fmt::format("validation_fraction = {}: expected 0 (none) to below 0.5",
                                  options.validation_fraction));
   if (options.validation_fraction > 0 &&
-      std::lround(options.validation_fraction * static_cast<double>(X.cols())) < 1)
+      validation_count(options.validation_fraction, X.cols()) < 1)
     // here, not in the worker threads, where an exception would end the process
     throw InputError(fmt::format("validation_fraction = {} of {} training samples holds out none",
                                  options.validation_fraction, X.cols()));

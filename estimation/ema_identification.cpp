@@ -1115,10 +1115,10 @@ std::vector<int> hold_undetermined(const EmaModel& start, const std::vector<Seri
   Eigen::MatrixXd J;
   if (!problem.jacobian(q0, r, J) || !J.allFinite()) return free;  // the solve says why
   const Eigen::MatrixXd H = problem.normal_matrix(J);
-  // A parameter's scale: its start, or its typical magnitude when that is larger (a friction
-  // added at 0 is judged on the catalog's 0.05 N m, not on nothing); the initial temperatures'
-  // are never used (they are never held).
-  Eigen::VectorXd scale = q0.cwiseAbs();
+  // A free parameter's scale: its start, or its typical magnitude when that is larger (a
+  // friction added at 0 is judged on the catalog's 0.05 N m, not on nothing). The initial
+  // temperatures have none: they are never held.
+  Eigen::VectorXd scale(static_cast<Eigen::Index>(free.size()));
   for (std::size_t j = 0; j < free.size(); ++j) {
     const Parameter& p = start.parameters().all()[static_cast<std::size_t>(free[j])];
     scale[static_cast<Eigen::Index>(j)] =

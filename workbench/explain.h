@@ -86,8 +86,8 @@ struct ExplainOptions {
   /// parity tests) carries a caution: at 1 kHz one of eight nominal spring-load recordings had
   /// efficiency asymmetry named (doc/workbench.md, other sample rates); at 2 kHz and above none.
   double reliable_rate_hz = 2000.0;
-  /// The residuals' formulation and the solver. The refits are plain least squares whatever
-  /// this says (no input-noise term, every row kept): dBIC compares sums of squares over the
+  /// The residuals' formulation and the solver. The refits keep every row and, unless
+  /// compensated_refits, drop the input-noise term: dBIC compares sums of squares over the
   /// same rows.
   IdentificationOptions identification;
   /// Experimental (`explain --compensated-refits`): the refits keep identification's
