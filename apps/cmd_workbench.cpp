@@ -20,7 +20,7 @@ namespace {
 struct WorkbenchOptions {
   std::vector<std::string> data;
   std::string model = "base", json, report, before;
-  bool compensated_refits = false;
+  bool compensated_refits = ExplainOptions().compensated_refits;
 };
 
 // What the workbench needs of a recording.
@@ -169,8 +169,9 @@ void add_workbench(CLI::App& app) {
   c->callback([]() { run_compare(compare); });
   auto* e = app.add_subcommand("explain", "which catalog effect the model is missing, in words");
   add_common(e, explain);
-  e->add_flag("--compensated-refits", explain.compensated_refits,
-              "experimental: the refits keep identify's input-noise term (doc/workbench.md)");
+  e->add_flag("--compensated-refits,!--plain-refits", explain.compensated_refits,
+              "the refits keep identify's input-noise term (the default); --plain-refits: plain "
+              "least squares (doc/workbench.md)");
   e->callback([]() { run_explain(explain); });
 }
 

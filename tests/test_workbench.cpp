@@ -114,21 +114,23 @@ TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
 }
 
-// The experimental option keeps identify's input-noise term in the refits. On 10 s of
-// sine-spring-high, seed 2, hidden Coulomb friction is the plain refits' one miss of
-// doc/workbench.md's 10 s spring table (dBIC +7.7, under 10); with the term it is named, and the
-// nominal recording of that seed still names nothing.
-TEST(Explain, CompensatedRefitsAreAnOptionThatNamesWhatPlainRefitsMiss) {
+// explain's refits keep identify's input-noise term. On 10 s of sine-spring-high, seed 2, hidden
+// Coulomb friction is the plain refits' one miss of doc/workbench.md's 10 s spring table (dBIC
+// +7.7, under 10); compensated refits name it (+15.8), and the nominal recording of that seed
+// still names nothing (-10.3).
+TEST(Explain, CompensatedRefitsNameWhatPlainRefitsMiss) {
   const Recording r = hidden({"coulomb_friction"}, 2);
-  const Explanation plain = explain_residual(EmaModel(), {r});
-  EXPECT_FALSE(plain.missing_effect.has_value()) << plain.verdict;
-  ExplainOptions o;
-  o.compensated_refits = true;
-  const Explanation compensated = explain_residual(EmaModel(), {r}, o);
+  const Explanation compensated = explain_residual(EmaModel(), {r});
   ASSERT_TRUE(compensated.missing_effect.has_value()) << compensated.verdict;
   EXPECT_EQ(*compensated.missing_effect, "coulomb_friction") << compensated.verdict;
-  const Explanation nominal = explain_residual(EmaModel(), {hidden({}, 2)}, o);
+  EXPECT_GT(compensated.candidates.front().delta_bic, 10.0);
+  ExplainOptions plain;
+  plain.compensated_refits = false;
+  const Explanation x = explain_residual(EmaModel(), {r}, plain);
+  EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
+  const Explanation nominal = explain_residual(EmaModel(), {hidden({}, 2)});
   EXPECT_FALSE(nominal.missing_effect.has_value()) << nominal.verdict;
+  EXPECT_LT(nominal.candidates.front().delta_bic, 0.0);
 }
 
 // Backlash shows only on the kinematic parity (the one-step rows restart from the LVDT): explain
@@ -177,17 +179,24 @@ TEST(Workbench, AddingBacklashRaisesTheKinematicFitAndWhitensIt) {
   EXPECT_NE(html.find("kinematic parity residual"), std::string::npos);
 }
 
+// 60 s of nominal sine-spring-low, seed 1. Plain least-squares refits (`--plain-refits`) give
+// efficiency asymmetry dBIC +21.5 for removing 0.019 % of the residual variance, a misfit their
+// errors-in-variables bias leaves; it used to be named, and the explained-fraction floor is what
+// keeps it from being named there. The default, compensated refits, find no such gain (-12.0).
 TEST(Explain, ATinyGainOnALongNominalRecordingNamesNothing) {
-  // 60 s of nominal sine-spring-low, seed 1: efficiency asymmetry's refit clears dBIC 10 (+21.5)
-  // by removing 0.019 % of the residual variance, a misfit the one-step formulation leaves; it
-  // used to be named
   const Recording r = simulated("sine-spring-low", {}, 1, {}, 60.0);
-  const Explanation x = explain_residual(EmaModel(), {r});
+  ExplainOptions plain;
+  plain.compensated_refits = false;
+  const Explanation x = explain_residual(EmaModel(), {r}, plain);
   EXPECT_FALSE(x.missing_effect) << x.verdict;
   ASSERT_FALSE(x.candidates.empty());
   EXPECT_GT(x.candidates.front().delta_bic, 10.0);
   EXPECT_LT(x.candidates.front().explained_fraction, 3e-4);
   EXPECT_NE(x.verdict.find("removes only"), std::string::npos) << x.verdict;
+  const Explanation compensated = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(compensated.missing_effect) << compensated.verdict;
+  ASSERT_FALSE(compensated.candidates.empty());
+  EXPECT_LT(compensated.candidates.front().delta_bic, 10.0);
 }
 
 TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
@@ -207,56 +216,67 @@ TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
 }
 
 TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {
-  // Nominal triangle-constant-high: the constant load flips with the speed at every reversal,
-  // within a sample; the one-step rows there miss by tens of sigma, and an effect refitted to
-  // them gains a large dBIC (Coulomb friction: +84 here, -10 on the other rows) that is nowhere
-  // else in the recording. It used to be named on these nominal data (doc/workbench.md); the
-  // verdict now says where its gain is.
-  const Recording r = simulated("triangle-constant-high");
+  // Triangle-constant-high: the constant load flips with the speed at every reversal, within a
+  // sample; the one-step rows there miss by tens of sigma, and an effect refitted to them gains
+  // a dBIC that is nowhere else in the recording. With Stribeck friction hidden, Coulomb
+  // friction's refit gains +45 there and -10 on the other rows: the verdict says where its gain
+  // is instead of naming the wrong friction (doc/workbench.md).
+  const Recording r = simulated("triangle-constant-high", {"stribeck_friction"});
   ASSERT_EQ(input_resolution_warnings({r}).size(), 1u);
   const Explanation x = explain_residual(EmaModel(), {r});
   EXPECT_FALSE(x.missing_effect) << x.verdict;
+  EXPECT_NE(x.verdict.find("coulomb_friction's gain"), std::string::npos) << x.verdict;
   EXPECT_NE(x.verdict.find("jumps within a sample, which the one-step prediction does not "
                            "resolve"),
             std::string::npos)
       << x.verdict;
-  // Coulomb friction is all but absorbed by the efficiency here (on constant-speed ramps under a
-  // constant load, tau_c sign(omega) is a constant times the load torque): with its gain only at
-  // those steps, the recording cannot show it, and the candidate says so.
   const CandidateEffect* coulomb = candidate(x, "coulomb_friction");
   ASSERT_NE(coulomb, nullptr);
-  EXPECT_NE(coulomb->evidence.find("this recording cannot show it"), std::string::npos)
-      << coulomb->evidence;
+  EXPECT_GT(coulomb->delta_bic, 10.0);
+  EXPECT_LT(coulomb->delta_bic_resolved, 10.0);
   EXPECT_NE(coulomb->evidence.find("its refit gains only at the steps"), std::string::npos)
       << coulomb->evidence;
+  // Coulomb friction is all but absorbed by the efficiency here (on constant-speed ramps under a
+  // constant load, tau_c sign(omega) is a constant times the load torque): on the nominal
+  // recording the recording cannot show it, and nothing is named
+  const Explanation nominal = explain_residual(EmaModel(), {simulated("triangle-constant-high")});
+  EXPECT_FALSE(nominal.missing_effect) << nominal.verdict;
+  const CandidateEffect* absorbed = candidate(nominal, "coulomb_friction");
+  ASSERT_NE(absorbed, nullptr);
+  EXPECT_NE(absorbed->evidence.find("this recording cannot show it"), std::string::npos)
+      << absorbed->evidence;
   // and on the smooth recordings the gain is not there: a name carries no caution
   const Explanation cog = explain_residual(EmaModel(), {hidden({"cogging_torque"})});
   EXPECT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;
   EXPECT_EQ(cog.verdict.find("Caution"), std::string::npos) << cog.verdict;
 }
 
-// Under a constant load reversing with a triangle's speed, Coulomb friction is 99 % the
-// efficiency's signature; with Stribeck friction in the truth it is the effect named (on 10 s and
-// on 60 s), and the verdict says the recording separates the two only on a few rows.
+// A named effect whose signature is mostly what the model's own parameters already do is told
+// from its look-alike only on a few rows, and the verdict says which and what each needs. 10 s of
+// sine-constant-high, seed 2, efficiency asymmetry hidden (which a constant load cannot show):
+// Coulomb friction is named, 97 % absorbed, told from Stribeck friction at dBIC +23.5 on the
+// resolved rows. (On triangle-constant-high with Stribeck hidden, where plain refits named
+// Coulomb with this caution, compensated refits name nothing: the test above.)
 TEST(Explain, AnAbsorbedNameSaysWhichLookAlikeItWasToldFrom) {
-  const Recording r = simulated("triangle-constant-high", {"stribeck_friction"});
+  const Recording r = simulated("sine-constant-high", {"efficiency_asymmetry"}, 2);
   const Explanation x = explain_residual(EmaModel(), {r});
-  ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
-  if (*x.missing_effect != "stribeck_friction") {
-    EXPECT_NE(x.verdict.find("tells it from stribeck_friction"), std::string::npos) << x.verdict;
-    EXPECT_NE(x.verdict.find("stribeck_friction needs speed reversals and a range of speeds"),
-              std::string::npos)
-        << x.verdict;
-  }
+  ASSERT_EQ(x.missing_effect, std::optional<std::string>("coulomb_friction")) << x.verdict;
+  EXPECT_NE(x.verdict.find("this recording tells it from stribeck_friction"), std::string::npos)
+      << x.verdict;
+  EXPECT_NE(x.verdict.find("stribeck_friction needs speed reversals and a range of speeds"),
+            std::string::npos)
+      << x.verdict;
 }
 
 // A constant load opposes the motion (F = F0 tanh(v / v_eps)): the power never flows back, and a
 // hidden back-drive efficiency changes the torque only inside the power flow's switch at the
 // reversals. explain says the recording cannot show it (no refit, never named), and the effect
 // it names instead carries a caution naming the asymmetry (their screened signatures correlate
-// at 0.52 here); on sine-spring-high the same effect is named (the fast subset above).
+// at 0.53 here); on sine-spring-high the same effect is named (the fast subset above).
 TEST(Explain, WithoutBackDrivenPowerTheBackDriveEfficiencyCannotBeShown) {
-  const Recording r = simulated("sine-constant-high", {"efficiency_asymmetry"});
+  // seed 2: Coulomb friction named (dBIC +30; the other three of doc/workbench.md's 10 s
+  // constant-load cases name nothing)
+  const Recording r = simulated("sine-constant-high", {"efficiency_asymmetry"}, 2);
   const Explanation x = explain_residual(EmaModel(), {r});
   const CandidateEffect* asym = candidate(x, "efficiency_asymmetry");
   ASSERT_NE(asym, nullptr);

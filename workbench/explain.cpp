@@ -157,11 +157,10 @@ const std::vector<std::string>& refit_group(const std::string& effect) {
              : kMechanicalGroup;
 }
 
-/// Identification options freeing only `group` and `own`, by plain least squares: dBIC compares
-/// two fits' sums of squares over the same rows, which leaving out outlying rows (each fit its
-/// own, and the misfit a missing effect causes among them) and the input-noise term (not a sum
-/// of squares) would both break. ExplainOptions::compensated_refits (experimental) keeps the
-/// term.
+/// Identification options freeing only `group` and `own`, with every row: dBIC compares two
+/// fits' objectives over the same rows, which leaving out outlying rows (each fit its own, and
+/// the misfit a missing effect causes among them) would break. The input-noise term stays unless
+/// ExplainOptions::compensated_refits is off (doc/decisions.md §54).
 IdentificationOptions refit_options(const ExplainOptions& x, const EmaModel& m,
                                     const std::vector<std::string>& group,
                                     const std::vector<std::string>& own) {

@@ -86,16 +86,18 @@ struct ExplainOptions {
   /// parity tests) carries a caution: at 1 kHz one of eight nominal spring-load recordings had
   /// efficiency asymmetry named (doc/workbench.md, other sample rates); at 2 kHz and above none.
   double reliable_rate_hz = 2000.0;
-  /// The residuals' formulation and the solver. The refits keep every row and, unless
-  /// compensated_refits, drop the input-noise term: dBIC compares sums of squares over the
-  /// same rows.
+  /// The residuals' formulation and the solver. The refits keep every row and identification's
+  /// input-noise term (unless !compensated_refits); outliers are not left out, so the fits with
+  /// and without a candidate are over the same rows.
   IdentificationOptions identification;
-  /// Experimental (`explain --compensated-refits`): the refits keep identification's
-  /// input-noise term, and dBIC compares their objectives, which then include it. On 240 s
-  /// spring-load warm-ups holding both of the papers' levels it removed the false efficiency
-  /// asymmetry of plain refits (+533 to +570); whether dBIC keeps its meaning with the term on
-  /// nominal data is not established (doc/workbench.md).
-  bool compensated_refits = false;
+  /// The refits keep identification's input-noise term (bias-compensated least squares), and
+  /// dBIC compares their objectives (default true; `explain --plain-refits` turns it off).
+  /// Plain least-squares refits are biased by the inputs' noise by an amount that depends on
+  /// the signal levels, so over a recording holding two load levels no single (K_t, J, eta, b)
+  /// fits both, and a candidate's extra parameters take up the difference: on 240 s spring-load
+  /// warm-ups plain refits named efficiency asymmetry on nominal data (dBIC +533 to +570),
+  /// compensated ones nothing (doc/decisions.md §54, doc/workbench.md).
+  bool compensated_refits = true;
 };
 
 struct CandidateEffect {
