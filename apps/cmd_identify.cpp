@@ -101,9 +101,15 @@ nlohmann::json report_identification(const IdentificationResult& result) {
 void print_ledger(const nlohmann::json& ledger) {
   for (const auto& v : ledger) {
     std::string fits;
-    for (const auto& [ch, f] : v["fit_percent"].items())
-      fits += fmt::format(" {} {} %{}", ch, fit_text(f.is_number() ? f.get<double>() : NAN),
+    for (const auto& [ch, f] : v["fit_percent"].items()) {
+      const auto over = v.contains("horizon_fit_percent") && v["horizon_fit_percent"].contains(ch)
+                            ? fmt::format(" ({} % over {:g} s)",
+                                          fit_text(v["horizon_fit_percent"][ch].get<double>()),
+                                          v["horizon_s"].get<double>())
+                            : std::string();
+      fits += fmt::format(" {} {} %{}{}", ch, fit_text(f.is_number() ? f.get<double>() : NAN), over,
                           v["white"][ch].get<bool>() ? " (white)" : "");
+    }
     fmt::print("  v{} [{}] BIC {:.1f}:{}\n", v["version"].get<int>(),
                fmt::join(v["effects"].get<std::vector<std::string>>(), " "), v["bic"].get<double>(),
                fits);

@@ -27,13 +27,16 @@ struct WorkbenchOptions {
 const RecordingNeeds kWorkbenchNeeds{"the workbench", 2.0};
 
 nlohmann::json channel_json(const ChannelComparison& ch) {
-  return {{"fit_percent", ch.fit_percent},
-          {"rmse", ch.rmse},
-          {"unit", ch.unit},
-          {"white", ch.white},
-          {"autocorrelation", ch.autocorrelation},
-          {"band99", ch.band},
-          {"cross_correlation", ch.cross_correlation}};
+  nlohmann::json j = {{"fit_percent", ch.fit_percent},
+                      {"rmse", ch.rmse},
+                      {"unit", ch.unit},
+                      {"white", ch.white},
+                      {"autocorrelation", ch.autocorrelation},
+                      {"band99", ch.band},
+                      {"cross_correlation", ch.cross_correlation}};
+  if (std::isfinite(ch.horizon_fit_percent))
+    j["horizon_fit_percent"] = ch.horizon_fit_percent, j["horizon_rmse"] = ch.horizon_rmse;
+  return j;
 }
 
 nlohmann::json comparison_json(const Comparison& c) {
@@ -54,21 +57,28 @@ nlohmann::json comparison_json(const Comparison& c) {
                         {"overall_fit_percent", c.overall_fit_percent},
                         {"regimes", regimes},
                         {"worst_windows", worst}};
+  if (c.horizon_s > 0) out["horizon_s"] = c.horizon_s;
   if (c.kinematic) out["kinematic_parity"] = channel_json(*c.kinematic);
   return out;
 }
 
+// The fit over the horizon, or blank where it is not computed.
+std::string horizon_text(double fit) {
+  return std::isfinite(fit) ? fit_text(fit) : "";
+}
+
 void print_channel(const ChannelComparison& ch) {
-  fmt::print("  {:<12} {:>9} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
-             ch.channel, fit_text(ch.fit_percent), ch.rmse, ch.unit,
-             ch.white ? "white" : "NOT white", 100 * ch.outside_fraction);
+  fmt::print("  {:<12} {:>9} {:>9} {:>12.4g}  {:<6} {} ({:.0f} % of lags outside the 99 % band)\n",
+             ch.channel, fit_text(ch.fit_percent), horizon_text(ch.horizon_fit_percent), ch.rmse,
+             ch.unit, ch.white ? "white" : "NOT white", 100 * ch.outside_fraction);
   if (!std::isfinite(ch.fit_percent))
     fmt::print("  {:<12} does not vary: its fit is undefined (a stuck or dead sensor?)\n",
                ch.channel);
 }
 
 void print_comparison(const Comparison& c) {
-  fmt::print("  {:<12} {:>9} {:>12}  {:<6} {}\n", "channel", "fit %", "RMSE", "unit", "residual");
+  fmt::print("  {:<12} {:>9} {:>9} {:>12}  {:<6} {}\n", "channel", "fit %",
+             c.horizon_s > 0 ? fmt::format("{:g} s", c.horizon_s) : "", "RMSE", "unit", "residual");
   for (const ChannelComparison& ch : c.channels) print_channel(ch);
   fmt::print("  overall fit {} %\n  speed residual by regime (normalized; RMS 1 = noise):\n",
              fit_text(c.overall_fit_percent));
@@ -92,8 +102,13 @@ void run_compare(const WorkbenchOptions& o) {
   if (!o.before.empty()) before = compare_model(load_model(o.before), recordings);
   if (before)
     for (std::size_t k = 0; k < c.channels.size() && k < before->channels.size(); ++k)
-      fmt::print("  {:<12} fit {:>9} % -> {:>9} %\n", c.channels[k].channel,
-                 fit_text(before->channels[k].fit_percent), fit_text(c.channels[k].fit_percent));
+      fmt::print("  {:<12} fit {:>9} % -> {:>9} %{}\n", c.channels[k].channel,
+                 fit_text(before->channels[k].fit_percent), fit_text(c.channels[k].fit_percent),
+                 std::isfinite(c.channels[k].horizon_fit_percent)
+                     ? fmt::format("; over {:g} s {} % -> {} %", c.horizon_s,
+                                   horizon_text(before->channels[k].horizon_fit_percent),
+                                   horizon_text(c.channels[k].horizon_fit_percent))
+                     : "");
   if (before && before->kinematic && c.kinematic)
     fmt::print("  {:<12} fit {:>9} % -> {:>9} %\n", c.kinematic->channel,
                fit_text(before->kinematic->fit_percent), fit_text(c.kinematic->fit_percent));

@@ -17,7 +17,7 @@
 # datasheet's thermal parameters and lead, then identify --add EFFECT from that model, then
 # compare --before) and prints, per case, the affected channel's fit and whiteness before and
 # after (the kinematic parity for backlash, temp_motor for the winding's coefficient, else the
-# speed).
+# speed: its one-step fit and its fit over compare's prediction horizon, 0.1 s).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 emadiag=${EMADIAG:-$here/build/apps/emadiag}
@@ -108,9 +108,12 @@ if refits:
     def outside(c):  # share of lags 1-25 outside the 99 % band
         ac = c["autocorrelation"][1:]
         return sum(abs(a) > c["band99"] for a in ac) / len(ac)
-    print("\n| case | channel | fit before | fit after | lags outside the 99 % band, before -> after |")
-    print("|---|---|---|---|---|")
-    raised = whitened = 0
+    def horizon(c):  # the fit over compare's prediction horizon (speed and position only)
+        return c.get("horizon_fit_percent")
+    print("\n| case | channel | fit before | fit after | over the horizon, before -> after "
+          "| lags outside the 99 % band, before -> after |")
+    print("|---|---|---|---|---|---|")
+    raised = whitened = horizon_raised = horizon_cases = affected_raised = 0
     for f in refits:
         tag = os.path.basename(os.path.dirname(f))
         hidden = tag.split(".")[0]
@@ -120,8 +123,18 @@ if refits:
         a = channel(json.load(open(f)), name)
         raised += a["fit_percent"] > b["fit_percent"]
         whitened += outside(a) < outside(b) or (a["white"] and b["white"])
-        print(f"| {tag} | {name} | {b['fit_percent']:.4f} % | {a['fit_percent']:.4f} % | "
+        over = "-"
+        if horizon(a) is not None and horizon(b) is not None:
+            horizon_cases += 1
+            horizon_raised += horizon(a) > horizon(b)
+            over = f"{horizon(b):.3f} % -> {horizon(a):.3f} %"
+            affected_raised += horizon(a) > horizon(b)
+        else:
+            affected_raised += a["fit_percent"] > b["fit_percent"]
+        print(f"| {tag} | {name} | {b['fit_percent']:.4f} % | {a['fit_percent']:.4f} % | {over} | "
               f"{100 * outside(b):.0f} % -> {100 * outside(a):.0f} %{' (white)' if a['white'] else ''} |")
-    print(f"\nfit raised in {raised} of {len(refits)}; residual whiter (fewer lags outside the band, "
-          f"or white before and after) in {whitened} of {len(refits)}")
+    print(f"\none-step fit raised in {raised} of {len(refits)}; over the horizon in {horizon_raised} "
+          f"of the {horizon_cases} speed cases; the affected channel's fit (over the horizon where "
+          f"it has one) in {affected_raised} of {len(refits)}; residual whiter (fewer lags outside "
+          f"the band, or white before and after) in {whitened} of {len(refits)}")
 PY

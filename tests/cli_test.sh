@@ -130,6 +130,8 @@ expect_status 0 "simulate for the workbench" "$emadiag" simulate --scenario sine
 expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --json "$dir/wb/cmp.json" --report "$dir/wb/rep"
 expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
 expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
+expect_in "$dir/wb/cmp.json" '"horizon_fit_percent"' "compare JSON has the speed's fit over the horizon"
+expect_in "$dir/wb/rep/report.html" "fit % over 0.1 s" "compare report has the fit over the horizon"
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
 if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, look at it
   # Flags as this machine class needs them headless as root: no sandbox, no GPU, and none of the

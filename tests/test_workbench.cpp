@@ -78,6 +78,41 @@ TEST(Compare, HiddenCoulombFrictionShowsWithTheSignOfTheSpeed) {
     }
 }
 
+// The one-step fit of the speed is bound by the noise of the speed each step starts from; over
+// compare's 0.1 s horizon a missing torque accumulates. With Coulomb friction hidden, the model
+// that has it (at the truth's catalog value) beats the base model by far more over the horizon
+// than one step ahead; the thermal channels have no horizon figure.
+TEST(Compare, OverAHorizonAMissingTorqueAccumulates) {
+  const Recording r = hidden({"coulomb_friction"});
+  EmaModel truth;
+  truth.add_effect("coulomb_friction");
+  const Comparison base = compare_model(EmaModel(), {r});
+  const Comparison right = compare_model(truth, {r});
+  EXPECT_EQ(base.horizon_s, 0.1);
+  const auto speed = [](const Comparison& c) {
+    for (const ChannelComparison& ch : c.channels)
+      if (ch.channel == "velocity") return ch;
+    return ChannelComparison{};
+  };
+  const ChannelComparison b = speed(base), t = speed(right);
+  // measured: one step 99.830 -> 99.879 %, over 0.1 s 89.45 -> 99.51 %
+  EXPECT_LT(b.horizon_fit_percent, 95.0);
+  EXPECT_GT(t.horizon_fit_percent, 99.3);
+  EXPECT_GT(t.horizon_fit_percent - b.horizon_fit_percent, 10 * (t.fit_percent - b.fit_percent));
+  for (const ChannelComparison& ch : base.channels)
+    if (ch.channel == "temp_motor" || ch.channel == "temp_nut") {
+      EXPECT_TRUE(std::isnan(ch.horizon_fit_percent)) << ch.channel;
+    } else {
+      EXPECT_TRUE(std::isfinite(ch.horizon_fit_percent)) << ch.channel;
+    }
+  CompareOptions one_step;
+  one_step.horizon_s = 0;
+  const Comparison c = compare_model(EmaModel(), {r}, one_step);
+  EXPECT_EQ(c.horizon_s, 0.0);
+  EXPECT_TRUE(std::isnan(speed(c).horizon_fit_percent));
+  EXPECT_EQ(speed(c).fit_percent, b.fit_percent);
+}
+
 // A thermocouple stuck at one reading: its fit is undefined (NaN, "n/a"), and the overall fit is
 // the mean of the other channels' instead of NaN.
 TEST(Compare, AChannelThatDoesNotVaryHasNoFitAndLeavesTheOverallFit) {

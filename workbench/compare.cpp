@@ -167,6 +167,23 @@ ChannelComparison kinematic_comparison(const EmaModel& model,
   return channel_comparison("kinematic_parity", "m", yy, r, current, load, o.max_lag);
 }
 
+// The speed's and position's fits over the prediction horizon (CompareOptions::horizon_s).
+void add_horizon_fits(const EmaModel& model, const std::vector<Recording>& recordings,
+                      const CompareOptions& o, Comparison& c) {
+  IdentificationOptions segments = o.identification;
+  segments.segment_s = o.horizon_s;
+  const ModelFit h = evaluate_model_fit(model, recordings, {}, segments);
+  for (ChannelComparison& ch : c.channels) {
+    const auto it = h.channels.find(ch.channel);
+    if (it == h.channels.end() || it->second.first.empty() ||
+        (ch.channel != "velocity" && ch.channel != "position"))
+      continue;
+    ch.horizon_fit_percent = fit_percent(it->second.first, it->second.second);
+    ch.horizon_rmse = rmse_of(it->second.first, it->second.second);
+    c.horizon_s = o.horizon_s;
+  }
+}
+
 }  // namespace
 
 std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag) {
@@ -202,6 +219,7 @@ Comparison compare_model(const EmaModel& model, const std::vector<Recording>& re
     if (std::isfinite(c.channels.back().fit_percent))
       fits += c.channels.back().fit_percent, ++defined;
   }
+  if (o.horizon_s > 0 && o.identification.segment_s == 0) add_horizon_fits(model, recordings, o, c);
   if (has_kinematic_parity(recordings))
     c.kinematic = kinematic_comparison(model, recordings, o, c.kinematic_position);
   c.overall_fit_percent = defined > 0 ? fits / defined : NAN;

@@ -23,6 +23,16 @@ struct CompareOptions {
   int max_lag = 25;       ///< residual correlation lags [rows]
   double window_s = 1.0;  ///< the over-time and worst-window statistics
   int worst_windows = 5;
+  /// The prediction horizon of the speed's and position's second fit figure [s]; 0: not
+  /// computed. The recording is cut into segments this long, each started from its own speed and
+  /// angle (fitted, as MATLAB's compare estimates initial conditions) and predicted from the
+  /// measured current and load alone (IdentificationOptions::segment_s). A one-step fit is
+  /// dominated by the noise of the measured speed each step starts from (99.9 % for any model
+  /// near right, and a bias-compensated model's one-step residual is larger than the
+  /// least-squares one's); over 0.1 s a missing torque accumulates (J/b is about 0.2 s): on
+  /// 240 s with Coulomb friction hidden, adding it moved the one-step fit 99.886 -> 99.883 %
+  /// and the 0.1 s fit 97.93 -> 99.49 % (doc/workbench.md).
+  double horizon_s = 0.1;
   IdentificationOptions identification;  ///< the residuals' formulation (as identify uses)
 };
 
@@ -31,6 +41,9 @@ struct ChannelComparison {
   /// NRMSE fit; NaN when the measurement does not vary (a stuck or dead sensor): undefined.
   double fit_percent = 0;
   double rmse = 0;
+  /// Fit and RMSE of the prediction over CompareOptions::horizon_s (speed and position; NaN for
+  /// other channels, when not computed, or when the recording is shorter than one horizon).
+  double horizon_fit_percent = NAN, horizon_rmse = NAN;
   std::vector<double> autocorrelation;                           ///< lags 0..max_lag
   std::map<std::string, std::vector<double>> cross_correlation;  ///< input -> lags -M..M
   double band = 0;                                               ///< 99 % band of both
@@ -60,6 +73,7 @@ struct Comparison {
   /// Its measured rod position and one-step prediction, recordings one after the other [m].
   std::pair<std::vector<double>, std::vector<double>> kinematic_position;
   double overall_fit_percent = 0;  ///< mean over the channels whose fit is defined
+  double horizon_s = 0;            ///< of the channels' horizon fits (0: none)
   std::vector<RegimeBin> regimes;
   std::vector<ResidualWindow> over_time;  ///< every window, in time order
   std::vector<ResidualWindow> worst;      ///< largest RMS first

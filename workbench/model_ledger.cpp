@@ -34,10 +34,12 @@ nlohmann::json append_model_version(const std::string& start_model, const std::s
     parameters[p.name] = p.value;
     free += !p.fixed;
   }
-  nlohmann::json fit = nlohmann::json::object(), white = nlohmann::json::object();
+  nlohmann::json fit = nlohmann::json::object(), white = nlohmann::json::object(),
+                 horizon_fit = nlohmann::json::object();
   for (const ChannelComparison& c : comparison.channels) {
     fit[c.channel] = c.fit_percent;
     white[c.channel] = c.white;
+    if (std::isfinite(c.horizon_fit_percent)) horizon_fit[c.channel] = c.horizon_fit_percent;
   }
   if (comparison.kinematic) {
     fit[comparison.kinematic->channel] = comparison.kinematic->fit_percent;
@@ -51,6 +53,8 @@ nlohmann::json append_model_version(const std::string& start_model, const std::s
                     {"parameters", parameters},
                     {"fit_percent", fit},
                     {"white", white},
+                    {"horizon_s", comparison.horizon_s},
+                    {"horizon_fit_percent", horizon_fit},
                     {"cost", result.cost_every_row},
                     {"bic", 2.0 * result.cost_every_row + free * std::log(std::max(2.0, n))}});
   write_file_atomically(ledger_path(out_model), ledger.dump(2) + "\n");

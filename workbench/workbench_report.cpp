@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
 #include "lib/io/output_directory.h"
@@ -64,10 +66,22 @@ std::string channel_plots(const Comparison& c) {
   return s + "</div>";
 }
 
+// The fit figure of one channel row: one-step, or over the horizon ("-" where not computed).
+std::string fit_cell(const ChannelComparison* ch, bool horizon) {
+  if (!ch) return "<td>-</td>";
+  const double f = horizon ? ch->horizon_fit_percent : ch->fit_percent;
+  return fmt::format("<td>{}</td>", horizon && !std::isfinite(f) ? "-" : fit_text(f));
+}
+
 std::string fit_table(const Comparison& now, const Comparison* before) {
+  const bool horizon = now.horizon_s > 0;
+  const std::string over = fmt::format("fit % over {:g} s", now.horizon_s);
   std::string s = "<table><tr><th>channel</th>";
   if (before) s += "<th>fit % before</th>";
-  s += "<th>fit %</th><th>RMSE</th><th>unit</th><th>residual</th></tr>";
+  s += "<th>fit %</th>";
+  if (horizon && before) s += "<th>" + over + " before</th>";
+  if (horizon) s += "<th>" + over + "</th>";
+  s += "<th>RMSE</th><th>unit</th><th>residual</th></tr>";
   std::vector<const ChannelComparison*> rows, before_rows;
   for (const ChannelComparison& ch : now.channels) rows.push_back(&ch);
   if (now.kinematic) rows.push_back(&*now.kinematic);
@@ -77,16 +91,16 @@ std::string fit_table(const Comparison& now, const Comparison* before) {
   }
   for (const ChannelComparison* row : rows) {
     const ChannelComparison& ch = *row;
+    const ChannelComparison* was = nullptr;
+    for (const ChannelComparison* b : before_rows)
+      if (b->channel == ch.channel) was = b;
     s += fmt::format("<tr><td>{}</td>", html_escape(ch.channel));
-    if (before) {
-      std::string cell = "<td>-</td>";
-      for (const ChannelComparison* b : before_rows)
-        if (b->channel == ch.channel) cell = fmt::format("<td>{}</td>", fit_text(b->fit_percent));
-      s += cell;
-    }
+    if (before) s += fit_cell(was, false);
+    s += fit_cell(&ch, false);
+    if (horizon && before) s += fit_cell(was, true);
+    if (horizon) s += fit_cell(&ch, true);
     s += fmt::format(
-        "<td>{}</td><td>{:.4g}</td><td>{}</td><td>{}</td></tr>", fit_text(ch.fit_percent), ch.rmse,
-        html_escape(ch.unit),
+        "<td>{:.4g}</td><td>{}</td><td>{}</td></tr>", ch.rmse, html_escape(ch.unit),
         ch.white ? "white"
                  : fmt::format("not white ({:.0f} % of lags outside)", 100 * ch.outside_fraction));
   }
