@@ -1616,6 +1616,13 @@ IdentificationResult identify_parameters(const EmaModel& start,
   Eigen::VectorXd r;
   problem.residuals_of_every_row(s.parameters, r);
   result.cost_every_row = 0.5 * r.squaredNorm();
+  {
+    const std::vector<int> left_out = problem.left_out_rows();
+    problem.leave_out_rows({});
+    result.objective_every_row =
+        result.cost_every_row + problem.cost_term(s.parameters, nullptr, nullptr);
+    problem.leave_out_rows(left_out);
+  }
   result.rows = static_cast<int>(r.size());
   for (const auto& [name, yy] : problem.predictions(r))
     result.fit_percent[name] = fit_percent(yy.first, yy.second);

@@ -114,6 +114,10 @@ struct IdentificationResult {
   /// 1/2 |r|^2 over every row at the estimate, the left-out ones too, without the cost term: the
   /// cost compare and explain see (summary.final_cost is the objective the solver minimized).
   double cost_every_row = 0;
+  /// cost_every_row plus the input-noise term over every row (compensate_input_noise; else
+  /// equal): the objective over the same rows for any model, which a compensated fit lowers
+  /// when an effect is added where cost_every_row need not fall (the model ledger's BIC).
+  double objective_every_row = 0;
   bool converged() const { return summary.converged; }
 };
 

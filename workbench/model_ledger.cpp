@@ -56,7 +56,8 @@ nlohmann::json append_model_version(const std::string& start_model, const std::s
                     {"horizon_s", comparison.horizon_s},
                     {"horizon_fit_percent", horizon_fit},
                     {"cost", result.cost_every_row},
-                    {"bic", 2.0 * result.cost_every_row + free * std::log(std::max(2.0, n))}});
+                    {"objective", result.objective_every_row},
+                    {"bic", 2.0 * result.objective_every_row + free * std::log(std::max(2.0, n))}});
   write_file_atomically(ledger_path(out_model), ledger.dump(2) + "\n");
   return ledger;
 }
