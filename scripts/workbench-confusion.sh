@@ -110,10 +110,13 @@ if refits:
         return sum(abs(a) > c["band99"] for a in ac) / len(ac)
     def horizon(c):  # the fit over compare's prediction horizon (speed and position only)
         return c.get("horizon_fit_percent")
+    def ljung_box(c):  # Q = N (N + 2) sum rho_k^2 / (N - k), lags 1-25; N from the 99 % band
+        n = (2.5758 / c["band99"]) ** 2
+        return n * (n + 2) * sum(a * a / (n - k) for k, a in enumerate(c["autocorrelation"][1:], 1))
     print("\n| case | channel | fit before | fit after | over the horizon, before -> after "
-          "| lags outside the 99 % band, before -> after |")
-    print("|---|---|---|---|---|---|")
-    raised = whitened = horizon_raised = horizon_cases = affected_raised = 0
+          "| lags outside the 99 % band, before -> after | Ljung-Box Q (25 lags), before -> after |")
+    print("|---|---|---|---|---|---|---|")
+    raised = whitened = horizon_raised = horizon_cases = affected_raised = q_fell = 0
     for f in refits:
         tag = os.path.basename(os.path.dirname(f))
         hidden = tag.split(".")[0]
@@ -123,6 +126,7 @@ if refits:
         a = channel(json.load(open(f)), name)
         raised += a["fit_percent"] > b["fit_percent"]
         whitened += outside(a) < outside(b) or (a["white"] and b["white"])
+        q_fell += ljung_box(a) < ljung_box(b)
         over = "-"
         if horizon(a) is not None and horizon(b) is not None:
             horizon_cases += 1
@@ -132,9 +136,11 @@ if refits:
         else:
             affected_raised += a["fit_percent"] > b["fit_percent"]
         print(f"| {tag} | {name} | {b['fit_percent']:.4f} % | {a['fit_percent']:.4f} % | {over} | "
-              f"{100 * outside(b):.0f} % -> {100 * outside(a):.0f} %{' (white)' if a['white'] else ''} |")
+              f"{100 * outside(b):.0f} % -> {100 * outside(a):.0f} %{' (white)' if a['white'] else ''} | "
+              f"{ljung_box(b):.0f} -> {ljung_box(a):.0f} |")
     print(f"\none-step fit raised in {raised} of {len(refits)}; over the horizon in {horizon_raised} "
           f"of the {horizon_cases} speed cases; the affected channel's fit (over the horizon where "
           f"it has one) in {affected_raised} of {len(refits)}; residual whiter (fewer lags outside "
-          f"the band, or white before and after) in {whitened} of {len(refits)}")
+          f"the band, or white before and after) in {whitened} of {len(refits)}; Ljung-Box Q fell in "
+          f"{q_fell} of {len(refits)} (the chi2 at 25 dof is 44.3 at 1 %)")
 PY
