@@ -168,6 +168,31 @@ TEST(Explain, CompensatedRefitsNameWhatPlainRefitsMiss) {
   EXPECT_LT(nominal.candidates.front().delta_bic, 0.0);
 }
 
+// Why the refits keep the input-noise term (doc/decisions.md §54): plain least squares' bias
+// from the inputs' noise depends on the signal levels, so on a recording that holds two load
+// levels a candidate's extra parameters can take up the difference. 120 s of nominal
+// sine-spring-high from a cold stand, the spring load halved at 60 s: plain refits give
+// efficiency asymmetry dBIC +66.0, compensated ones -8.6 (on 240 s, +533 against nothing).
+TEST(Explain, OnTwoLoadLevelsPlainRefitsGainWhereCompensatedOnesDoNot) {
+  const Scenario s = parse_scenario("sine-spring-high-nominal");
+  TestStandConfig c = scenario_config({s.condition, "nominal", 120.0, 60.0}, 1);
+  c.warm_start = false;
+  c.load_step = LoadStep{60.0, 0.5};
+  const Recording r = simulate_recording(c);
+  const Explanation compensated = explain_residual(EmaModel(), {r});
+  EXPECT_FALSE(compensated.missing_effect) << compensated.verdict;
+  const CandidateEffect* asym = candidate(compensated, "efficiency_asymmetry");
+  ASSERT_NE(asym, nullptr);
+  ASSERT_TRUE(asym->refitted);
+  EXPECT_LT(asym->delta_bic, 0.0);
+  ExplainOptions o;
+  o.compensated_refits = false;
+  const Explanation plain = explain_residual(EmaModel(), {r}, o);
+  const CandidateEffect* plain_asym = candidate(plain, "efficiency_asymmetry");
+  ASSERT_NE(plain_asym, nullptr);
+  EXPECT_GT(plain_asym->delta_bic, 40.0);
+}
+
 // Backlash shows only on the kinematic parity (the one-step rows restart from the LVDT): explain
 // says so in its evidence, identify --add backlash estimates the play there, and compare's
 // kinematic view of the refitted model fits better and is white where the base model's was not.
