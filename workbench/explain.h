@@ -10,8 +10,10 @@
 //    degrees of freedom when e is absent. Shape parameters (a Stribeck speed) are held at a small
 //    grid of values and the best taken; a back-drive efficiency starts equal to the drive one.
 // 2. Confirm the leaders (significant at p_screen, at most `refits` of them) by identifying the
-//    model with and without the effect (Ipopt, identify's own settings), and score the change by
-//    BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) - k ln(f n).
+//    model with and without the effect (Ipopt, identify's settings with every row kept), and score
+//    the change by BIC on the effective sample size: dBIC = 2 f (cost_without - cost_with) -
+//    k ln(f n), the costs the refits' objective: 1/2 |r|^2 plus identify's input-noise term,
+//    whose expectation is the noise-free misfit (doc/decisions.md §54).
 //    explained_fraction = (cost_without - cost_with) / cost_without. A candidate with a shape
 //    parameter is refitted at its screen's best grid point and, if that refit confirms it, at
 //    every other grid point whose screen is significant, the best counting.
