@@ -1569,9 +1569,25 @@ void require_varying_outputs(const std::vector<Series>& data) {
 
 }  // namespace
 
+void require_rotor_angle(const EmaModel& model, const std::vector<Recording>& recordings) {
+  for (const Effect* e : model.effects()) {
+    if (!e->depends_on_rotor_angle()) continue;
+    for (std::size_t k = 0; k < recordings.size(); ++k) {
+      const RateGroup* g = recordings[k].group_of("velocity");
+      if (g && !g->has("position"))
+        throw InputError(fmt::format(
+            "recording {}: the model's {} depends on the rotor angle, which the one-step "
+            "prediction takes from channel 'position' (the rod position), and the recording has "
+            "none: record the position, or use a model without {}",
+            k + 1, e->name(), e->name()));
+    }
+  }
+}
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
+  require_rotor_angle(start, recordings);
   const std::vector<Series> data = series_of(recordings);
   require_varying_outputs(data);
   IdentificationResult result;

@@ -124,6 +124,11 @@ struct IdentificationResult {
 /// Parameters only the temperatures inform (held when a recording has none).
 const std::vector<std::string>& thermal_only_parameters();
 
+/// InputError when `model` has an effect that depends on the rotor angle (cogging, spall) and a
+/// recording has no rod position: the one-step prediction takes each step's angle from it, and
+/// without it would evaluate the effect at angle 0 at every step (a constant torque).
+void require_rotor_angle(const EmaModel& model, const std::vector<Recording>& recordings);
+
 /// MATLAB compare's NRMSE fit: 100 (1 - |y - yhat| / |y - mean(y)|) [%]; NaN for a constant y.
 double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat);
 /// A fit for print: "97.657" (`decimals`), or "n/a" when undefined (the measurement does not vary).

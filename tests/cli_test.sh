@@ -132,6 +132,11 @@ expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overa
 expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
 expect_in "$dir/wb/cmp.json" '"horizon_fit_percent"' "compare JSON has the speed's fit over the horizon"
 expect_in "$dir/wb/rep/report.html" "fit % over 0.1 s" "compare report has the fit over the horizon"
+# only time, velocity, current and load: a model with cogging needs the rotor angle (the position)
+cut -d, -f1,4,5,6 "$dir/wb/sine-spring-high-nominal.3k.csv" > "$dir/wb/no-position.csv"
+expect_status 1 "identify --add cogging_torque without a position channel" "$emadiag" identify --data "$dir/wb/no-position.csv" --model base --add cogging_torque --out "$dir/wb/no-position.toml" --json "$dir/wb/no-position.json"
+expect_in "$dir/err" "depends on the rotor angle" "the missing position is named"
+[ ! -e "$dir/wb/no-position.toml" ] && [ ! -e "$dir/wb/no-position.json" ] && echo "ok: no model written without the position" || { echo "FAIL: output without the position"; failures=$((failures + 1)); }
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
 if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, look at it
   # Flags as this machine class needs them headless as root: no sandbox, no GPU, and none of the

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "datasets/scenarios.h"
 #include "datasets/sensor_faults.h"
@@ -191,6 +192,45 @@ TEST(Explain, OnTwoLoadLevelsPlainRefitsGainWhereCompensatedOnesDoNot) {
   const CandidateEffect* plain_asym = candidate(plain, "efficiency_asymmetry");
   ASSERT_NE(plain_asym, nullptr);
   EXPECT_GT(plain_asym->delta_bic, 40.0);
+}
+
+// The one-step prediction takes each step's rotor angle from the rod position. Without a
+// position channel cogging (and spall) cannot be shown, and explain says so with what it needs
+// instead of passing over it; a model that has cogging cannot be compared with or fitted to such
+// a recording: an error naming the channel and the effect, not a fit at angle 0.
+TEST(Explain, WithoutThePositionAnAngleEffectCannotBeShown) {
+  Recording r = hidden({"cogging_torque"});
+  for (RateGroup& g : r.groups) {
+    auto& ch = g.channels();
+    ch.erase(
+        std::remove_if(ch.begin(), ch.end(), [](const Channel& c) { return c.name == "position"; }),
+        ch.end());
+  }
+  ASSERT_FALSE(r.has("position"));
+  const Explanation x = explain_residual(EmaModel(), {r});
+  EXPECT_NE(x.missing_effect, std::optional<std::string>("cogging_torque")) << x.verdict;
+  const CandidateEffect* cog = candidate(x, "cogging_torque");
+  ASSERT_NE(cog, nullptr);
+  EXPECT_FALSE(cog->refitted);
+  EXPECT_NE(cog->evidence.find("cannot show it: the recording has no rod position"),
+            std::string::npos)
+      << cog->evidence;
+  EXPECT_NE(x.verdict.find("cogging_torque (needs a rod position channel)"), std::string::npos)
+      << x.verdict;
+  EmaModel with;
+  with.add_effect("cogging_torque");
+  for (const auto& attempt : {std::function<void()>([&] { compare_model(with, {r}); }),
+                              std::function<void()>([&] { identify_parameters(with, {r}); })}) {
+    try {
+      attempt();
+      ADD_FAILURE() << "expected an InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cogging_torque depends on the rotor angle"),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("channel 'position'"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // Backlash shows only on the kinematic parity (the one-step rows restart from the LVDT): explain

@@ -201,6 +201,7 @@ std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag) {
 
 Comparison compare_model(const EmaModel& model, const std::vector<Recording>& recordings,
                          const CompareOptions& o) {
+  require_rotor_angle(model, recordings);
   Comparison c;
   c.fit = evaluate_model_fit(model, recordings, {}, o.identification);
   const ModelFit& f = c.fit;

@@ -394,6 +394,7 @@ struct Screened {
   bool blind = false;       // S_e = 0: the residuals do not depend on it at all
   bool kinematic = false;   // screened and confirmed on the kinematic parity
   std::string cannot_show;  // why this recording cannot show it (then not refitted, not named)
+  std::string needs;        // what it needs, when that is not its excitation (a channel)
   std::vector<ChannelExcess> excess_with;  // of its refit
 };
 
@@ -441,7 +442,14 @@ std::string samples_text(double n) {
 
 // Why this recording cannot show effect e by the excitation it lacks (empty when it has it);
 // `share` is back_driven_share of the recording.
+bool lacks_rotor_angle(const Context& x, const Effect& e) {
+  return e.depends_on_rotor_angle() && !has_kinematic_parity(x.recordings);
+}
+
 std::string missing_excitation(const Context& x, const Effect& e, double share) {
+  if (lacks_rotor_angle(x, e))
+    return "the recording has no rod position, and the one-step prediction takes the rotor "
+           "angle it acts at from it";
   if (e.needs_back_driven_power() && share < x.o.min_back_driven_share)
     return fmt::format(
         "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
@@ -488,6 +496,7 @@ std::vector<Screened> screen_candidates(const Context& x) {
       screened.push_back(screen_effect(x, base, *e));
     }
     screened.back().cannot_show = missing_excitation(x, *e, back_driven);
+    if (lacks_rotor_angle(x, *e)) screened.back().needs = "a rod position channel";
   }
   std::sort(screened.begin(), screened.end(),
             [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
@@ -624,7 +633,7 @@ void describe(const Context& x, Screened& sc, const std::string& where,
   CandidateEffect& c = sc.c;
   const Effect& e = find_effect(c.effect);
   if (sc.kinematic) return;
-  if (sc.blind) {
+  if (sc.blind && sc.cannot_show.empty()) {
     c.evidence = fmt::format(
         "{}; the one-step residuals do not depend on it (its term acts on a state "
         "they take from the measurements), and the kinematic parity that shows it needs "
@@ -646,9 +655,10 @@ void describe(const Context& x, Screened& sc, const std::string& where,
           c.delta_bic, c.delta_bic_resolved);
   }
   if (!cannot_show.empty()) {
+    const std::string_view needs = sc.needs.empty() ? e.excitation() : sc.needs;
     c.evidence = fmt::format("{}; this recording cannot show it: {} (it needs {})", e.summary(),
-                             cannot_show, e.excitation());
-    hidden.push_back(fmt::format("{} (needs {})", c.effect, e.excitation()));
+                             cannot_show, needs);
+    hidden.push_back(fmt::format("{} (needs {})", c.effect, needs));
     return;
   }
   c.evidence = fmt::format("{}; screen chi2 = {:.1f} on {} dof (p = {:.2g})", e.summary(), c.score,

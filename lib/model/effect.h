@@ -62,6 +62,7 @@ struct EffectTraits {
   bool needs_back_driven_power = false;
   bool acts_at_low_speed_only = false;
   bool mimics_efficiency_under_opposing_load = false;
+  bool depends_on_rotor_angle = false;
 };
 
 class Effect {
@@ -86,6 +87,10 @@ class Effect {
   /// the efficiency, except while the load reverses (dry friction): such a recording shows it
   /// only where its samples resolve the load's reversals.
   virtual bool mimics_efficiency_under_opposing_load() const = 0;
+  /// True when the effect's torque depends on the rotor angle (periodic in it): the one-step
+  /// prediction takes each step's angle from the rod position, so a recording without a position
+  /// channel cannot show it, and a model with it cannot be fitted to or compared with one.
+  virtual bool depends_on_rotor_angle() const = 0;
   /// Adds the effect's terms; p holds its own parameters in the order of parameters().
   virtual void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
                      EmaTerms<double>& terms) const = 0;
@@ -119,6 +124,7 @@ class EffectImpl : public Effect {
   bool mimics_efficiency_under_opposing_load() const override {
     return traits().mimics_efficiency_under_opposing_load;
   }
+  bool depends_on_rotor_angle() const override { return traits().depends_on_rotor_angle; }
   void apply(std::span<const double> p, const EmaOperatingPoint<double>& x,
              EmaTerms<double>& terms) const override {
     Derived::contribute(p, x, terms);
