@@ -194,19 +194,21 @@ TEST(Explain, OnTwoLoadLevelsPlainRefitsGainWhereCompensatedOnesDoNot) {
   EXPECT_GT(plain_asym->delta_bic, 40.0);
 }
 
-// The one-step prediction takes each step's rotor angle from the rod position. Without a
-// position channel cogging (and spall) cannot be shown, and explain says so with what it needs
-// instead of passing over it; a model that has cogging cannot be compared with or fitted to such
-// a recording: an error naming the channel and the effect, not a fit at angle 0.
-TEST(Explain, WithoutThePositionAnAngleEffectCannotBeShown) {
+// Only the channels the one-step speed rows need (speed, current, load). The prediction takes
+// each step's rotor angle from the rod position: without it cogging (and spall) cannot be shown,
+// nor the thermal effects without the temperatures, and explain says so with the channels each
+// needs instead of passing over them; a model that has cogging cannot be compared with or fitted
+// to such a recording: an error naming the channel and the effect, not a fit at angle 0.
+TEST(Explain, WithoutTheChannelsAnEffectActsOnItCannotBeShown) {
   Recording r = hidden({"cogging_torque"});
+  const auto dropped = [](const Channel& c) {
+    return c.name == "position" || c.name == "temp_motor" || c.name == "temp_nut";
+  };
   for (RateGroup& g : r.groups) {
     auto& ch = g.channels();
-    ch.erase(
-        std::remove_if(ch.begin(), ch.end(), [](const Channel& c) { return c.name == "position"; }),
-        ch.end());
+    ch.erase(std::remove_if(ch.begin(), ch.end(), dropped), ch.end());
   }
-  ASSERT_FALSE(r.has("position"));
+  ASSERT_FALSE(r.has("position") || r.has("temp_motor") || r.has("temp_nut"));
   const Explanation x = explain_residual(EmaModel(), {r});
   EXPECT_NE(x.missing_effect, std::optional<std::string>("cogging_torque")) << x.verdict;
   const CandidateEffect* cog = candidate(x, "cogging_torque");
@@ -216,6 +218,10 @@ TEST(Explain, WithoutThePositionAnAngleEffectCannotBeShown) {
             std::string::npos)
       << cog->evidence;
   EXPECT_NE(x.verdict.find("cogging_torque (needs a rod position channel)"), std::string::npos)
+      << x.verdict;
+  EXPECT_NE(x.verdict.find("winding_resistance_temperature (needs temp_motor and temp_nut "
+                           "channels)"),
+            std::string::npos)
       << x.verdict;
   EmaModel with;
   with.add_effect("cogging_torque");

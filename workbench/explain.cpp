@@ -446,10 +446,23 @@ bool lacks_rotor_angle(const Context& x, const Effect& e) {
   return e.depends_on_rotor_angle() && !has_kinematic_parity(x.recordings);
 }
 
+// A thermal effect (refitted with the thermal group) on recordings without the winding and nut
+// temperatures: the identification has no thermal rows then.
+bool lacks_temperatures(const Context& x, const Effect& e) {
+  return &refit_group(std::string(e.name())) == &kThermalGroup &&
+         std::none_of(x.recordings.begin(), x.recordings.end(), [](const Recording& r) {
+           const RateGroup* g = r.group_of("velocity");
+           return g && g->has("temp_motor") && g->has("temp_nut");
+         });
+}
+
 std::string missing_excitation(const Context& x, const Effect& e, double share) {
   if (lacks_rotor_angle(x, e))
     return "the recording has no rod position, and the one-step prediction takes the rotor "
            "angle it acts at from it";
+  if (lacks_temperatures(x, e))
+    return "the recording has no winding and nut temperatures, so there is no thermal row it "
+           "could act on";
   if (e.needs_back_driven_power() && share < x.o.min_back_driven_share)
     return fmt::format(
         "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
@@ -497,6 +510,7 @@ std::vector<Screened> screen_candidates(const Context& x) {
     }
     screened.back().cannot_show = missing_excitation(x, *e, back_driven);
     if (lacks_rotor_angle(x, *e)) screened.back().needs = "a rod position channel";
+    if (lacks_temperatures(x, *e)) screened.back().needs = "temp_motor and temp_nut channels";
   }
   std::sort(screened.begin(), screened.end(),
             [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
