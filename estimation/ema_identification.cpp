@@ -44,8 +44,8 @@ Series series_of(const Recording& rec, std::size_t index) {
   s.f = g->channel("load").samples;
   s.sigma_i = noise_sigma(s.i);
   s.sigma_f = noise_sigma(s.f);
-  if (g->has("position")) s.x = g->channel("position").samples, s.has_x = true;
-  if (g->has("temp_motor") && g->has("temp_nut")) {
+  if (has_rod_position(rec)) s.x = g->channel("position").samples, s.has_x = true;
+  if (has_temperatures(rec)) {
     s.tw = g->channel("temp_motor").samples;
     s.tn = g->channel("temp_nut").samples;
     s.has_thermal = true;
@@ -1569,12 +1569,21 @@ void require_varying_outputs(const std::vector<Series>& data) {
 
 }  // namespace
 
+bool has_rod_position(const Recording& recording) {
+  const RateGroup* g = recording.group_of("velocity");
+  return g && g->has("position");
+}
+
+bool has_temperatures(const Recording& recording) {
+  const RateGroup* g = recording.group_of("velocity");
+  return g && g->has("temp_motor") && g->has("temp_nut");
+}
+
 void require_rotor_angle(const EmaModel& model, const std::vector<Recording>& recordings) {
   for (const Effect* e : model.effects()) {
     if (!e->depends_on_rotor_angle()) continue;
     for (std::size_t k = 0; k < recordings.size(); ++k) {
-      const RateGroup* g = recordings[k].group_of("velocity");
-      if (g && !g->has("position"))
+      if (recordings[k].group_of("velocity") && !has_rod_position(recordings[k]))
         throw InputError(fmt::format(
             "recording {}: the model's {} depends on the rotor angle, which the one-step "
             "prediction takes from channel 'position' (the rod position), and the recording has "

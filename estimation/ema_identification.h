@@ -124,6 +124,12 @@ struct IdentificationResult {
 /// Parameters only the temperatures inform (held when a recording has none).
 const std::vector<std::string>& thermal_only_parameters();
 
+/// Whether a recording has, in its speed's rate group (as identification reads them), the rod
+/// position (each step's rotor angle; the kinematic parity) and the winding and nut temperatures
+/// (the thermal rows).
+bool has_rod_position(const Recording& recording);
+bool has_temperatures(const Recording& recording);
+
 /// InputError when `model` has an effect that depends on the rotor angle (cogging, spall) and a
 /// recording has no rod position: the one-step prediction takes each step's angle from it, and
 /// without it would evaluate the effect at angle 0 at every step (a constant torque).

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimation/ema_identification.h"
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/numerics/effective_fraction.h"
@@ -163,11 +164,7 @@ double KinematicParity::effective_fraction() const {
 }
 
 bool has_kinematic_parity(const std::vector<Recording>& recordings) {
-  return !recordings.empty() &&
-         std::all_of(recordings.begin(), recordings.end(), [](const Recording& r) {
-           const RateGroup* g = r.group_of("velocity");
-           return g && g->has("position");
-         });
+  return !recordings.empty() && std::all_of(recordings.begin(), recordings.end(), has_rod_position);
 }
 
 KinematicParity kinematic_parity(const std::vector<Recording>& recordings, double screw_lead_m,

@@ -440,29 +440,9 @@ std::string samples_text(double n) {
   return fmt::format("{:g} sample{}", n, n == 1 ? "" : "s");
 }
 
-// Why this recording cannot show effect e by the excitation it lacks (empty when it has it);
-// `share` is back_driven_share of the recording.
-bool lacks_rotor_angle(const Context& x, const Effect& e) {
-  return e.depends_on_rotor_angle() && !has_kinematic_parity(x.recordings);
-}
-
-// A thermal effect (refitted with the thermal group) on recordings without the winding and nut
-// temperatures: the identification has no thermal rows then.
-bool lacks_temperatures(const Context& x, const Effect& e) {
-  return &refit_group(std::string(e.name())) == &kThermalGroup &&
-         std::none_of(x.recordings.begin(), x.recordings.end(), [](const Recording& r) {
-           const RateGroup* g = r.group_of("velocity");
-           return g && g->has("temp_motor") && g->has("temp_nut");
-         });
-}
-
-std::string missing_excitation(const Context& x, const Effect& e, double share) {
-  if (lacks_rotor_angle(x, e))
-    return "the recording has no rod position, and the one-step prediction takes the rotor "
-           "angle it acts at from it";
-  if (lacks_temperatures(x, e))
-    return "the recording has no winding and nut temperatures, so there is no thermal row it "
-           "could act on";
+// The excitation this recording lacks for effect e (empty when it has it); `share` is
+// back_driven_share of the recording.
+std::string excitation_lacking(const Context& x, const Effect& e, double share) {
   if (e.needs_back_driven_power() && share < x.o.min_back_driven_share)
     return fmt::format(
         "the load back-drives the screw at {:.2f} % of the speed samples, fewer than "
@@ -493,6 +473,28 @@ std::string missing_excitation(const Context& x, const Effect& e, double share) 
   return "";
 }
 
+// Why this recording cannot show effect e: a channel it acts through is missing (then `needs`
+// names the channel), or the excitation it needs is (empty when neither).
+struct MissingExcitation {
+  std::string reason, needs;
+};
+
+MissingExcitation missing_excitation(const Context& x, const Effect& e, double share) {
+  if (e.depends_on_rotor_angle() && !has_kinematic_parity(x.recordings))
+    return {
+        "the recording has no rod position, and the one-step prediction takes the rotor "
+        "angle it acts at from it",
+        "a rod position channel"};
+  // a thermal effect (refitted with the thermal group) without thermal rows
+  if (&refit_group(std::string(e.name())) == &kThermalGroup &&
+      std::none_of(x.recordings.begin(), x.recordings.end(), has_temperatures))
+    return {
+        "the recording has no winding and nut temperatures, so there is no thermal row it "
+        "could act on",
+        "temp_motor and temp_nut channels"};
+  return {excitation_lacking(x, e, share), ""};
+}
+
 // Every catalog effect the model lacks, best screen first.
 std::vector<Screened> screen_candidates(const Context& x) {
   const std::vector<std::string> base = base_columns(x.model, x.f0);
@@ -508,9 +510,9 @@ std::vector<Screened> screen_candidates(const Context& x) {
     } else {
       screened.push_back(screen_effect(x, base, *e));
     }
-    screened.back().cannot_show = missing_excitation(x, *e, back_driven);
-    if (lacks_rotor_angle(x, *e)) screened.back().needs = "a rod position channel";
-    if (lacks_temperatures(x, *e)) screened.back().needs = "temp_motor and temp_nut channels";
+    MissingExcitation m = missing_excitation(x, *e, back_driven);
+    screened.back().cannot_show = std::move(m.reason);
+    screened.back().needs = std::move(m.needs);
   }
   std::sort(screened.begin(), screened.end(),
             [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
