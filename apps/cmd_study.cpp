@@ -31,15 +31,25 @@ void run_study_command(const StudyOptions& o) {
     std::fflush(stderr);
   });
   write_study_report(r, o.out);
+  // networks deciding alone (means over the networks), then the ensembles' committees
+  const auto row = [](const char* name, double fp, double fn, double mc, double ni) {
+    fmt::print("  {:<22} {:>7.2f}% {:>7.2f}% {:>7.2f}% {:>7.2f}%\n", name, 100 * fp, 100 * fn,
+               100 * mc, 100 * ni);
+  };
   for (const ExperimentResult& e : r.splits) {
-    auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
-    fmt::print("split {:<12} {:>12} {:>8} {:>8} {:>8}\n", e.split, "FP", "FN", "MC", "NI");
-    fmt::print("  data-driven {:>11.2f}% {:>7.2f}% {:>7.2f}% {:>7.2f}%\n", 100 * dd["fp"].mean,
-               100 * dd["fn"].mean, 100 * dd["mc"].mean, 100 * dd["ni"].mean);
-    fmt::print("  hybrid      {:>11.2f}% {:>7.2f}% {:>7.2f}% {:>7.2f}%\n", 100 * hy["fp"].mean,
-               100 * hy["fn"].mean, 100 * hy["mc"].mean, 100 * hy["ni"].mean);
+    fmt::print("split {:<19} {:>8} {:>8} {:>8} {:>8}\n", e.split, "FP", "FN", "MC", "NI");
+    for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
+      auto m = p->metrics();
+      row(p == &e.data_driven ? "data-driven" : "hybrid", m["fp"].mean, m["fn"].mean, m["mc"].mean,
+          m["ni"].mean);
+    }
+    for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
+      auto m = p->committee_metrics();
+      row(p == &e.data_driven ? "data-driven committee" : "hybrid committee", m["fp"].value,
+          m["fn"].value, m["mc"].value, m["ni"].value);
+    }
   }
-  fmt::print("papers (seed 001)   3.46%    1.21%    0.29%    3.80%\n");
+  row("papers (seed 001)", 0.0346, 0.0121, 0.0029, 0.038);
   fmt::print(
       "study: {:.1f} s, peak memory {:.0f} MB; report {}/report.html, summary {}/summary.json\n",
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),

@@ -1,5 +1,6 @@
 #include "classifier/diagnosis_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "lib/error.h"
@@ -102,6 +103,19 @@ Spread spread(const std::vector<double>& v) {
   s.ci_lo = s.mean - t * s.sd / std::sqrt(n);
   s.ci_hi = s.mean + t * s.sd / std::sqrt(n);
   return s;
+}
+
+BootstrapFigure bootstrap_figure(double value, std::vector<double> resampled) {
+  BootstrapFigure f{value, value, value};
+  if (resampled.empty()) return f;
+  std::sort(resampled.begin(), resampled.end());
+  const auto rank = [&](double p) {  // nearest rank: the smallest value with a share p at or below
+    const double n = static_cast<double>(resampled.size());
+    return resampled[static_cast<std::size_t>(std::max(1.0, std::ceil(p * n - 1e-9)) - 1)];
+  };
+  f.lo = rank(0.025);
+  f.hi = rank(0.975);
+  return f;
 }
 
 }  // namespace emadiag

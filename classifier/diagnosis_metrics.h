@@ -57,4 +57,12 @@ struct Spread {
 };
 Spread spread(const std::vector<double>& values);
 
+/// A figure of a single decision maker (an ensemble's committee) with the central 95 % of its
+/// bootstrap values: their 2.5 and 97.5 percentiles by the nearest rank (value itself when there
+/// are none).
+struct BootstrapFigure {
+  double value = 0, lo = 0, hi = 0;
+};
+BootstrapFigure bootstrap_figure(double value, std::vector<double> resampled);
+
 }  // namespace emadiag

@@ -35,17 +35,66 @@ int decide_class(const Eigen::Ref<const Eigen::VectorXd>& y, double threshold) {
   return above == 1 ? found : kNonIdentified;
 }
 
-std::vector<std::vector<int>> Ensemble::decide(const Eigen::MatrixXd& X) const {
+namespace {
+std::vector<int> decide_columns(const Eigen::MatrixXd& Y, double threshold) {
+  std::vector<int> d(static_cast<std::size_t>(Y.cols()));
+  for (Eigen::Index j = 0; j < Y.cols(); ++j)
+    d[static_cast<std::size_t>(j)] = decide_class(Y.col(j), threshold);
+  return d;
+}
+}  // namespace
+
+std::vector<Eigen::MatrixXd> Ensemble::member_outputs(const Eigen::MatrixXd& X) const {
   const Eigen::MatrixXd Z = standardizer.apply(X);
+  std::vector<Eigen::MatrixXd> Y;
+  for (const Mlp& net : networks) Y.push_back(net.predict(Z));
+  return Y;
+}
+
+std::vector<std::vector<int>> Ensemble::decide(const Eigen::MatrixXd& X) const {
   std::vector<std::vector<int>> out;
-  for (const Mlp& net : networks) {
-    const Eigen::MatrixXd Y = net.predict(Z);
-    std::vector<int> d(static_cast<std::size_t>(Y.cols()));
-    for (Eigen::Index j = 0; j < Y.cols(); ++j)
-      d[static_cast<std::size_t>(j)] = decide_class(Y.col(j), threshold);
-    out.push_back(std::move(d));
+  for (const Eigen::MatrixXd& Y : member_outputs(X)) out.push_back(decide_columns(Y, threshold));
+  return out;
+}
+
+std::vector<int> decide_committee(const std::vector<Eigen::MatrixXd>& member_outputs,
+                                  const Eigen::VectorXd& weights, double threshold) {
+  return decide_committees(member_outputs, weights, threshold)[0];
+}
+
+std::vector<std::vector<int>> decide_committees(const std::vector<Eigen::MatrixXd>& member_outputs,
+                                                const Eigen::MatrixXd& W, double threshold) {
+  const auto members = static_cast<Eigen::Index>(member_outputs.size());
+  EMADIAG_CHECK(members > 0 && W.rows() == members, "one weight per member");
+  EMADIAG_CHECK(W.size() == 0 || W.minCoeff() >= 0, "non-negative member weights");
+  EMADIAG_CHECK((W.colwise().sum().array() > 0).all(), "not all weights of a committee zero");
+  const Eigen::Index classes = member_outputs[0].rows(), N = member_outputs[0].cols();
+  for (const Eigen::MatrixXd& Y : member_outputs)
+    EMADIAG_CHECK(Y.rows() == classes && Y.cols() == N, "members' outputs of one shape");
+  const Eigen::MatrixXd W_mean = W * W.colwise().sum().cwiseInverse().asDiagonal();
+  std::vector<std::vector<int>> out(static_cast<std::size_t>(W.cols()),
+                                    std::vector<int>(static_cast<std::size_t>(N)));
+  constexpr Eigen::Index kBlock = 256;  // samples: a block's outputs of every member stay in cache
+  Eigen::MatrixXd S(classes * kBlock, members), mean;
+  for (Eigen::Index j0 = 0; j0 < N; j0 += kBlock) {
+    const Eigen::Index n = std::min(kBlock, N - j0);
+    for (Eigen::Index k = 0; k < members; ++k)  // column k: member k's block, sample by sample
+      S.col(k).head(classes * n) =
+          member_outputs[static_cast<std::size_t>(k)].middleCols(j0, n).reshaped();
+    mean.noalias() = S.topRows(classes * n) * W_mean;
+    for (Eigen::Index c = 0; c < W.cols(); ++c)
+      for (Eigen::Index j = 0; j < n; ++j)
+        out[static_cast<std::size_t>(c)][static_cast<std::size_t>(j0 + j)] =
+            decide_class(mean.col(c).segment(j * classes, classes), threshold);
   }
   return out;
+}
+
+Eigen::VectorXd bootstrap_member_weights(int members, Rng& rng) {
+  EMADIAG_CHECK(members >= 1, "at least one member");
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(members);
+  for (int draw = 0; draw < members; ++draw) w[rng.uniform_int(0, members - 1)] += 1.0;
+  return w;
 }
 
 namespace {

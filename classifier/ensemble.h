@@ -8,11 +8,21 @@
 //
 // Decision (threshold theta, default 0.5): the class whose output alone exceeds theta; when no
 // output or more than one does, the window is non-identified (kNonIdentified).
+//
+// Two ways to use the ensemble. Each network decides alone (`decide`): the papers' "30 ANNs were
+// trained and tested ... and the results averaged", the spread over networks of a single
+// network's figures. Or the ensemble decides as a committee (`decide_committee`; Hansen & Salamon
+// 1990, Krogh & Vedelsby 1995): the decision rule on the mean of its members' outputs,
+//   ybar = sum_k w_k y_k / sum_k w_k   (w_k = 1: the whole ensemble),
+// what a deployed ensemble does. Weights w_k that count how often member k is drawn, with
+// replacement, give committees resampled over members (`bootstrap_member_weights`): how the
+// committee's figures would move with another draw of networks trained the same way.
 #include <cstdint>
 #include <vector>
 
 #include "classifier/mlp.h"
 #include "classifier/rprop.h"
+#include "lib/random.h"
 
 namespace emadiag {
 
@@ -46,7 +56,23 @@ struct Ensemble {
   double threshold = 0.5;
   /// Per network, the decided class of each sample (columns of raw, unstandardized X).
   std::vector<std::vector<int>> decide(const Eigen::MatrixXd& X) const;
+  /// Per network, its outputs (outputs x N) for raw inputs X.
+  std::vector<Eigen::MatrixXd> member_outputs(const Eigen::MatrixXd& X) const;
 };
+
+/// The decision rule on the weighted mean of member outputs (from Ensemble::member_outputs), one
+/// class per sample. Preconditions: one non-negative weight per member, not all zero.
+std::vector<int> decide_committee(const std::vector<Eigen::MatrixXd>& member_outputs,
+                                  const Eigen::VectorXd& weights, double threshold);
+/// The same for many committees at once, one per column of W (members x committees): per
+/// committee, one class per sample. Samples are taken a block at a time through every committee,
+/// so the member outputs are read once, not once per committee.
+std::vector<std::vector<int>> decide_committees(const std::vector<Eigen::MatrixXd>& member_outputs,
+                                                const Eigen::MatrixXd& W, double threshold);
+
+/// How often each of `members` networks is drawn in `members` draws with replacement: the weights
+/// of one bootstrap committee.
+Eigen::VectorXd bootstrap_member_weights(int members, Rng& rng);
 
 /// Trains the ensemble on raw inputs X (inputs x N) and class labels in [0, outputs).
 Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels,

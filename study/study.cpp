@@ -23,7 +23,7 @@ namespace emadiag {
 namespace {
 
 /// Bumped whenever the features, labels or metrics change meaning: cached results are recomputed.
-constexpr const char* kResultsVersion = "results-v4";
+constexpr const char* kResultsVersion = "results-v5";  // v5: the committee
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
@@ -144,12 +144,15 @@ Eigen::MatrixXd inputs(const WindowSet& s, FeatureReferences& ref, bool hybrid,
   return X;
 }
 
-/// Per network: mean detection delay over the test fault runs and the fraction of runs never
-/// named. The delay runs from the start of the run's first fault window in the test set (the onset
-/// itself under the load split; the next test block under time_blocks) to the end of the first
-/// window named right: when the decision is available.
-void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>& decided,
-                      PipelineResult& r) {
+/// Per decision maker (a network or a committee; decided[n][j] the class of test window j): mean
+/// detection delay over the test fault runs and the fraction of runs never named. The delay runs
+/// from the start of the run's first fault window in the test set (the onset itself under the load
+/// split; the next test block under time_blocks) to the end of the first window named right: when
+/// the decision is available.
+struct DetectionFigures {
+  std::vector<double> delay_s, undetected;
+};
+DetectionFigures detection(const WindowSet& test, const std::vector<std::vector<int>>& decided) {
   std::map<const BranchWindows*, double> from;
   for (std::size_t j = 0; j < test.branch.size(); ++j)
     if (test.label[j] != 0) {
@@ -157,6 +160,7 @@ void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>
       auto [it, fresh] = from.emplace(test.branch[j], start);
       if (!fresh) it->second = std::min(it->second, start);
     }
+  DetectionFigures r;
   for (const auto& d : decided) {
     std::map<const BranchWindows*, double> first;
     for (const auto& [b, t] : from) first[b] = INFINITY;
@@ -171,6 +175,33 @@ void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>
     r.delay_s.push_back(named > 0 ? sum / named : NAN);
     r.undetected.push_back(first.empty() ? 0.0 : 1.0 - named / static_cast<double>(first.size()));
   }
+  return r;
+}
+
+ConfusionMatrix confusion_of(const WindowSet& test, const std::vector<int>& decided) {
+  ConfusionMatrix m;
+  for (std::size_t j = 0; j < decided.size(); ++j) m.add(test.label[j], decided[j]);
+  return m;
+}
+
+/// The ensemble's committee on the test windows, and its committees resampled over the networks
+/// (member draws from Rng::derive(seed, "committee")).
+CommitteeResult committee_result(const WindowSet& test, const Ensemble& e,
+                                 const Eigen::MatrixXd& X_test, std::uint64_t seed,
+                                 std::vector<int>& decided) {
+  const std::vector<Eigen::MatrixXd> Y = e.member_outputs(X_test);
+  const auto members = static_cast<int>(Y.size());
+  CommitteeResult c;
+  decided = decide_committee(Y, Eigen::VectorXd::Ones(members), e.threshold);
+  c.confusion = confusion_of(test, decided);
+  const DetectionFigures d = detection(test, {decided});
+  c.delay_s = d.delay_s[0], c.undetected = d.undetected[0];
+  Rng rng = Rng::derive(seed, "committee");
+  Eigen::MatrixXd W(members, kCommitteeResamples);
+  for (int b = 0; b < kCommitteeResamples; ++b) W.col(b) = bootstrap_member_weights(members, rng);
+  for (const std::vector<int>& d : decide_committees(Y, W, e.threshold))
+    c.resampled.push_back(confusion_of(test, d));
+  return c;
 }
 
 /// Per test condition: its confusion matrices per network and where its inputs leave the training
@@ -178,6 +209,7 @@ void detection_delays(const WindowSet& test, const std::vector<std::vector<int>>
 std::vector<ConditionBreakdown> condition_breakdown(const std::vector<ConditionData>& data,
                                                     const WindowSet& test,
                                                     const std::vector<std::vector<int>>& decided,
+                                                    const std::vector<int>& committee,
                                                     const Eigen::MatrixXd& X_train,
                                                     const Eigen::MatrixXd& X_test,
                                                     const std::vector<std::string>& names) {
@@ -191,6 +223,7 @@ std::vector<ConditionBreakdown> condition_breakdown(const std::vector<ConditionD
     ConditionBreakdown& b = all[test.condition[j]];
     for (std::size_t n = 0; n < decided.size(); ++n)
       b.per_network[n].add(test.label[j], decided[n][j]);
+    b.committee.add(test.label[j], committee[j]);
     const auto col = static_cast<Eigen::Index>(j);
     bool outside = false;
     for (Eigen::Index i = 0; i < X_test.rows(); ++i)
@@ -240,14 +273,14 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
                         X_test = inputs(test, ref, hybrid, kept);
   const Ensemble e = train_ensemble(X_train, train.label, o);
   const auto decided = e.decide(X_test);
-  for (const auto& d : decided) {
-    ConfusionMatrix m;
-    for (std::size_t j = 0; j < d.size(); ++j) m.add(test.label[j], d[j]);
-    r.per_network.push_back(m);
-  }
-  detection_delays(test, decided, r);
+  for (const auto& d : decided) r.per_network.push_back(confusion_of(test, d));
+  DetectionFigures d = detection(test, decided);
+  r.delay_s = std::move(d.delay_s), r.undetected = std::move(d.undetected);
+  std::vector<int> committee;
+  r.committee = committee_result(test, e, X_test, o.seed, committee);
   if (sweep_fault.empty())  // the report breaks down the splits, not the sweep points
-    r.per_condition = condition_breakdown(data, test, decided, X_train, X_test, r.features);
+    r.per_condition =
+        condition_breakdown(data, test, decided, committee, X_train, X_test, r.features);
   r.train_windows = train.branch.size();
   r.test_windows = test.branch.size();
   r.train_seconds = since(t0);
@@ -264,12 +297,18 @@ nlohmann::json pipeline_to_json(const PipelineResult& r) {
   j["test_windows"] = r.test_windows;
   j["train_seconds"] = r.train_seconds;
   for (const ConfusionMatrix& m : r.per_network) j["confusion"].push_back(m.count);
+  j["committee"] = {{"confusion", r.committee.confusion.count},
+                    {"delay_s", r.committee.delay_s},
+                    {"undetected", r.committee.undetected}};
+  for (const ConfusionMatrix& m : r.committee.resampled)
+    j["committee"]["resampled"].push_back(m.count);
   j["per_condition"] = nlohmann::json::array();
   for (const ConditionBreakdown& b : r.per_condition) {
     nlohmann::json c = {{"condition", b.condition},
                         {"windows", b.windows},
                         {"outside_training_range", b.outside_training_range},
-                        {"inputs_outside", b.inputs_outside}};
+                        {"inputs_outside", b.inputs_outside},
+                        {"committee", b.committee.count}};
     for (const ConfusionMatrix& m : b.per_network) c["confusion"].push_back(m.count);
     j["per_condition"].push_back(c);
   }
@@ -285,16 +324,23 @@ PipelineResult pipeline_from_json(const nlohmann::json& j) {
   r.train_windows = j.at("train_windows");
   r.test_windows = j.at("test_windows");
   r.train_seconds = j.at("train_seconds");
-  const auto matrices = [](const nlohmann::json& list) {
+  const auto matrix = [](const nlohmann::json& m) {
+    ConfusionMatrix c;
+    c.count = m.get<decltype(c.count)>();
+    return c;
+  };
+  const auto matrices = [&](const nlohmann::json& list) {
     std::vector<ConfusionMatrix> out;
-    for (const auto& m : list) {
-      ConfusionMatrix c;
-      c.count = m.get<decltype(c.count)>();
-      out.push_back(c);
-    }
+    for (const auto& m : list) out.push_back(matrix(m));
     return out;
   };
   r.per_network = matrices(j.at("confusion"));
+  const nlohmann::json& committee = j.at("committee");
+  r.committee.confusion = matrix(committee.at("confusion"));
+  r.committee.delay_s =
+      committee.at("delay_s").is_null() ? NAN : committee.at("delay_s").get<double>();
+  r.committee.undetected = committee.at("undetected");
+  r.committee.resampled = matrices(committee.at("resampled"));
   for (const auto& c : j.at("per_condition")) {
     ConditionBreakdown b;
     b.condition = c.at("condition");
@@ -302,6 +348,7 @@ PipelineResult pipeline_from_json(const nlohmann::json& j) {
     b.outside_training_range = c.at("outside_training_range");
     b.inputs_outside = c.at("inputs_outside").get<std::map<std::string, double>>();
     b.per_network = matrices(c.at("confusion"));
+    b.committee = matrix(c.at("committee"));
     r.per_condition.push_back(std::move(b));
   }
   return r;
@@ -439,6 +486,20 @@ std::map<std::string, Spread> PipelineResult::metrics(const std::string& swept) 
   return spreads(v);
 }
 
+std::map<std::string, BootstrapFigure> PipelineResult::committee_metrics(
+    const std::string& swept) const {
+  const auto whole = per_network_metrics({committee.confusion}, swept);
+  const auto resampled = per_network_metrics(committee.resampled, swept);
+  std::map<std::string, BootstrapFigure> out;
+  for (const auto& [k, v] : whole) {
+    const auto it = resampled.find(k);
+    out[k] = bootstrap_figure(v[0], it == resampled.end() ? std::vector<double>{} : it->second);
+  }
+  out["delay_s"] = bootstrap_figure(committee.delay_s, {});
+  out["undetected"] = bootstrap_figure(committee.undetected, {});
+  return out;
+}
+
 std::string ExperimentResult::id() const {
   return sweep_fault.empty() ? split : fmt::format("{}@{}={}", split, sweep_fault, level);
 }
@@ -476,11 +537,12 @@ bool read_cached_experiment(const std::string& path, ExperimentResult& e) {
 // The progress line of experiment k of n: both pipelines' mean FP, FN, MC, NI.
 std::string experiment_line(const ExperimentResult& e, std::size_t k, std::size_t n, bool cached) {
   auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+  auto cd = e.data_driven.committee_metrics(), ch = e.hybrid.committee_metrics();
   return fmt::format(
       "[train {}/{}] {:<28} data-driven FP {:.3f} FN {:.3f} MC {:.3f} NI "
-      "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f}{}",
+      "{:.3f} | hybrid FP {:.3f} FN {:.3f} MC {:.3f} NI {:.3f} | committees FP {:.3f} / {:.3f}{}",
       k + 1, n, e.id(), dd["fp"].mean, dd["fn"].mean, dd["mc"].mean, dd["ni"].mean, hy["fp"].mean,
-      hy["fn"].mean, hy["mc"].mean, hy["ni"].mean,
+      hy["fn"].mean, hy["mc"].mean, hy["ni"].mean, cd["fp"].value, ch["fp"].value,
       cached ? " (cached)"
              : fmt::format(" ({:.1f} s)", e.data_driven.train_seconds + e.hybrid.train_seconds));
 }

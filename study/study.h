@@ -4,7 +4,10 @@
 //   hybrid       those plus, per window, the observer bank's residual features (z and RMS ratio of
 //                every residual) and the efficiency and friction re-identified in the window
 //                against the model identified with Ipopt on nominal training data
-// each an ensemble of seeded networks (classifier/ensemble.h), scored with the papers' metrics.
+// each an ensemble of seeded networks (classifier/ensemble.h), scored with the papers' metrics in
+// two ways: per network (each network deciding alone; means, spreads and intervals over the
+// networks, the papers' "results averaged") and for the ensemble's committee (the mean of the
+// networks' outputs deciding; an interval from committees resampled over the networks).
 //
 // Labels: a window [end - 1 s, end) is NF when it ends by the onset, the run's fault class when it
 // starts at or after it; the one window straddling the onset is left out (neither label is true).
@@ -16,6 +19,7 @@
 // Resume: each condition's windows (DIR/cache/*.windows.csv) and each experiment's per-network
 // confusion matrices (DIR/cache/results/*.json) are written as they finish; a rerun with the same
 // configuration reads them instead of recomputing.
+#include <cmath>
 #include <functional>
 #include <map>
 #include <string>
@@ -33,6 +37,7 @@ namespace emadiag {
 struct ConditionBreakdown {
   std::string condition;
   std::vector<ConfusionMatrix> per_network;  ///< this condition's test windows only
+  ConfusionMatrix committee;                 ///< the ensemble's committee, these windows
   std::size_t windows = 0;
   /// Fraction of its test windows with at least one input outside the training range.
   double outside_training_range = 0;
@@ -46,12 +51,25 @@ struct ConditionBreakdown {
 std::map<std::string, Spread> network_spreads(const std::vector<ConfusionMatrix>& per_network,
                                               const std::string& swept_fault = "");
 
+/// The ensemble deciding as one committee (classifier/ensemble.h, decide_committee): its confusion
+/// matrix and detection figures, and `resampled`: committees of networks drawn with replacement
+/// from the ensemble (kCommitteeResamples of them, the same draws for both pipelines), the
+/// bootstrap that gives its figures an interval.
+struct CommitteeResult {
+  ConfusionMatrix confusion;
+  double delay_s = NAN;   ///< mean detection delay over the test faults (NaN: none named)
+  double undetected = 0;  ///< fraction of test fault runs never named
+  std::vector<ConfusionMatrix> resampled;
+};
+inline constexpr int kCommitteeResamples = 200;
+
 struct PipelineResult {
   std::string pipeline;               ///< "data_driven" or "hybrid"
   std::vector<std::string> features;  ///< input names
   std::vector<ConfusionMatrix> per_network;
   std::vector<double> delay_s;     ///< per network: mean detection delay over the test faults
   std::vector<double> undetected;  ///< per network: fraction of test fault runs never named
+  CommitteeResult committee;
   std::size_t train_windows = 0, test_windows = 0;
   double train_seconds = 0;
   /// Test conditions, in configuration order (a split's; empty for a sweep point).
@@ -59,6 +77,11 @@ struct PipelineResult {
   ConfusionMatrix total() const;  ///< summed over networks
   /// network_spreads of per_network, with delay_s and undetected.
   std::map<std::string, Spread> metrics(const std::string& swept_fault = "") const;
+  /// The committee's fp, fn, mc, ni, isolation_component, isolation_sensor, accuracy (fp_i ... for
+  /// a swept fault), each with the central 95 % of the resampled committees' values; delay_s and
+  /// undetected with no interval.
+  std::map<std::string, BootstrapFigure> committee_metrics(
+      const std::string& swept_fault = "") const;
 };
 
 struct ExperimentResult {

@@ -13,6 +13,8 @@ namespace {
 constexpr const char* kDataDrivenColor = "#1f77b4";
 constexpr const char* kHybridColor = "#d62728";
 constexpr const char* kPaperColor = "#7f7f7f";
+constexpr const char* kDataDrivenCommitteeColor = "#9ecae1";
+constexpr const char* kHybridCommitteeColor = "#f4a6a6";
 constexpr const char* kMetricNames[] = {"fp", "fn", "mc", "ni"};
 constexpr double kPapers[] = {0.0346, 0.0121, 0.0029, 0.038};
 
@@ -29,75 +31,118 @@ std::string percent(const Spread& s) {
                      100 * shown_bound(s.ci_hi));
 }
 
+// The committee's value and its bootstrap interval.
+std::string percent(const BootstrapFigure& f) {
+  return fmt::format("{:.2f} % <span class=\"ci\">[{:.2f}, {:.2f}]</span>", 100 * f.value,
+                     100 * f.lo, 100 * f.hi);
+}
+
+/// A figure as the verdict compares it: its value and 95 % interval.
+struct Ranged {
+  double value, lo, hi;
+};
+Ranged ranged(const Spread& s) {
+  return {s.mean, s.ci_lo, s.ci_hi};
+}
+Ranged ranged(const BootstrapFigure& f) {
+  return {f.value, f.lo, f.hi};
+}
+
 /// "better", "worse" or "no different" by the two 95 % intervals (lower is better).
-std::string compare(const Spread& hybrid, const Spread& dd) {
-  if (hybrid.ci_hi < dd.ci_lo) return "better";
-  if (hybrid.ci_lo > dd.ci_hi) return "worse";
+std::string compare(const Ranged& hybrid, const Ranged& dd) {
+  if (hybrid.hi < dd.lo) return "better";
+  if (hybrid.lo > dd.hi) return "worse";
   return "not significantly different";
 }
 
-std::string verdict(const ExperimentResult& e) {
-  auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
-  std::string s = fmt::format("<p class=\"verdict\">Split <b>{}</b>: the hybrid pipeline is ",
-                              html_escape(e.split));
+/// One sentence: the hybrid against the data-driven pipeline on FP, FN, MC and NI.
+template <class Metrics>
+std::string comparison(const Metrics& dd, const Metrics& hy) {
   std::vector<std::string> parts;
   const char* words[] = {"false positives", "false negatives", "misclassification",
                          "non-identification"};
-  for (int k = 0; k < 4; ++k)
-    parts.push_back(fmt::format("<b>{}</b> in {} ({:.2f} % vs {:.2f} %)",
-                                compare(hy[kMetricNames[k]], dd[kMetricNames[k]]), words[k],
-                                100 * hy[kMetricNames[k]].mean, 100 * dd[kMetricNames[k]].mean));
+  for (int k = 0; k < 4; ++k) {
+    const Ranged h = ranged(hy.at(kMetricNames[k])), d = ranged(dd.at(kMetricNames[k]));
+    parts.push_back(fmt::format("<b>{}</b> in {} ({:.2f} % vs {:.2f} %)", compare(h, d), words[k],
+                                100 * h.value, 100 * d.value));
+  }
+  std::string s;
   for (std::size_t k = 0; k < parts.size(); ++k)
     s += (k == 0 ? "" : k + 1 == parts.size() ? " and " : ", ") + parts[k];
-  return s + " than the data-driven one (95 % intervals over the networks).</p>";
+  return s;
+}
+
+std::string verdict(const ExperimentResult& e) {
+  return fmt::format(
+      "<p class=\"verdict\">Split <b>{}</b>: networks deciding alone, the hybrid pipeline is {} "
+      "than the data-driven one (95 % intervals over the networks). As committees of their "
+      "ensembles, it is {} (95 % intervals over committees resampled from the networks).</p>",
+      html_escape(e.split), comparison(e.data_driven.metrics(), e.hybrid.metrics()),
+      comparison(e.data_driven.committee_metrics(), e.hybrid.committee_metrics()));
 }
 
 std::string metrics_table(const ExperimentResult& e) {
   auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
-  std::string s =
-      "<table><tr><th>metric</th><th>data-driven</th><th>hybrid</th><th>papers (seed 001)</th>"
-      "</tr>";
+  auto cd = e.data_driven.committee_metrics(), ch = e.hybrid.committee_metrics();
+  std::string s = fmt::format(
+      "<table><tr><th rowspan=\"2\">metric</th><th colspan=\"2\">networks deciding alone: mean "
+      "&plusmn;sd [95 % interval]</th><th colspan=\"2\">the ensemble's committee of {} "
+      "[bootstrap 95 %]</th><th rowspan=\"2\">papers (seed 001)</th></tr><tr><th>data-driven"
+      "</th><th>hybrid</th><th>data-driven</th><th>hybrid</th></tr>",
+      e.data_driven.per_network.size());
   const char* labels[] = {"FP", "FN", "MC", "NI"};
-  for (int k = 0; k < 4; ++k)
-    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f} %</td></tr>", labels[k],
-                     percent(dd[kMetricNames[k]]), percent(hy[kMetricNames[k]]), 100 * kPapers[k]);
-  for (const char* k : {"isolation_component", "isolation_sensor", "accuracy", "undetected"})
-    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td></td></tr>", k, percent(dd[k]),
-                     percent(hy[k]));
+  for (int k = 0; k < 4; ++k) {
+    const char* m = kMetricNames[k];
+    s += fmt::format(
+        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2f} %"
+        "</td></tr>",
+        labels[k], percent(dd[m]), percent(hy[m]), percent(cd[m]), percent(ch[m]),
+        100 * kPapers[k]);
+  }
+  for (const char* k : {"isolation_component", "isolation_sensor", "accuracy"})
+    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td></td></tr>", k,
+                     percent(dd[k]), percent(hy[k]), percent(cd[k]), percent(ch[k]));
   s += fmt::format(
-      "<tr><td>detection delay</td><td>{:.2f} s &plusmn;{:.2f}</td><td>{:.2f} s "
-      "&plusmn;{:.2f}</td><td></td></tr>",
-      dd["delay_s"].mean, dd["delay_s"].sd, hy["delay_s"].mean, hy["delay_s"].sd);
+      "<tr><td>undetected</td><td>{}</td><td>{}</td><td>{:.2f} %</td><td>{:.2f} %</td><td></td>"
+      "</tr><tr><td>detection delay</td><td>{:.2f} s &plusmn;{:.2f}</td><td>{:.2f} s "
+      "&plusmn;{:.2f}</td><td>{:.2f} s</td><td>{:.2f} s</td><td></td></tr>",
+      percent(dd["undetected"]), percent(hy["undetected"]), 100 * cd["undetected"].value,
+      100 * ch["undetected"].value, dd["delay_s"].mean, dd["delay_s"].sd, hy["delay_s"].mean,
+      hy["delay_s"].sd, cd["delay_s"].value, ch["delay_s"].value);
   s += fmt::format(
-      "<tr><td>windows (train / test)</td><td>{} / {}</td><td>{} / {}</td><td></td>"
-      "</tr><tr><td>inputs</td><td>{}</td><td>{}</td><td></td></tr></table>",
-      e.data_driven.train_windows, e.data_driven.test_windows, e.hybrid.train_windows,
-      e.hybrid.test_windows, e.data_driven.features.size(), e.hybrid.features.size());
+      "<tr><td>windows (train / test)</td><td colspan=\"2\">{} / {}</td><td colspan=\"2\">"
+      "</td><td></td></tr><tr><td>inputs</td><td>{}</td><td>{}</td><td colspan=\"2\"></td>"
+      "<td></td></tr></table>",
+      e.data_driven.train_windows, e.data_driven.test_windows, e.data_driven.features.size(),
+      e.hybrid.features.size());
   return s;
 }
 
 std::string metric_bars(const ExperimentResult& e) {
   auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
+  auto cd = e.data_driven.committee_metrics(), ch = e.hybrid.committee_metrics();
   PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
   PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
+  PlotSeries ca{"data-driven committee", {}, {}, {}, {}, kDataDrivenCommitteeColor};
+  PlotSeries cb{"hybrid committee", {}, {}, {}, {}, kHybridCommitteeColor};
   PlotSeries p{"papers", {}, {}, {}, {}, kPaperColor};
-  for (int k = 0; k < 4; ++k) {
-    const Spread& x = dd[kMetricNames[k]];
-    const Spread& y = hy[kMetricNames[k]];
-    a.y.push_back(100 * x.mean), a.lo.push_back(100 * shown_bound(x.ci_lo)),
-        a.hi.push_back(100 * shown_bound(x.ci_hi));
-    b.y.push_back(100 * y.mean), b.lo.push_back(100 * shown_bound(y.ci_lo)),
-        b.hi.push_back(100 * shown_bound(y.ci_hi));
-    p.y.push_back(100 * kPapers[k]);
+  const auto add = [](PlotSeries& series, const Ranged& r) {
+    series.y.push_back(100 * r.value);
+    series.lo.push_back(100 * shown_bound(r.lo)), series.hi.push_back(100 * shown_bound(r.hi));
+  };
+  for (const char* m : kMetricNames) {
+    add(a, ranged(dd[m])), add(b, ranged(hy[m]));
+    add(ca, ranged(cd[m])), add(cb, ranged(ch[m]));
   }
+  for (double v : kPapers) p.y.push_back(100 * v);
   PlotAxes axes{"FP, FN, MC, NI: " + e.split + " split", "", "% of windows"};
-  axes.y_min = 0;
-  return svg_bar_chart(axes, {"FP", "FN", "MC", "NI"}, {a, b, p});
+  axes.y_min = 0, axes.width = 560;
+  return svg_bar_chart(axes, {"FP", "FN", "MC", "NI"}, {a, b, ca, cb, p});
 }
 
-std::string confusion(const PipelineResult& p, const std::string& title) {
-  const ConfusionMatrix t = p.total();
-  const double n = std::max<double>(1, static_cast<double>(p.per_network.size()));
+/// A confusion matrix as a heat map, its counts divided by `per`.
+std::string confusion(const ConfusionMatrix& t, double per, const std::string& title) {
+  const double n = std::max(1.0, per);
   std::vector<std::string> rows, cols;
   std::vector<std::vector<double>> v;
   for (const char* c : kDiagnosisClassNames) rows.push_back(c), cols.push_back(c);
@@ -107,23 +152,27 @@ std::string confusion(const PipelineResult& p, const std::string& title) {
     for (double x : r) row.push_back(x / n);
     v.push_back(row);
   }
-  return svg_heat_map(title + " (windows per network, rows: truth)", rows, cols, v, 0);
+  return svg_heat_map(title + " (rows: truth)", rows, cols, v, 0);
 }
 
 std::string class_rates(const ExperimentResult& e) {
   std::vector<std::string> cats;
-  PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
-  PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
-  const ConfusionMatrix ta = e.data_driven.total(), tb = e.hybrid.total();
+  std::vector<PlotSeries> series = {
+      {"data-driven", {}, {}, {}, {}, kDataDrivenColor},
+      {"hybrid", {}, {}, {}, {}, kHybridColor},
+      {"data-driven committee", {}, {}, {}, {}, kDataDrivenCommitteeColor},
+      {"hybrid committee", {}, {}, {}, {}, kHybridCommitteeColor}};
+  const ConfusionMatrix t[] = {e.data_driven.total(), e.hybrid.total(),
+                               e.data_driven.committee.confusion, e.hybrid.committee.confusion};
   for (int i = 0; i < kDiagnosisClasses; ++i) {
     cats.push_back(kDiagnosisClassNames[static_cast<std::size_t>(i)]);
     const auto u = static_cast<std::size_t>(i);
-    a.y.push_back(100 * ta.count[u][u] / std::max(1.0, ta.row_total(i)));
-    b.y.push_back(100 * tb.count[u][u] / std::max(1.0, tb.row_total(i)));
+    for (std::size_t k = 0; k < series.size(); ++k)
+      series[k].y.push_back(100 * t[k].count[u][u] / std::max(1.0, t[k].row_total(i)));
   }
   PlotAxes axes{"windows named right, per class: " + e.split + " split", "", "%"};
   axes.y_min = 0, axes.y_max = 100, axes.width = 640;
-  return svg_bar_chart(axes, cats, {a, b});
+  return svg_bar_chart(axes, cats, series);
 }
 
 /// "tc_drift 41 %, NI 27 %": where a condition's NF windows went, the two largest shares.
@@ -160,10 +209,12 @@ std::string inputs_outside(const ConditionBreakdown& b) {
 std::string condition_table(const ExperimentResult& e) {
   std::string s =
       "<table><tr><th rowspan=\"2\">test condition</th><th colspan=\"4\">data-driven</th>"
-      "<th colspan=\"4\">hybrid</th><th colspan=\"2\">NF windows called a fault or NI</th>"
+      "<th colspan=\"4\">hybrid</th><th colspan=\"4\">committees: FP, NI</th>"
+      "<th colspan=\"2\">NF windows called a fault or NI</th>"
       "<th colspan=\"2\">windows with an input outside the training range</th></tr><tr>";
   for (int p = 0; p < 2; ++p)
     for (const char* m : {"FP", "FN", "MC", "NI"}) s += fmt::format("<th>{}</th>", m);
+  s += "<th>data-driven FP</th><th>NI</th><th>hybrid FP</th><th>NI</th>";
   s += "<th>data-driven</th><th>hybrid</th><th>data-driven</th><th>hybrid</th></tr>";
   for (std::size_t k = 0; k < e.data_driven.per_condition.size(); ++k) {
     const ConditionBreakdown& a = e.data_driven.per_condition[k];
@@ -173,6 +224,10 @@ std::string condition_table(const ExperimentResult& e) {
       auto m = network_spreads(x->per_network);
       for (const char* name : kMetricNames)
         s += fmt::format("<td>{:.2f} %</td>", 100 * m[name].mean);
+    }
+    for (const ConditionBreakdown* x : {&a, &b}) {
+      const DiagnosisMetrics m = diagnosis_metrics(x->committee);
+      s += fmt::format("<td>{:.2f} %</td><td>{:.2f} %</td>", 100 * m.fp, 100 * m.ni);
     }
     s += fmt::format(
         "<td>{}</td><td>{}</td><td style=\"text-align:left\">{}</td>"
@@ -194,13 +249,21 @@ std::string sweep_plots(const StudyResult& r) {
     for (const char* m : {"fp_i", "fn_i", "mc_i", "ni_i"}) {
       PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
       PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
+      PlotSeries ca{"data-driven committee", {}, {}, {}, {}, kDataDrivenColor, true};
+      PlotSeries cb{"hybrid committee", {}, {}, {}, {}, kHybridColor, true};
       for (const ExperimentResult* e : points) {
-        auto dd = e->data_driven.metrics(fault), hy = e->hybrid.metrics(fault);
-        for (auto [series, spreadv] : {std::pair{&a, dd[m]}, std::pair{&b, hy[m]}}) {
-          series->x.push_back(e->level);
-          series->y.push_back(spreadv.mean);
-          series->lo.push_back(shown_bound(spreadv.ci_lo));
-          series->hi.push_back(shown_bound(spreadv.ci_hi));
+        const Ranged values[] = {ranged(e->data_driven.metrics(fault)[m]),
+                                 ranged(e->hybrid.metrics(fault)[m]),
+                                 ranged(e->data_driven.committee_metrics(fault)[m]),
+                                 ranged(e->hybrid.committee_metrics(fault)[m])};
+        PlotSeries* series[] = {&a, &b, &ca, &cb};
+        for (int k = 0; k < 4; ++k) {
+          series[k]->x.push_back(e->level);
+          series[k]->y.push_back(values[k].value);
+          if (k < 2) {  // the committees' bootstrap bands would hide the curves
+            series[k]->lo.push_back(shown_bound(values[k].lo));
+            series[k]->hi.push_back(shown_bound(values[k].hi));
+          }
         }
       }
       std::string name = std::string(m).substr(0, 2);
@@ -208,7 +271,7 @@ std::string sweep_plots(const StudyResult& r) {
       PlotAxes axes{name + " of " + fault, units.at(fault), "rate"};
       axes.y_min = 0, axes.width = 300, axes.height = 220;
       axes.log_x = fault == "tc_drift";
-      s += svg_line_plot(axes, {a, b});
+      s += svg_line_plot(axes, {a, b, ca, cb});
     }
     s += "</div>";
   }
@@ -247,12 +310,27 @@ std::string study_report_html(const StudyResult& r) {
                 r.conditions_cached, c.conditions.size(), r.experiments_cached, experiments);
   s += fmt::format("<p>Wall time: {}peak memory {:.0f} MB.{}</p>", timing, r.peak_memory_mb,
                    resumed);
+  s += fmt::format(
+      "<p>Two readings of an ensemble. <b>Networks deciding alone</b>: each network's figures, "
+      "then their mean, standard deviation and Student-t 95 % interval over the {} networks (the "
+      "papers' &ldquo;30 ANNs were trained and tested &hellip; and the results averaged&rdquo;; "
+      "summary.json's flat fp, fn, mc, ni). <b>The ensemble's committee</b>: one decision per "
+      "window, the same threshold rule on the mean of the networks' outputs, which is how a "
+      "deployed ensemble decides; its interval is the central 95 % over {} committees of "
+      "networks drawn with replacement from the ensemble.</p>",
+      c.networks, kCommitteeResamples);
   for (const auto& e : r.splits) {
     s += fmt::format("<h2>Split: {}</h2>", html_escape(e.split));
     s += verdict(e) + metrics_table(e);
     s += "<div class=\"row\">" + metric_bars(e) + class_rates(e) + "</div>";
-    s += "<div class=\"row\">" + confusion(e.data_driven, "data-driven: " + e.split) +
-         confusion(e.hybrid, "hybrid: " + e.split) + "</div>";
+    const auto networks = static_cast<double>(e.data_driven.per_network.size());
+    s += "<div class=\"row\">" +
+         confusion(e.data_driven.total(), networks,
+                   "data-driven: " + e.split + ", windows per network") +
+         confusion(e.hybrid.total(), networks, "hybrid: " + e.split + ", windows per network") +
+         "</div><div class=\"row\">" +
+         confusion(e.data_driven.committee.confusion, 1, "data-driven committee: " + e.split) +
+         confusion(e.hybrid.committee.confusion, 1, "hybrid committee: " + e.split) + "</div>";
     s += "<h3>By test condition</h3><p>Means over the networks. An input outside the training "
          "range (below its smallest or above its largest training value) is where a network "
          "extrapolates: the inputs listed are those outside in at least 5 % of the windows.</p>" +
@@ -264,7 +342,8 @@ std::string study_report_html(const StudyResult& r) {
          "f<sub>i</sub> as seed 000 defines them (FP: f<sub>i</sub> named when there is no fault; "
          "FN: no fault named when f<sub>i</sub> is present; MC: a component fault for "
          "f<sub>i</sub> or f<sub>i</sub> for a component fault; NI: f<sub>i</sub> present, no "
-         "single class), with 95 % intervals over the networks.</p>";
+         "single class), with 95 % intervals over the networks; dashed, the ensembles' committees."
+         "</p>";
     s += sweep_plots(r);
   }
   return s + "</body></html>\n";

@@ -30,6 +30,19 @@ nlohmann::json class_rates_json(const ConfusionMatrix& t) {
   return rates;
 }
 
+/// The committee's figures: flat values as the per-network means are, and their intervals.
+nlohmann::json committee_json(const PipelineResult& p, const std::string& swept) {
+  nlohmann::json j, intervals;
+  for (const auto& [k, f] : p.committee_metrics(swept)) {
+    j[k] = f.value;
+    if (k != "delay_s" && k != "undetected") intervals[k] = {f.lo, f.hi};
+  }
+  j["interval95"] = intervals;
+  j["resamples"] = p.committee.resampled.size();
+  j["per_class_rates"] = class_rates_json(p.committee.confusion);
+  return j;
+}
+
 nlohmann::json condition_json(const ConditionBreakdown& b) {
   nlohmann::json j = {{"condition", b.condition},
                       {"windows", b.windows},
@@ -37,6 +50,8 @@ nlohmann::json condition_json(const ConditionBreakdown& b) {
                       {"inputs_outside", b.inputs_outside}};
   for (const auto& [k, s] : network_spreads(b.per_network))
     if (k == "fp" || k == "fn" || k == "mc" || k == "ni") j[k] = s.mean;
+  for (const auto& [k, s] : network_spreads({b.committee}))
+    if (k == "fp" || k == "fn" || k == "mc" || k == "ni") j["committee"][k] = s.mean;
   j["per_class_rates"] = class_rates_json(b.total());
   return j;
 }
@@ -48,6 +63,7 @@ nlohmann::json pipeline_json(const PipelineResult& p, const std::string& swept =
   nlohmann::json spreads;
   for (const auto& [k, s] : m) spreads[k] = spread_json(s);
   j["spread"] = spreads;
+  j["committee"] = committee_json(p, swept);
   j["networks"] = p.per_network.size();
   j["features"] = p.features;
   j["train_windows"] = p.train_windows;
@@ -111,16 +127,22 @@ nlohmann::json study_summary_json(const StudyResult& r) {
 
 void write_study_report(StudyResult r, const std::string& dir) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::string metrics = csv_row({"split", "pipeline", "metric", "mean", "sd", "ci_lo", "ci_hi"});
+  // decision "networks": mean, sd and Student-t interval over the networks deciding alone;
+  // "committee": the ensemble's committee, its value and bootstrap interval (no sd)
+  std::string metrics =
+      csv_row({"split", "pipeline", "decision", "metric", "mean", "sd", "ci_lo", "ci_hi"});
   std::string confusion = "split,pipeline,true_class";
   for (const char* n : kDiagnosisClassNames) confusion += std::string(",") + n;
   confusion += ",NI\n";
   for (const auto& e : r.splits)
     for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
       for (const auto& [k, s] : p->metrics())
-        metrics +=
-            csv_row({e.split, p->pipeline, k, fmt::format("{}", s.mean), fmt::format("{}", s.sd),
-                     fmt::format("{}", s.ci_lo), fmt::format("{}", s.ci_hi)});
+        metrics += csv_row({e.split, p->pipeline, "networks", k, fmt::format("{}", s.mean),
+                            fmt::format("{}", s.sd), fmt::format("{}", s.ci_lo),
+                            fmt::format("{}", s.ci_hi)});
+      for (const auto& [k, f] : p->committee_metrics())
+        metrics += csv_row({e.split, p->pipeline, "committee", k, fmt::format("{}", f.value), "",
+                            fmt::format("{}", f.lo), fmt::format("{}", f.hi)});
       const ConfusionMatrix t = p->total();
       for (int i = 0; i < kDiagnosisClasses; ++i) {
         std::vector<std::string> row = {e.split, p->pipeline,
@@ -129,15 +151,18 @@ void write_study_report(StudyResult r, const std::string& dir) {
         confusion += csv_row(row);
       }
     }
-  std::string sweeps = csv_row(
-      {"fault", "level", "pipeline", "fp_i", "fn_i", "mc_i", "ni_i", "fp", "fn", "mc", "ni"});
+  constexpr const char* kSwept[] = {"fp_i", "fn_i", "mc_i", "ni_i"};
+  std::string sweeps =
+      csv_row({"fault", "level", "pipeline", "fp_i", "fn_i", "mc_i", "ni_i", "fp", "fn", "mc", "ni",
+               "committee_fp_i", "committee_fn_i", "committee_mc_i", "committee_ni_i"});
   for (const auto& e : r.sweeps)
     for (const PipelineResult* p : {&e.data_driven, &e.hybrid}) {
       auto m = p->metrics(e.sweep_fault);
+      auto committee = p->committee_metrics(e.sweep_fault);
       std::vector<std::string> row = {e.sweep_fault, fmt::format("{}", e.level), p->pipeline};
-      for (const char* k : {"fp_i", "fn_i", "mc_i", "ni_i"})
-        row.push_back(fmt::format("{}", m[k].mean));
+      for (const char* k : kSwept) row.push_back(fmt::format("{}", m[k].mean));
       for (const char* k : kHeadline) row.push_back(fmt::format("{}", m[k].mean));
+      for (const char* k : kSwept) row.push_back(fmt::format("{}", committee[k].value));
       sweeps += csv_row(row);
     }
   write_file_atomically(dir + "/metrics.csv", metrics);

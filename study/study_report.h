@@ -1,12 +1,15 @@
 #pragma once
 // What a study writes (interfaces.md section 3), each file whole or not at all:
 //   DIR/summary.json   {"data_driven": {"fp", "fn", "mc", "ni", ...}, "hybrid": {...}} for the
-//   papers'
-//                      split (fractions, means over the networks), then every split and sweep point
-//                      with spreads and confidence intervals, timings, the identified model
-//   DIR/metrics.csv    split, pipeline, metric, mean, sd, ci_lo, ci_hi
+//                      papers' split (fractions, means over the networks; "committee" within each:
+//                      the ensemble's committee, with "interval95"), then every split and sweep
+//                      point with spreads and confidence intervals, timings, the identified model
+//   DIR/metrics.csv    split, pipeline, decision (networks: mean, sd, Student-t interval over
+//                      the networks; committee: the ensemble's value and bootstrap interval),
+//                      metric, mean, sd, ci_lo, ci_hi
 //   DIR/confusion.csv  split, pipeline, true class, counts per decided class (summed over networks)
-//   DIR/sweeps.csv     fault, level, pipeline, FP/FN/MC/NI of the swept fault and overall (means)
+//   DIR/sweeps.csv     fault, level, pipeline, FP/FN/MC/NI of the swept fault and overall (means),
+//                      then the committee's FP/FN/MC/NI of the swept fault
 //   DIR/report.html    one self-contained page: the metrics side by side, confusion matrices,
 //                      per-class rates, the sweep curves (inline SVG), the verdict in words
 #include <nlohmann/json.hpp>

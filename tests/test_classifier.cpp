@@ -239,6 +239,73 @@ TEST(Decision, OneClassOverTheThresholdOrNonIdentified) {
   EXPECT_EQ(decide_class(y, 0.5), kNonIdentified);
 }
 
+// The committee decides on the weighted mean of its members' outputs: two members who each name a
+// different class alone, or agree on nothing, against hand-computed means.
+TEST(Committee, DecidesOnTheWeightedMeanOfItsMembersOutputs) {
+  Eigen::MatrixXd a(2, 3), b(2, 3);
+  a << 0.9, 0.6, 0.9,  //
+      0.1, 0.0, 0.8;
+  b << 0.2, 0.6, 0.1,  //
+      0.7, 0.3, 0.0;
+  // equal weights: (0.55, 0.4) -> 0; (0.6, 0.15) -> 0; (0.5, 0.4): 0.5 is not over 0.5 -> NI
+  EXPECT_EQ(decide_committee({a, b}, Eigen::Vector2d(1, 1), 0.5),
+            (std::vector<int>{0, 0, kNonIdentified}));
+  // b drawn three times: (0.375, 0.55) -> 1; (0.6, 0.225) -> 0; (0.3, 0.2) -> NI
+  EXPECT_EQ(decide_committee({a, b}, Eigen::Vector2d(1, 3), 0.5),
+            (std::vector<int>{1, 0, kNonIdentified}));
+  // a member drawn no times does not count
+  EXPECT_EQ(decide_committee({a, b}, Eigen::Vector2d(0, 2), 0.5),
+            (std::vector<int>{1, 0, kNonIdentified}));
+}
+
+// On a trained ensemble, the whole committee is the decision rule on the mean of the networks'
+// predictions; bootstrap weights are counts of `members` draws, the same for the same generator.
+TEST(Committee, OfATrainedEnsembleAndItsBootstrapWeights) {
+  const Eigen::MatrixXd X = tiny_inputs();
+  std::vector<int> labels;
+  for (int j = 0; j < kSamples; ++j) labels.push_back(j % 7);
+  EnsembleOptions o;
+  o.networks = 5;
+  o.rprop.epochs = 30;
+  const Ensemble e = train_ensemble(X, labels, o);
+  const std::vector<Eigen::MatrixXd> Y = e.member_outputs(X);
+  ASSERT_EQ(Y.size(), 5u);
+  Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(7, X.cols());
+  for (const Mlp& net : e.networks) mean += net.predict(e.standardizer.apply(X)) / 5.0;
+  const std::vector<int> committee = decide_committee(Y, Eigen::VectorXd::Ones(5), e.threshold);
+  for (Eigen::Index j = 0; j < X.cols(); ++j)
+    EXPECT_EQ(committee[static_cast<std::size_t>(j)], decide_class(mean.col(j), e.threshold));
+  const auto decided = e.decide(X);
+  for (std::size_t k = 0; k < 5; ++k) {
+    Eigen::VectorXd only = Eigen::VectorXd::Zero(5);
+    only[static_cast<Eigen::Index>(k)] = 1;
+    EXPECT_EQ(decide_committee(Y, only, e.threshold), decided[k]);  // a committee of one
+  }
+  Rng r1(7), r2(7);
+  for (int b = 0; b < 20; ++b) {
+    const Eigen::VectorXd w = bootstrap_member_weights(5, r1);
+    EXPECT_EQ(w.sum(), 5.0);
+    EXPECT_GE(w.minCoeff(), 0.0);
+    EXPECT_EQ(w, bootstrap_member_weights(5, r2));
+  }
+}
+
+// The committee's interval: the 2.5 and 97.5 percentiles by the nearest rank.
+TEST(BootstrapFigure, NearestRankPercentiles) {
+  std::vector<double> v;
+  for (int k = 200; k >= 1; --k) v.push_back(k / 1000.0);  // 0.001 ... 0.200, unsorted
+  const BootstrapFigure f = bootstrap_figure(0.1, v);
+  EXPECT_EQ(f.value, 0.1);
+  EXPECT_DOUBLE_EQ(f.lo, 0.005);  // rank ceil(0.025 * 200) = 5
+  EXPECT_DOUBLE_EQ(f.hi, 0.195);  // rank ceil(0.975 * 200) = 195
+  const BootstrapFigure none = bootstrap_figure(0.3, {});
+  EXPECT_EQ(none.lo, 0.3);
+  EXPECT_EQ(none.hi, 0.3);
+  const BootstrapFigure one = bootstrap_figure(0.3, {0.2});
+  EXPECT_EQ(one.lo, 0.2);
+  EXPECT_EQ(one.hi, 0.2);
+}
+
 TEST(DiagnosisMetrics, PapersDefinitionsOnAHandCountedMatrix) {
   ConfusionMatrix c;
   c.add(0, 0, 90), c.add(0, 3, 6), c.add(0, kNonIdentified, 4);     // 100 NF: 6 FP, 4 NI

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "lib/error.h"
 #include "study/study.h"
@@ -64,6 +65,36 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
   EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
 }
 
+// Golden FP, FN, MC, NI of one split and pipeline.
+struct Golden {
+  const char* split;
+  bool hybrid;
+  double fp, fn, mc, ni;
+};
+// A figure of a pipeline's result and the tolerance it is held to.
+struct Held {
+  double value, tolerance;
+};
+using Figure = std::function<Held(const PipelineResult&, const std::string& metric)>;
+
+void expect_golden(const StudyResult& r, const std::vector<Golden>& golden, const char* what,
+                   const Figure& figure) {
+  for (const Golden& g : golden) {
+    const ExperimentResult& e = r.splits[std::string(g.split) == "load" ? 0 : 1];
+    ASSERT_EQ(e.split, g.split);
+    const PipelineResult& p = g.hybrid ? e.hybrid : e.data_driven;
+    const double expected[] = {g.fp, g.fn, g.mc, g.ni};
+    const char* names[] = {"fp", "fn", "mc", "ni"};
+    for (int k = 0; k < 4; ++k) {
+      const Held h = figure(p, names[k]);
+      EXPECT_NEAR(h.value, expected[k], h.tolerance)
+          << what << " " << g.split << " " << p.pipeline << " " << names[k];
+      std::printf("%s %s %s %s = %.4f (tolerance %.4f)\n", what, g.split, p.pipeline.c_str(),
+                  names[k], h.value, h.tolerance);
+    }
+  }
+}
+
 // The quick study (4 conditions of 60 s, 5 networks of 100 epochs), end to end. Golden means from
 // this configuration (the hybrid's refreshed on 2026-12-17: they had been left at their values from
 // before the identification's defaults changed, which the tolerance had absorbed); the tolerance is
@@ -71,32 +102,33 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
 // one machine, while another instruction set may round differently, move RPROP's signs and so draw
 // other networks from the same distribution.
 void expect_golden_metrics(const StudyResult& r) {
-  struct Golden {
-    const char* split;
-    bool hybrid;
-    double fp, fn, mc, ni;
-  };
-  const Golden golden[] = {
-      {"load", false, 0.3186, 0.0155, 0.0395, 0.2380},
-      {"load", true, 0.0786, 0.0189, 0.0017, 0.0386},
-      {"time_blocks", false, 0.0073, 0.0000, 0.0218, 0.0388},
-      {"time_blocks", true, 0.0259, 0.0003, 0.0032, 0.0218},
-  };
-  for (const Golden& g : golden) {
-    const ExperimentResult& e = r.splits[std::string(g.split) == "load" ? 0 : 1];
-    ASSERT_EQ(e.split, g.split);
-    auto m = (g.hybrid ? e.hybrid : e.data_driven).metrics();
-    const double expected[] = {g.fp, g.fn, g.mc, g.ni};
-    const char* names[] = {"fp", "fn", "mc", "ni"};
-    for (int k = 0; k < 4; ++k) {
-      const Spread& s = m[names[k]];
-      const double tolerance = std::max(0.01, 3 * s.sd / std::sqrt(5.0));
-      EXPECT_NEAR(s.mean, expected[k], tolerance)
-          << g.split << (g.hybrid ? " hybrid " : " dd ") << names[k];
-      std::printf("%s %s %s = %.4f (sd %.4f)\n", g.split, g.hybrid ? "hybrid" : "data_driven",
-                  names[k], s.mean, s.sd);
-    }
-  }
+  expect_golden(r,
+                {{"load", false, 0.3186, 0.0155, 0.0395, 0.2380},
+                 {"load", true, 0.0786, 0.0189, 0.0017, 0.0386},
+                 {"time_blocks", false, 0.0073, 0.0000, 0.0218, 0.0388},
+                 {"time_blocks", true, 0.0259, 0.0003, 0.0032, 0.0218}},
+                "networks", [](const PipelineResult& p, const std::string& metric) {
+                  const Spread s = p.metrics()[metric];
+                  return Held{s.mean, std::max(0.01, 3 * s.sd / std::sqrt(5.0))};
+                });
+}
+
+// The ensembles' committees of the same configuration, each from its kCommitteeResamples
+// bootstrap committees. Tolerance: half the width of the committee's bootstrap interval (floored
+// at 0.01), the spread of committees drawn from these networks, for the same reason as above.
+void expect_golden_committees(const StudyResult& r) {
+  for (const ExperimentResult& e : r.splits)
+    for (const PipelineResult* p : {&e.data_driven, &e.hybrid})
+      ASSERT_EQ(p->committee.resampled.size(), static_cast<std::size_t>(kCommitteeResamples));
+  expect_golden(r,
+                {{"load", false, 0.4746, 0.0085, 0.0028, 0.1300},
+                 {"load", true, 0.0190, 0.0212, 0.0000, 0.0067},
+                 {"time_blocks", false, 0.0054, 0.0000, 0.0187, 0.0302},
+                 {"time_blocks", true, 0.0043, 0.0000, 0.0000, 0.0117}},
+                "committee", [](const PipelineResult& p, const std::string& metric) {
+                  const BootstrapFigure f = p.committee_metrics()[metric];
+                  return Held{f.value, std::max(0.01, (f.hi - f.lo) / 2)};
+                });
 }
 
 // Per test condition: the parts add up to the whole, network by network; and FI leaves the
@@ -111,6 +143,9 @@ void expect_condition_breakdown(const ExperimentResult& load_split) {
       for (const ConditionBreakdown& b : p->per_condition) sum += b.per_network[n];
       EXPECT_EQ(sum.count, p->per_network[n].count) << p->pipeline << " network " << n;
     }
+    ConfusionMatrix committee;
+    for (const ConditionBreakdown& b : p->per_condition) committee += b.committee;
+    EXPECT_EQ(committee.count, p->committee.confusion.count) << p->pipeline << " committee";
     EXPECT_EQ(p->per_condition[0].condition, "sine-constant-high");
     EXPECT_EQ(p->per_condition[0].inputs_outside.at("FI"), 1.0);
     EXPECT_EQ(p->per_condition[0].outside_training_range, 1.0);
@@ -129,6 +164,7 @@ void expect_resume(const StudyConfig& c, const std::string& dir, const StudyResu
   EXPECT_EQ(a["data_driven"]["fp"], b["data_driven"]["fp"]);
   EXPECT_EQ(a["hybrid"]["ni"], b["hybrid"]["ni"]);
   EXPECT_EQ(a["data_driven"]["per_condition"], b["data_driven"]["per_condition"]);
+  EXPECT_EQ(a["hybrid"]["committee"], b["hybrid"]["committee"]);
 }
 
 // A cache file that cannot be read (cut short, overwritten) is generated again, said in the
@@ -194,6 +230,7 @@ TEST(Study, QuickStudyMetricsAreStableAndResumeFromTheCache) {
   ASSERT_EQ(r.sweeps.size(), 6u);
   EXPECT_EQ(r.conditions_cached, 0);
   expect_golden_metrics(r);
+  expect_golden_committees(r);
   expect_condition_breakdown(r.splits[0]);
   // the sweep's own metrics exist for the swept fault
   EXPECT_TRUE(r.sweeps.front().data_driven.metrics(r.sweeps.front().sweep_fault).count("fn_i"));
