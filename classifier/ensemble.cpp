@@ -51,10 +51,15 @@ std::vector<Eigen::MatrixXd> Ensemble::member_outputs(const Eigen::MatrixXd& X) 
   return Y;
 }
 
-std::vector<std::vector<int>> Ensemble::decide(const Eigen::MatrixXd& X) const {
+std::vector<std::vector<int>> decide_each(const std::vector<Eigen::MatrixXd>& member_outputs,
+                                          double threshold) {
   std::vector<std::vector<int>> out;
-  for (const Eigen::MatrixXd& Y : member_outputs(X)) out.push_back(decide_columns(Y, threshold));
+  for (const Eigen::MatrixXd& Y : member_outputs) out.push_back(decide_columns(Y, threshold));
   return out;
+}
+
+std::vector<std::vector<int>> Ensemble::decide(const Eigen::MatrixXd& X) const {
+  return decide_each(member_outputs(X), threshold);
 }
 
 std::vector<int> decide_committee(const std::vector<Eigen::MatrixXd>& member_outputs,

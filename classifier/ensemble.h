@@ -60,6 +60,9 @@ struct Ensemble {
   std::vector<Eigen::MatrixXd> member_outputs(const Eigen::MatrixXd& X) const;
 };
 
+/// Per member, the decision rule on its own outputs (from Ensemble::member_outputs).
+std::vector<std::vector<int>> decide_each(const std::vector<Eigen::MatrixXd>& member_outputs,
+                                          double threshold);
 /// The decision rule on the weighted mean of member outputs (from Ensemble::member_outputs), one
 /// class per sample. Preconditions: one non-negative weight per member, not all zero.
 std::vector<int> decide_committee(const std::vector<Eigen::MatrixXd>& member_outputs,

@@ -184,23 +184,26 @@ ConfusionMatrix confusion_of(const WindowSet& test, const std::vector<int>& deci
   return m;
 }
 
-/// The ensemble's committee on the test windows, and its committees resampled over the networks
-/// (member draws from Rng::derive(seed, "committee")).
-CommitteeResult committee_result(const WindowSet& test, const Ensemble& e,
-                                 const Eigen::MatrixXd& X_test, std::uint64_t seed,
-                                 std::vector<int>& decided) {
-  const std::vector<Eigen::MatrixXd> Y = e.member_outputs(X_test);
+/// The ensemble's committee on the test windows (its decisions, and its result with committees
+/// resampled over the networks; member draws from Rng::derive(seed, "committee")). Y: the
+/// networks' outputs on the test windows.
+struct CommitteeDecisions {
+  CommitteeResult result;
+  std::vector<int> decided;
+};
+CommitteeDecisions committee_of(const WindowSet& test, const std::vector<Eigen::MatrixXd>& Y,
+                                double threshold, std::uint64_t seed) {
   const auto members = static_cast<int>(Y.size());
-  CommitteeResult c;
-  decided = decide_committee(Y, Eigen::VectorXd::Ones(members), e.threshold);
-  c.confusion = confusion_of(test, decided);
-  const DetectionFigures d = detection(test, {decided});
-  c.delay_s = d.delay_s[0], c.undetected = d.undetected[0];
+  CommitteeDecisions c;
+  c.decided = decide_committee(Y, Eigen::VectorXd::Ones(members), threshold);
+  c.result.confusion = confusion_of(test, c.decided);
+  const DetectionFigures d = detection(test, {c.decided});
+  c.result.delay_s = d.delay_s[0], c.result.undetected = d.undetected[0];
   Rng rng = Rng::derive(seed, "committee");
   Eigen::MatrixXd W(members, kCommitteeResamples);
   for (int b = 0; b < kCommitteeResamples; ++b) W.col(b) = bootstrap_member_weights(members, rng);
-  for (const std::vector<int>& d : decide_committees(Y, W, e.threshold))
-    c.resampled.push_back(confusion_of(test, d));
+  for (const std::vector<int>& resampled : decide_committees(Y, W, threshold))
+    c.result.resampled.push_back(confusion_of(test, resampled));
   return c;
 }
 
@@ -272,15 +275,16 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
   const Eigen::MatrixXd X_train = inputs(train, ref, hybrid, kept),
                         X_test = inputs(test, ref, hybrid, kept);
   const Ensemble e = train_ensemble(X_train, train.label, o);
-  const auto decided = e.decide(X_test);
+  const std::vector<Eigen::MatrixXd> Y = e.member_outputs(X_test);
+  const auto decided = decide_each(Y, e.threshold);
   for (const auto& d : decided) r.per_network.push_back(confusion_of(test, d));
   DetectionFigures d = detection(test, decided);
   r.delay_s = std::move(d.delay_s), r.undetected = std::move(d.undetected);
-  std::vector<int> committee;
-  r.committee = committee_result(test, e, X_test, o.seed, committee);
+  CommitteeDecisions committee = committee_of(test, Y, e.threshold, o.seed);
+  r.committee = std::move(committee.result);
   if (sweep_fault.empty())  // the report breaks down the splits, not the sweep points
     r.per_condition =
-        condition_breakdown(data, test, decided, committee, X_train, X_test, r.features);
+        condition_breakdown(data, test, decided, committee.decided, X_train, X_test, r.features);
   r.train_windows = train.branch.size();
   r.test_windows = test.branch.size();
   r.train_seconds = since(t0);
