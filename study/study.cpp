@@ -538,7 +538,8 @@ bool read_cached_experiment(const std::string& path, ExperimentResult& e) {
   }
 }
 
-// The progress line of experiment k of n: both pipelines' mean FP, FN, MC, NI.
+// The progress line of experiment k of n: both pipelines' mean FP, FN, MC, NI over the networks,
+// then the two committees' FP.
 std::string experiment_line(const ExperimentResult& e, std::size_t k, std::size_t n, bool cached) {
   auto dd = e.data_driven.metrics(), hy = e.hybrid.metrics();
   auto cd = e.data_driven.committee_metrics(), ch = e.hybrid.committee_metrics();

@@ -125,6 +125,9 @@ expect_in "$dir/study/summary.json" '"data_driven"' "study summary has the data-
 expect_in "$dir/study/summary.json" '"hybrid"' "study summary has the hybrid pipeline"
 expect_in "$dir/study/report.html" "<svg" "study report has plots"
 expect_in "$dir/out" "papers (seed 001)" "study prints the table beside the papers"
+expect_in "$dir/out" "data-driven committee" "study prints the committees' row"
+expect_in "$dir/study/summary.json" '"interval95"' "study summary has the committee's interval"
+expect_in "$dir/study/metrics.csv" ',committee,' "metrics.csv has the committee's rows"
 
 expect_status 0 "simulate for the workbench" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 3 --truth-effect cogging_torque --out "$dir/wb"
 expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --json "$dir/wb/cmp.json" --report "$dir/wb/rep"
