@@ -290,6 +290,36 @@ TEST(Committee, OfATrainedEnsembleAndItsBootstrapWeights) {
   }
 }
 
+// Many committees at once, through blocks of samples (600: two whole blocks of 256 and a part),
+// decide as each would alone on its weighted mean.
+TEST(Committee, ManyAtOnceDecideAsEachAlone) {
+  Rng rng(11);
+  std::vector<Eigen::MatrixXd> Y(4, Eigen::MatrixXd(7, 600));
+  for (auto& y : Y)
+    for (Eigen::Index k = 0; k < y.size(); ++k) y.data()[k] = rng.uniform();
+  Eigen::MatrixXd W(4, 3);
+  W << 1, 0, 2,  //
+      1, 3, 0,   //
+      1, 1, 1,   //
+      1, 0, 1;
+  const auto all = decide_committees(Y, W, 0.5);
+  ASSERT_EQ(all.size(), 3u);
+  int named = 0;
+  for (Eigen::Index c = 0; c < 3; ++c) {
+    Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(7, 600);
+    for (std::size_t k = 0; k < 4; ++k) mean += W(static_cast<Eigen::Index>(k), c) * Y[k];
+    mean /= W.col(c).sum();
+    for (Eigen::Index j = 0; j < 600; ++j) {
+      const int expected = decide_class(mean.col(j), 0.5);
+      EXPECT_EQ(all[static_cast<std::size_t>(c)][static_cast<std::size_t>(j)], expected)
+          << "committee " << c << " sample " << j;
+      named += expected != kNonIdentified;
+    }
+    EXPECT_EQ(all[static_cast<std::size_t>(c)], decide_committee(Y, W.col(c), 0.5));
+  }
+  EXPECT_GT(named, 50);  // the case is not all non-identified (90 of 1800 named)
+}
+
 // The committee's interval: the 2.5 and 97.5 percentiles by the nearest rank.
 TEST(BootstrapFigure, NearestRankPercentiles) {
   std::vector<double> v;
