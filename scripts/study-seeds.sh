@@ -28,8 +28,8 @@ for seed in $seeds; do
       /^split / { split_name = $2; next }
       /^  (data-driven|hybrid)/ {
         name = $1; decision = "networks"
-        if ($2 == "committee") { decision = "committee"; $2 = "" ; $0 = $0 }
-        n = split($0, f, " "); print seed, split_name, name, decision, f[n-3], f[n-2], f[n-1], f[n]
+        if ($2 == "committee") decision = "committee"
+        print seed, split_name, name, decision, $(NF-3), $(NF-2), $(NF-1), $NF
       }' >>"$table"
 done
 printf '%-5s %-12s %-12s %-10s %8s %8s %8s %8s\n' seed split pipeline decision FP FN MC NI

@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <array>
 
 #include "lib/report/svg_plot.h"
 
@@ -246,32 +247,37 @@ std::string sweep_plots(const StudyResult& r) {
   for (const auto& e : r.sweeps) by_fault[e.sweep_fault].push_back(&e);
   for (const auto& [fault, points] : by_fault) {
     s += fmt::format("<h3>{}</h3><div class=\"row\">", html_escape(fault));
+    // per point: both pipelines' figures, networks alone then committees, computed once
+    std::vector<std::array<std::map<std::string, Ranged>, 4>> figures;
+    for (const ExperimentResult* e : points) {
+      std::array<std::map<std::string, Ranged>, 4>& f = figures.emplace_back();
+      for (const auto& [k, v] : e->data_driven.metrics(fault)) f[0][k] = ranged(v);
+      for (const auto& [k, v] : e->hybrid.metrics(fault)) f[1][k] = ranged(v);
+      for (const auto& [k, v] : e->data_driven.committee_metrics(fault)) f[2][k] = ranged(v);
+      for (const auto& [k, v] : e->hybrid.committee_metrics(fault)) f[3][k] = ranged(v);
+    }
     for (const char* m : {"fp_i", "fn_i", "mc_i", "ni_i"}) {
-      PlotSeries a{"data-driven", {}, {}, {}, {}, kDataDrivenColor};
-      PlotSeries b{"hybrid", {}, {}, {}, {}, kHybridColor};
-      PlotSeries ca{"data-driven committee", {}, {}, {}, {}, kDataDrivenColor, true};
-      PlotSeries cb{"hybrid committee", {}, {}, {}, {}, kHybridColor, true};
-      for (const ExperimentResult* e : points) {
-        const Ranged values[] = {ranged(e->data_driven.metrics(fault)[m]),
-                                 ranged(e->hybrid.metrics(fault)[m]),
-                                 ranged(e->data_driven.committee_metrics(fault)[m]),
-                                 ranged(e->hybrid.committee_metrics(fault)[m])};
-        PlotSeries* series[] = {&a, &b, &ca, &cb};
-        for (int k = 0; k < 4; ++k) {
-          series[k]->x.push_back(e->level);
-          series[k]->y.push_back(values[k].value);
+      std::array<PlotSeries, 4> series = {
+          PlotSeries{"data-driven", {}, {}, {}, {}, kDataDrivenColor},
+          PlotSeries{"hybrid", {}, {}, {}, {}, kHybridColor},
+          PlotSeries{"data-driven committee", {}, {}, {}, {}, kDataDrivenColor, true},
+          PlotSeries{"hybrid committee", {}, {}, {}, {}, kHybridColor, true}};
+      for (std::size_t p = 0; p < points.size(); ++p)
+        for (std::size_t k = 0; k < series.size(); ++k) {
+          const Ranged& v = figures[p][k].at(m);
+          series[k].x.push_back(points[p]->level);
+          series[k].y.push_back(v.value);
           if (k < 2) {  // the committees' bootstrap bands would hide the curves
-            series[k]->lo.push_back(shown_bound(values[k].lo));
-            series[k]->hi.push_back(shown_bound(values[k].hi));
+            series[k].lo.push_back(shown_bound(v.lo));
+            series[k].hi.push_back(shown_bound(v.hi));
           }
         }
-      }
       std::string name = std::string(m).substr(0, 2);
       for (char& c : name) c = static_cast<char>(std::toupper(c));
       PlotAxes axes{name + " of " + fault, units.at(fault), "rate"};
       axes.y_min = 0, axes.width = 300, axes.height = 220;
       axes.log_x = fault == "tc_drift";
-      s += svg_line_plot(axes, {a, b, ca, cb});
+      s += svg_line_plot(axes, {series.begin(), series.end()});
     }
     s += "</div>";
   }

@@ -50,8 +50,9 @@ nlohmann::json condition_json(const ConditionBreakdown& b) {
                       {"inputs_outside", b.inputs_outside}};
   for (const auto& [k, s] : network_spreads(b.per_network))
     if (k == "fp" || k == "fn" || k == "mc" || k == "ni") j[k] = s.mean;
-  for (const auto& [k, s] : network_spreads({b.committee}))
-    if (k == "fp" || k == "fn" || k == "mc" || k == "ni") j["committee"][k] = s.mean;
+  const DiagnosisMetrics committee = diagnosis_metrics(b.committee);
+  j["committee"] = {
+      {"fp", committee.fp}, {"fn", committee.fn}, {"mc", committee.mc}, {"ni", committee.ni}};
   j["per_class_rates"] = class_rates_json(b.total());
   return j;
 }
