@@ -1,0 +1,127 @@
+// The foreign stand (tests/foreign_stand): its own physics checked (energy conservation, the
+// sensors' quantization and skew, determinism), then the workbench's loop on it as a user runs it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "tests/foreign_stand/family.h"
+
+namespace foreign_stand {
+namespace {
+
+// Every joule into the motor's terminals goes somewhere, to the integrator's accuracy.
+double energy_imbalance(const Record& r) {
+  const double out = r.load_work_J + r.copper_J + r.screw_loss_J + r.friction_J +
+                     r.kinetic_change_J + r.cogging_J + r.contact_J;
+  return std::abs(r.electrical_J - out) / std::abs(r.electrical_J);
+}
+
+Config short_case(const std::string& variation, const std::string& hidden,
+                  Load load = Load::kSpring) {
+  Case k;
+  k.variation = variation;
+  k.hidden = hidden;
+  k.load = load;
+  k.seconds = 2.5;  // a full sine period and a reversal at 1.25 s
+  return case_config(k);
+}
+
+TEST(ForeignStand, ConservesEnergyAcrossItsStructures) {
+  struct C {
+    const char* variation;
+    const char* hidden;
+    Load load;
+  };
+  for (const C& c :
+       {C{"reference", "none", Load::kSpring}, C{"reference", "cogging_torque", Load::kConstant},
+        C{"sharp_power_flow", "efficiency_asymmetry", Load::kSpring},
+        C{"stiction", "stribeck_friction", Load::kSpring},
+        C{"staircase_current", "coulomb_friction", Load::kConstant},
+        C{"reference", "backlash", Load::kSpring}, C{"reference", "quadratic_drag", Load::kSpring},
+        C{"reference", "stroke_friction", Load::kConstant}}) {
+    SCOPED_TRACE(std::string(c.variation) + "/" + c.hidden);
+    const Record r = simulate(short_case(c.variation, c.hidden, c.load));
+    EXPECT_GT(r.electrical_J, 100.0);
+    EXPECT_LT(energy_imbalance(r), 5e-5);  // measured: 1e-8, 1e-5 with the sharp switch
+    EXPECT_GE(r.screw_loss_J, 0.0);        // the screw never gives energy back beyond the load's
+    EXPECT_GE(r.friction_J, 0.0);
+  }
+}
+
+TEST(ForeignStand, TheHiddenEffectsDissipateWhatTheyShould) {
+  const Record none = simulate(short_case("reference", "none"));
+  const Record dry = simulate(short_case("reference", "coulomb_friction"));
+  // 0.08 N m against the shaft's travel: the integral of |omega| over the run
+  double travel = 0;
+  for (double w : none.velocity_rad_s) travel += std::abs(w) / none.sample_rate_hz;
+  EXPECT_NEAR(dry.friction_J - none.friction_J, 0.08 * travel, 0.03 * 0.08 * travel);
+  // a conservative cogging torque stores nothing over whole revolutions: what it took is back
+  const Record cog = simulate(short_case("reference", "cogging_torque"));
+  EXPECT_LT(std::abs(cog.cogging_J), 0.01);
+}
+
+TEST(ForeignStand, TracksItsCommandUnderBothLoads) {
+  for (Load load : {Load::kSpring, Load::kConstant}) {
+    const Record r = simulate(short_case("reference", "none", load));
+    double e2 = 0;
+    for (std::size_t k = 0; k < r.position_m.size(); ++k)
+      e2 += std::pow(r.position_m[k] - r.position_cmd_m[k], 2);
+    EXPECT_LT(std::sqrt(e2 / r.position_m.size()), 1e-3);  // within 1 mm of +-20 mm
+  }
+}
+
+TEST(ForeignStand, QuantizedChannelsSitOnTheirConvertersSteps) {
+  const Record r = simulate(short_case("quantized", "none"));
+  for (double i : r.current_A) EXPECT_NEAR(i / 0.02, std::round(i / 0.02), 1e-6);
+  for (double f : r.load_N) EXPECT_NEAR(f / 10.0, std::round(f / 10.0), 1e-6);
+}
+
+TEST(ForeignStand, ASkewOfOneSampleShiftsTheCurrentByOneSample) {
+  Config straight = short_case("reference", "none"), skewed = straight;
+  for (Config* c : {&straight, &skewed}) c->sensors = Sensors{0, 0, 0, 0, 0, 0};
+  skewed.sensors.current_skew_samples = 1.0;
+  const Record a = simulate(straight), b = simulate(skewed);
+  for (std::size_t k = 0; k + 1 < a.current_A.size(); k += 97)
+    EXPECT_DOUBLE_EQ(b.current_A[k], a.current_A[k + 1]) << k;
+  EXPECT_EQ(a.velocity_rad_s, b.velocity_rad_s);
+}
+
+TEST(ForeignStand, AntiAliasFilterPassesTheMotionAndDelaysIt) {
+  Config plain = short_case("reference", "none"), filtered = plain;
+  for (Config* c : {&plain, &filtered}) c->sensors = Sensors{0, 0, 0, 0, 0, 0};
+  filtered.sensors.anti_alias_hz = 800;
+  const Record a = simulate(plain), b = simulate(filtered);
+  // the 2nd-order Butterworth's low-frequency delay is sqrt(2) / (2 pi 800 Hz) = 0.28 ms: the
+  // filtered speed is the plain one 0.84 samples late, to a small fraction of its swing
+  const double lag = std::sqrt(2.0) / (2 * M_PI * 800) * a.sample_rate_hz;
+  double e2 = 0, s2 = 0;
+  for (std::size_t k = 1000; k < a.velocity_rad_s.size(); ++k) {
+    const double late = a.velocity_rad_s[k] - lag * (a.velocity_rad_s[k] - a.velocity_rad_s[k - 1]);
+    e2 += std::pow(b.velocity_rad_s[k] - late, 2), s2 += std::pow(a.velocity_rad_s[k], 2);
+  }
+  EXPECT_LT(std::sqrt(e2 / s2), 5e-3);
+}
+
+TEST(ForeignStand, SameSeedSameRecordAnotherSeedAnotherNoise) {
+  const Record a = simulate(short_case("reference", "none"));
+  const Record b = simulate(short_case("reference", "none"));
+  Config other = short_case("reference", "none");
+  other.run.seed = 2;
+  const Record c = simulate(other);
+  EXPECT_EQ(a.velocity_rad_s, b.velocity_rad_s);
+  EXPECT_NE(a.velocity_rad_s, c.velocity_rad_s);
+}
+
+TEST(ForeignStand, UnknownNamesAreRefusedWithTheKnownOnes) {
+  try {
+    find_variation("warp_drive");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("staircase_current"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(find_hidden("gremlins"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace foreign_stand
