@@ -7,7 +7,9 @@
 #   bash scripts/foreign-confusion.sh [SECONDS] [SEEDS] [VARIATIONS] [HIDDEN] [LOADS] [PROFILE]
 # Defaults: 20 s, seeds "1 2", every variation, every hidden effect, "spring constant", sine.
 # DETAILS=1 lists every case; MARKDOWN_OUT=FILE also writes the tables there; EMADIAG=PATH and
-# FOREIGN=PATH pick the binaries (default build/apps/emadiag, build/tests/foreign_stand_sim).
+# FOREIGN=PATH pick the binaries (default build/apps/emadiag, build/tests/foreign_stand_sim);
+# OUT_DIR=DIR keeps every case's files there; REPORT_ONLY=DIR only tabulates what DIR holds (a
+# run cut short, or one kept with OUT_DIR).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 emadiag=${EMADIAG:-$here/build/apps/emadiag}
@@ -18,10 +20,18 @@ variations=${3:-$("$foreign" --list | awk '/^variation/ {sub(":", "", $2); print
 hidden=${4:-$("$foreign" --list | awk '/^hidden/ {sub(":", "", $2); print $2}' | xargs)}
 loads=${5:-"spring constant"}
 profile=${6:-sine}
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+if [ -n "${REPORT_ONLY:-}" ]; then
+  dir=$REPORT_ONLY
+elif [ -n "${OUT_DIR:-}" ]; then
+  dir=$OUT_DIR
+  mkdir -p "$dir"
+else
+  dir=$(mktemp -d)
+  trap 'rm -rf "$dir"' EXIT
+fi
 start=$(date +%s)
 jobs=()
+[ -n "${REPORT_ONLY:-}" ] && variations=""
 for v in $variations; do
   for h in $hidden; do
     for load in $loads; do

@@ -3,6 +3,8 @@ add_library(emadiag_workbench
   compare.cpp
   excitation.cpp
   explain.cpp
+  friction_signature.cpp
+  back_driven_signature.cpp
   workbench_report.cpp
   model_ledger.cpp
 )

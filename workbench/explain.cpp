@@ -18,6 +18,8 @@
 #include "lib/numerics/effective_fraction.h"
 #include "lib/numerics/noise_sigma.h"
 #include "workbench/excitation.h"
+#include "workbench/back_driven_signature.h"
+#include "workbench/friction_signature.h"
 
 namespace emadiag {
 namespace {
@@ -788,6 +790,26 @@ std::string look_alike_caution(const Context& x, const Screened& named,
   return "";
 }
 
+// A named effect acting only while the load back-drives the screw (efficiency asymmetry) whose
+// residual far from the power flow's switch does not follow the load torque
+// (back_driven_signature.h) has its gain at the switch: with K_t free, an asymmetry is a change
+// of K_t and the efficiency everywhere else, and a switch sharper than the model's gives the same
+// gain there (the foreign stand's sharp switch, nothing hidden: +336 dBIC on 20 s).
+std::string switch_caution(const Context& x, const Screened& named) {
+  if (!find_effect(named.c.effect).needs_back_driven_power()) return "";
+  const BackDrivenSignature s = back_driven_signature(
+      x.f0, x.model.rod_per_radian(), kPowerFlowSaturated * kPowerFlowSmoothing, x.f);
+  if (s.holds()) return "";
+  return fmt::format(
+      " Caution: beyond {:.0f} W of back-driven power the speed residual does not follow the "
+      "load torque (z = {:+.1f} over {} rows), so the gain sits at the power flow's switch, where "
+      "a switch sharper or placed otherwise than the model's (doc/model.md) gains as well: with "
+      "the torque constant free, this recording cannot tell the two apart; fix the torque "
+      "constant from the datasheet, or record the nut's temperature long enough to weigh the "
+      "screw's loss.",
+      s.far_power_W, s.z, s.rows);
+}
+
 // 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
 // sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
 // runner-up whose signature this recording cannot tell from c's.
@@ -823,6 +845,7 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
           find_effect(other).excitation());
   }
   v += look_alike_caution(x, refit_of, screened);
+  v += switch_caution(x, refit_of);
   for (const Screened& sc : screened)
     if (!sc.cannot_show.empty() && sc.basis.size() && refit_of.basis.size()) {
       const double cc = canonical_correlation(refit_of.basis, sc.basis);
@@ -889,6 +912,41 @@ std::string nothing_missing_verdict(const Context& x, const std::vector<Candidat
   return v;
 }
 
+
+// An effect acting at low speed only (Stribeck friction) is named only where the residual within
+// its band looks like friction (friction_signature.h): a misfit of the power flow's switch near
+// the reversals is absorbed by its refit as well (on the foreign stand with a sharp switch,
+// +642 dBIC on 10 s of a nominal spring-load recording), but changes sign with the power.
+struct SignatureRefusal {
+  std::string effect, evidence, verdict;
+};
+std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screened& sc) {
+  const Effect& e = find_effect(sc.c.effect);
+  if (!e.acts_at_low_speed_only() || sc.shape.empty()) return std::nullopt;
+  const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * sc.shape[0], x.f);
+  if (s.holds()) return std::nullopt;
+  const FrictionQuadrant& q = s.most_contrary();
+  const auto power = [](int sign) {
+    return sign > 0 ? "the motor drives the load" : "the load back-drives the motor";
+  };
+  std::string evidence = fmt::format(
+      "; its signature does not hold: below {:.1f} rad/s the speed residual is friction-like at "
+      "z = {:+.1f} as a whole but {:+.1f} where the speed is {} and {}",
+      s.band_rad_s, s.z_all, q.z, q.speed_sign > 0 ? "positive" : "negative", power(q.power_sign));
+  std::string by_quadrant;
+  for (const FrictionQuadrant& fq : s.quadrants)
+    by_quadrant += fmt::format("{}omega {} 0 while {}: z = {:+.1f} ({} rows)",
+                               by_quadrant.empty() ? "" : "; ", fq.speed_sign > 0 ? ">" : "<",
+                               power(fq.power_sign), fq.z, fq.rows);
+  return SignatureRefusal{sc.c.effect, evidence, fmt::format(
+      "The base model misfits near the speed reversals (|omega| < {:.1f} rad/s), and no catalog "
+      "effect explains it. {}'s refit absorbs the misfit (dBIC {:+.1f}), but missing friction "
+      "would leave the speed residual friction-like (z > 0) in every quadrant of speed and "
+      "power, and here it is not: {}. Near the reversals the power flow's switch between "
+      "driving and back-driven (its sharpness, where it sits: doc/model.md) and how the current "
+      "moves between samples shape the residual as well; look there before adding friction.",
+      s.band_rad_s, sc.c.effect, sc.c.delta_bic, by_quadrant)};
+}
 }  // namespace
 
 Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
@@ -919,11 +977,20 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   // absorbed candidate its refit did not confirm); a residual that sits in one channel as a step or
   // ramp is a sensor fault unless the best effect accounts for it.
   const LeadChannel lead = lead_channel(x, out.comparison);
-  // screened is in naming order (confirm_leaders): the first confirmed on the resolved rows
+  // screened is in naming order (confirm_leaders): the first confirmed on the resolved rows whose
+  // physical signature holds where it acts
+  std::optional<SignatureRefusal> refused;
   const auto first = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
-    return confirmed_on_resolved_rows(sc.c, o);
+    if (!confirmed_on_resolved_rows(sc.c, o)) return false;
+    std::optional<SignatureRefusal> r = signature_refusal(x, sc);
+    if (!r) return true;
+    if (!refused) refused = std::move(r);
+    return false;
   });
   const Screened* best = first != screened.end() ? &*first : nullptr;
+  if (refused)
+    for (CandidateEffect& c : out.candidates)
+      if (c.effect == refused->effect) c.evidence += refused->evidence;
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {
     out.missing_effect = best->c.effect;
@@ -935,6 +1002,8 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         "residual. Identify the model on it first (emadiag identify), then ask again: no missing "
         "effect can be judged against a model that is off.",
         100 * base_gain);
+  } else if (refused && !lead.alone) {
+    out.verdict = refused->verdict;
   } else if (lead.alone) {
     out.sensor_fault_channel = lead.lead->channel;
     out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
