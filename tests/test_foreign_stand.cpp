@@ -5,7 +5,14 @@
 #include <cmath>
 #include <numeric>
 
+#include <optional>
+#include <ostream>
+
+#include "estimation/ema_identification.h"
+#include "lib/io/recording_csv.h"
 #include "tests/foreign_stand/family.h"
+#include "tests/test_helpers.h"
+#include "workbench/explain.h"
 
 namespace foreign_stand {
 namespace {
@@ -122,6 +129,97 @@ TEST(ForeignStand, UnknownNamesAreRefusedWithTheKnownOnes) {
   }
   EXPECT_THROW(find_hidden("gremlins"), std::invalid_argument);
 }
+
+// The workbench's loop (doc/workbench.md) on the foreign family, as a user runs it: the recording
+// through the CSV reader, the base model identified on it, then explain.
+namespace emadiag_on_foreign {
+
+struct Verdict {
+  bool identified = false;
+  std::optional<std::string> missing_effect, sensor_fault_channel;
+  std::string text;
+};
+
+Verdict user_loop(const Case& k, const std::string& dir) {
+  const std::string path = dir + "/" + k.variation + "." + k.hidden + ".csv";
+  write_csv(simulate(case_config(k)), path, case_metadata(k));
+  std::vector<std::string> notices;
+  const emadiag::Recording r = emadiag::read_recording_csv({path}, &notices);
+  const emadiag::IdentificationResult m1 = emadiag::identify_parameters(emadiag::EmaModel(), {r});
+  Verdict v;
+  v.identified = m1.summary.converged;
+  const emadiag::Explanation x = emadiag::explain_residual(m1.model, {r});
+  v.missing_effect = x.missing_effect;
+  v.sensor_fault_channel = x.sensor_fault_channel;
+  v.text = x.verdict;
+  return v;
+}
+
+// On every variation and both loads, a nominal recording (nothing hidden, 20 s) identified and
+// explained names no effect and no sensor fault: explain must not invent physics for structure
+// the base model lacks (a current loop, skew, filters, quantization, another thermal path).
+// The cases still open in issue 27 are skipped with what they do today.
+struct NominalCase {
+  std::string variation;
+  Load load;
+};
+void PrintTo(const NominalCase& c, std::ostream* os) {
+  *os << c.variation << (c.load == Load::kSpring ? " spring" : " constant");
+}
+std::string open_defect(const NominalCase& c) {
+  if (c.variation == "sharp_power_flow" && c.load == Load::kSpring)
+    return "names efficiency_asymmetry (dBIC +336, with the switch Caution): the base model's "
+           "power-flow switch is smoother than this stand's";
+  if (c.variation == "friction_heats_nut" && c.load == Load::kSpring)
+    return "identify stops before converging: the thermal parameters wander along the "
+           "directions 20 s cannot determine";
+  return "";
+}
+
+class NominalForeignRecording : public ::testing::TestWithParam<NominalCase> {};
+
+TEST_P(NominalForeignRecording, IsExplainedByNothing) {
+  if (const std::string why = open_defect(GetParam()); !why.empty()) GTEST_SKIP() << why;
+  emadiag::testing::TempDir dir("foreign-nominal-" + GetParam().variation);
+  Case k;
+  k.variation = GetParam().variation;
+  k.load = GetParam().load;
+  k.seconds = 20;
+  const Verdict v = user_loop(k, dir.path().string());
+  EXPECT_TRUE(v.identified);
+  EXPECT_FALSE(v.missing_effect) << v.text;
+  EXPECT_FALSE(v.sensor_fault_channel) << v.text;
+}
+
+std::vector<NominalCase> nominal_cases() {
+  std::vector<NominalCase> out;
+  for (const Variation& v : variations())
+    for (Load load : {Load::kSpring, Load::kConstant}) out.push_back({std::string(v.name), load});
+  return out;
+}
+INSTANTIATE_TEST_SUITE_P(EveryVariation, NominalForeignRecording,
+                         ::testing::ValuesIn(nominal_cases()), [](const auto& info) {
+                           return info.param.variation +
+                                  (info.param.load == Load::kSpring ? "_spring" : "_constant");
+                         });
+
+// A sharper power-flow switch than the base model's, nothing hidden: its misfit near the
+// reversals is not called Stribeck friction (the refit gains +942 dBIC there, but the residual is
+// not friction-like in every quadrant), and the back-driven efficiency that is named instead says
+// that a sharper switch gains alike (still a wrong name: issue 27).
+TEST(ForeignSharpSwitch, IsNotCalledStribeckFrictionAndItsAsymmetryIsCautioned) {
+  emadiag::testing::TempDir dir("foreign-sharp");
+  Case k;
+  k.variation = "sharp_power_flow";
+  const Verdict v = user_loop(k, dir.path().string());
+  ASSERT_TRUE(v.identified);
+  EXPECT_NE(v.missing_effect.value_or(""), "stribeck_friction") << v.text;
+  if (v.missing_effect == "efficiency_asymmetry")
+    EXPECT_NE(v.text.find("Caution: beyond 50 W of back-driven power"), std::string::npos)
+        << v.text;
+}
+
+}  // namespace emadiag_on_foreign
 
 }  // namespace
 }  // namespace foreign_stand
