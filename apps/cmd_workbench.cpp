@@ -148,6 +148,16 @@ void run_explain(const WorkbenchOptions& o) {
                           {"unresolved_share", refitted(c, c.unresolved_share)},
                           {"evidence", c.evidence}});
   }
+  nlohmann::json shapes = nlohmann::json::array();
+  for (const MisfitShape& m : x.misfit_shapes)
+    shapes.push_back(
+        {{"shape", m.shape},
+         {"words", m.words},
+         {"score", m.score},
+         {"p_value", m.p_value},
+         {"amplitude_Nm", m.amplitude_Nm},
+         {"catalog_effect",
+          m.catalog_effect.empty() ? nlohmann::json() : nlohmann::json(m.catalog_effect)}});
   fmt::print("verdict: {}\n", x.verdict);
   if (!o.report.empty()) {
     write_workbench_report({"emadiag explain: " + o.model, &x.comparison, nullptr, &x}, o.report);
@@ -161,6 +171,7 @@ void run_explain(const WorkbenchOptions& o) {
                                                      ? nlohmann::json(*x.sensor_fault_channel)
                                                      : nlohmann::json()},
                         {"verdict", x.verdict},
+                        {"misfit_shapes", shapes},
                         {"comparison", comparison_json(x.comparison)}});
 }
 

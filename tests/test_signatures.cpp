@@ -8,6 +8,7 @@
 #include "lib/random.h"
 #include "workbench/back_driven_signature.h"
 #include "workbench/friction_signature.h"
+#include "workbench/misfit_shapes.h"
 
 namespace emadiag {
 namespace {
@@ -68,6 +69,66 @@ TEST(BackDrivenSignature, FollowsTheLoadTorqueWhereTheLoadBackDrives) {
   const BackDrivenSignature none =
       back_driven_signature(rows_with([](double, double) { return 0.0; }), 1e-3, 0.5, 1.0);
   EXPECT_FALSE(none.holds());
+}
+
+}  // namespace
+}  // namespace emadiag
+
+namespace emadiag {
+namespace {
+
+// Speed rows of a 1 Hz sine of 50 rad/s amplitude sampled at 3 kHz for 4 s, the model's own
+// column a viscous-like omega, and a residual made of a known torque through the one-step
+// sensitivity h / (J sigma) plus Gaussian noise of the given scale.
+ModelFit sine_rows(double (*torque)(double speed, double position), double noise) {
+  constexpr double kJ = 2e-4, kSigma = 0.1, kH = 1.0 / 3000;
+  const int n = 12000;
+  ModelFit f;
+  f.sigma["velocity"] = kSigma;
+  f.r.resize(n);
+  f.J.resize(n, 1);
+  Rng rng(3);
+  for (int k = 0; k < n; ++k) {
+    ResidualRow row;
+    row.channel = "velocity";
+    const double t = k * kH;
+    row.speed = 50 * std::sin(2 * M_PI * t);
+    row.acceleration = 50 * 2 * M_PI * std::cos(2 * M_PI * t);
+    row.position = -0.02 * std::cos(2 * M_PI * t);
+    f.rows.push_back(row);
+    f.J(k, 0) = row.speed;
+    f.r[k] = torque(row.speed, row.position) * kH / (kJ * kSigma) + noise * rng.normal();
+  }
+  return f;
+}
+
+TEST(MisfitShapes, NamesAMissingSquareLawDragAndItsAmplitude) {
+  const ModelFit f = sine_rows([](double w, double) { return 1e-5 * w * std::abs(w); }, 0.1);
+  const std::vector<MisfitShape> m = screen_misfit_shapes(f, 1.0, 2e-4, 1.0 / 3000);
+  ASSERT_FALSE(m.empty());
+  EXPECT_EQ(m[0].shape, "speed_squared");
+  EXPECT_TRUE(m[0].catalog_effect.empty());
+  // omega |omega| keeps about a fifth of its norm against omega on a sine: with noise 0.1 the
+  // amplitude's standard error is 1.6e-7 N m s^2 (1.6 %)
+  EXPECT_NEAR(m[0].amplitude_Nm, 1e-5, 0.05e-5);
+}
+
+TEST(MisfitShapes, NamesDryFrictionOnABandOfTheStrokeWithTheBand) {
+  // 0.05 N m of dry friction where the rod is beyond 12 mm: the fifth band of -20..20 mm
+  const ModelFit f = sine_rows(
+      [](double w, double x) { return x >= 0.012 ? 0.05 * std::tanh(w / 0.5) : 0.0; }, 0.1);
+  const std::vector<MisfitShape> m = screen_misfit_shapes(f, 1.0, 2e-4, 1.0 / 3000);
+  ASSERT_FALSE(m.empty());
+  EXPECT_EQ(m[0].shape, "stroke_band_5");
+  EXPECT_NE(m[0].words.find("12.0 to 20.0 mm"), std::string::npos) << m[0].words;
+  EXPECT_NEAR(m[0].amplitude_Nm, 0.05, 0.005);
+}
+
+TEST(MisfitShapes, NothingMissingLeavesEveryShapeInsignificantMostly) {
+  const ModelFit f = sine_rows([](double, double) { return 0.0; }, 1.0);
+  const std::vector<MisfitShape> m = screen_misfit_shapes(f, 1.0, 2e-4, 1.0 / 3000);
+  ASSERT_FALSE(m.empty());
+  EXPECT_GT(m[0].p_value, 1e-3);  // the best of 11 chi2(1) draws: p ~ 0.05-1, below 1e-3 rarely
 }
 
 }  // namespace

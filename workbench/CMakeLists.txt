@@ -5,6 +5,7 @@ add_library(emadiag_workbench
   explain.cpp
   friction_signature.cpp
   back_driven_signature.cpp
+  misfit_shapes.cpp
   workbench_report.cpp
   model_ledger.cpp
 )

@@ -17,8 +17,9 @@
 #include "lib/numerics/chi_square.h"
 #include "lib/numerics/effective_fraction.h"
 #include "lib/numerics/noise_sigma.h"
-#include "workbench/excitation.h"
+#include "lib/numerics/orthonormal_columns.h"
 #include "workbench/back_driven_signature.h"
+#include "workbench/excitation.h"
 #include "workbench/friction_signature.h"
 
 namespace emadiag {
@@ -65,17 +66,6 @@ double cost_drop_on(const std::vector<Eigen::Index>& rows, const ModelFit& a, co
   double drop = 0;
   for (Eigen::Index i : rows) drop += 0.5 * (a.r[i] * a.r[i] - b.r[i] * b.r[i]);
   return drop;
-}
-
-/// Orthonormal basis of the column space of A (columns scaled to unit norm first; rank-revealing).
-Eigen::MatrixXd orthonormal_columns(const Eigen::MatrixXd& A) {
-  if (A.cols() == 0) return Eigen::MatrixXd(A.rows(), 0);
-  Eigen::MatrixXd S = A;
-  for (Eigen::Index j = 0; j < S.cols(); ++j)
-    if (S.col(j).norm() > 0) S.col(j).normalize();
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(S);
-  qr.setThreshold(1e-9);
-  return qr.householderQ() * Eigen::MatrixXd::Identity(S.rows(), qr.rank());
 }
 
 // The largest canonical correlation between the spans of two orthonormal bases.
@@ -912,6 +902,29 @@ std::string nothing_missing_verdict(const Context& x, const std::vector<Candidat
   return v;
 }
 
+// The dictionary of torque shapes (misfit_shapes.h) against the model's own sensitivities.
+std::vector<MisfitShape> misfit_shapes_of(const Context& x) {
+  const ModelFit f =
+      evaluate_model_fit(x.model, x.recordings, base_columns(x.model, x.f0), x.o.identification);
+  const double rate = slowest_speed_rate(x.recordings);
+  if (!(rate > 0)) return {};
+  return screen_misfit_shapes(f, x.f, x.model.parameter("inertia_kg_m2"), 1.0 / rate);
+}
+
+// The significant shapes in words (at most two), for a verdict that names no catalog effect.
+std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shapes) {
+  std::vector<std::string> said;
+  for (const MisfitShape& m : shapes) {
+    if (m.p_value > x.o.p_screen || said.size() == 2) break;
+    said.push_back(fmt::format("{} ({:+.3g} N m at its unit, chi2 = {:.1f})", m.words,
+                               m.amplitude_Nm, m.score));
+  }
+  if (said.empty()) return "";
+  return fmt::format(
+      " Where the model misfits, as a torque on the shaft, the speed residual looks "
+      "most like {}.",
+      fmt::join(said, "; then "));
+}
 
 // An effect acting at low speed only (Stribeck friction) is named only where the residual within
 // its band looks like friction (friction_signature.h): a misfit of the power flow's switch near
@@ -935,17 +948,21 @@ std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screen
       s.band_rad_s, s.z_all, q.z, q.speed_sign > 0 ? "positive" : "negative", power(q.power_sign));
   std::string by_quadrant;
   for (const FrictionQuadrant& fq : s.quadrants)
-    by_quadrant += fmt::format("{}omega {} 0 while {}: z = {:+.1f} ({} rows)",
-                               by_quadrant.empty() ? "" : "; ", fq.speed_sign > 0 ? ">" : "<",
-                               power(fq.power_sign), fq.z, fq.rows);
-  return SignatureRefusal{sc.c.effect, evidence, fmt::format(
-      "The base model misfits near the speed reversals (|omega| < {:.1f} rad/s), and no catalog "
-      "effect explains it. {}'s refit absorbs the misfit (dBIC {:+.1f}), but missing friction "
-      "would leave the speed residual friction-like (z > 0) in every quadrant of speed and "
-      "power, and here it is not: {}. Near the reversals the power flow's switch between "
-      "driving and back-driven (its sharpness, where it sits: doc/model.md) and how the current "
-      "moves between samples shape the residual as well; look there before adding friction.",
-      s.band_rad_s, sc.c.effect, sc.c.delta_bic, by_quadrant)};
+    by_quadrant +=
+        fmt::format("{}omega {} 0 while {}: z = {:+.1f} ({} rows)", by_quadrant.empty() ? "" : "; ",
+                    fq.speed_sign > 0 ? ">" : "<", power(fq.power_sign), fq.z, fq.rows);
+  return SignatureRefusal{
+      sc.c.effect, evidence,
+      fmt::format(
+          "The base model misfits near the speed reversals (|omega| < {:.1f} rad/s), and no "
+          "catalog "
+          "effect explains it. {}'s refit absorbs the misfit (dBIC {:+.1f}), but missing friction "
+          "would leave the speed residual friction-like (z > 0) in every quadrant of speed and "
+          "power, and here it is not: {}. Near the reversals the power flow's switch between "
+          "driving and back-driven (its sharpness, where it sits: doc/model.md) and how the "
+          "current "
+          "moves between samples shape the residual as well; look there before adding friction.",
+          s.band_rad_s, sc.c.effect, sc.c.delta_bic, by_quadrant)};
 }
 }  // namespace
 
@@ -961,6 +978,7 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
       model, recordings, o, f0, out.effective_fraction, static_cast<double>(f0.r.size())};
 
   std::vector<Screened> screened = screen_candidates(x);
+  out.misfit_shapes = misfit_shapes_of(x);
   RefitsWithout without(x);
   // the rows where a refit's gain may be an artefact of the sampling (the same rows in every fit)
   const std::vector<Eigen::Index> unresolved_at = unresolved_rows(f0, recordings);
@@ -1003,12 +1021,13 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         "effect can be judged against a model that is off.",
         100 * base_gain);
   } else if (refused && !lead.alone) {
-    out.verdict = refused->verdict;
+    out.verdict = refused->verdict + misfit_words(x, out.misfit_shapes);
   } else if (lead.alone) {
     out.sensor_fault_channel = lead.lead->channel;
     out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
   } else {
-    out.verdict = nothing_missing_verdict(x, out.candidates, hidden);
+    out.verdict =
+        nothing_missing_verdict(x, out.candidates, hidden) + misfit_words(x, out.misfit_shapes);
   }
   return out;
 }

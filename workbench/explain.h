@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "workbench/compare.h"
+#include "workbench/misfit_shapes.h"
 
 namespace emadiag {
 
@@ -122,6 +123,9 @@ struct Explanation {
   std::optional<std::string> sensor_fault_channel;
   std::string verdict;
   double effective_fraction = 1;  ///< f
+  /// Where the model misfits, as torque shapes of the operating point (misfit_shapes.h), best
+  /// first: what to add when no catalog effect explains the residual.
+  std::vector<MisfitShape> misfit_shapes;
   Comparison comparison;          ///< of the model as given
 };
 
