@@ -916,8 +916,16 @@ std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shape
   std::vector<std::string> said;
   for (const MisfitShape& m : shapes) {
     if (m.p_value > x.o.p_screen || said.size() == 2) break;
-    said.push_back(fmt::format("{} ({:+.3g} N m at its unit, chi2 = {:.1f})", m.words,
-                               m.amplitude_Nm, m.score));
+    if (m.friction_like)
+      said.push_back(fmt::format(
+          "{}, {} ({:.3g} N m at its unit, chi2 = {:.1f})", m.words,
+          m.amplitude_Nm > 0 ? "which the model lacks" : "of which the model has too much",
+          std::abs(m.amplitude_Nm), m.score));
+    else
+      said.push_back(
+          fmt::format("{} ({:+.3g} N m at its unit against positive rotation, chi2 "
+                      "= {:.1f})",
+                      m.words, m.amplitude_Nm, m.score));
   }
   if (said.empty()) return "";
   return fmt::format(

@@ -126,7 +126,7 @@ struct Explanation {
   /// Where the model misfits, as torque shapes of the operating point (misfit_shapes.h), best
   /// first: what to add when no catalog effect explains the residual.
   std::vector<MisfitShape> misfit_shapes;
-  Comparison comparison;          ///< of the model as given
+  Comparison comparison;  ///< of the model as given
 };
 
 Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,

@@ -17,6 +17,7 @@ namespace {
 struct Shape {
   std::string key, words, catalog_effect;
   std::function<double(const ResidualRow&)> g;
+  bool friction_like = false;
 };
 
 double sign_of(double v) {
@@ -26,18 +27,19 @@ double sign_of(double v) {
 std::vector<Shape> dictionary(const ModelFit& fit, const MisfitShapeOptions& o) {
   const double band = o.speed_band_rad_s;
   std::vector<Shape> d{
-      {"dry_friction", "a dry friction torque opposing the motion, of constant magnitude",
-       "coulomb_friction", [](const ResidualRow& r) { return std::tanh(r.speed / 0.5); }},
+      {"dry_friction", "dry friction opposing the motion, of constant magnitude",
+       "coulomb_friction", [](const ResidualRow& r) { return std::tanh(r.speed / 0.5); }, true},
       {"low_speed_friction",
-       fmt::format("friction in excess at low speed, falling off over {:g} rad/s", band),
+       fmt::format("friction at low speed, falling off over {:g} rad/s", band),
        "stribeck_friction",
        [band](const ResidualRow& r) {
          return sign_of(r.speed) * std::exp(-std::abs(r.speed) / band);
-       }},
+       },
+       true},
       {"speed_squared",
        "a torque opposing the motion that grows as the square of the speed (omega |omega|: "
        "churning, seals, a fan)",
-       "", [](const ResidualRow& r) { return r.speed * std::abs(r.speed); }},
+       "", [](const ResidualRow& r) { return r.speed * std::abs(r.speed); }, true},
       {"abs_acceleration",
        "a torque in proportion to |acceleration|, in both directions of the acceleration", "",
        [](const ResidualRow& r) { return std::abs(r.acceleration); }},
@@ -60,9 +62,11 @@ std::vector<Shape> dictionary(const ModelFit& fit, const MisfitShapeOptions& o) 
       d.push_back({fmt::format("stroke_band_{}", b + 1),
                    fmt::format("dry friction on a band of the stroke, rod at {:.1f} to {:.1f} mm",
                                1e3 * a, 1e3 * z),
-                   "", [a, z](const ResidualRow& r) {
+                   "",
+                   [a, z](const ResidualRow& r) {
                      return r.position >= a && r.position < z ? std::tanh(r.speed / 0.5) : 0.0;
-                   }});
+                   },
+                   true});
     }
   }
   return d;
@@ -95,6 +99,7 @@ std::vector<MisfitShape> screen_misfit_shapes(const ModelFit& fit, double effect
     m.shape = s.key;
     m.words = s.words;
     m.catalog_effect = s.catalog_effect;
+    m.friction_like = s.friction_like;
     m.score = effective_fraction * proj * proj / n2;
     m.p_value = 1.0 - chi_square_cdf(m.score, 1.0);
     m.amplitude_Nm = to_torque * proj / n2;

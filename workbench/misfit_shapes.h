@@ -25,11 +25,14 @@ struct MisfitShape {
   std::string words;  ///< what it is, physically, with its band where it has one
   double score = 0;   ///< T_g
   double p_value = 1;
-  /// The torque's amplitude on the shaft [N m] at the shape's unit (sign: opposing the motion is
-  /// positive for the friction-like shapes).
+  /// The torque's amplitude on the shaft [N m] at the shape's unit, positive against positive
+  /// rotation (so opposing the motion for friction-like shapes).
   double amplitude_Nm = 0;
   /// The catalog effect whose term has this shape, or empty.
   std::string catalog_effect;
+  /// The shape opposes the motion (g has the sign of omega): a positive amplitude is friction
+  /// the model lacks, a negative one friction the model has too much of.
+  bool friction_like = false;
 };
 
 struct MisfitShapeOptions {
