@@ -21,6 +21,7 @@ struct WorkbenchOptions {
   std::vector<std::string> data;
   std::string model = "base", json, report, before;
   bool compensated_refits = ExplainOptions().compensated_refits;
+  std::vector<std::string> fixed;  ///< explain's refits hold these (the datasheet's values)
 };
 
 // What the workbench needs of a recording.
@@ -126,6 +127,7 @@ void run_explain(const WorkbenchOptions& o) {
   const EmaModel model = load_model(o.model);
   ExplainOptions options;
   options.compensated_refits = o.compensated_refits;
+  options.identification.fixed = o.fixed;
   const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
   fmt::print("  {:<32} {:>10} {:>9} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "resolved",
@@ -198,6 +200,9 @@ void add_workbench(CLI::App& app) {
   e->add_flag("--compensated-refits,!--plain-refits", explain.compensated_refits,
               "the refits keep identify's input-noise term (the default); --plain-refits: plain "
               "least squares (doc/workbench.md)");
+  e->add_option("--fix", explain.fixed,
+                "hold a parameter at the model's value in every refit (repeatable; e.g. the "
+                "datasheet's torque_constant_Nm_A and screw_lead_m, doc/workbench.md)");
   e->callback([]() { run_explain(explain); });
 }
 

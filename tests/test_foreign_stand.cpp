@@ -137,7 +137,7 @@ namespace emadiag_on_foreign {
 struct Verdict {
   bool identified = false;
   std::optional<std::string> missing_effect, sensor_fault_channel;
-  std::string text;
+  std::string text, stribeck_evidence;
 };
 
 Verdict user_loop(const Case& k, const std::string& dir) {
@@ -152,6 +152,8 @@ Verdict user_loop(const Case& k, const std::string& dir) {
   v.missing_effect = x.missing_effect;
   v.sensor_fault_channel = x.sensor_fault_channel;
   v.text = x.verdict;
+  for (const emadiag::CandidateEffect& c : x.candidates)
+    if (c.effect == "stribeck_friction") v.stribeck_evidence = c.evidence;
   return v;
 }
 
@@ -168,8 +170,9 @@ void PrintTo(const NominalCase& c, std::ostream* os) {
 }
 std::string open_defect(const NominalCase& c) {
   if (c.variation == "sharp_power_flow" && c.load == Load::kSpring)
-    return "names efficiency_asymmetry (dBIC +336, with the switch Caution): the base model's "
-           "power-flow switch is smoother than this stand's";
+    return "names efficiency_asymmetry (dBIC +336; +552 away from the switch, most of it on the "
+           "temperatures, whose model misfits this stand): the base model's switch is smoother "
+           "than this stand's";
   if (c.variation == "friction_heats_nut" && c.load == Load::kSpring)
     return "identify stops before converging: the thermal parameters wander along the "
            "directions 20 s cannot determine";
@@ -204,19 +207,19 @@ INSTANTIATE_TEST_SUITE_P(EveryVariation, NominalForeignRecording,
                          });
 
 // A sharper power-flow switch than the base model's, nothing hidden: its misfit near the
-// reversals is not called Stribeck friction (the refit gains +942 dBIC there, but the residual is
-// not friction-like in every quadrant), and the back-driven efficiency that is named instead says
-// that a sharper switch gains alike (still a wrong name: issue 27).
-TEST(ForeignSharpSwitch, IsNotCalledStribeckFrictionAndItsAsymmetryIsCautioned) {
+// reversals is taken by a refit of Stribeck friction (+942 dBIC), but the residual there is not
+// friction-like in every quadrant of speed and power, so Stribeck friction is not named. (A
+// back-driven efficiency is named instead, on gains away from the switch that rest mostly on the
+// temperatures: open, see open_defect above.)
+TEST(ForeignSharpSwitch, ItsMisfitNearTheReversalsIsNotCalledStribeckFriction) {
   emadiag::testing::TempDir dir("foreign-sharp");
   Case k;
   k.variation = "sharp_power_flow";
   const Verdict v = user_loop(k, dir.path().string());
   ASSERT_TRUE(v.identified);
-  EXPECT_NE(v.missing_effect.value_or(""), "stribeck_friction") << v.text;
-  if (v.missing_effect == "efficiency_asymmetry")
-    EXPECT_NE(v.text.find("Caution: beyond 50 W of back-driven power"), std::string::npos)
-        << v.text;
+  EXPECT_NE(v.missing_effect.value_or("none"), "stribeck_friction") << v.text;
+  EXPECT_NE(v.stribeck_evidence.find("its signature does not hold"), std::string::npos)
+      << v.stribeck_evidence;
 }
 
 }  // namespace emadiag_on_foreign

@@ -1,12 +1,11 @@
-// explain's physical signature tests (workbench/friction_signature.h, back_driven_signature.h) on
+// explain's physical signature test (workbench/friction_signature.h) and its misfit shapes on
 // residual rows built by hand: friction-like excess in every quadrant, one that follows the power
-// flow instead, and a back-driven residual that does or does not follow the load torque.
+// flow instead, and torque shapes of the operating point recovered with their amplitudes.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "lib/random.h"
-#include "workbench/back_driven_signature.h"
 #include "workbench/friction_signature.h"
 #include "workbench/misfit_shapes.h"
 
@@ -56,19 +55,6 @@ TEST(FrictionSignature, FailsForAnExcessThatFollowsThePowerFlow) {
   // and no excess at all is no signature either
   EXPECT_FALSE(low_speed_friction_signature(rows_with([](double, double) { return 0.0; }), 1.0, 1.0)
                    .holds());
-}
-
-TEST(BackDrivenSignature, FollowsTheLoadTorqueWhereTheLoadBackDrives) {
-  // back-driven rows (load x speed < 0) beyond 0.5 W at a lead of 1 mm / rad: |omega| > 0.5 rad/s
-  const ModelFit f =
-      rows_with([](double w, double F) { return w * F < 0 ? 0.2 * (F > 0 ? 1.0 : -1.0) : 0.0; });
-  const BackDrivenSignature s = back_driven_signature(f, 1e-3, 0.5, 1.0);
-  EXPECT_EQ(s.rows, 1500u);  // half of the velocity rows back-driven, 3/4 of those beyond 0.5 W
-  EXPECT_TRUE(s.holds());
-  EXPECT_NEAR(s.z, 0.2 * std::sqrt(1500.0), 4.0);
-  const BackDrivenSignature none =
-      back_driven_signature(rows_with([](double, double) { return 0.0; }), 1e-3, 0.5, 1.0);
-  EXPECT_FALSE(none.holds());
 }
 
 }  // namespace

@@ -4,7 +4,6 @@ add_library(emadiag_workbench
   excitation.cpp
   explain.cpp
   friction_signature.cpp
-  back_driven_signature.cpp
   misfit_shapes.cpp
   workbench_report.cpp
   model_ledger.cpp

@@ -18,7 +18,6 @@
 #include "lib/numerics/effective_fraction.h"
 #include "lib/numerics/noise_sigma.h"
 #include "lib/numerics/orthonormal_columns.h"
-#include "workbench/back_driven_signature.h"
 #include "workbench/excitation.h"
 #include "workbench/friction_signature.h"
 
@@ -77,8 +76,10 @@ bool is_shape(const ParameterSpec& s) {
   return std::isnan(s.absent_value) && s.name != "backdrive_efficiency";
 }
 
-/// The model's own fitted columns: every parameter but shapes and the lead without position.
-std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f) {
+/// The model's own fitted columns: every parameter but shapes, the lead without position, and
+/// those the user holds (explain --fix: the datasheet's values, which no refit moves either).
+std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f,
+                                      const std::vector<std::string>& held) {
   std::vector<std::string> out;
   const bool thermal = f.sigma.count("temp_nut") > 0, position = f.sigma.count("position") > 0;
   std::vector<std::string> shapes;
@@ -88,6 +89,7 @@ std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f) {
   const std::vector<std::string>& kThermal = thermal_only_parameters();
   for (const Parameter& p : m.parameters().all()) {
     if (std::count(shapes.begin(), shapes.end(), p.name)) continue;
+    if (std::count(held.begin(), held.end(), p.name)) continue;
     if (!position && p.name == "screw_lead_m") continue;
     if (!thermal && std::count(kThermal.begin(), kThermal.end(), p.name)) continue;
     out.push_back(p.name);
@@ -388,7 +390,41 @@ struct Screened {
   std::string cannot_show;  // why this recording cannot show it (then not refitted, not named)
   std::string needs;        // what it needs, when that is not its excitation (a channel)
   std::vector<ChannelExcess> excess_with;  // of its refit
+  // dBIC of its refit on the rows away from the power flow's switch (off_switch_rows)
+  double delta_bic_off_switch = 0;
+  std::size_t off_switch_rows = 0;
 };
+
+// The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
+// the model's own (the first nb) and the nuisance columns, over the rows `keep` marks (all when
+// null): rows left out count in neither the projection nor the statistic.
+struct ProjectedScore {
+  double T = 0;
+  Eigen::MatrixXd Qe;    // the candidate's sensitivities with S_b projected out, orthonormal
+  double surviving = 0;  // |S_e perp| / |S_e|
+  bool blind = false;    // S_e = 0
+};
+ProjectedScore projected_score(const ModelFit& f, Eigen::Index nb, Eigen::Index ne, double f_eff,
+                               const std::vector<bool>* keep = nullptr) {
+  const auto nn = static_cast<Eigen::Index>(f.nuisance_columns);
+  Eigen::MatrixXd Sb(f.J.rows(), nb + nn);
+  Sb << f.J.leftCols(nb), f.J.rightCols(nn);
+  Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
+  Eigen::VectorXd r = f.r;
+  if (keep)
+    for (Eigen::Index i = 0; i < r.size(); ++i)
+      if (!(*keep)[static_cast<std::size_t>(i)]) Sb.row(i).setZero(), Se.row(i).setZero(), r[i] = 0;
+  // one Q_b: the difference of two projections would carry the rounding of two factorizations
+  const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
+  const Eigen::VectorXd r_perp = r - Qb * (Qb.transpose() * r);
+  const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
+  ProjectedScore out;
+  out.Qe = orthonormal_columns(Se_perp);
+  out.T = f_eff * (out.Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
+  out.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
+  out.blind = Se.norm() == 0.0;
+  return out;
+}
 
 // 1. The screen of effect e at the best of its shape grid: d_e = 1/2 |P[Se_perp] r_perp|^2, with
 // S_b's span (the model's own columns and the nuisances) projected out of both.
@@ -405,24 +441,16 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
     cols.insert(cols.end(), own.begin(), own.end());
     const ModelFit f =
         evaluate_model_fit(with_absent(x.model, e, shape), x.recordings, cols, x.o.identification);
-    Eigen::MatrixXd Sb(f.J.rows(), nb + static_cast<Eigen::Index>(f.nuisance_columns));
-    Sb << f.J.leftCols(nb), f.J.rightCols(static_cast<Eigen::Index>(f.nuisance_columns));
-    // one Q_b: the difference of two projections would carry the rounding of two factorizations
-    const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
-    const Eigen::VectorXd r_perp = f.r - Qb * (Qb.transpose() * f.r);
-    const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
-    const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
-    const Eigen::MatrixXd Qe = orthonormal_columns(Se_perp);
-    const double T = x.f * (Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
-    const double p = 1.0 - chi_square_cdf(T, static_cast<double>(ne));
+    ProjectedScore ps = projected_score(f, nb, ne, x.f);
+    const double p = 1.0 - chi_square_cdf(ps.T, static_cast<double>(ne));
     best.shape_screens.emplace_back(shape, p);
-    if (T > best.c.score) {
-      best.c.score = T;
+    if (ps.T > best.c.score) {
+      best.c.score = ps.T;
       best.c.p_value = p;
-      best.basis = Qe;
+      best.basis = std::move(ps.Qe);
       best.shape = shape;
-      best.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
-      best.blind = Se.norm() == 0.0;
+      best.surviving = ps.surviving;
+      best.blind = ps.blind;
     }
   }
   return best;
@@ -489,7 +517,7 @@ MissingExcitation missing_excitation(const Context& x, const Effect& e, double s
 
 // Every catalog effect the model lacks, best screen first.
 std::vector<Screened> screen_candidates(const Context& x) {
-  const std::vector<std::string> base = base_columns(x.model, x.f0);
+  const std::vector<std::string> base = base_columns(x.model, x.f0, x.o.identification.fixed);
   const double back_driven = back_driven_share(x.model, x.f0);
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
@@ -563,6 +591,21 @@ double base_refit_gain(const Context& x, RefitsWithout& without,
   return mech0 > 0 ? std::max(0.0, 1.0 - mech1 / mech0) : 0.0;
 }
 
+// The rows away from the power flow's switch: speed and position rows whose |tau_s omega| is at
+// least kPowerFlowSaturated times its smoothing (the blend there is 0 or 1), and every thermal
+// row (the screw's loss heats the nut whatever the switch does).
+std::vector<Eigen::Index> off_switch_rows(const Context& x, const ModelFit& f) {
+  const double far = kPowerFlowSaturated * kPowerFlowSmoothing;
+  std::vector<Eigen::Index> out;
+  for (std::size_t k = 0; k < f.rows.size(); ++k) {
+    const ResidualRow& row = f.rows[k];
+    const bool mechanical = row.channel == "velocity" || row.channel == "position";
+    if (!mechanical || std::abs(x.model.rod_per_radian() * row.load * row.speed) >= far)
+      out.push_back(static_cast<Eigen::Index>(k));
+  }
+  return out;
+}
+
 // 2. Refit the model with sc's effect against its group refitted without it, from the same
 // start (identification weights the rows from its start model's K_t and J, so only fits from one
 // start have comparable costs), and score the cost drop by BIC, in all and away from the rows in
@@ -603,6 +646,9 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const double unresolved = cost_drop_on(unresolved_at, without.fit(group), fit_with);
   c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
   c.delta_bic_resolved = delta_bic(drop - std::max(0.0, unresolved));
+  const std::vector<Eigen::Index> away = off_switch_rows(x, fit_with);
+  sc.off_switch_rows = away.size();
+  sc.delta_bic_off_switch = delta_bic(cost_drop_on(away, without.fit(group), fit_with));
 }
 
 // Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
@@ -686,6 +732,9 @@ void describe(const Context& x, Screened& sc, const std::string& where,
         ", {:.0f} % of it at the steps where the current or load jumps within a sample "
         "(dBIC {:+.1f} on the other rows)",
         100 * c.unresolved_share, c.delta_bic_resolved);
+  if (c.refitted && e.needs_back_driven_power())
+    c.evidence +=
+        fmt::format(", dBIC {:+.1f} away from the power flow's switch", sc.delta_bic_off_switch);
   if (!where.empty()) c.evidence += "; " + where;
 }
 
@@ -780,26 +829,6 @@ std::string look_alike_caution(const Context& x, const Screened& named,
   return "";
 }
 
-// A named effect acting only while the load back-drives the screw (efficiency asymmetry) whose
-// residual far from the power flow's switch does not follow the load torque
-// (back_driven_signature.h) has its gain at the switch: with K_t free, an asymmetry is a change
-// of K_t and the efficiency everywhere else, and a switch sharper than the model's gives the same
-// gain there (the foreign stand's sharp switch, nothing hidden: +336 dBIC on 20 s).
-std::string switch_caution(const Context& x, const Screened& named) {
-  if (!find_effect(named.c.effect).needs_back_driven_power()) return "";
-  const BackDrivenSignature s = back_driven_signature(
-      x.f0, x.model.rod_per_radian(), kPowerFlowSaturated * kPowerFlowSmoothing, x.f);
-  if (s.holds()) return "";
-  return fmt::format(
-      " Caution: beyond {:.0f} W of back-driven power the speed residual does not follow the "
-      "load torque (z = {:+.1f} over {} rows), so the gain sits at the power flow's switch, where "
-      "a switch sharper or placed otherwise than the model's (doc/model.md) gains as well: with "
-      "the torque constant free, this recording cannot tell the two apart; fix the torque "
-      "constant from the datasheet, or record the nut's temperature long enough to weigh the "
-      "screw's loss.",
-      s.far_power_W, s.z, s.rows);
-}
-
 // 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
 // sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
 // runner-up whose signature this recording cannot tell from c's.
@@ -835,7 +864,6 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
           find_effect(other).excitation());
   }
   v += look_alike_caution(x, refit_of, screened);
-  v += switch_caution(x, refit_of);
   for (const Screened& sc : screened)
     if (!sc.cannot_show.empty() && sc.basis.size() && refit_of.basis.size()) {
       const double cc = canonical_correlation(refit_of.basis, sc.basis);
@@ -905,7 +933,8 @@ std::string nothing_missing_verdict(const Context& x, const std::vector<Candidat
 // The dictionary of torque shapes (misfit_shapes.h) against the model's own sensitivities.
 std::vector<MisfitShape> misfit_shapes_of(const Context& x) {
   const ModelFit f =
-      evaluate_model_fit(x.model, x.recordings, base_columns(x.model, x.f0), x.o.identification);
+      evaluate_model_fit(x.model, x.recordings,
+                         base_columns(x.model, x.f0, x.o.identification.fixed), x.o.identification);
   const double rate = slowest_speed_rate(x.recordings);
   if (!(rate > 0)) return {};
   return screen_misfit_shapes(f, x.f, x.model.parameter("inertia_kg_m2"), 1.0 / rate);
@@ -941,8 +970,38 @@ std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shape
 struct SignatureRefusal {
   std::string effect, evidence, verdict;
 };
+// An effect acting only while the load back-drives the screw (efficiency asymmetry) is named only
+// where its refit gains away from the power flow's switch too (off_switch_rows). With the torque
+// constant free, a back-driven efficiency of its own is a change of K_t, J, b and the efficiency
+// everywhere but at the switch (K_t' = K_t sqrt(eta_d / eta_b), eta' = sqrt(eta_d eta_b); with K_t
+// fixed the screw lead takes it the same way, l' = l sqrt(eta_b / eta_d)), so a gain that sits at
+// the switch alone cannot be told from a switch sharper or placed otherwise than the model's: on
+// the foreign stand with a sharp switch and nothing hidden, its refit took +336 dBIC there.
+std::optional<SignatureRefusal> back_driven_refusal(const Context& x, const Screened& sc) {
+  if (sc.delta_bic_off_switch > x.o.min_delta_bic) return std::nullopt;
+  const double far = kPowerFlowSaturated * kPowerFlowSmoothing;
+  return SignatureRefusal{
+      sc.c.effect,
+      fmt::format("; its signature does not hold: away from the power flow's switch (|P| >= "
+                  "{:.0f} W and the thermal rows, {} rows) its refit gains dBIC {:+.1f}",
+                  far, sc.off_switch_rows, sc.delta_bic_off_switch),
+      fmt::format(
+          "The base model misfits where the power flow switches between driving and "
+          "back-driven, and this recording cannot say why. {}'s refit absorbs the misfit (dBIC "
+          "{:+.1f}), but away from the switch (|P| >= {:.0f} W, and the temperatures) it gains "
+          "dBIC {:+.1f}: the gain sits at the switch alone. With the torque constant (or the "
+          "screw lead) free, a back-driven efficiency of its own is a change of it and of the "
+          "efficiency everywhere else but in the nut's heat, and a switch sharper or placed "
+          "otherwise than the model's (doc/model.md) gains at the switch as well. Record the "
+          "temperatures, or fix the torque constant and the screw lead from the datasheet "
+          "(emadiag identify --fix torque_constant_Nm_A=VALUE --fix screw_lead_m=VALUE, then "
+          "explain --fix torque_constant_Nm_A --fix screw_lead_m), and ask again.",
+          sc.c.effect, sc.c.delta_bic, far, sc.delta_bic_off_switch)};
+}
+
 std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screened& sc) {
   const Effect& e = find_effect(sc.c.effect);
+  if (e.needs_back_driven_power()) return back_driven_refusal(x, sc);
   if (!e.acts_at_low_speed_only() || sc.shape.empty()) return std::nullopt;
   const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * sc.shape[0], x.f);
   if (s.holds()) return std::nullopt;
@@ -1005,18 +1064,18 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const LeadChannel lead = lead_channel(x, out.comparison);
   // screened is in naming order (confirm_leaders): the first confirmed on the resolved rows whose
   // physical signature holds where it acts
-  std::optional<SignatureRefusal> refused;
+  std::vector<SignatureRefusal> refused;
   const auto first = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
     if (!confirmed_on_resolved_rows(sc.c, o)) return false;
     std::optional<SignatureRefusal> r = signature_refusal(x, sc);
     if (!r) return true;
-    if (!refused) refused = std::move(r);
+    refused.push_back(std::move(*r));
     return false;
   });
   const Screened* best = first != screened.end() ? &*first : nullptr;
-  if (refused)
+  for (const SignatureRefusal& r : refused)
     for (CandidateEffect& c : out.candidates)
-      if (c.effect == refused->effect) c.evidence += refused->evidence;
+      if (c.effect == r.effect) c.evidence += r.evidence;
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {
     out.missing_effect = best->c.effect;
@@ -1028,8 +1087,12 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         "residual. Identify the model on it first (emadiag identify), then ask again: no missing "
         "effect can be judged against a model that is off.",
         100 * base_gain);
-  } else if (refused && !lead.alone) {
-    out.verdict = refused->verdict + misfit_words(x, out.misfit_shapes);
+  } else if (!refused.empty() && !lead.alone) {
+    out.verdict = refused.front().verdict;
+    for (std::size_t k = 1; k < refused.size(); ++k)
+      out.verdict +=
+          fmt::format(" Nor {}: its refit gains too{}.", refused[k].effect, refused[k].evidence);
+    out.verdict += misfit_words(x, out.misfit_shapes);
   } else if (lead.alone) {
     out.sensor_fault_channel = lead.lead->channel;
     out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
