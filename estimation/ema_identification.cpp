@@ -2,11 +2,13 @@
 #include "estimation/model_fit.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <type_traits>
@@ -1593,6 +1595,59 @@ void require_rotor_angle(const EmaModel& model, const std::vector<Recording>& re
   }
 }
 
+// A fit that stopped before converging (Ipopt's iteration limit, or its step computation failing
+// on a flat direction) is tried once more: the parameters the recordings cannot determine at the
+// best point found (hold_undetermined's test there, not at the start) are held at their start
+// values and the rest refitted from that point. On 20 s of foreign recordings whose temperatures
+// start off their steady state, the thermal resistances and the ambient trade off exactly
+// (rho = -1.0000), and the first fit wandered to an ambient of 257 K before failing. The second
+// fit is kept when it converges; the warnings say what was held and why.
+struct SecondFit {
+  std::vector<int> free;
+  std::unique_ptr<EmaModel> start;  // the problem reads it: it lives as long
+  std::unique_ptr<EmaOutputError> problem;
+  Eigen::VectorXd lo, hi;
+};
+std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
+    const EmaModel& start, const std::vector<Series>& data, const std::vector<int>& free,
+    const IdentificationOptions& options, IdentificationResult& result) {
+  const LeastSquaresSummary first = result.summary;
+  if (first.converged || !options.hold_undetermined || first.parameters.size() == 0)
+    return std::nullopt;
+  EmaModel at_best = start;
+  for (std::size_t j = 0; j < free.size(); ++j)
+    at_best.parameters().set_value(start.parameters().all()[static_cast<std::size_t>(free[j])].name,
+                                   first.parameters[static_cast<Eigen::Index>(j)]);
+  IdentificationResult held;
+  SecondFit out;
+  out.free = hold_undetermined(at_best, data, free, options, held);
+  if (out.free.size() == free.size()) return std::nullopt;
+  for (const std::string& name : held.held_undetermined)
+    at_best.parameters().set_value(name, start.parameter(name));
+  out.start = std::make_unique<EmaModel>(std::move(at_best));
+  out.problem = std::make_unique<EmaOutputError>(*out.start, data, out.free, options, &start);
+  Eigen::VectorXd q0;
+  std::vector<std::string> names;
+  start_and_bounds(*out.start, data, out.free, q0, out.lo, out.hi, names);
+  LeastSquaresSummary second =
+      solve_least_squares(*out.problem, q0, out.lo, out.hi, options.solver);
+  if (!second.converged) return std::nullopt;
+  std::vector<std::string> what;
+  for (const std::string& name : held.held_undetermined)
+    what.push_back(fmt::format("{} (held at {:g}, the start)", name, start.parameter(name)));
+  result.warnings.push_back(fmt::format(
+      "a first fit stopped before converging ({}); at its best point the recordings do not "
+      "determine {}: the rest was refitted from there; fix them from a datasheet, or record what "
+      "informs them",
+      first.message, fmt::join(what, ", ")));
+  result.held_undetermined.insert(result.held_undetermined.end(), held.held_undetermined.begin(),
+                                  held.held_undetermined.end());
+  result.free_names = std::move(names);
+  second.iterations += first.iterations;
+  result.summary = std::move(second);
+  return out;
+}
+
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
@@ -1603,17 +1658,23 @@ IdentificationResult identify_parameters(const EmaModel& start,
   result.model = start;
   const ParameterSet& ps = start.parameters();
   warn_unresolved_inputs(data, result.warnings);
-  const std::vector<int> free = hold_undetermined(
+  std::vector<int> free = hold_undetermined(
       start, data, free_parameters(start, data, options, result.warnings), options, result);
-  EmaOutputError problem(start, data, free, options);
+  auto problem_ptr = std::make_unique<EmaOutputError>(start, data, free, options);
   Eigen::VectorXd q0, lo, hi;
   start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
-  result.summary = solve_least_squares(problem, q0, lo, hi, options.solver);
+  result.summary = solve_least_squares(*problem_ptr, q0, lo, hi, options.solver);
   if (result.summary.status == "Invalid_Start") {
     Eigen::VectorXd r;
-    if (problem.residuals_of_every_row(q0, r)) throw_if_a_residual_overflows(r, problem.row_info());
+    if (problem_ptr->residuals_of_every_row(q0, r))
+      throw_if_a_residual_overflows(r, problem_ptr->row_info());
     throw_non_finite_prediction(data);
   }
+  std::optional<SecondFit> again =
+      refit_holding_what_the_fit_left_undetermined(start, data, free, options, result);
+  if (again)
+    free = again->free, problem_ptr = std::move(again->problem), lo = again->lo, hi = again->hi;
+  EmaOutputError& problem = *problem_ptr;
   leave_out_outlying_rows(problem, lo, hi, options, result);
   const LeastSquaresSummary& s = result.summary;
 

@@ -173,9 +173,6 @@ std::string open_defect(const NominalCase& c) {
     return "names efficiency_asymmetry (dBIC +336; +552 away from the switch, most of it on the "
            "temperatures, whose model misfits this stand): the base model's switch is smoother "
            "than this stand's";
-  if (c.variation == "friction_heats_nut" && c.load == Load::kSpring)
-    return "identify stops before converging: the thermal parameters wander along the "
-           "directions 20 s cannot determine";
   return "";
 }
 
