@@ -171,8 +171,8 @@ void PrintTo(const NominalCase& c, std::ostream* os) {
 std::string open_defect(const NominalCase& c) {
   if (c.variation == "sharp_power_flow" && c.load == Load::kSpring)
     return "names efficiency_asymmetry (dBIC +336; +552 away from the switch, most of it on the "
-           "temperatures, whose model misfits this stand): the base model's switch is smoother "
-           "than this stand's";
+           "temperatures, whose model misfits this stand): the base model's switch is not this "
+           "stand's";
   return "";
 }
 

@@ -667,18 +667,21 @@ namespace {
 // efficiency in the mechanics everywhere but at the power flow's switch (K_t' = K_t
 // sqrt(eta_d / eta_b), eta' = sqrt(eta_d eta_b)); what tells it apart away from the switch is the
 // nut's heat (the screw's loss). Identified from base first, as doc/workbench.md's loop goes:
-// with the temperatures the asymmetry is named; without them its gain sits at the switch alone,
-// where a switch unlike the model's would gain too, and it is not named until the datasheet's
-// torque constant and lead are held (identify --fix, explain --fix).
-TEST(Explain, AnAsymmetryIsNamedOnlyOnEvidenceAwayFromTheSwitch) {
+// with the temperatures the asymmetry is named plainly; without them its gain sits at the switch
+// alone, where a switch unlike the model's would gain too, and the name carries that Caution;
+// with the datasheet's torque constant and lead held (identify --fix, explain --fix) it is named
+// plainly again.
+TEST(Explain, AnAsymmetryRestingOnTheSwitchAloneIsCautioned) {
   const Recording r = hidden({"efficiency_asymmetry"});
   const IdentificationResult free_kt = identify_parameters(EmaModel(), {r});
   ASSERT_TRUE(free_kt.summary.converged);
   // the absorption: K_t 0.5 sqrt(0.9 / 0.8) = 0.530, the efficiency sqrt(0.9 0.8) = 0.849
   EXPECT_NEAR(free_kt.model.parameter("torque_constant_Nm_A"), 0.530, 0.01);
   EXPECT_NEAR(free_kt.model.parameter("efficiency"), 0.849, 0.01);
+  const std::string caution = "Caution: away from the power flow's switch";
   const Explanation with_heat = explain_residual(free_kt.model, {r});
   EXPECT_EQ(with_heat.missing_effect.value_or("none"), "efficiency_asymmetry") << with_heat.verdict;
+  EXPECT_EQ(with_heat.verdict.find(caution), std::string::npos) << with_heat.verdict;
 
   Recording mechanics = r;
   for (RateGroup& g : mechanics.groups) {
@@ -691,11 +694,8 @@ TEST(Explain, AnAsymmetryIsNamedOnlyOnEvidenceAwayFromTheSwitch) {
   const IdentificationResult m1 = identify_parameters(EmaModel(), {mechanics});
   ASSERT_TRUE(m1.summary.converged);
   const Explanation at_switch = explain_residual(m1.model, {mechanics});
-  EXPECT_FALSE(at_switch.missing_effect) << at_switch.verdict;
-  EXPECT_NE(at_switch.verdict.find("Record the temperatures, or fix the torque constant and the "
-                                   "screw lead"),
-            std::string::npos)
-      << at_switch.verdict;
+  EXPECT_EQ(at_switch.missing_effect.value_or("none"), "efficiency_asymmetry") << at_switch.verdict;
+  EXPECT_NE(at_switch.verdict.find(caution), std::string::npos) << at_switch.verdict;
 
   IdentificationOptions datasheet;  // at the stand's 0.5 N m/A and 5.08 mm
   datasheet.fixed = {"torque_constant_Nm_A", "screw_lead_m"};
@@ -705,7 +705,7 @@ TEST(Explain, AnAsymmetryIsNamedOnlyOnEvidenceAwayFromTheSwitch) {
   explain_held.identification.fixed = datasheet.fixed;
   const Explanation x = explain_residual(held.model, {mechanics}, explain_held);
   EXPECT_EQ(x.missing_effect.value_or("none"), "efficiency_asymmetry") << x.verdict;
+  EXPECT_EQ(x.verdict.find(caution), std::string::npos) << x.verdict;
 }
-
 }  // namespace
 }  // namespace emadiag

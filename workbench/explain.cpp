@@ -829,6 +829,27 @@ std::string look_alike_caution(const Context& x, const Screened& named,
   return "";
 }
 
+// A named effect acting only while the load back-drives the screw (efficiency asymmetry) whose
+// refit gains nothing away from the power flow's switch (off_switch_rows) rests on the switch
+// alone. With the torque constant free, a back-driven efficiency of its own is a change of K_t
+// and the efficiency everywhere else in the mechanics (K_t' = K_t sqrt(eta_d / eta_b),
+// eta' = sqrt(eta_d eta_b); with K_t held the lead takes it, l' = l sqrt(eta_b / eta_d)), so
+// such a name holds only if the rig's switch is the model's: a sharper switch with nothing
+// hidden (the foreign stand) gains at the same rows.
+std::string switch_caution(const Context& x, const Screened& named) {
+  if (!find_effect(named.c.effect).needs_back_driven_power() ||
+      named.delta_bic_off_switch > x.o.min_delta_bic)
+    return "";
+  return fmt::format(
+      " Caution: away from the power flow's switch (|P| >= {:.0f} W, and the temperatures) its "
+      "refit gains dBIC {:+.1f}, so the name rests on the switch alone, where a switch sharper or "
+      "placed otherwise than the model's (doc/model.md) gains as well: with the torque constant "
+      "or the screw lead free the mechanics cannot tell the two apart elsewhere. Record the "
+      "temperatures, or hold the datasheet's torque constant and lead (identify --fix, explain "
+      "--fix), and ask again.",
+      kPowerFlowSaturated * kPowerFlowSmoothing, named.delta_bic_off_switch);
+}
+
 // 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a
 // sample, a slow speed rate (except for a candidate tested on the kinematic parity), and a
 // runner-up whose signature this recording cannot tell from c's.
@@ -864,6 +885,7 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
           find_effect(other).excitation());
   }
   v += look_alike_caution(x, refit_of, screened);
+  v += switch_caution(x, refit_of);
   for (const Screened& sc : screened)
     if (!sc.cannot_show.empty() && sc.basis.size() && refit_of.basis.size()) {
       const double cc = canonical_correlation(refit_of.basis, sc.basis);
@@ -970,38 +992,8 @@ std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shape
 struct SignatureRefusal {
   std::string effect, evidence, verdict;
 };
-// An effect acting only while the load back-drives the screw (efficiency asymmetry) is named only
-// where its refit gains away from the power flow's switch too (off_switch_rows). With the torque
-// constant free, a back-driven efficiency of its own is a change of K_t, J, b and the efficiency
-// everywhere but at the switch (K_t' = K_t sqrt(eta_d / eta_b), eta' = sqrt(eta_d eta_b); with K_t
-// fixed the screw lead takes it the same way, l' = l sqrt(eta_b / eta_d)), so a gain that sits at
-// the switch alone cannot be told from a switch sharper or placed otherwise than the model's: on
-// the foreign stand with a sharp switch and nothing hidden, its refit took +336 dBIC there.
-std::optional<SignatureRefusal> back_driven_refusal(const Context& x, const Screened& sc) {
-  if (sc.delta_bic_off_switch > x.o.min_delta_bic) return std::nullopt;
-  const double far = kPowerFlowSaturated * kPowerFlowSmoothing;
-  return SignatureRefusal{
-      sc.c.effect,
-      fmt::format("; its signature does not hold: away from the power flow's switch (|P| >= "
-                  "{:.0f} W and the thermal rows, {} rows) its refit gains dBIC {:+.1f}",
-                  far, sc.off_switch_rows, sc.delta_bic_off_switch),
-      fmt::format(
-          "The base model misfits where the power flow switches between driving and "
-          "back-driven, and this recording cannot say why. {}'s refit absorbs the misfit (dBIC "
-          "{:+.1f}), but away from the switch (|P| >= {:.0f} W, and the temperatures) it gains "
-          "dBIC {:+.1f}: the gain sits at the switch alone. With the torque constant (or the "
-          "screw lead) free, a back-driven efficiency of its own is a change of it and of the "
-          "efficiency everywhere else but in the nut's heat, and a switch sharper or placed "
-          "otherwise than the model's (doc/model.md) gains at the switch as well. Record the "
-          "temperatures, or fix the torque constant and the screw lead from the datasheet "
-          "(emadiag identify --fix torque_constant_Nm_A=VALUE --fix screw_lead_m=VALUE, then "
-          "explain --fix torque_constant_Nm_A --fix screw_lead_m), and ask again.",
-          sc.c.effect, sc.c.delta_bic, far, sc.delta_bic_off_switch)};
-}
-
 std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screened& sc) {
   const Effect& e = find_effect(sc.c.effect);
-  if (e.needs_back_driven_power()) return back_driven_refusal(x, sc);
   if (!e.acts_at_low_speed_only() || sc.shape.empty()) return std::nullopt;
   const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * sc.shape[0], x.f);
   if (s.holds()) return std::nullopt;
