@@ -52,6 +52,18 @@ TEST(FrictionSignature, FailsForAnExcessThatFollowsThePowerFlow) {
   EXPECT_FALSE(s.holds());
   EXPECT_EQ(s.most_contrary().power_sign, -1);
   EXPECT_LT(s.most_contrary().z, -3.0);
+  // a quadrant the recording barely visits does not count: the back-driven rows kept only while
+  // |omega| < 0.05 (a constant load's reversal), there anti-friction
+  ModelFit rare = rows_with([](double w, double F) {
+    return w * F > 0 ? 0.3 * (w > 0 ? 1.0 : -1.0) : -3.0 * (w > 0 ? 1.0 : -1.0);
+  });
+  for (std::size_t k = 0; k < rare.rows.size(); ++k)
+    if (rare.rows[k].speed * rare.rows[k].load < 0 && std::abs(rare.rows[k].speed) > 0.05)
+      rare.rows[k].channel = "position";
+  const FrictionSignature r = low_speed_friction_signature(rare, 1.0, 1.0);
+  EXPECT_LT(std::min(r.quadrants[1].z, r.quadrants[3].z), -3.0);  // there, and contrary
+  EXPECT_LT(r.quadrants[1].rows + r.quadrants[3].rows, 100u);
+  EXPECT_TRUE(r.holds());
   // and no excess at all is no signature either
   EXPECT_FALSE(low_speed_friction_signature(rows_with([](double, double) { return 0.0; }), 1.0, 1.0)
                    .holds());

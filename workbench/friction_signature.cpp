@@ -23,13 +23,19 @@ struct Moments {
 
 }  // namespace
 
-bool FrictionSignature::holds(double z_accept, double z_reject) const {
-  return z_all > z_accept && most_contrary().z > -z_reject;
+bool FrictionSignature::holds(double z_accept, double z_reject, double min_share) const {
+  return z_all > z_accept && most_contrary(min_share).z > -z_reject;
 }
 
-const FrictionQuadrant& FrictionSignature::most_contrary() const {
-  return *std::min_element(quadrants.begin(), quadrants.end(),
-                           [](const auto& a, const auto& b) { return a.z < b.z; });
+const FrictionQuadrant& FrictionSignature::most_contrary(double min_share) const {
+  std::size_t all = 0;
+  for (const FrictionQuadrant& q : quadrants) all += q.rows;
+  const FrictionQuadrant* worst = nullptr;
+  for (const FrictionQuadrant& q : quadrants)
+    if (static_cast<double>(q.rows) >= min_share * static_cast<double>(all) &&
+        (!worst || q.z < worst->z))
+      worst = &q;
+  return worst ? *worst : quadrants.front();
 }
 
 FrictionSignature low_speed_friction_signature(const ModelFit& fit, double band_rad_s,

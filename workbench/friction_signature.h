@@ -9,8 +9,8 @@
 // or load back-driving the motor (P < 0). A misfit of the power flow's switch (its sharpness,
 // where it sits) instead changes sign with P. So within |omega| < band the test takes the mean
 // excess per quadrant and its z = mean / (s / sqrt(f n)), f the effective sample fraction of the
-// residual's autocorrelation, and says the signature holds when no quadrant with rows is
-// significantly negative and the whole band is significantly positive.
+// residual's autocorrelation, and says the signature holds when no quadrant the recording
+// visits is significantly negative and the whole band is significantly positive.
 #include <array>
 
 #include "estimation/model_fit.h"
@@ -29,11 +29,16 @@ struct FrictionSignature {
   double band_rad_s = 0;
   std::array<FrictionQuadrant, 4> quadrants;  ///< (+,+), (+,-), (-,+), (-,-)
   double z_all = 0;                           ///< the whole band's
-  /// Friction-like at low speed in every quadrant that has rows (none below -z_reject) and as a
-  /// whole (z_all above z_accept).
-  bool holds(double z_accept = 3.0, double z_reject = 3.0) const;
-  /// The quadrant with the most negative z.
-  const FrictionQuadrant& most_contrary() const;
+  /// Friction-like at low speed as a whole (z_all above z_accept) and in every quadrant that
+  /// holds at least min_share of the band's rows (none of those below -z_reject). A quadrant the
+  /// recording barely visits says little of friction: under a constant load opposing the motion
+  /// the back-driven quadrants are the load's reversal alone (0.7 % of the band on a 240 s
+  /// warm-up, z = -10 and -8.5 with Stribeck friction hidden, where the base model's reversal
+  /// misfits whatever the friction).
+  bool holds(double z_accept = 3.0, double z_reject = 3.0, double min_share = 0.1) const;
+  /// Of the quadrants holding at least min_share of the rows, the one with the most negative z
+  /// (the first quadrant when none does).
+  const FrictionQuadrant& most_contrary(double min_share = 0.1) const;
 };
 
 /// The signature over the velocity rows of `fit` with |omega| < band_rad_s.
