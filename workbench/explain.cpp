@@ -396,24 +396,19 @@ struct Screened {
 };
 
 // The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
-// the model's own (the first nb) and the nuisance columns, over the rows `keep` marks (all when
-// null): rows left out count in neither the projection nor the statistic.
+// the model's own (the first nb) and the nuisance columns.
 struct ProjectedScore {
   double T = 0;
   Eigen::MatrixXd Qe;    // the candidate's sensitivities with S_b projected out, orthonormal
   double surviving = 0;  // |S_e perp| / |S_e|
   bool blind = false;    // S_e = 0
 };
-ProjectedScore projected_score(const ModelFit& f, Eigen::Index nb, Eigen::Index ne, double f_eff,
-                               const std::vector<bool>* keep = nullptr) {
+ProjectedScore projected_score(const ModelFit& f, Eigen::Index nb, Eigen::Index ne, double f_eff) {
   const auto nn = static_cast<Eigen::Index>(f.nuisance_columns);
   Eigen::MatrixXd Sb(f.J.rows(), nb + nn);
   Sb << f.J.leftCols(nb), f.J.rightCols(nn);
-  Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
-  Eigen::VectorXd r = f.r;
-  if (keep)
-    for (Eigen::Index i = 0; i < r.size(); ++i)
-      if (!(*keep)[static_cast<std::size_t>(i)]) Sb.row(i).setZero(), Se.row(i).setZero(), r[i] = 0;
+  const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
+  const Eigen::VectorXd& r = f.r;
   // one Q_b: the difference of two projections would carry the rounding of two factorizations
   const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
   const Eigen::VectorXd r_perp = r - Qb * (Qb.transpose() * r);
