@@ -392,7 +392,6 @@ struct Screened {
   std::vector<ChannelExcess> excess_with;  // of its refit
   // dBIC of its refit on the rows away from the power flow's switch (off_switch_rows)
   double delta_bic_off_switch = 0;
-  std::size_t off_switch_rows = 0;
 };
 
 // The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
@@ -641,9 +640,8 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const double unresolved = cost_drop_on(unresolved_at, without.fit(group), fit_with);
   c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
   c.delta_bic_resolved = delta_bic(drop - std::max(0.0, unresolved));
-  const std::vector<Eigen::Index> away = off_switch_rows(x, fit_with);
-  sc.off_switch_rows = away.size();
-  sc.delta_bic_off_switch = delta_bic(cost_drop_on(away, without.fit(group), fit_with));
+  sc.delta_bic_off_switch =
+      delta_bic(cost_drop_on(off_switch_rows(x, fit_with), without.fit(group), fit_with));
 }
 
 // Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
@@ -983,7 +981,8 @@ std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shape
 // An effect acting at low speed only (Stribeck friction) is named only where the residual within
 // its band looks like friction (friction_signature.h): a misfit of the power flow's switch near
 // the reversals is absorbed by its refit as well (on the foreign stand with a sharp switch,
-// +642 dBIC on 10 s of a nominal spring-load recording), but changes sign with the power.
+// +642 dBIC on 10 s of a nominal spring-load recording), but is not friction-like in every
+// quadrant of speed and power (there it was anti-friction in all four).
 struct SignatureRefusal {
   std::string effect, evidence, verdict;
 };
