@@ -23,6 +23,8 @@ std::vector<std::string> resolution_needs(const Effect& e) {
         "{:g} x {} x |omega| / 2 pi",
         o.min_samples_per_angle_period, 100 * o.min_resolved_angle_share,
         o.min_samples_per_angle_period, t.periods_per_rev_parameter));
+  if (t.acts_on_the_screw_efficiency)
+    out.push_back("a load channel, where the model estimates the load (unmeasured_load)");
   if (t.needs_a_motor_side_angle)
     out.push_back(
         "a speed or angle channel measured at the motor beside the rod position (not derived "
@@ -52,6 +54,10 @@ void add_model(CLI::App& app) {
       ->callback([]() {
         for (const Effect* e : effects_catalog()) {
           fmt::print("{}: {}\n  needs: {}\n", e->name(), e->summary(), e->excitation());
+          if (e->traits().models_the_load)
+            fmt::print(
+                "  models the load, not the actuator: recordings may lack the load channel, and "
+                "explain never names it\n");
           for (const std::string& r : resolution_needs(*e))
             fmt::print("  cannot show without {}\n", r);
           for (const ParameterSpec& p : e->parameters())

@@ -34,19 +34,32 @@ struct Series {
   double sigma_i = 0, sigma_f = 0;  // the inputs' noise (noise_sigma), used by weights and checks
 };
 
-Series series_of(const Recording& rec, std::size_t index) {
+// Whether the recordings must hold the load: not when the model estimates it (unmeasured_load).
+enum class LoadChannel { kRequired, kOptional };
+LoadChannel load_channel_for(const EmaModel& model) {
+  return model.models_the_load() ? LoadChannel::kOptional : LoadChannel::kRequired;
+}
+
+Series series_of(const Recording& rec, std::size_t index, LoadChannel load) {
   const RateGroup* g = rec.group_of("velocity");
-  for (const char* c : {"velocity", "current", "load"})
+  for (const char* c : {"velocity", "current"})
     if (!g || !g->has(c))
       throw InputError(fmt::format(
           "recording {}: identification needs channel '{}' (with velocity, current, load "
           "in one rate group)",
           index + 1, c));
+  if (!g->has("load") && load == LoadChannel::kRequired)
+    throw InputError(fmt::format(
+        "recording {}: identification needs channel 'load' (with velocity and current in one "
+        "rate group). Without a load cell give the load as a constant (`# load_N: VALUE` in the "
+        "recording, or `emadiag import --constant`), or estimate it with the model: identify "
+        "--add unmeasured_load (doc/your-data.md)",
+        index + 1));
   Series s;
   s.h = 1.0 / g->sample_rate_hz();
   s.w = g->channel("velocity").samples;
   s.i = g->channel("current").samples;
-  s.f = g->channel("load").samples;
+  s.f = g->has("load") ? g->channel("load").samples : std::vector<double>(s.w.size(), 0.0);
   s.sigma_i = sensor_noise(s.i).sigma;
   s.sigma_f = sensor_noise(s.f).sigma;
   if (has_rod_position(rec)) s.x = g->channel("position").samples, s.has_x = true;
@@ -851,9 +864,13 @@ void EmaOutputError::block_heats(const Series& s, const Eigen::VectorXd& q, bool
         sum = sum + (rr.power.screw_loss + rr.power.friction_loss) * in_block;
       }
     } else {
+      // the angle from the rod, as the one-step rows take it: losses that depend on the position
+      // (an unmeasured spring load, a spall) are those of each sample's place on the stroke
+      const M rpr = pm[kScrewLead] / (2.0 * M_PI);
       for (std::size_t k = b * B; k < end; ++k) {
+        const M theta = s.has_x ? M(s.x[k] / rpr) : M(0.0);
         const auto rr = model_.rates<M, RatesScope::kLosses>(
-            pm, EmaState<M>{M(0.0), M(s.w[k]), M(ta), M(ta)}, EmaInputs<double>{0.0, s.f[k]});
+            pm, EmaState<M>{theta, M(s.w[k]), M(ta), M(ta)}, EmaInputs<double>{0.0, s.f[k]});
         sum += rr.power.screw_loss + rr.power.friction_loss;
       }
     }
@@ -957,15 +974,16 @@ std::vector<ResidualRow> EmaOutputError::row_info() const {
     const std::size_t L = segment_length(s), n = s.w.size();
     const auto at = [&](const char* channel, std::size_t k) {
       const std::size_t a = k > 0 ? k - 1 : k, b = std::min(n - 1, k + 1);
-      return ResidualRow{channel,
-                         s_index,
-                         static_cast<double>(k) * s.h,
-                         s.w[k],
-                         (s.w[b] - s.w[a]) / (static_cast<double>(b - a) * s.h),
-                         s.f[k],
-                         s.i[k],
-                         s.has_thermal ? s.tn[k] : NAN,
-                         s.has_x ? s.x[k] : NAN};
+      return ResidualRow{
+          channel,
+          s_index,
+          static_cast<double>(k) * s.h,
+          s.w[k],
+          (s.w[b] - s.w[a]) / (static_cast<double>(b - a) * s.h),
+          model_.load_force(s.has_x ? s.x[k] / model_.rod_per_radian() : 0.0, s.w[k], s.f[k]),
+          s.i[k],
+          s.has_thermal ? s.tn[k] : NAN,
+          s.has_x ? s.x[k] : NAN};
     };
     for (std::size_t k0 = 0; k0 + L <= n; k0 += segment_stride(s))
       for (std::size_t j = 1; j < L; ++j) {
@@ -1030,10 +1048,11 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
   return free;
 }
 
-std::vector<Series> series_of(const std::vector<Recording>& recordings) {
+std::vector<Series> series_of(const std::vector<Recording>& recordings, LoadChannel load) {
   if (recordings.empty()) throw InputError("identification needs at least one recording");
   std::vector<Series> data;
-  for (std::size_t k = 0; k < recordings.size(); ++k) data.push_back(series_of(recordings[k], k));
+  for (std::size_t k = 0; k < recordings.size(); ++k)
+    data.push_back(series_of(recordings[k], k, load));
   return data;
 }
 
@@ -1181,7 +1200,7 @@ std::string fit_text(double fit_percent, int decimals) {
 DerivativeCheck check_identification_derivatives(const EmaModel& start,
                                                  const std::vector<Recording>& recordings,
                                                  const IdentificationOptions& options) {
-  const std::vector<Series> data = series_of(recordings);
+  const std::vector<Series> data = series_of(recordings, load_channel_for(start));
   std::vector<std::string> warnings, names;
   const std::vector<int> free = free_parameters(start, data, options, warnings);
   const EmaOutputError problem(start, data, free, options);
@@ -1322,7 +1341,7 @@ void flag_estimates_resting_on_the_noise_model(const std::vector<int>& free,
 }  // namespace
 
 std::vector<std::vector<double>> unresolved_input_times(const std::vector<Recording>& recordings) {
-  const std::vector<Series> data = series_of(recordings);
+  const std::vector<Series> data = series_of(recordings, LoadChannel::kOptional);
   const std::vector<std::vector<std::size_t>> steps = unresolved_steps(data);
   std::vector<std::vector<double>> out(data.size());
   for (std::size_t r = 0; r < data.size(); ++r)
@@ -1332,7 +1351,7 @@ std::vector<std::vector<double>> unresolved_input_times(const std::vector<Record
 
 std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings) {
   std::vector<std::string> warnings;
-  warn_unresolved_inputs(series_of(recordings), warnings);
+  warn_unresolved_inputs(series_of(recordings, LoadChannel::kOptional), warnings);
   return warnings;
 }
 
@@ -1652,6 +1671,35 @@ std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
   return out;
 }
 
+// Where the model estimates the load (unmeasured_load), what it took the load to be, per
+// recording, and the part of a load that structure cannot hold.
+void add_unmeasured_load_cautions(const std::vector<Recording>& recordings,
+                                  const IdentificationResult& result,
+                                  std::vector<std::string>& cautions) {
+  if (!result.model.models_the_load()) return;
+  const auto estimate = [&](std::string_view name) {
+    for (const ParameterEstimate& e : result.parameters)
+      if (e.name == name)
+        return e.fixed ? fmt::format("{:.4g} {} (fixed)", e.value, e.unit)
+                       : fmt::format("{:.4g} +- {:.2g} {}", e.value, e.standard_error, e.unit);
+    return std::string("?");
+  };
+  std::vector<std::string> unmeasured;
+  for (std::size_t k = 0; k < recordings.size(); ++k) {
+    const RateGroup* g = recordings[k].group_of("velocity");
+    if (g && !g->has("load")) unmeasured.push_back(std::to_string(k + 1));
+  }
+  cautions.push_back(fmt::format(
+      "{}: the load is estimated as F = F0 + k x (unmeasured_load: F0 = {}, k = {}). A load of "
+      "constant magnitude that always opposes the motion is not in that structure: it has the "
+      "shape of dry friction, and shows as friction.",
+      unmeasured.empty()
+          ? std::string("Beyond the measured load")
+          : fmt::format("Recording{} {} {} no load channel", unmeasured.size() > 1 ? "s" : "",
+                        fmt::join(unmeasured, ", "), unmeasured.size() > 1 ? "have" : "has"),
+      estimate("unmeasured_load_N"), estimate("unmeasured_load_stiffness_N_per_m")));
+}
+
 // A channel whose second differences are its motion more than its noise (lib/numerics/
 // noise_sigma.h: NoiseEstimate) is weighted by the third differences' estimate; said once each.
 void add_motion_dominated_noise_cautions(const std::vector<Series>& data,
@@ -1675,18 +1723,45 @@ void add_motion_dominated_noise_cautions(const std::vector<Series>& data,
   }
 }
 
-IdentificationResult identify_parameters(const EmaModel& start,
-                                         const std::vector<Recording>& recordings,
-                                         const IdentificationOptions& options) {
+namespace {
+
+// Without a measured load the torque balance J omega' = K_t i - tau_screw(F) - tau_f holds for
+// any common scale of K_t, J, the friction torques and the unmeasured load: the speed and position
+// rows cannot tell the torque constant (only the nut's heating could, through the thermal
+// parameters it trades with). Held at its start, with a note, when free and no recording has a
+// load channel.
+std::vector<int> hold_the_torque_scale(const EmaModel& start,
+                                       const std::vector<Recording>& recordings,
+                                       std::vector<int> free, IdentificationResult& result) {
+  if (!start.models_the_load()) return free;
+  for (const Recording& r : recordings)
+    if (const RateGroup* g = r.group_of("velocity"); g && g->has("load")) return free;
+  const auto it = std::find(free.begin(), free.end(), static_cast<int>(kTorqueConstant));
+  if (it == free.end()) return free;
+  const Parameter& p = start.parameters().all()[kTorqueConstant];
+  result.warnings.push_back(fmt::format(
+      "{} held at its start {:g} {}: without a measured load the torque balance holds for any "
+      "common scale of the torque constant, the inertia, the friction and the unmeasured load, so "
+      "the recordings fix only their ratios; fix it from the datasheet (--fix {}=VALUE), and the "
+      "others are in its scale",
+      p.name, p.value, p.unit, p.name));
+  result.held_undetermined.push_back(p.name);
+  free.erase(it);
+  return free;
+}
+
+IdentificationResult identify_once(const EmaModel& start, const std::vector<Recording>& recordings,
+                                   const IdentificationOptions& options) {
   require_rotor_angle(start, recordings);
-  const std::vector<Series> data = series_of(recordings);
+  const std::vector<Series> data = series_of(recordings, load_channel_for(start));
   require_varying_outputs(data);
   IdentificationResult result;
   result.model = start;
   const ParameterSet& ps = start.parameters();
   warn_unresolved_inputs(data, result.warnings);
-  std::vector<int> free = hold_undetermined(
-      start, data, free_parameters(start, data, options, result.warnings), options, result);
+  std::vector<int> free = hold_the_torque_scale(
+      start, recordings, free_parameters(start, data, options, result.warnings), result);
+  free = hold_undetermined(start, data, free, options, result);
   auto problem_ptr = std::make_unique<EmaOutputError>(start, data, free, options);
   Eigen::VectorXd q0, lo, hi;
   start_and_bounds(start, data, free, q0, lo, hi, result.free_names);
@@ -1745,13 +1820,31 @@ IdentificationResult identify_parameters(const EmaModel& start,
   result.undetermined = std::move(usability.undetermined);
   result.cautions = std::move(usability.cautions);
   add_motion_dominated_noise_cautions(data, result.cautions);
+  add_unmeasured_load_cautions(recordings, result, result.cautions);
   return result;
+}
+
+}  // namespace
+
+IdentificationResult identify_parameters(const EmaModel& start,
+                                         const std::vector<Recording>& recordings,
+                                         const IdentificationOptions& options) {
+  IdentificationResult first = identify_once(start, recordings, options);
+  // An unmeasured load that starts at 0 gives what scales it (the efficiency) no information at
+  // the start, so hold_undetermined holds it: judged again from the load the first fit found.
+  const auto held = [&](const IdentificationResult& r) {
+    return static_cast<long>(r.held_undetermined.size()) -
+           std::count(r.held_undetermined.begin(), r.held_undetermined.end(),
+                      base_parameter_specs()[kTorqueConstant].name);
+  };
+  if (!start.models_the_load() || held(first) == 0 || !first.converged()) return first;
+  return identify_once(first.model, recordings, options);
 }
 
 ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>& recordings,
                             const std::vector<std::string>& parameters,
                             const IdentificationOptions& options, const EmaModel* weights_from) {
-  const std::vector<Series> data = series_of(recordings);
+  const std::vector<Series> data = series_of(recordings, load_channel_for(model));
   const ParameterSet& ps = model.parameters();
   // 1. the nuisance: initial temperatures, from each recording's first thermal block (its mean
   // holds the sensor noise to sigma / sqrt(block); fitting them by Ipopt cost 4x the whole

@@ -2,7 +2,8 @@
 // Identification of the EMA model's parameters from recordings (output error, weighted least
 // squares; doc/identification.md).
 //
-// The recording's measured current i and load F drive the model. The cost is
+// The recording's measured current i and load F drive the model (a model with unmeasured_load
+// estimates the load, and may then be fitted to recordings without a load channel). The cost is
 //   f(p) = 1/2 sum (y_model - y_measured)^2 / sigma^2
 // over the mechanical outputs (shaft speed, rod position) and the thermal outputs (winding and nut
 // temperature), sigma each channel's noise estimated from the data (robust second differences).

@@ -10,6 +10,13 @@
 namespace emadiag {
 namespace {
 
+// A parameter of either sign (an offset: its physical range has no lower end) has no scale in its
+// value, which may rightly be near 0: its standard error is judged against 1e-3 of its range as
+// well (the scale identification's hold_undetermined gives it).
+double signed_scale(const Parameter& p) {
+  return std::isinf(p.physical.lower) ? 1e-3 * (p.max - p.min) : 0.0;
+}
+
 // The sentences that make a fit unusable, one per parameter and reason.
 void parameter_reasons(const IdentificationResult& r, const FitUsabilityOptions& o,
                        std::vector<std::string>& why, std::vector<std::string>& named) {
@@ -27,7 +34,8 @@ void parameter_reasons(const IdentificationResult& r, const FitUsabilityOptions&
     if (!std::isfinite(e.standard_error) || e.standard_error == 0.0)
       why.push_back(fmt::format("{} has a standard error of {}: the fit cannot say what it is.",
                                 e.name, e.standard_error));
-    else if (e.standard_error > o.max_relative_stderr * std::abs(e.value))
+    else if (e.standard_error > o.max_relative_stderr * std::abs(e.value) &&
+             !(signed_scale(p) > 0 && e.standard_error <= o.max_relative_stderr * signed_scale(p)))
       why.push_back(fmt::format(
           "{} = {:.4g} {} has a standard error of {:.3g} ({:.0f} % of its value): the data do not "
           "determine it.",

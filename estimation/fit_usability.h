@@ -5,8 +5,10 @@
 // A fit is unusable when it did not converge, or when a free parameter
 //   - sits at a bound of its range (within bound_tolerance of the range): the optimum lies outside
 //     it, or nothing in the data pulls the parameter inward;
-//   - has a standard error above max_relative_stderr of its value (default 100 %), or a standard
-//     error of exactly zero or not finite: the data do not say what it is;
+//   - has a standard error above max_relative_stderr of its value (default 100 %; for a
+//     parameter of either sign, an offset that may rightly be near 0, also above that share of
+//     1e-3 of its range), or a standard error of exactly zero or not finite: the data do not say
+//     what it is;
 //   - is correlated beyond max_correlation (default 0.99) with another free parameter: the
 //     recording cannot separate them, and each value means nothing alone.
 // The reasons name their parameters; the others' values stand (on a 20 s warm-stand recording

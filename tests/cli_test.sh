@@ -204,6 +204,15 @@ cut -d, -f1,4,5,6 "$dir/wb/sine-spring-high-nominal.3k.csv" > "$dir/wb/no-positi
 expect_status 1 "identify --add cogging_torque without a position channel" "$emadiag" identify --data "$dir/wb/no-position.csv" --model base --add cogging_torque --out "$dir/wb/no-position.toml" --json "$dir/wb/no-position.json"
 expect_in "$dir/err" "depends on the rotor angle" "the missing position is named"
 [ ! -e "$dir/wb/no-position.toml" ] && [ ! -e "$dir/wb/no-position.json" ] && echo "ok: no model written without the position" || { echo "FAIL: output without the position"; failures=$((failures + 1)); }
+# no load channel (no load cell): refused with what to do; estimated with unmeasured_load
+awk -F, -v OFS=, '/^#/ {print; next} {print $1,$2,$3,$4,$5,$7,$8}' "$dir/wb/sine-spring-high-nominal.3k.csv" > "$dir/wb/no-load.csv"
+expect_status 1 "identify without a load channel" "$emadiag" identify --data "$dir/wb/no-load.csv" --out "$dir/wb/no-load.toml"
+expect_in "$dir/err" "--add unmeasured_load" "the missing load names how to estimate it"
+expect_status 0 "identify --add unmeasured_load without a load channel" "$emadiag" identify --data "$dir/wb/no-load.csv" --add unmeasured_load --out "$dir/wb/no-load.toml" --json "$dir/wb/no-load.json"
+expect_in "$dir/out" "has no load channel: the load is estimated as F = F0 + k x" "identify states the estimated load"
+expect_in "$dir/out" "torque_constant_Nm_A held at its start" "identify holds the torque constant's scale"
+expect_status 0 "explain with the estimated load" "$emadiag" explain --data "$dir/wb/no-load.csv" --model "$dir/wb/no-load.toml" --fix torque_constant_Nm_A
+expect_in "$dir/out" "estimated by the model's unmeasured_load" "explain cautions the estimated load"
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
 if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, look at it
   # Flags as this machine class needs them headless as root: no sandbox, no GPU, and none of the

@@ -2,6 +2,7 @@
 // sensors' quantization and skew, determinism), then the workbench's loop on it as a user runs it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -217,6 +218,91 @@ TEST(ForeignSharpSwitch, ItsMisfitNearTheReversalsIsNotCalledStribeckFriction) {
   EXPECT_NE(v.missing_effect.value_or("none"), "stribeck_friction") << v.text;
   EXPECT_NE(v.stribeck_evidence.find("its signature does not hold"), std::string::npos)
       << v.stribeck_evidence;
+}
+
+// A recording without its load channel (no load cell), as a user's rig gives it.
+emadiag::Recording without_load(emadiag::Recording r) {
+  for (emadiag::RateGroup& g : r.groups)
+    std::erase_if(g.channels(), [](const emadiag::Channel& c) { return c.name == "load"; });
+  return r;
+}
+
+double estimate(const emadiag::IdentificationResult& r, const std::string& name) {
+  for (const emadiag::ParameterEstimate& e : r.parameters)
+    if (e.name == name) return e.value;
+  ADD_FAILURE() << "no parameter " << name;
+  return NAN;
+}
+
+// The foreign stand's spring load (6000 N at 20 mm: 3e5 N/m), its load channel removed: with
+// unmeasured_load the model estimates the load as F0 + k x with the actuator. The torque balance
+// alone holds for any common scale of K_t, J, friction and load, so the torque constant is held
+// (with the note) unless the datasheet gives it; given it, the spring and the mechanics come out
+// as the fit with the measured load finds them. The triangle's constant-speed ramps separate the
+// spring from the inertia (a sine's single frequency makes them nearly collinear).
+TEST(ForeignUnmeasuredLoad, TheSpringIsEstimatedWithTheActuator) {
+  emadiag::testing::TempDir dir("foreign-unmeasured-load");
+  Case k;
+  k.profile = Profile::kTriangle;
+  k.seconds = 10;
+  const std::string path = dir.path().string() + "/triangle_spring.csv";
+  write_csv(simulate(case_config(k)), path, case_metadata(k));
+  const emadiag::Recording measured = emadiag::read_recording_csv({path});
+  const emadiag::Recording unmeasured = without_load(measured);
+
+  const emadiag::IdentificationResult with_cell =
+      emadiag::identify_parameters(emadiag::EmaModel(), {measured});
+  EXPECT_THROW(emadiag::identify_parameters(emadiag::EmaModel(), {unmeasured}),
+               emadiag::InputError);
+
+  const emadiag::EmaModel start({"unmeasured_load"});
+  const emadiag::IdentificationResult scaled = emadiag::identify_parameters(start, {unmeasured});
+  ASSERT_TRUE(scaled.converged());
+  EXPECT_NE(std::find(scaled.held_undetermined.begin(), scaled.held_undetermined.end(),
+                      "torque_constant_Nm_A"),
+            scaled.held_undetermined.end());
+
+  emadiag::IdentificationOptions datasheet;
+  datasheet.fixed = {"torque_constant_Nm_A"};
+  emadiag::EmaModel fixed = start;
+  fixed.parameters().set_value("torque_constant_Nm_A", Plant{}.torque_constant_Nm_A);
+  const emadiag::IdentificationResult r =
+      emadiag::identify_parameters(fixed, {unmeasured}, datasheet);
+  ASSERT_TRUE(r.converged());
+  const double spring = foreign_stand::Run{}.peak_load_N / foreign_stand::Run{}.amplitude_m;
+  EXPECT_NEAR(estimate(r, "unmeasured_load_stiffness_N_per_m"), spring, 0.01 * spring);
+  EXPECT_NEAR(estimate(r, "unmeasured_load_N"), 0.0, 5.0);  // N; measured -1.2 +- 1.0 on 20 s
+  for (const char* name : {"inertia_kg_m2", "efficiency", "viscous_friction_Nm_s_rad"})
+    EXPECT_NEAR(estimate(r, name), estimate(with_cell, name), 0.01 * estimate(with_cell, name))
+        << name;
+  // the held scale: the same spring per unit torque constant
+  EXPECT_NEAR(estimate(scaled, "unmeasured_load_stiffness_N_per_m") /
+                  estimate(scaled, "torque_constant_Nm_A"),
+              estimate(r, "unmeasured_load_stiffness_N_per_m") / Plant{}.torque_constant_Nm_A,
+              0.01 * spring / Plant{}.torque_constant_Nm_A);
+  const bool stated = std::any_of(r.cautions.begin(), r.cautions.end(), [](const std::string& c) {
+    return c.find("has no load channel: the load is estimated as F = F0 + k x") !=
+           std::string::npos;
+  });
+  EXPECT_TRUE(stated);
+
+  // explain against the estimated load: nothing named on this nominal recording (as with the
+  // load measured), the estimate among its cautions, and an effect through the screw's
+  // efficiency (a scale of the load torque) cannot show.
+  emadiag::ExplainOptions eo;
+  eo.identification.fixed = {"torque_constant_Nm_A"};
+  const emadiag::Explanation x = emadiag::explain_residual(r.model, {unmeasured}, eo);
+  EXPECT_FALSE(x.missing_effect) << x.verdict;
+  EXPECT_FALSE(x.sensor_fault_channel) << x.verdict;
+  for (const emadiag::CandidateEffect& c : x.candidates) {
+    if (c.effect != "efficiency_asymmetry" && c.effect != "ball_jam") continue;
+    EXPECT_NE(c.evidence.find("a scale of the load torque"), std::string::npos)
+        << c.effect << ": " << c.evidence;
+  }
+  const bool cautioned = std::any_of(x.cautions.begin(), x.cautions.end(), [](const auto& c) {
+    return c.find("estimated by the model's unmeasured_load") != std::string::npos;
+  });
+  EXPECT_TRUE(cautioned);
 }
 
 }  // namespace emadiag_on_foreign

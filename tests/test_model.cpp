@@ -95,6 +95,28 @@ TEST(EmaModel, InputGainsAreTheRatesDerivatives) {
   }
 }
 
+// unmeasured_load adds F0 + k x to the measured load: the rates with it and no load measured are
+// those of the base model under that load, at the rod position the angle makes, in both
+// power-flow directions.
+TEST(EmaModel, AnUnmeasuredLoadActsAsTheSameMeasuredLoad) {
+  EmaModel m({"unmeasured_load"});
+  m.parameters().set_value("unmeasured_load_N", 250.0);
+  m.parameters().set_value("unmeasured_load_stiffness_N_per_m", 3e5);
+  const EmaModel base;
+  EXPECT_TRUE(m.models_the_load());
+  EXPECT_FALSE(base.models_the_load());
+  for (const auto& [theta, omega] :
+       std::vector<std::pair<double, double>>{{2.0, 40.0}, {-8.0, 40.0}, {2.0, -30.0}}) {
+    const EmaState<double> x{theta, omega, 330.0, 320.0};
+    const double force = 250.0 + 3e5 * base.rod_per_radian() * theta;
+    const EmaRates<double> a = m.rates(x, EmaInputs<double>{4.0, 0.0});
+    const EmaRates<double> b = base.rates(x, EmaInputs<double>{4.0, force});
+    EXPECT_NEAR(a.derivative.omega, b.derivative.omega, 1e-9 * std::abs(b.derivative.omega));
+    EXPECT_NEAR(a.power.screw_loss, b.power.screw_loss, 1e-9 * std::abs(b.power.screw_loss));
+    EXPECT_NEAR(a.power.mechanical, b.power.mechanical, 1e-9 * std::abs(b.power.mechanical));
+  }
+}
+
 // The catalog's effects whose flag is set.
 std::vector<const Effect*> effects_with(bool (Effect::*flag)() const) {
   std::vector<const Effect*> out;

@@ -162,9 +162,17 @@ IdentificationOptions refit_options(const ExplainOptions& x, const EmaModel& m,
   o.compensate_input_noise = x.compensated_refits && o.compensate_input_noise;
   o.outlier_sigma = 0.0;
   o.hold_undetermined = false;  // the same parameters in the fits with and without a candidate
+  // An estimated load (unmeasured_load) trades with the mechanics as the measured one cannot: it
+  // is refitted with them.
+  std::vector<std::string> load;
+  if (&group == &kMechanicalGroup)
+    for (const Effect* e : m.effects())
+      if (e->traits().models_the_load)
+        for (const ParameterSpec& p : e->parameters()) load.emplace_back(p.name);
   for (const Parameter& p : m.parameters().all())
     if (!std::count(group.begin(), group.end(), p.name) &&
-        !std::count(own.begin(), own.end(), p.name))
+        !std::count(own.begin(), own.end(), p.name) &&
+        !std::count(load.begin(), load.end(), p.name))
       o.fixed.push_back(p.name);
   return o;
 }
@@ -519,6 +527,14 @@ MissingExcitation missing_excitation(const Context& x, const Effect& e, double s
         "the recording has no rod position, and the one-step prediction takes the rotor "
         "angle it acts at from it",
         "a rod position channel"};
+  if (e.traits().acts_on_the_screw_efficiency && x.model.models_the_load() &&
+      std::any_of(x.recordings.begin(), x.recordings.end(),
+                  [](const Recording& r) { return !r.has("load"); }))
+    return {
+        "the load is not measured but estimated (unmeasured_load), and a torque through the "
+        "screw's efficiency is a scale of the load torque: the fit takes any change of it as "
+        "load",
+        "a load channel"};
   // a thermal effect (refitted with the thermal group) without thermal rows
   if (&refit_group(std::string(e.name())) == &kThermalGroup &&
       std::none_of(x.recordings.begin(), x.recordings.end(), has_temperatures))
@@ -535,7 +551,7 @@ std::vector<Screened> screen_candidates(const Context& x) {
   const double back_driven = back_driven_share(x.model, x.f0);
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
-    if (x.model.has_effect(e->name())) continue;
+    if (x.model.has_effect(e->name()) || e->traits().models_the_load) continue;
     MissingExcitation m = missing_excitation(x, *e, back_driven);
     // the kinematic parity tests play only where the motor's angle is measured apart from the rod
     const bool parity_meaningful = m.reason.empty() || !e->traits().needs_a_motor_side_angle;
@@ -1059,6 +1075,12 @@ std::vector<std::string> data_cautions(const Context& x, const std::vector<std::
           "Recording {}: the load is a constant {:.4g} N (no load cell: a constant or metadata "
           "value): the model takes it as exact, and the real load's variation is misfit.",
           k + 1, *f));
+  if (x.model.models_the_load())
+    out.push_back(
+        "The load is estimated by the model's unmeasured_load (F0 + k x, identified with the "
+        "model): a missing effect that varies like a constant or a spring in the rod position is "
+        "already taken as load, and a load of constant magnitude that always opposes the motion "
+        "looks like dry friction.");
   if (const std::string from = velocity_derived_from(x.recordings); !from.empty())
     out.push_back(
         fmt::format("The speed was derived from the rod ({}), not measured: the model's "

@@ -37,6 +37,7 @@ using Dual16 = FixedDual<16>;
 template <class T>
 struct EmaOperatingPoint {
   T theta;                ///< motor shaft angle [rad]
+  T rod_position;         ///< l theta / (2 pi), the rod's position the angle makes [m]
   T omega;                ///< motor shaft speed [rad/s]
   T current;              ///< torque-producing current [A]
   T load_force;           ///< load on the rod, positive opposing extension [N]
@@ -54,6 +55,9 @@ struct EmaTerms {
   T conservative_torque;   ///< position-dependent torque that stores and returns energy [N m]
   T winding_resistance;    ///< [ohm]
   T winding_nut_conductance;  ///< heat path winding -> nut [W/K]
+  /// Load force on the rod that the recording's load channel does not hold, added to it [N]
+  /// (positive opposing extension; unmeasured_load).
+  T unmeasured_load_force;
   double backlash_gap = 0.0;  ///< dead zone between nut and rod [m] (a shape, not differentiated)
 };
 
@@ -71,6 +75,14 @@ struct EffectTraits {
   /// (play between them): a recording whose speed was derived from the rod position
   /// (`velocity_derived_from` in its metadata, lib/io/column_mapping.h) cannot show it.
   bool needs_a_motor_side_angle = false;
+  /// The effect describes the load on the rod, not the actuator: a model with it may be fitted to
+  /// and compared with recordings that have no load channel (the measured load is then 0), and
+  /// explain never offers it as a missing physical effect.
+  bool models_the_load = false;
+  /// The effect changes the screw's efficiency (a factor on the load torque, or a direction's
+  /// own): against an estimated load (models_the_load, no load channel) it is a change of the
+  /// load's scale, which no fit can tell from the load itself.
+  bool acts_on_the_screw_efficiency = false;
 };
 
 class Effect {

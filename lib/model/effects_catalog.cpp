@@ -78,7 +78,8 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
       "the screw's efficiency differs between driving and being back-driven";
   static constexpr std::string_view kExcitation =
       "both power-flow directions: an aiding load (spring returning, load sign changes)";
-  static constexpr EffectTraits kTraits{.needs_back_driven_power = true};
+  static constexpr EffectTraits kTraits{.needs_back_driven_power = true,
+                                        .acts_on_the_screw_efficiency = true};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_backdrive = p[0];
@@ -172,6 +173,7 @@ class BallJam : public EffectImpl<BallJam> {
   static constexpr std::string_view kSummary =
       "ball return jam: lower screw efficiency, more current and nut heat";
   static constexpr std::string_view kExcitation = "load (the loss scales with the load power)";
+  static constexpr EffectTraits kTraits{.acts_on_the_screw_efficiency = true};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_drive *= p[0];
@@ -206,6 +208,32 @@ class Spall : public EffectImpl<Spall> {
   }
 };
 
+// A load on the rod that the recording's load channel does not hold (no load cell, or one with an
+// offset): F = F_measured + F0 + k x, a constant and a spring in the rod position. Its parameters
+// are estimated with the actuator's, the load then a known-structure disturbance. A load of
+// constant magnitude that always opposes the motion (F0 sign(v)) is not in it: that is a torque
+// of the same shape as dry friction, which no fit can tell apart without a load cell.
+class UnmeasuredLoad : public EffectImpl<UnmeasuredLoad> {
+ public:
+  static constexpr std::array kParams{
+      ParameterSpec{"unmeasured_load_N", "N", 0.0, -1e5, 1e5,
+                    "constant load on the rod beyond the measured one, positive opposing extension",
+                    0.0},
+      ParameterSpec{"unmeasured_load_stiffness_N_per_m", "N/m", 0.0, -1e7, 1e7,
+                    "load per metre of rod position beyond the measured one (a spring)", 0.0}};
+  static constexpr std::string_view kName = "unmeasured_load";
+  static constexpr std::string_view kSummary =
+      "a load the recording does not measure: a constant plus a spring in the rod position";
+  static constexpr std::string_view kExcitation =
+      "motion over the stroke (the spring) and both directions of motion (the constant, apart "
+      "from friction)";
+  static constexpr EffectTraits kTraits{.depends_on_rotor_angle = true, .models_the_load = true};
+  template <class T>
+  static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
+    t.unmeasured_load_force += p[0] + p[1] * x.rod_position;
+  }
+};
+
 const CoulombFriction kCoulomb;
 const StribeckFriction kStribeck;
 const EfficiencyAsymmetry kAsymmetry;
@@ -215,12 +243,13 @@ const WindingResistanceTemperature kWindingRt;
 const ThermalCoupling kThermalCoupling;
 const BallJam kBallJam;
 const Spall kSpall;
+const UnmeasuredLoad kUnmeasuredLoad;
 
 // Order matters where effects modify the same term: efficiency_asymmetry sets the back-driven
 // efficiency before ball_jam scales both.
-const std::array<const Effect*, 9> kCatalog{&kCoulomb,         &kStribeck, &kAsymmetry,
-                                            &kBacklash,        &kCogging,  &kWindingRt,
-                                            &kThermalCoupling, &kBallJam,  &kSpall};
+const std::array<const Effect*, 10> kCatalog{
+    &kCoulomb,   &kStribeck,        &kAsymmetry, &kBacklash, &kCogging,
+    &kWindingRt, &kThermalCoupling, &kBallJam,   &kSpall,    &kUnmeasuredLoad};
 
 }  // namespace
 

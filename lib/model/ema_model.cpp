@@ -79,8 +79,10 @@ void EmaModel::rebuild_parameters(const ParameterSet* previous) {
   parameters_ = ParameterSet();
   offsets_.clear();
   counts_.clear();
+  models_the_load_ = false;
   for (const ParameterSpec& s : kBase) parameters_.add(s);
   for (const Effect* e : effects_) {
+    models_the_load_ = models_the_load_ || e->traits().models_the_load;
     offsets_.push_back(parameters_.size());
     counts_.push_back(e->parameters().size());
     for (const ParameterSpec& s : e->parameters()) parameters_.add(s);
@@ -88,6 +90,15 @@ void EmaModel::rebuild_parameters(const ParameterSet* previous) {
   if (!previous) return;
   for (const Parameter& p : previous->all())
     if (parameters_.has(p.name)) parameters_.set(p.name, p.value, p.min, p.max);
+}
+
+double EmaModel::load_force(double theta, double omega, double measured) const {
+  if (!models_the_load_) return measured;
+  const std::vector<double> p = parameters_.values();
+  const double ta = p[kAmbientTemperature];
+  return measured +
+         terms<double>(p, EmaState<double>{theta, omega, ta, ta}, EmaInputs<double>{0.0, measured})
+             .unmeasured_load_force;
 }
 
 EmaRates<double> EmaModel::rates(const EmaState<double>& x, const EmaInputs<double>& u) const {

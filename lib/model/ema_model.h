@@ -152,6 +152,9 @@ class EmaModel {
   /// Effects in catalog order.
   const std::vector<const Effect*>& effects() const { return effects_; }
   std::vector<std::string> effect_names() const;
+  /// Whether an effect models the load (EffectTraits::models_the_load): the recordings' load
+  /// channel may then be absent.
+  bool models_the_load() const { return models_the_load_; }
 
   ParameterSet& parameters() { return parameters_; }
   const ParameterSet& parameters() const { return parameters_; }
@@ -159,6 +162,10 @@ class EmaModel {
 
   /// Screw lead over 2 pi: rod metres per shaft radian.
   double rod_per_radian() const { return parameters_.all()[kScrewLead].value / (2.0 * M_PI); }
+
+  /// The load force on the rod the dynamics see [N] at shaft angle theta [rad] and speed omega
+  /// [rad/s]: the measured one plus what an effect that models the load adds (unmeasured_load).
+  double load_force(double theta, double omega, double measured) const;
 
   /// Rates and power flows with parameter vector p (in parameters() order). With
   /// RatesScope::kMechanics only theta', omega' and the torques are computed (the power flows and
@@ -185,6 +192,7 @@ class EmaModel {
   void rebuild_parameters(const ParameterSet* previous);
   std::vector<const Effect*> effects_;
   std::vector<std::size_t> offsets_, counts_;  // first parameter and parameter count of each effect
+  bool models_the_load_ = false;               // an effect adds an unmeasured load
   ParameterSet parameters_;
 };
 
@@ -199,16 +207,14 @@ EmaTerms<T> EmaModel::terms(std::span<const T> p, const EmaState<T>& x,
   terms.conservative_torque = T(0.0);
   terms.winding_resistance = p[kWindingResistance];
   terms.winding_nut_conductance = T(0.0);
+  terms.unmeasured_load_force = T(0.0);
   if constexpr (kIsLaneDual<T>) {
     EMADIAG_CHECK(effects_.empty(), "four-lane rates serve the base model only");
   } else if (!effects_.empty()) {
-    const EmaOperatingPoint<T> op{x.theta,
-                                  x.omega,
-                                  T(u.current),
-                                  T(u.load_force),
-                                  x.winding_temperature,
-                                  x.nut_temperature,
-                                  p[kAmbientTemperature]};
+    const EmaOperatingPoint<T> op{x.theta,           p[kScrewLead] * (x.theta / (2.0 * M_PI)),
+                                  x.omega,           T(u.current),
+                                  T(u.load_force),   x.winding_temperature,
+                                  x.nut_temperature, p[kAmbientTemperature]};
     for (std::size_t k = 0; k < effects_.size(); ++k)
       effects_[k]->apply(p.subspan(offsets_[k], counts_[k]), op, terms);
   }
@@ -222,7 +228,7 @@ EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
   const T &eta_d = t.efficiency_drive, &eta_b = t.efficiency_backdrive;
   const T inv_eta_d = 1.0 / eta_d;
   const T lead = p[kScrewLead] / (2.0 * M_PI);
-  const T s = power_flow(lead, u.load_force, x.omega);
+  const T s = power_flow(lead, u.load_force + t.unmeasured_load_force, x.omega);
   T slope;  // d tau_screw / d tau_s
   if (everywhere_above(s, kPowerFlowSaturated)) {
     slope = inv_eta_d;
@@ -241,7 +247,10 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   using std::exp;
   const EmaTerms<T> terms = this->terms<T>(p, x, u);
 
-  const T tau_s = p[kScrewLead] * (u.load_force / (2.0 * M_PI));
+  T tau_s = p[kScrewLead] * (u.load_force / (2.0 * M_PI));
+  // (the four-lane rates serve the base model, which has no unmeasured load)
+  if constexpr (!kIsLaneDual<T>)
+    if (models_the_load_) tau_s += p[kScrewLead] * (terms.unmeasured_load_force / (2.0 * M_PI));
   // The blend w = 1 / (1 + c exp(-s)) of the driving (w = 1) and back-driven (w = 0) torques, with
   // s = tau_s omega / P_eps and c = (1 - w*) / w* = (1 / eta_d - 1) / (1 - eta_b): w* makes the
   // loss vanish exactly where tau_s omega changes sign, and the blend keeps the sign of the loss
