@@ -1,9 +1,10 @@
-// emadiag model base | model effects | model check FILE
+// emadiag model base | model effects | model residuals | model check FILE
 #include <fmt/format.h>
 
 #include "apps/commands.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/model/model_toml.h"
+#include "observers/ema_residuals.h"
 #include "workbench/explain.h"
 
 namespace emadiag::cli {
@@ -63,6 +64,20 @@ void add_model(CLI::App& app) {
           for (const ParameterSpec& p : e->parameters())
             fmt::print("  {} [{}] default {} in [{}, {}]: {}\n", p.name, p.unit, p.default_value,
                        p.min, p.max, p.description);
+        }
+      });
+  cmd->add_subcommand("residuals",
+                      "list the residual generators with the channels, rate and excitation each "
+                      "needs")
+      ->callback([]() {
+        for (const auto& g : make_ema_residual_generators(EmaModel(), EmaResidualOptions())) {
+          const ResidualNeeds n = g->needs();
+          fmt::print("{}: {}\n  channels: {}\n  needs: {}\n", fmt::join(g->names(), ", "),
+                     g->description(), fmt::join(g->required_channels(), ", "), n.excitation);
+          if (n.min_rate_hz > 0)
+            fmt::print("  cannot show below {:g} Hz: {}\n", n.min_rate_hz, n.rate_reason);
+          if (n.needs_a_measured_speed)
+            fmt::print("  cannot show with a speed derived from the rod position\n");
         }
       });
   auto* check =

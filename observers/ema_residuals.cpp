@@ -38,6 +38,7 @@ class KinematicParity : public ResidualGenerator {
   std::string description() const override {
     return "LVDT position change vs integrated resolver speed (parity space, order 1)";
   }
+  ResidualNeeds needs() const override { return {0, "", "motion (any speed)", true}; }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     const auto x = hop.slow_channel("position"), w = hop.slow_channel("velocity");
     const double h = 1.0 / hop.slow_rate_hz;
@@ -63,6 +64,7 @@ class Tracking : public ResidualGenerator {
   }
   std::vector<double> resolution() const override { return {5e-6}; }  // m
   std::string description() const override { return "commanded vs measured rod position"; }
+  ResidualNeeds needs() const override { return {0, "", "a commanded motion", false}; }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     const auto c = hop.slow_channel("position_cmd"), x = hop.slow_channel("position");
     for (std::size_t k = 0; k < x.size(); ++k) sums[0].add(c[k] - x[k]);
@@ -79,6 +81,10 @@ class CurrentConsistency : public ResidualGenerator {
   std::vector<double> resolution() const override { return {0.01}; }  // A
   std::string description() const override {
     return "drive's torque-producing current vs the phase currents' magnitude";
+  }
+  ResidualNeeds needs() const override {
+    // sqrt(2/3 (a^2 + b^2 + c^2)) is the magnitude at each instant for balanced phases: no rate
+    return {0, "", "current (any motion or load)", false};
   }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     const auto i = hop.slow_channel("current");
@@ -108,6 +114,13 @@ class TorqueBalance : public ResidualGenerator {
   std::vector<double> resolution() const override { return {0.01, 0.005}; }  // N m, -
   std::string description() const override {
     return "motor torque K_t i vs screw torque at the measured load, friction and J omega'";
+  }
+  ResidualNeeds needs() const override {
+    return {1000.0,
+            "omega' is a central difference over two samples and the current one sample: both "
+            "must hold nearly still within a sample, which a servo drive's millisecond current "
+            "and speed transients allow at 1 kHz and faster",
+            "motion under load (torque_gain: a screw torque away from zero)", false};
   }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     const auto i = hop.slow_channel("current"), f = hop.slow_channel("load"),
@@ -162,6 +175,14 @@ class ThermalObserver : public ResidualGenerator {
     return node_ == Node::kWinding
                ? "stator RTD vs winding temperature predicted from i^2 R"
                : "nut thermocouple vs nut temperature predicted from the screw loss";
+  }
+  ResidualNeeds needs() const override {
+    return {1.0,
+            "the observer steps its temperature once a sample (Euler), which must be short "
+            "against its gain's time constant",
+            node_ == Node::kWinding ? "current (the winding's heat i^2 R)"
+                                    : "motion under load (the screw's loss heats the nut)",
+            false};
   }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     const bool winding = node_ == Node::kWinding;
@@ -222,6 +243,12 @@ class AccelerometerBank : public ResidualGenerator {
   std::string description() const override {
     return "each accelerometer's vibration level vs the median of the others (GOS); the common "
            "level";
+  }
+  ResidualNeeds needs() const override {
+    return {10000.0,
+            "the structure's modes (1.8 and 4.1 kHz on the test stand) must lie below the Nyquist "
+            "frequency for their vibration level to be measured",
+            "motion (the balls' rolling and a spall's impacts excite the structure)", false};
   }
   void consume(const Hop& hop, std::span<HopSums> sums) override {
     static const char* kAxes[] = {"accel_x", "accel_y", "accel_z", "accel_nut"};

@@ -33,7 +33,7 @@ ObserverBank::ObserverBank(const EmaModel& model, ObserverBankOptions options)
 
 ObserverBank::~ObserverBank() = default;
 
-void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& groups) {
+void ObserverBank::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
   layouts_ = groups;
   result_ = ObserverBankResult();
   chi_square_threshold_ = chi_square_quantile(1.0 - options_.false_alarm_rate, 1.0);
@@ -41,7 +41,7 @@ void ObserverBank::begin(const Metadata&, const std::vector<RateGroupLayout>& gr
       options_.reference.empty() ? options_.residuals.calibration_s : options_.settle_s;
   result_.calibration_end_s = alarms_from_s_;
   assign_rate_groups(groups);
-  enable_generators(groups);
+  enable_generators(groups, metadata);
 }
 
 void ObserverBank::assign_rate_groups(const std::vector<RateGroupLayout>& groups) {
@@ -70,32 +70,51 @@ void ObserverBank::assign_rate_groups(const std::vector<RateGroupLayout>& groups
                     groups[static_cast<std::size_t>(slow_)].sample_rate_hz));
 }
 
-void ObserverBank::enable_generators(const std::vector<RateGroupLayout>& groups) {
-  auto available = [&](const std::string& name) {
-    for (const auto& g : groups)
-      if (std::count(g.names.begin(), g.names.end(), name)) return true;
-    return false;
-  };
+namespace {
+
+// Why the bank cannot run `gen` on a recording of these groups and metadata (empty: it can).
+std::string why_disabled(const ResidualGenerator& gen, const std::vector<RateGroupLayout>& groups,
+                         const Metadata& metadata, bool against_a_reference) {
+  if (against_a_reference && gen.learns_baseline_from_the_recording())
+    return "its baseline is learnt from the recording's own first seconds, which a reference "
+           "replaces";
+  std::string missing;
+  double rate = INFINITY;  // the slowest group holding one of its channels
+  for (const std::string& c : gen.required_channels()) {
+    const auto g = std::find_if(groups.begin(), groups.end(), [&](const RateGroupLayout& l) {
+      return std::count(l.names.begin(), l.names.end(), c) > 0;
+    });
+    if (g == groups.end())
+      missing += (missing.empty() ? "" : ", ") + c;
+    else
+      rate = std::min(rate, g->sample_rate_hz);
+  }
+  if (!missing.empty()) return fmt::format("channel(s) {} absent from the recording", missing);
+  const ResidualNeeds needs = gen.needs();
+  if (rate < needs.min_rate_hz)
+    return fmt::format("its channels are at {:g} Hz, and it needs {:g} Hz or faster: {}", rate,
+                       needs.min_rate_hz, needs.rate_reason);
+  if (const std::string* from = metadata.find("velocity_derived_from");
+      from && needs.needs_a_measured_speed)
+    return fmt::format("the speed was derived from the rod ({}), so it restates the position",
+                       *from);
+  return "";
+}
+
+}  // namespace
+
+void ObserverBank::enable_generators(const std::vector<RateGroupLayout>& groups,
+                                     const Metadata& metadata) {
   generators_ = make_ema_residual_generators(model_, options_.residuals);
   outputs_.clear();
   resolution_.clear();
   enabled_.clear();
   first_output_.clear();
   for (auto& gen : generators_) {
-    std::string missing;
-    for (const std::string& c : gen->required_channels())
-      if (!available(c)) missing += (missing.empty() ? "" : ", ") + c;
     const auto names = gen->names();
-    if (!options_.reference.empty() && gen->learns_baseline_from_the_recording()) {
-      result_.disabled.push_back(fmt::format(
-          "{} disabled: its baseline is learnt from the recording's own first seconds, which a "
-          "reference replaces",
-          fmt::join(names, ", ")));
-      continue;
-    }
-    if (!missing.empty()) {
-      result_.disabled.push_back(fmt::format("{} disabled: channel(s) {} absent from the recording",
-                                             fmt::join(names, ", "), missing));
+    if (const std::string why = why_disabled(*gen, groups, metadata, !options_.reference.empty());
+        !why.empty()) {
+      result_.disabled.push_back(fmt::format("{} disabled: {}", fmt::join(names, ", "), why));
       continue;
     }
     enabled_.push_back(gen.get());

@@ -100,7 +100,7 @@ class ObserverBank : public RecordingSink {
   void assign_rate_groups(const std::vector<RateGroupLayout>& groups);
   // Builds the residual generators and enables those whose channels the recording has (the
   // others are listed in result_.disabled).
-  void enable_generators(const std::vector<RateGroupLayout>& groups);
+  void enable_generators(const std::vector<RateGroupLayout>& groups, const Metadata& metadata);
   void process_hop();
   void calibrate();
   void take_reference_baselines();

@@ -64,6 +64,16 @@ struct WindowSample {
   double peak = NAN;   ///< max |r|
 };
 
+/// What a residual needs of a recording, beyond its channels, to mean anything: the bank
+/// disables it below min_rate_hz or, with needs_a_measured_speed, on a speed derived from the
+/// rod; `emadiag model residuals` prints it.
+struct ResidualNeeds {
+  double min_rate_hz = 0;               ///< of the rate group holding its channels (0: any)
+  std::string rate_reason;              ///< why that rate
+  std::string excitation;               ///< what the recording must do for a fault to show in it
+  bool needs_a_measured_speed = false;  ///< a speed derived from the position restates it
+};
+
 class ResidualGenerator {
  public:
   virtual ~ResidualGenerator() = default;
@@ -74,6 +84,7 @@ class ResidualGenerator {
   virtual std::vector<std::string> required_channels() const = 0;
   /// One line: what the residual compares.
   virtual std::string description() const = 0;
+  virtual ResidualNeeds needs() const = 0;
   /// Per output, the smallest deviation of the window value that means anything physically (in
   /// its unit): a floor under the calibration's spread, so a residual that is nearly constant
   /// in the calibration segment does not alarm on rounding-level wander.

@@ -34,6 +34,9 @@ expect_in "$dir/err" "unknown effect 'warp'" "unknown effect is named"
 expect_status 0 "model effects" "$emadiag" model effects
 expect_in "$dir/out" "cannot show without a speed or angle channel measured at the motor" "each effect states what a recording needs to show it"
 expect_in "$dir/out" "4 x cogging_periods_per_rev x |omega| / 2 pi" "an angle-periodic effect states the rate it needs"
+expect_status 0 "model residuals" "$emadiag" model residuals
+expect_in "$dir/out" "cannot show below 1000 Hz" "each residual states the rate it needs"
+expect_in "$dir/out" "cannot show with a speed derived from the rod position" "the kinematic parity states it needs a measured speed"
 expect_status 0 "scenarios" "$emadiag" scenarios
 [ "$(wc -l < "$dir/out")" -eq 56 ] && echo "ok: 56 scenarios" || { echo "FAIL: scenario count"; failures=$((failures + 1)); }
 expect_status 1 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"

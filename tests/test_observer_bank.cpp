@@ -117,6 +117,41 @@ TEST(ObserverBank, MissingChannelDisablesOnlyItsResiduals) {
   EXPECT_TRUE(r.alarms.empty());      // and the drift's residual is the one that went
 }
 
+// Each residual's needs (ResidualNeeds) as "cannot show": a 500 Hz recording has every channel
+// but the torque balance (1 kHz) and the accelerometers (10 kHz) off, with the rate and why; a
+// speed derived from the rod turns the kinematic parity off; 3 kHz and 24 kHz keep all on.
+TEST(ObserverBank, AResidualBelowTheRateItNeedsIsDisabledWithTheReason) {
+  const std::vector<std::string> slow{"position_cmd", "position",   "velocity", "current",
+                                      "load",         "temp_motor", "temp_nut"};
+  const std::vector<std::string> fast{"phase_a", "phase_b", "phase_c",  "accel_x",
+                                      "accel_y", "accel_z", "accel_nut"};
+  const auto disabled = [&](double slow_hz, double fast_hz, const Metadata& m) {
+    ObserverBank bank{EmaModel()};
+    bank.begin(m, {{"slow", slow_hz, slow, std::vector<std::string>(slow.size(), "")},
+                   {"fast", fast_hz, fast, std::vector<std::string>(fast.size(), "")}});
+    std::string all;
+    for (const std::string& d : bank.result().disabled) all += d + "\n";
+    return std::pair{bank.result().disabled.size(), all};
+  };
+  EXPECT_EQ(disabled(3000, 24000, {}).first, 0u) << disabled(3000, 24000, {}).second;
+  const auto [n, text] = disabled(500, 4000, {});
+  EXPECT_EQ(n, 2u) << text;
+  EXPECT_NE(text.find("torque_bias, torque_gain disabled: its channels are at 500 Hz, and it needs "
+                      "1000 Hz or faster"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("accel_common disabled: its channels are at 4000 Hz, and it needs 10000 Hz"),
+            std::string::npos)
+      << text;
+  Metadata derived;
+  derived.set("velocity_derived_from", "position");
+  const auto [nd, text_d] = disabled(3000, 24000, derived);
+  EXPECT_EQ(nd, 1u) << text_d;
+  EXPECT_NE(text_d.find("kinematic disabled: the speed was derived from the rod (position)"),
+            std::string::npos)
+      << text_d;
+}
+
 TEST(ObserverBank, ResidualFeaturesPerWindow) {
   const ObserverBankResult r = run_bank("sine-constant-low-accel_x_dead");
   ASSERT_EQ(r.window_end_s.size(), 119u);  // 1 s windows every 0.5 s over 60 s
