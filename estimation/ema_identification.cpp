@@ -1750,6 +1750,40 @@ std::vector<int> hold_the_torque_scale(const EmaModel& start,
   return free;
 }
 
+// An effect that acts only at the power flow's switch (power_flow_switch: crossed where tau_s
+// omega changes sign with the load's torque, not at rest) is held, with a note, when the load
+// back-drives it at fewer than 1 % of the samples (tau_s omega below -5 W, beyond the default
+// switch): under a constant load that opposes the motion its width trades with the efficiency, and
+// the fit wanders along that trade to its iteration limit.
+std::vector<int> hold_an_unexercised_switch(const EmaModel& start, const std::vector<Series>& data,
+                                            std::vector<int> free, IdentificationResult& result) {
+  std::size_t back = 0, samples = 0;
+  for (const Series& s : data)
+    for (std::size_t k = 0; k < s.w.size(); ++k, ++samples) {
+      const double theta = s.has_x ? s.x[k] / start.rod_per_radian() : 0.0;
+      const double force = start.load_force(theta, s.w[k], s.f[k]);
+      back += power_flow(start.rod_per_radian(), force, s.w[k], start.power_flow_width()) < -5.0;
+    }
+  const double share = samples > 0 ? static_cast<double>(back) / static_cast<double>(samples) : 0.0;
+  if (share >= 0.01) return free;
+  const ParameterSet& ps = start.parameters();
+  for (const Effect* e : start.effects()) {
+    if (!e->traits().acts_at_the_power_flow_switch) continue;
+    for (const ParameterSpec& spec : e->parameters()) {
+      const auto it = std::find(free.begin(), free.end(), static_cast<int>(ps.index(spec.name)));
+      if (it == free.end()) continue;
+      free.erase(it);
+      result.held_undetermined.emplace_back(spec.name);
+      result.warnings.push_back(fmt::format(
+          "{} held at its start {:g} {}: the load back-drives the screw at {:.2f} % of the "
+          "samples (fewer than 1 %), so {} is not exercised; record an aiding load (a spring "
+          "returning) to fit it",
+          spec.name, ps.value(spec.name), spec.unit, 100.0 * share, e->name()));
+    }
+  }
+  return free;
+}
+
 IdentificationResult identify_once(const EmaModel& start, const std::vector<Recording>& recordings,
                                    const IdentificationOptions& options) {
   require_rotor_angle(start, recordings);
@@ -1761,6 +1795,7 @@ IdentificationResult identify_once(const EmaModel& start, const std::vector<Reco
   warn_unresolved_inputs(data, result.warnings);
   std::vector<int> free = hold_the_torque_scale(
       start, recordings, free_parameters(start, data, options, result.warnings), result);
+  free = hold_an_unexercised_switch(start, data, std::move(free), result);
   free = hold_undetermined(start, data, free, options, result);
   auto problem_ptr = std::make_unique<EmaOutputError>(start, data, free, options);
   Eigen::VectorXd q0, lo, hi;

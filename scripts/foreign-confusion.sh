@@ -8,7 +8,8 @@
 # Defaults: 20 s, seeds "1 2", every variation, every hidden effect, "spring constant", sine.
 # DETAILS=1 lists every case; MARKDOWN_OUT=FILE also writes the tables there; EMADIAG=PATH and
 # FOREIGN=PATH pick the binaries (default build/apps/emadiag, build/tests/foreign_stand_sim);
-# OUT_DIR=DIR keeps every case's files there; REPORT_ONLY=DIR only tabulates what DIR holds (a
+# FIRST_ADD="EFFECT ..." adds effects to the first identify (the base model's structural options,
+# e.g. power_flow_switch); OUT_DIR=DIR keeps every case's files there; REPORT_ONLY=DIR only tabulates what DIR holds (a
 # run cut short, or one kept with OUT_DIR).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,6 +21,8 @@ variations=${3:-$("$foreign" --list | awk '/^variation/ {sub(":", "", $2); print
 hidden=${4:-$("$foreign" --list | awk '/^hidden/ {sub(":", "", $2); print $2}' | xargs)}
 loads=${5:-"spring constant"}
 profile=${6:-sine}
+first_add=""
+for e in ${FIRST_ADD:-}; do first_add="$first_add --add $e"; done
 if [ -n "${REPORT_ONLY:-}" ]; then
   dir=$REPORT_ONLY
 elif [ -n "${OUT_DIR:-}" ]; then
@@ -41,7 +44,8 @@ for v in $variations; do
           data=$dir/$tag.csv
           "$foreign" --variation "$v" --hidden "$h" --profile "$profile" --load "$load" \
             --seconds "$seconds" --seed "$seed" --out "$data"
-          if "$emadiag" identify --data "$data" --model base --out "$dir/$tag.m1.toml" \
+          # shellcheck disable=SC2086
+          if "$emadiag" identify --data "$data" --model base $first_add --out "$dir/$tag.m1.toml" \
             --json "$dir/$tag.id.json" > "$dir/$tag.identify.log" 2>&1; then
             "$emadiag" explain --data "$data" --model "$dir/$tag.m1.toml" \
               --json "$dir/$tag.explain.json" > "$dir/$tag.explain.log" 2>&1 ||

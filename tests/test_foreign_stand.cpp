@@ -305,6 +305,50 @@ TEST(ForeignUnmeasuredLoad, TheSpringIsEstimatedWithTheActuator) {
   EXPECT_TRUE(cautioned);
 }
 
+// The base model's power-flow switch (1 W wide, centred where the screw's loss changes sign) is
+// not this stand's (a tanh over 5 W centred at zero power: as the model's logistic, 2.5 W wide
+// and centred -2.5 ln(1 / eta) W = -0.41 W at eta = 0.85). With power_flow_switch the fit finds
+// both, and the torque constant and inertia, which the base model's switch drove 27 % off (the
+// inertia), come out within 1 % and 3 % of the plant's. Under a constant load that opposes the
+// motion the switch is never crossed: it is held, with the note.
+TEST(ForeignPowerFlowSwitch, ItsWidthAndCentreAreFittedWhereTheLoadCrossesIt) {
+  emadiag::testing::TempDir dir("foreign-switch");
+  Case k;
+  k.seconds = 10;
+  const std::string path = dir.path().string() + "/sine_spring.csv";
+  write_csv(simulate(case_config(k)), path, case_metadata(k));
+  const emadiag::Recording spring = emadiag::read_recording_csv({path});
+  const emadiag::IdentificationResult r =
+      emadiag::identify_parameters(emadiag::EmaModel({"power_flow_switch"}), {spring});
+  ASSERT_TRUE(r.converged());
+  const Plant plant;
+  const Structure structure;
+  const double width = structure.power_flow_width_W / 2;
+  EXPECT_NEAR(estimate(r, "power_flow_width_W"), width, 0.1 * width);
+  const double centre = -estimate(r, "power_flow_width_W") * std::log(1 / plant.efficiency);
+  EXPECT_NEAR(estimate(r, "power_flow_centre_W"), centre, 0.1);  // W; measured -0.43 on 20 s
+  EXPECT_NEAR(estimate(r, "torque_constant_Nm_A"), plant.torque_constant_Nm_A,
+              0.01 * plant.torque_constant_Nm_A);
+  const double rod = plant.rod_mass_kg * std::pow(plant.lead_m / (2 * M_PI), 2);
+  EXPECT_NEAR(estimate(r, "inertia_kg_m2"), plant.inertia_kg_m2 + rod,
+              0.03 * (plant.inertia_kg_m2 + rod));
+  EXPECT_NEAR(estimate(r, "efficiency"), plant.efficiency, 0.005);
+
+  k.load = Load::kConstant;
+  const std::string constant_path = dir.path().string() + "/sine_constant.csv";
+  write_csv(simulate(case_config(k)), constant_path, case_metadata(k));
+  const emadiag::IdentificationResult c = emadiag::identify_parameters(
+      emadiag::EmaModel({"power_flow_switch"}), {emadiag::read_recording_csv({constant_path})});
+  for (const char* name : {"power_flow_width_W", "power_flow_centre_W"})
+    EXPECT_NE(std::find(c.held_undetermined.begin(), c.held_undetermined.end(), name),
+              c.held_undetermined.end())
+        << name;
+  const bool noted = std::any_of(c.warnings.begin(), c.warnings.end(), [](const std::string& w) {
+    return w.find("so power_flow_switch is not exercised") != std::string::npos;
+  });
+  EXPECT_TRUE(noted);
+}
+
 }  // namespace emadiag_on_foreign
 
 }  // namespace

@@ -79,6 +79,8 @@ TEST(EmaModel, InputGainsAreTheRatesDerivatives) {
   EmaModel m(all);
   m.parameters().set_value("backdrive_efficiency", 0.7);
   m.parameters().set_value("jam_efficiency_factor", 0.8);
+  m.parameters().set_value("power_flow_width_W", 2.5);  // a switch of its own, off-centre
+  m.parameters().set_value("power_flow_centre_W", -0.4);
   const std::vector<double> p = m.parameters().values();
   for (const auto& [omega, force] : std::vector<std::pair<double, double>>{
            {40.0, 3000.0}, {40.0, -3000.0}, {-15.0, 2000.0}, {0.3, 2000.0}, {-0.1, -1500.0}}) {

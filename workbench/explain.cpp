@@ -325,7 +325,8 @@ double back_driven_share(const EmaModel& m, const ModelFit& f) {
   for (const ResidualRow& row : f.rows)
     if (row.channel == "velocity") {
       rows += 1;
-      if (power_flow(m.rod_per_radian(), row.load, row.speed) < -5.0) back += 1;
+      if (power_flow(m.rod_per_radian(), row.load, row.speed, m.power_flow_width()) < -5.0)
+        back += 1;
     }
   return rows > 0 ? back / rows : 0.0;
 }
@@ -551,7 +552,9 @@ std::vector<Screened> screen_candidates(const Context& x) {
   const double back_driven = back_driven_share(x.model, x.f0);
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
-    if (x.model.has_effect(e->name()) || e->traits().models_the_load) continue;
+    if (x.model.has_effect(e->name()) || e->traits().models_the_load ||
+        e->traits().shapes_the_base_model)
+      continue;
     MissingExcitation m = missing_excitation(x, *e, back_driven);
     // the kinematic parity tests play only where the motor's angle is measured apart from the rod
     const bool parity_meaningful = m.reason.empty() || !e->traits().needs_a_motor_side_angle;
@@ -629,7 +632,7 @@ double base_refit_gain(const Context& x, RefitsWithout& without,
 // least kPowerFlowSaturated times its smoothing (the blend there is 0 or 1), and every thermal
 // row (the screw's loss heats the nut whatever the switch does).
 std::vector<Eigen::Index> off_switch_rows(const Context& x, const ModelFit& f) {
-  const double far = kPowerFlowSaturated * kPowerFlowSmoothing;
+  const double far = kPowerFlowSaturated * x.model.power_flow_width();
   std::vector<Eigen::Index> out;
   for (std::size_t k = 0; k < f.rows.size(); ++k) {
     const ResidualRow& row = f.rows[k];
@@ -880,7 +883,7 @@ std::string switch_caution(const Context& x, const Screened& named) {
       "or the screw lead free the mechanics cannot tell the two apart elsewhere. Record the "
       "temperatures, or hold the datasheet's torque constant and lead (identify --fix, explain "
       "--fix), and ask again.",
-      kPowerFlowSaturated * kPowerFlowSmoothing, named.delta_bic_off_switch);
+      kPowerFlowSaturated * x.model.power_flow_width(), named.delta_bic_off_switch);
 }
 
 // 3. The verdict naming c, with the cautions this recording calls for: inputs that jump within a

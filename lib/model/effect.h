@@ -58,6 +58,12 @@ struct EmaTerms {
   /// Load force on the rod that the recording's load channel does not hold, added to it [N]
   /// (positive opposing extension; unmeasured_load).
   T unmeasured_load_force;
+  /// Power over which the screw's efficiency switches between driving and back-driven [W]
+  /// (kPowerFlowSmoothing unless power_flow_switch sets it).
+  T power_flow_width;
+  /// Power at which that switch is centred, against the model's own centre (0: where the screw's
+  /// loss changes sign with tau_s omega) [W].
+  T power_flow_centre;
   double backlash_gap = 0.0;  ///< dead zone between nut and rod [m] (a shape, not differentiated)
 };
 
@@ -83,6 +89,14 @@ struct EffectTraits {
   /// own): against an estimated load (models_the_load, no load channel) it is a change of the
   /// load's scale, which no fit can tell from the load itself.
   bool acts_on_the_screw_efficiency = false;
+  /// The effect is a choice of the model's structure that the data can decide (the power flow's
+  /// switch width), not a physical effect a recording can lack: identify estimates it where the
+  /// recordings determine it, and explain never names it.
+  bool shapes_the_base_model = false;
+  /// The effect acts only where the power flow tau_s omega changes sign (the switch between
+  /// the driving and the back-driven efficiency): a recording whose load never back-drives the
+  /// screw (a constant load opposing the motion) crosses it only at rest, and cannot fit it.
+  bool acts_at_the_power_flow_switch = false;
 };
 
 class Effect {

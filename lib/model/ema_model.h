@@ -56,9 +56,10 @@ inline constexpr double kPowerFlowSaturated = 50.0;
 /// torque on the shaft: positive while the motor drives the load, negative while the load
 /// back-drives the motor. One order of operations for every caller that tests it against
 /// kPowerFlowSaturated (the input gains, identification's input-noise term, explain).
-template <class R, class F, class W>
-auto power_flow(const R& rod_per_radian, const F& load_force, const W& omega) {
-  return rod_per_radian * load_force * omega / kPowerFlowSmoothing;
+template <class R, class F, class W, class P = double>
+auto power_flow(const R& rod_per_radian, const F& load_force, const W& omega,
+                const P& width = kPowerFlowSmoothing) {
+  return rod_per_radian * load_force * omega / width;
 }
 
 /// What EmaModel::rates computes: everything; the mechanics (theta', omega' and the torques); or
@@ -163,6 +164,11 @@ class EmaModel {
   /// Screw lead over 2 pi: rod metres per shaft radian.
   double rod_per_radian() const { return parameters_.all()[kScrewLead].value / (2.0 * M_PI); }
 
+  /// Width of the power flow's switch [W]: power_flow_switch's, or kPowerFlowSmoothing.
+  double power_flow_width() const {
+    return has_effect("power_flow_switch") ? parameter("power_flow_width_W") : kPowerFlowSmoothing;
+  }
+
   /// The load force on the rod the dynamics see [N] at shaft angle theta [rad] and speed omega
   /// [rad/s]: the measured one plus what an effect that models the load adds (unmeasured_load).
   double load_force(double theta, double omega, double measured) const;
@@ -208,6 +214,8 @@ EmaTerms<T> EmaModel::terms(std::span<const T> p, const EmaState<T>& x,
   terms.winding_resistance = p[kWindingResistance];
   terms.winding_nut_conductance = T(0.0);
   terms.unmeasured_load_force = T(0.0);
+  terms.power_flow_width = T(kPowerFlowSmoothing);
+  terms.power_flow_centre = T(0.0);
   if constexpr (kIsLaneDual<T>) {
     EMADIAG_CHECK(effects_.empty(), "four-lane rates serve the base model only");
   } else if (!effects_.empty()) {
@@ -228,7 +236,10 @@ EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
   const T &eta_d = t.efficiency_drive, &eta_b = t.efficiency_backdrive;
   const T inv_eta_d = 1.0 / eta_d;
   const T lead = p[kScrewLead] / (2.0 * M_PI);
-  const T s = power_flow(lead, u.load_force + t.unmeasured_load_force, x.omega);
+  // s_p = tau_s omega / P_w; the blend's variable s = s_p - P_c / P_w (the switch's centre)
+  const T s_p =
+      power_flow(lead, u.load_force + t.unmeasured_load_force, x.omega, t.power_flow_width);
+  const T s = s_p - t.power_flow_centre / t.power_flow_width;
   T slope;  // d tau_screw / d tau_s
   if (everywhere_above(s, kPowerFlowSaturated)) {
     slope = inv_eta_d;
@@ -236,7 +247,7 @@ EmaInputs<T> EmaModel::input_gains(std::span<const T> p, const EmaState<T>& x,
     slope = eta_b;
   } else {
     const T w = power_flow_blend<T>(s, (inv_eta_d - 1.0) / (1.0 - eta_b));
-    slope = w * inv_eta_d + (1.0 - w) * eta_b + s * (inv_eta_d - eta_b) * w * (1.0 - w);
+    slope = w * inv_eta_d + (1.0 - w) * eta_b + s_p * (inv_eta_d - eta_b) * w * (1.0 - w);
   }
   return {p[kTorqueConstant] / p[kInertia], -lead * slope / p[kInertia]};
 }
@@ -259,7 +270,11 @@ EmaRates<T> EmaModel::rates(std::span<const T> p, const EmaState<T>& x,
   // the exp, the dearest part of the rate, is skipped.
   const T &eta_d = terms.efficiency_drive, &eta_b = terms.efficiency_backdrive;
   const T inv_eta_d = 1.0 / eta_d;
-  const T s = tau_s * x.omega / kPowerFlowSmoothing;
+  T s;
+  if constexpr (kIsLaneDual<T>)
+    s = tau_s * x.omega / kPowerFlowSmoothing;
+  else
+    s = (tau_s * x.omega - terms.power_flow_centre) / terms.power_flow_width;
   T tau_screw;
   if (everywhere_above(s, kPowerFlowSaturated)) {
     tau_screw = tau_s * inv_eta_d;
