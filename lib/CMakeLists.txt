@@ -11,6 +11,7 @@ add_library(emadiag_lib
   io/sample_clock.cpp
   io/column_mapping.cpp
   io/mapped_csv.cpp
+  io/toml_file.cpp
   io/atomic_file.cpp
   io/output_directory.cpp
   io/part_files.cpp

@@ -9,6 +9,7 @@
 #include "classifier/paper_features.h"
 #include "datasets/scenarios.h"
 #include "lib/error.h"
+#include "lib/io/toml_file.h"
 
 namespace emadiag {
 namespace {
@@ -159,12 +160,7 @@ void read_classifier(TableReader& r, StudyConfig& c) {
 }  // namespace
 
 StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}: {}", path, e.source().begin.line, e.description()));
-  }
+  const toml::table root = read_toml_file(path, "study configuration");
   TableReader top(root, path, "");
   c.seed = static_cast<std::uint64_t>(top.integer("seed", static_cast<long>(c.seed)));
   c.threads = static_cast<int>(top.integer("threads", c.threads));

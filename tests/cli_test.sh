@@ -37,6 +37,12 @@ expect_in "$dir/out" "4 x cogging_periods_per_rev x |omega| / 2 pi" "an angle-pe
 expect_status 0 "model residuals" "$emadiag" model residuals
 expect_in "$dir/out" "cannot show below 1000 Hz" "each residual states the rate it needs"
 expect_in "$dir/out" "cannot show with a speed derived from the rod position" "the kinematic parity states it needs a measured speed"
+mkdir -p "$dir/a_directory"
+expect_status 1 "a directory as the model" "$emadiag" model check "$dir/a_directory"
+expect_in "$dir/err" "the model file is not a regular file" "a directory is refused as a model, not read as the base"
+printf '[model]\neffects = ["\xff"]\n' > "$dir/not_utf8.toml"
+expect_status 1 "a model file that is not UTF-8" "$emadiag" model check "$dir/not_utf8.toml"
+expect_in "$dir/err" "not_utf8.toml:2:13: byte 0xFF is not valid UTF-8" "malformed UTF-8 is refused with its line and column"
 expect_status 0 "scenarios" "$emadiag" scenarios
 [ "$(wc -l < "$dir/out")" -eq 56 ] && echo "ok: 56 scenarios" || { echo "FAIL: scenario count"; failures=$((failures + 1)); }
 expect_status 1 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"

@@ -9,6 +9,7 @@
 #include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/io/csv_fields.h"
+#include "lib/io/toml_file.h"
 #include "lib/parse_number.h"
 
 namespace emadiag {
@@ -268,12 +269,7 @@ void read_table(ColumnMapping& m, const std::string& name, const toml::node& nod
 }  // namespace
 
 ColumnMapping read_column_mapping(const std::string& path) {
-  toml::table doc;
-  try {
-    doc = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}: {}", path, e.source().begin.line, e.description()));
-  }
+  const toml::table doc = read_toml_file(path, "column mapping");
   ColumnMapping m;
   m.source = path;
   for (const auto& [k, node] : doc) read_table(m, std::string(k.str()), node, path);

@@ -4,11 +4,11 @@
 
 #include <toml++/toml.h>
 #include <charconv>
-#include <fstream>
-#include <sstream>
+#include <filesystem>
 
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
+#include "lib/io/toml_file.h"
 
 namespace emadiag {
 namespace {
@@ -95,14 +95,9 @@ void set_model_parameter(EmaModel& model, const std::string& name, const toml::n
 
 }  // namespace
 
-EmaModel parse_model_toml(const std::string& text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, e.source().begin.line,
-                                 e.source().begin.column, e.description()));
-  }
+namespace {
+
+EmaModel model_from_toml(const toml::table& root, const std::string& source) {
   for (const auto& [key, node] : root)
     if (key != "model" && key != "parameters")
       throw InputError(fmt::format("{}: unknown table '{}' (allowed: model, parameters)",
@@ -119,15 +114,18 @@ EmaModel parse_model_toml(const std::string& text, const std::string& source) {
   return model;
 }
 
+}  // namespace
+
+EmaModel parse_model_toml(const std::string& text, const std::string& source) {
+  return model_from_toml(parse_toml_text(text, source), source);
+}
+
 EmaModel load_model(const std::string& path_or_base) {
   if (path_or_base == "base") return EmaModel();
-  std::ifstream in(path_or_base);
-  if (!in)
+  if (!std::filesystem::exists(path_or_base))
     throw InputError(
         fmt::format("{}: cannot open the model file (or give the word 'base')", path_or_base));
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_model_toml(text.str(), path_or_base);
+  return model_from_toml(read_toml_file(path_or_base, "model file"), path_or_base);
 }
 
 std::string model_to_toml(const EmaModel& model) {
