@@ -43,6 +43,9 @@ expect_in "$dir/err" "the model file is not a regular file" "a directory is refu
 printf '[model]\neffects = ["\xff"]\n' > "$dir/not_utf8.toml"
 expect_status 1 "a model file that is not UTF-8" "$emadiag" model check "$dir/not_utf8.toml"
 expect_in "$dir/err" "not_utf8.toml:2:13: byte 0xFF is not valid UTF-8" "malformed UTF-8 is refused with its line and column"
+printf 'time_s,velocity_rad_s\n-1e308,0\n1e308,0\n' > "$dir/infinite_step.csv"
+expect_status 1 "time stamps with an infinite step" "$emadiag" inspect --data "$dir/infinite_step.csv"
+expect_in "$dir/err" "infinite_step.csv:3: column 'time_s': the time stamps give a sample rate of 0 Hz" "a zero rate names the file, row and column"
 expect_status 0 "scenarios" "$emadiag" scenarios
 [ "$(wc -l < "$dir/out")" -eq 56 ] && echo "ok: 56 scenarios" || { echo "FAIL: scenario count"; failures=$((failures + 1)); }
 expect_status 1 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"

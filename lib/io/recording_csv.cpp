@@ -106,10 +106,17 @@ RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions o
     throw InputError(
         fmt::format("{}: fewer than two data rows; a sample rate cannot be known", path));
   clock_.emplace(stamps, common_resolution_s(resolutions), options_.max_time_jitter);
+  sample_rate_hz_ = clock_->sample_rate_hz();
+  // stamps of -1e308 and 1e308 (a period of inf) or steps of 1e-310 s (a rate of inf)
+  if (!(std::isfinite(sample_rate_hz_) && sample_rate_hz_ > 0.0))
+    throw InputError(located(
+        path_, lines[1], "time_s",
+        fmt::format("the time stamps give a sample rate of {:g} Hz (steps of {:g} s): the time "
+                    "column must rise by a finite, positive step in seconds",
+                    sample_rate_hz_, stamps[1] - stamps[0])));
   for (std::size_t k = 1; k < stamps.size(); ++k)
     if (const auto why = clock_->reject_step(stamps[k - 1], stamps[k]))
       throw InputError(located(path_, lines[k], "time_s", *why));
-  sample_rate_hz_ = clock_->sample_rate_hz();
 }
 
 double RecordingCsvReader::sample_rate_over(double first, double last, std::size_t rows) const {
