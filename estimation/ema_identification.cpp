@@ -1757,6 +1757,10 @@ std::vector<int> hold_the_torque_scale(const EmaModel& start,
 // the fit wanders along that trade to its iteration limit.
 std::vector<int> hold_an_unexercised_switch(const EmaModel& start, const std::vector<Series>& data,
                                             std::vector<int> free, IdentificationResult& result) {
+  const auto& effects = start.effects();
+  if (std::none_of(effects.begin(), effects.end(),
+                   [](const Effect* e) { return e->traits().acts_at_the_power_flow_switch; }))
+    return free;  // nothing to hold: the share below is not needed
   std::size_t back = 0, samples = 0;
   for (const Series& s : data)
     for (std::size_t k = 0; k < s.w.size(); ++k, ++samples) {
