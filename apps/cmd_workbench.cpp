@@ -23,6 +23,7 @@ struct WorkbenchOptions {
   std::string model = "base", json, report, before;
   std::vector<std::string> reference;  ///< compare: healthy recordings to identify the model on
   bool compensated_refits = ExplainOptions().compensated_refits;
+  int held_out_tests = ExplainOptions().held_out_tests;
   std::vector<std::string> fixed;  ///< explain's refits hold these (the datasheet's values)
 };
 
@@ -173,6 +174,7 @@ void run_explain(const WorkbenchOptions& o) {
   const EmaModel model = load_model(o.model);
   ExplainOptions options;
   options.compensated_refits = o.compensated_refits;
+  options.held_out_tests = o.held_out_tests;
   options.identification.fixed = o.fixed;
   const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
@@ -194,6 +196,7 @@ void run_explain(const WorkbenchOptions& o) {
                           {"delta_bic", refitted(c, c.delta_bic)},
                           {"delta_bic_resolved", refitted(c, c.delta_bic_resolved)},
                           {"unresolved_share", refitted(c, c.unresolved_share)},
+                          {"held_out_gains", c.held_out_gains},
                           {"evidence", c.evidence}});
   }
   nlohmann::json shapes = nlohmann::json::array();
@@ -251,6 +254,11 @@ void add_workbench(CLI::App& app) {
   e->add_flag("--compensated-refits,!--plain-refits", explain.compensated_refits,
               "the refits keep identify's input-noise term (the default); --plain-refits: plain "
               "least squares (doc/workbench.md)");
+  e->add_option("--held-out-tests", explain.held_out_tests,
+                "candidates tested on held-out time spans before one is named (0: no test; "
+                "doc/workbench.md)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   e->add_option("--reference", explain.reference,
                 "healthy recordings: say which parameters changed against them instead of which "
                 "effect is missing (as compare --reference)");

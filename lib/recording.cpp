@@ -78,4 +78,25 @@ const Channel& Recording::channel(const std::string& name) const {
                   present.empty() ? "none" : present));
 }
 
+Recording time_span(const Recording& r, double from_s, double to_s) {
+  Recording out;
+  out.metadata = r.metadata;
+  for (const RateGroup& g : r.groups) {
+    std::size_t first = 0, last = 0;  // [first, last)
+    while (first < g.size() && g.time(first) < from_s) ++first;
+    last = first;
+    while (last < g.size() && g.time(last) < to_s) ++last;
+    EMADIAG_CHECK(last >= first + 2, "a time span holding two samples of every rate group");
+    RateGroup cut(g.sample_rate_hz(), g.time(first));
+    for (const Channel& c : g.channels()) {
+      Channel k{c.name, c.unit, {}, 0.0, 0.0};
+      k.samples.assign(c.samples.begin() + static_cast<std::ptrdiff_t>(first),
+                       c.samples.begin() + static_cast<std::ptrdiff_t>(last));
+      cut.add(std::move(k));
+    }
+    out.groups.push_back(std::move(cut));
+  }
+  return out;
+}
+
 }  // namespace emadiag

@@ -74,4 +74,9 @@ class Recording {
   const Channel& channel(const std::string& name) const;
 };
 
+/// The part of `r` sampled in [from_s, to_s) (sample times as RateGroup::time), every rate group
+/// cut alike and started at its first kept sample, the metadata kept. Precondition: every group
+/// keeps at least two samples.
+Recording time_span(const Recording& r, double from_s, double to_s);
+
 }  // namespace emadiag

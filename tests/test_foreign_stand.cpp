@@ -136,20 +136,24 @@ TEST(ForeignStand, UnknownNamesAreRefusedWithTheKnownOnes) {
 namespace emadiag_on_foreign {
 
 struct Verdict {
+  emadiag::Explanation explanation;
   bool identified = false;
   std::optional<std::string> missing_effect, sensor_fault_channel;
   std::string text, stribeck_evidence;
 };
 
-Verdict user_loop(const Case& k, const std::string& dir) {
+Verdict user_loop(const Case& k, const std::string& dir,
+                  const std::vector<std::string>& first_effects = {}) {
   const std::string path = dir + "/" + k.variation + "." + k.hidden + ".csv";
   write_csv(simulate(case_config(k)), path, case_metadata(k));
   std::vector<std::string> notices;
   const emadiag::Recording r = emadiag::read_recording_csv({path}, &notices);
-  const emadiag::IdentificationResult m1 = emadiag::identify_parameters(emadiag::EmaModel(), {r});
+  const emadiag::IdentificationResult m1 =
+      emadiag::identify_parameters(emadiag::EmaModel(first_effects), {r});
   Verdict v;
   v.identified = m1.summary.converged;
   const emadiag::Explanation x = emadiag::explain_residual(m1.model, {r});
+  v.explanation = x;
   v.missing_effect = x.missing_effect;
   v.sensor_fault_channel = x.sensor_fault_channel;
   v.text = x.verdict;
@@ -160,8 +164,9 @@ Verdict user_loop(const Case& k, const std::string& dir) {
 
 // On every variation and both loads, a nominal recording (nothing hidden, 20 s) identified and
 // explained names no effect and no sensor fault: explain must not invent physics for structure
-// the base model lacks (a current loop, skew, filters, quantization, another thermal path).
-// The cases still open in issue 27 are skipped with what they do today.
+// the base model lacks (a current loop, skew, filters, quantization, another thermal path). On the
+// sharp switch under a spring load a back-driven efficiency's refit gains (dBIC +336) but does
+// not predict the time spans held out of its refit better (ExplainOptions::held_out).
 struct NominalCase {
   std::string variation;
   Load load;
@@ -169,18 +174,9 @@ struct NominalCase {
 void PrintTo(const NominalCase& c, std::ostream* os) {
   *os << c.variation << (c.load == Load::kSpring ? " spring" : " constant");
 }
-std::string open_defect(const NominalCase& c) {
-  if (c.variation == "sharp_power_flow" && c.load == Load::kSpring)
-    return "names efficiency_asymmetry (dBIC +336; +552 away from the switch, most of it on the "
-           "temperatures, whose model misfits this stand): the base model's switch is not this "
-           "stand's";
-  return "";
-}
-
 class NominalForeignRecording : public ::testing::TestWithParam<NominalCase> {};
 
 TEST_P(NominalForeignRecording, IsExplainedByNothing) {
-  if (const std::string why = open_defect(GetParam()); !why.empty()) GTEST_SKIP() << why;
   emadiag::testing::TempDir dir("foreign-nominal-" + GetParam().variation);
   Case k;
   k.variation = GetParam().variation;
@@ -206,9 +202,7 @@ INSTANTIATE_TEST_SUITE_P(EveryVariation, NominalForeignRecording,
 
 // A sharper power-flow switch than the base model's, nothing hidden: its misfit near the
 // reversals is taken by a refit of Stribeck friction (+942 dBIC), but the residual there is not
-// friction-like in every quadrant of speed and power, so Stribeck friction is not named. (A
-// back-driven efficiency is named instead, on gains away from the switch that rest mostly on the
-// temperatures: open, see open_defect above.)
+// friction-like in every quadrant of speed and power, so Stribeck friction is not named.
 TEST(ForeignSharpSwitch, ItsMisfitNearTheReversalsIsNotCalledStribeckFriction) {
   emadiag::testing::TempDir dir("foreign-sharp");
   Case k;
@@ -218,6 +212,28 @@ TEST(ForeignSharpSwitch, ItsMisfitNearTheReversalsIsNotCalledStribeckFriction) {
   EXPECT_NE(v.missing_effect.value_or("none"), "stribeck_friction") << v.text;
   EXPECT_NE(v.stribeck_evidence.find("its signature does not hold"), std::string::npos)
       << v.stribeck_evidence;
+}
+
+// Dry friction on a band of the stroke, an effect the catalog lacks, under a spring-load sine
+// (20 s), the switch fitted: a back-driven efficiency's refit gains over the whole recording
+// (dBIC +714), but refitted on three quarters it predicts the quarter held out worse (the 0.1 s
+// speed's squared error 9 % higher over the folds), so it is not named, and the verdict says
+// where the model misfits: dry friction on a band of the stroke.
+TEST(ForeignOutOfCatalog, StrokeFrictionIsNotNamedAsACatalogEffect) {
+  emadiag::testing::TempDir dir("foreign-stroke");
+  Case k;
+  k.hidden = "stroke_friction";
+  const Verdict v = user_loop(k, dir.path().string(), {"power_flow_switch"});
+  ASSERT_TRUE(v.identified);
+  EXPECT_FALSE(v.missing_effect) << v.text;
+  EXPECT_FALSE(v.sensor_fault_channel) << v.text;
+  EXPECT_NE(v.text.find("no better than the model without it"), std::string::npos) << v.text;
+  EXPECT_NE(v.text.find("dry friction on a band of the stroke"), std::string::npos) << v.text;
+  for (const emadiag::CandidateEffect& c : v.explanation.candidates)
+    if (c.effect == "efficiency_asymmetry") {
+      ASSERT_EQ(c.held_out_gains.size(), 4u) << c.evidence;
+      EXPECT_GT(c.delta_bic, 100.0);
+    }
 }
 
 // A recording without its load channel (no load cell), as a user's rig gives it.

@@ -138,6 +138,57 @@ TEST(Compare, AChannelThatDoesNotVaryHasNoFitAndLeavesTheOverallFit) {
 }
 
 // A fast subset of the confusion table: three hidden effects and the nominal case.
+TEST(TimeSpan, KeepsTheSamplesInTheSpanOfEveryRateGroup) {
+  Recording r;
+  r.metadata.set("scenario", "x");
+  for (double rate : {3000.0, 24000.0}) {
+    RateGroup g(rate, 0.5);
+    Channel c{"velocity", "rad/s", {}, 0, 0};
+    for (int k = 0; k < static_cast<int>(rate); ++k) c.samples.push_back(k);  // 1 s
+    g.add(std::move(c));
+    r.groups.push_back(std::move(g));
+  }
+  const Recording s = time_span(r, 0.75, 1.0);  // the second quarter of the second
+  ASSERT_EQ(s.groups.size(), 2u);
+  EXPECT_EQ(s.groups[0].size(), 750u);
+  EXPECT_EQ(s.groups[1].size(), 6000u);
+  EXPECT_DOUBLE_EQ(s.groups[0].start_time_s(), 0.75);
+  EXPECT_DOUBLE_EQ(s.groups[1].channel("velocity").samples.front(), 6000.0);
+  EXPECT_DOUBLE_EQ(s.groups[1].channel("velocity").samples.back(), 11999.0);
+  EXPECT_EQ(*s.metadata.find("scenario"), "x");
+}
+
+// The cross-validation over time spans: with Coulomb friction in the truth, its refit on three
+// quarters of 10 s predicts the quarter held out better in every fold (the 0.1 s speed
+// prediction's squared error 86 % lower); on the nominal recording the same refit gains nothing
+// there (it can only fit the noise).
+TEST(HeldOutPrediction, AnEffectInTheTruthPredictsTheSpansHeldOutBetter) {
+  const EmaModel base;
+  EmaModel with = base;
+  with.add_effect("coulomb_friction");
+  IdentificationOptions without_fit, with_fit;
+  for (const Parameter& p : base.parameters().all())
+    if (p.name != "efficiency" && p.name != "viscous_friction_Nm_s_rad")
+      without_fit.fixed.push_back(p.name), with_fit.fixed.push_back(p.name);
+  const HeldOutPrediction coulomb = held_out_prediction(
+      base, &without_fit, with, with_fit, {hidden({"coulomb_friction"})}, {"velocity", "bogus"});
+  ASSERT_TRUE(coulomb.is_usable());
+  EXPECT_EQ(coulomb.channels, std::vector<std::string>{"velocity"});
+  ASSERT_EQ(coulomb.folds.size(), 4u);
+  EXPECT_DOUBLE_EQ(coulomb.folds[1].from_s, 2.5);
+  for (const HeldOutFold& f : coulomb.folds) EXPECT_GT(f.gain(), 0.5);  // 0.79 to 0.86
+  EXPECT_GT(coulomb.gain(), 0.5);                                       // 0.86
+  EXPECT_TRUE(coulomb.improves());
+  const HeldOutPrediction nominal =
+      held_out_prediction(base, &without_fit, with, with_fit, {hidden({})}, {"velocity"});
+  EXPECT_LT(std::abs(nominal.gain()), 0.005);  // 7e-6
+  HeldOutOptions longer;
+  longer.min_span_s = 3.0;  // 10 s in four spans of 2.5 s: too short to cut
+  EXPECT_FALSE(
+      held_out_prediction(base, &without_fit, with, with_fit, {hidden({})}, {"velocity"}, longer)
+          .is_usable());
+}
+
 TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   for (const char* effect : {"cogging_torque", "efficiency_asymmetry", "backlash"}) {
     const Explanation x = explain_residual(EmaModel(), {hidden({effect})});
@@ -675,12 +726,20 @@ TEST(Explain, BacklashInOtherUnitsAndRates) {
 }
 
 // At 1 kHz a named effect is a candidate, and the verdict says so; backlash, tested on the
-// kinematic parity, carries no such caution.
+// kinematic parity, carries no such caution. Cogging's 36 periods per revolution are aliased at
+// 1 kHz on most moving samples: its refit gains over the whole 10 s (dBIC +518) but predicts the
+// time spans held out of it worse, and it is not named; at 3 kHz it is, without the caution.
 TEST(Explain, AtOneKilohertzANameCarriesACaution) {
+  const Explanation str = explain_residual(
+      EmaModel(), {from_csv(24, false, "wb-1k-str", {"stribeck_friction"}, "sine-constant-low")});
+  ASSERT_EQ(str.missing_effect, std::optional<std::string>("stribeck_friction")) << str.verdict;
+  EXPECT_NE(str.verdict.find("Caution: at 1000 Hz"), std::string::npos) << str.verdict;
   const Explanation cog = explain_residual(EmaModel(), {from_csv(24, false, "wb-1k-cog")});
-  ASSERT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;
-  EXPECT_NE(cog.verdict.find("Caution: at 1000 Hz"), std::string::npos) << cog.verdict;
+  EXPECT_FALSE(cog.missing_effect) << cog.verdict;
+  EXPECT_NE(cog.verdict.find("no better than the model without it"), std::string::npos)
+      << cog.verdict;
   const Explanation at3k = explain_residual(EmaModel(), {from_csv(8, false, "wb-3k-cog")});
+  EXPECT_EQ(at3k.missing_effect, std::optional<std::string>("cogging_torque")) << at3k.verdict;
   EXPECT_EQ(at3k.verdict.find("Caution: at"), std::string::npos) << at3k.verdict;
 }
 

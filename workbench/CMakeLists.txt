@@ -3,6 +3,7 @@ add_library(emadiag_workbench
   compare.cpp
   excitation.cpp
   explain.cpp
+  held_out_prediction.cpp
   friction_signature.cpp
   misfit_shapes.cpp
   effort_model.cpp

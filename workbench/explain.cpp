@@ -1026,10 +1026,10 @@ std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shape
 // the reversals is absorbed by its refit as well (on the foreign stand with a sharp switch,
 // +642 dBIC on 10 s of a nominal spring-load recording), but is not friction-like in every
 // quadrant of speed and power (there it was anti-friction in all four).
-struct SignatureRefusal {
+struct Refusal {
   std::string effect, evidence, verdict;
 };
-std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screened& sc) {
+std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
   const Effect& e = find_effect(sc.c.effect);
   if (!e.acts_at_low_speed_only() || sc.shape.empty()) return std::nullopt;
   const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * sc.shape[0], x.f);
@@ -1047,7 +1047,7 @@ std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screen
     by_quadrant +=
         fmt::format("{}omega {} 0 while {}: z = {:+.1f} ({} rows)", by_quadrant.empty() ? "" : "; ",
                     fq.speed_sign > 0 ? ">" : "<", power(fq.power_sign), fq.z, fq.rows);
-  return SignatureRefusal{
+  return Refusal{
       sc.c.effect, evidence,
       fmt::format(
           "The base model misfits near the speed reversals (|omega| < {:.1f} rad/s), and no "
@@ -1059,6 +1059,52 @@ std::optional<SignatureRefusal> signature_refusal(const Context& x, const Screen
           "current "
           "moves between samples shape the residual as well; look there before adding friction.",
           s.band_rad_s, sc.c.effect, sc.c.delta_bic, by_quadrant)};
+}
+
+// An effect is named only when its gain carries over to data its refit did not see
+// (held_out_prediction.h): refitted on all time spans of the recording but one, it predicts the
+// spans held out better, over all folds, than the model refitted without it. The whole
+// recording's dBIC rewards any candidate that absorbs a structural misfit or the noise where it
+// is fitted.
+std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
+  const Effect& e = find_effect(sc.c.effect);
+  const std::vector<std::string>& group = refit_group(sc.c.effect);
+  const bool thermal = &group == &kThermalGroup;
+  const EmaModel with = with_shape(x.model, e, sc.shape);
+  const IdentificationOptions without_fit = refit_options(x.o, x.model, group, {});
+  const HeldOutPrediction h = held_out_prediction(
+      x.model, &without_fit, with, refit_options(x.o, with, group, free_of(e)), x.recordings,
+      thermal ? std::vector<std::string>{"temp_nut", "temp_motor"}
+              : std::vector<std::string>{"velocity"},
+      x.o.held_out);
+  if (!h.is_usable()) return std::nullopt;
+  std::vector<std::string> folds;
+  for (const HeldOutFold& fold : h.folds) {
+    sc.c.held_out_gains.push_back(fold.gain());
+    folds.push_back(
+        fmt::format("{:+.1f} % on {:.1f}-{:.1f} s", 100 * fold.gain(), fold.from_s, fold.to_s));
+  }
+  const std::string predicted =
+      thermal ? "temperatures" : fmt::format("speed over {:g} s", x.o.held_out.horizon_s);
+  const std::string evidence = fmt::format(
+      "; refitted on all but one of {} time spans, it predicts the span held out ({}) {:.1f} % "
+      "{} in squared error ({})",
+      h.folds.size(), predicted, 100 * std::abs(h.gain()), h.gain() > 0 ? "better" : "worse",
+      fmt::join(folds, ", "));
+  if (h.improves(x.o.min_held_out_gain)) {
+    sc.c.evidence += evidence;
+    return std::nullopt;
+  }
+  return Refusal{
+      sc.c.effect, evidence,
+      fmt::format(
+          "The base model misfits, and no catalog effect explains it on data its refit did not "
+          "see. {}'s refit gains over the whole recording (dBIC {:+.1f}), but refitted on all "
+          "but one of {} time spans it predicts the span held out ({}) no better than the model "
+          "without it ({:+.1f} % of the squared error over the folds: {}): its gain is the "
+          "model's own misfit, or the noise, taken up where it was fitted.",
+          sc.c.effect, sc.c.delta_bic, h.folds.size(), predicted, 100 * h.gain(),
+          fmt::join(folds, ", "))};
 }
 
 // What this recording's data call for, whatever the verdict: inputs that jump within a sample, a
@@ -1128,16 +1174,32 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   const LeadChannel lead = lead_channel(x, out.comparison);
   // screened is in naming order (confirm_leaders): the first confirmed on the resolved rows whose
   // physical signature holds where it acts
-  std::vector<SignatureRefusal> refused;
-  const auto first = std::find_if(screened.begin(), screened.end(), [&](const Screened& sc) {
+  // physical signature holds where it acts and whose gain holds on held-out spans
+  std::vector<Refusal> refused;
+  int held_out_tests = 0;
+  const auto first = std::find_if(screened.begin(), screened.end(), [&](Screened& sc) {
     if (!confirmed_on_resolved_rows(sc.c, o)) return false;
-    std::optional<SignatureRefusal> r = signature_refusal(x, sc);
+    std::optional<Refusal> r = signature_refusal(x, sc);
+    if (!r && !sc.kinematic && held_out_tests < o.held_out_tests) {
+      ++held_out_tests;
+      r = held_out_refusal(x, sc);
+    } else if (!r && !sc.kinematic && o.held_out_tests > 0) {
+      r = Refusal{sc.c.effect,
+                  "; not named: only the first candidates are tested on held-out spans",
+                  fmt::format("No catalog effect's gain holds on held-out spans; {} was not "
+                              "tested (ExplainOptions::held_out_tests).",
+                              sc.c.effect)};
+    }
     if (!r) return true;
     refused.push_back(std::move(*r));
     return false;
   });
   const Screened* best = first != screened.end() ? &*first : nullptr;
-  for (const SignatureRefusal& r : refused)
+  for (const Screened& sc : screened)
+    for (CandidateEffect& c : out.candidates)
+      if (c.effect == sc.c.effect)
+        c.held_out_gains = sc.c.held_out_gains, c.evidence = sc.c.evidence;
+  for (const Refusal& r : refused)
     for (CandidateEffect& c : out.candidates)
       if (c.effect == r.effect) c.evidence += r.evidence;
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "workbench/compare.h"
+#include "workbench/held_out_prediction.h"
 #include "workbench/misfit_shapes.h"
 
 namespace emadiag {
@@ -98,6 +99,14 @@ struct ExplainOptions {
   /// parity tests) carries a caution: at 1 kHz one of eight nominal spring-load recordings had
   /// efficiency asymmetry named (doc/workbench.md, other sample rates); at 2 kHz and above none.
   double reliable_rate_hz = 2000.0;
+  /// The cross-validation over time spans (held_out_prediction.h) a named effect must pass: its
+  /// refit on every span but one predicts that span better, for every span (gain above
+  /// min_held_out_gain), the speed over held_out.horizon_s for a mechanical effect, the
+  /// temperatures for a thermal one. At most held_out_tests candidates are tested (each test
+  /// is 2 x held_out.folds refits); 0 turns the test off.
+  HeldOutOptions held_out;
+  double min_held_out_gain = 0.0;
+  int held_out_tests = 2;
   /// The residuals' formulation and the solver. The refits keep every row and identification's
   /// input-noise term (unless !compensated_refits); outliers are not left out, so the fits with
   /// and without a candidate are over the same rows.
@@ -123,6 +132,8 @@ struct CandidateEffect {
   /// Of the refit's cost drop, the share at the rows around steps whose inputs jump within a
   /// sample (unresolved_input_times), and dBIC on the other rows.
   double unresolved_share = 0, delta_bic_resolved = 0;
+  /// The held-out prediction's gain per fold (ExplainOptions::held_out; empty when not tested).
+  std::vector<double> held_out_gains;
   std::string evidence;
 };
 

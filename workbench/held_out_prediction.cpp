@@ -1,0 +1,104 @@
+#include "workbench/held_out_prediction.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "estimation/model_fit.h"
+#include "lib/error.h"
+
+namespace emadiag {
+namespace {
+
+double duration_of(const Recording& r) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const RateGroup& g : r.groups) d = std::min(d, g.duration_s());
+  return d;
+}
+
+double start_of(const Recording& r) {
+  double t = -std::numeric_limits<double>::infinity();
+  for (const RateGroup& g : r.groups) t = std::max(t, g.start_time_s());
+  return t;
+}
+
+// The squared prediction errors of `model` on `spans`, per channel [SI^2].
+std::vector<double> prediction_errors(const EmaModel& model, const std::vector<Recording>& spans,
+                                      const std::vector<std::string>& channels,
+                                      const IdentificationOptions& fit, double horizon_s) {
+  IdentificationOptions o = fit;
+  o.segment_s = horizon_s;
+  const ModelFit f = evaluate_model_fit(model, spans, {}, o);
+  std::vector<double> out;
+  for (const std::string& c : channels) {
+    const auto& [y, yhat] = f.channels.at(c);
+    double e = 0;
+    for (std::size_t k = 0; k < y.size(); ++k) e += (y[k] - yhat[k]) * (y[k] - yhat[k]);
+    out.push_back(e);
+  }
+  return out;
+}
+
+}  // namespace
+
+double HeldOutFold::gain() const {
+  EMADIAG_CHECK(!error_with.empty() && error_with.size() == error_without.size(),
+                "a fold's errors per channel");
+  double ratio = 0;
+  for (std::size_t c = 0; c < error_with.size(); ++c)
+    ratio += error_without[c] > 0 ? error_with[c] / error_without[c] : 1.0;
+  return 1.0 - ratio / static_cast<double>(error_with.size());
+}
+
+bool HeldOutPrediction::improves(double min_gain) const {
+  return is_usable() && gain() > min_gain;
+}
+
+double HeldOutPrediction::gain() const {
+  if (!is_usable()) return NAN;
+  double ratio = 0;
+  for (std::size_t c = 0; c < channels.size(); ++c) {
+    double with = 0, without = 0;
+    for (const HeldOutFold& f : folds) with += f.error_with[c], without += f.error_without[c];
+    ratio += without > 0 ? with / without : 1.0;
+  }
+  return 1.0 - ratio / static_cast<double>(channels.size());
+}
+
+HeldOutPrediction held_out_prediction(const EmaModel& without,
+                                      const IdentificationOptions* fit_without,
+                                      const EmaModel& with, const IdentificationOptions& fit_with,
+                                      const std::vector<Recording>& recordings,
+                                      const std::vector<std::string>& channels,
+                                      const HeldOutOptions& o) {
+  EMADIAG_CHECK(o.folds >= 2 && o.horizon_s > 0, "at least two folds and a positive horizon");
+  HeldOutPrediction out;
+  if (recordings.empty()) return out;
+  for (const std::string& c : channels)
+    if (std::all_of(recordings.begin(), recordings.end(),
+                    [&](const Recording& r) { return r.has(c); }))
+      out.channels.push_back(c);
+  double shortest = std::numeric_limits<double>::infinity();
+  for (const Recording& r : recordings) shortest = std::min(shortest, duration_of(r));
+  if (out.channels.empty() || shortest / o.folds < o.min_span_s) return out;
+  const int folds = o.folds;
+  for (int k = 0; k < folds; ++k) {
+    std::vector<Recording> train, test;
+    HeldOutFold fold;
+    for (const Recording& r : recordings) {
+      const double t0 = start_of(r), span = duration_of(r) / folds;
+      for (int j = 0; j < folds; ++j)
+        (j == k ? test : train).push_back(time_span(r, t0 + j * span, t0 + (j + 1) * span));
+      if (&r == &recordings.front()) fold.from_s = k * span, fold.to_s = (k + 1) * span;
+    }
+    const EmaModel a =
+        fit_without ? identify_parameters(without, train, *fit_without).model : without;
+    const EmaModel b = identify_parameters(with, train, fit_with).model;
+    fold.error_without = prediction_errors(a, test, out.channels, fit_with, o.horizon_s);
+    fold.error_with = prediction_errors(b, test, out.channels, fit_with, o.horizon_s);
+    out.folds.push_back(std::move(fold));
+  }
+  return out;
+}
+
+}  // namespace emadiag
