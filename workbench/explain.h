@@ -24,7 +24,12 @@
 //    its cost drop on the rows away from steps whose inputs jump within a sample
 //    (unresolved_input_times, the start from rest among them) clears min_delta_bic too (else the
 //    verdict says where the gain is); of several such, the one with the largest dBIC on those
-//    rows (candidates are listed in that order); when two
+//    rows (candidates are listed in that order), and whose gain holds on data its refit did not
+//    see: refitted with and without it on all but one of held_out.folds contiguous time spans of
+//    each recording, it predicts the span held out better, pooled over the folds
+//    (held_out_prediction.h: the speed over 0.1 s, or the temperatures for a thermal effect;
+//    the first held_out_tests candidates are tested, a refused one's verdict says that the base
+//    model misfits and no catalog effect explains it); when two
 //    leaders' projected sensitivities are nearly parallel (largest canonical correlation above
 //    0.98) it says the recording cannot tell them apart and what excitation would. When no effect
 //    qualifies and one channel carries most of the excess residual as a step or ramp that the
