@@ -33,10 +33,12 @@ IdentificationOptions identification_options(const IdentifyOptions& o, EmaModel&
   for (const std::string& f : o.fix) {
     const auto eq = f.find('=');
     const std::string name = f.substr(0, eq);
-    model.parameters().index(name);  // names the parameter when unknown
+    if (!model.parameters().has(name))
+      throw UsageError(fmt::format("--fix {}: unknown parameter '{}'; this model has: {}", f, name,
+                                   model.parameters().names()));
     if (eq != std::string::npos) {
       const std::optional<double> v = parse_whole_number(std::string_view(f).substr(eq + 1));
-      if (!v) throw InputError(fmt::format("--fix {}: '{}' is not a number", f, f.substr(eq + 1)));
+      if (!v) throw UsageError(fmt::format("--fix {}: '{}' is not a number", f, f.substr(eq + 1)));
       model.parameters().set_value(name, *v);
     }
     options.fixed.push_back(name);
@@ -44,11 +46,11 @@ IdentificationOptions identification_options(const IdentifyOptions& o, EmaModel&
   if (o.hessian == "lbfgs" || o.hessian == "limited-memory")
     options.solver.hessian = HessianApproximation::kLimitedMemory;
   else if (o.hessian != "gauss-newton")
-    throw InputError(fmt::format("--hessian '{}': expected gauss-newton or lbfgs", o.hessian));
+    throw UsageError(fmt::format("--hessian '{}': expected gauss-newton or lbfgs", o.hessian));
   if (o.derivatives == "fd")
     options.solver.derivatives = Derivatives::kFiniteDifference;
   else if (o.derivatives != "exact")
-    throw InputError(fmt::format("--derivatives '{}': expected exact or fd", o.derivatives));
+    throw UsageError(fmt::format("--derivatives '{}': expected exact or fd", o.derivatives));
   options.solver.global_start = o.global;
   options.solver.max_iterations = o.max_iterations;
   options.compensate_input_noise = o.compensate_input_noise;
@@ -122,7 +124,13 @@ void print_ledger(const nlohmann::json& ledger) {
 
 void run_identify(const IdentifyOptions& o) {
   EmaModel model = load_model(o.model);
-  for (const std::string& e : o.add) model.add_effect(e);
+  for (const std::string& e : o.add) {
+    try {
+      model.add_effect(e);
+    } catch (const InputError& err) {
+      throw UsageError(fmt::format("--add {}: {}", e, err.what()));
+    }
+  }
   const IdentificationOptions options = identification_options(o, model);
   const std::vector<Recording> recordings =
       read_recordings(o.data, {"identification", 1.0, o.seconds});

@@ -41,7 +41,7 @@ struct SimulateOptions {
 // kHz, since the files are named by them (NAME.10k.csv).
 StandRates stand_rates(double rate_hz) {
   if (!(rate_hz >= 1000.0 && rate_hz <= 12000.0) || std::fmod(rate_hz, 1000.0) != 0.0)
-    throw InputError(fmt::format(
+    throw UsageError(fmt::format(
         "--rate {}: expected a whole number of kHz from 1000 to 12000 Hz (e.g. 1000, 3000, 10000)",
         rate_hz));
   return stand_rates_for(rate_hz);
@@ -57,7 +57,7 @@ std::optional<LoadStep> parse_load_step(const std::string& text) {
   const std::optional<double> factor =
       colon == std::string_view::npos ? std::nullopt : parse_whole_number(all.substr(colon + 1));
   if (!time_s || !factor || !(*time_s > 0.0) || !(*factor > 0.0 && *factor <= 4.0))
-    throw InputError(fmt::format(
+    throw UsageError(fmt::format(
         "--load-step '{}': expected SECONDS:FACTOR, a time after the start and a factor on the "
         "load in (0, 4], e.g. 60:0.25",
         text));
@@ -67,7 +67,7 @@ std::optional<LoadStep> parse_load_step(const std::string& text) {
 bool paper_units(const std::string& units) {
   if (units == "si") return false;
   if (units == "paper") return true;
-  throw InputError(fmt::format("--units '{}': expected si or paper", units));
+  throw UsageError(fmt::format("--units '{}': expected si or paper", units));
 }
 
 // The scenarios --scenario names, with --seconds and --onset applied; an error naming the option
@@ -80,7 +80,11 @@ std::vector<Scenario> chosen_scenarios(const SimulateOptions& o,
       if (o.scenario == "all" || (s.fault == "nominal") == (o.scenario == "nominal"))
         chosen.push_back(s);
   } else {
-    chosen.push_back(parse_scenario(o.scenario));
+    try {
+      chosen.push_back(parse_scenario(o.scenario));
+    } catch (const InputError& e) {
+      throw UsageError(fmt::format("--scenario: {}", e.what()));
+    }
   }
   for (Scenario& s : chosen) {
     if (o.seconds > 0.0) {
@@ -89,10 +93,10 @@ std::vector<Scenario> chosen_scenarios(const SimulateOptions& o,
     }
     if (o.onset >= 0.0) s.onset_s = o.onset;
     if (s.onset_s > s.duration_s)
-      throw InputError(
+      throw UsageError(
           fmt::format("--onset {} is after the end of the run ({} s)", s.onset_s, s.duration_s));
     if (load_step && load_step->time_s >= s.duration_s)
-      throw InputError(
+      throw UsageError(
           fmt::format("--load-step '{}': the step at {} s is after the end of the run ({} s)",
                       o.load_step, load_step->time_s, s.duration_s));
   }
@@ -140,7 +144,13 @@ void run_simulate(const SimulateOptions& o) {
   const std::vector<Scenario> chosen = chosen_scenarios(o, load_step);
   // Unknown names fail before any work.
   for (const std::string& e : o.truth_effects) find_effect(e);
-  for (const std::string& f : o.sensor_faults) parse_sensor_fault(f, 0.0);
+  for (const std::string& f : o.sensor_faults) {
+    try {
+      parse_sensor_fault(f, 0.0);  // every --sensor-fault checked before any work
+    } catch (const InputError& e) {
+      throw UsageError(fmt::format("--sensor-fault: {}", e.what()));
+    }
+  }
   const auto formats = test_stand_csv_formats(paper_units(o.units));
   const StandRates rates = stand_rates(o.rate_hz);
   create_output_directory("--out", o.out);

@@ -175,6 +175,10 @@ void run_explain(const WorkbenchOptions& o) {
   ExplainOptions options;
   options.compensated_refits = o.compensated_refits;
   options.held_out_tests = o.held_out_tests;
+  for (const std::string& name : o.fixed)
+    if (!model.parameters().has(name))
+      throw UsageError(fmt::format("--fix {}: unknown parameter; this model has: {}", name,
+                                   model.parameters().names()));
   options.identification.fixed = o.fixed;
   const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses

@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "emadiag: %s\nRun with --help for the options.\n", e.what());
     return 2;
+  } catch (const emadiag::UsageError& e) {
+    std::fprintf(stderr, "emadiag: %s\nRun with --help for the options.\n", e.what());
+    return 2;
   } catch (const emadiag::InputError& e) {
     std::fprintf(stderr, "emadiag: error: %s\n", e.what());
     return 1;

@@ -14,6 +14,13 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 
+/// A command-line option's value is wrong (an unknown scenario, a rate the stand cannot run, a
+/// parameter --fix does not know): the tool exits with status 2, as for a malformed command line.
+class UsageError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 /// "file:row: column 'c': what" — row is 1-based as a text editor shows it; 0 omits it.
 std::string located(const std::string& file, long row, const std::string& column,
                     const std::string& what);

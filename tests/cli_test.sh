@@ -48,11 +48,11 @@ expect_status 1 "time stamps with an infinite step" "$emadiag" inspect --data "$
 expect_in "$dir/err" "infinite_step.csv:3: column 'time_s': the time stamps give a sample rate of 0 Hz" "a zero rate names the file, row and column"
 expect_status 0 "scenarios" "$emadiag" scenarios
 [ "$(wc -l < "$dir/out")" -eq 56 ] && echo "ok: 56 scenarios" || { echo "FAIL: scenario count"; failures=$((failures + 1)); }
-expect_status 1 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"
+expect_status 2 "bad scenario" "$emadiag" simulate --scenario sine-spring-low-gremlins --out "$dir/sim"
 expect_status 0 "simulate" "$emadiag" simulate --scenario sine-spring-low-tc_bias --seconds 1 --out "$dir/sim" --units paper
 expect_status 0 "simulate with an extra sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:100:lbf --out "$dir/sim"
 expect_in "$dir/sim/sine-constant-low-nominal.3k.csv" "extra_sensor_fault_1: bias on load" "extra fault labelled"
-expect_status 1 "bad sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:1:F --out "$dir/sim2"
+expect_status 2 "bad sensor fault" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --sensor-fault bias:load:1:F --out "$dir/sim2"
 expect_in "$dir/err" "unit 'F' does not fit load" "bad fault unit named"
 [ ! -e "$dir/sim2" ] && echo "ok: nothing written for a bad option" || { echo "FAIL: output for a bad option"; failures=$((failures + 1)); }
 expect_status 2 "a run length beyond a day" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1e300 --out "$dir/simlong"
@@ -62,14 +62,22 @@ expect_status 0 "simulate at another rate" "$emadiag" simulate --scenario sine-c
 [ -e "$dir/sim6/sine-constant-low-nominal.6k.csv" ] && echo "ok: --rate 6000 writes the 6 kHz group" || { echo "FAIL: no 6k file"; failures=$((failures + 1)); }
 expect_status 0 "a rate that does not divide the stand's step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 10000 --out "$dir/sim10"
 [ -e "$dir/sim10/sine-constant-low-nominal.10k.csv" ] && [ -e "$dir/sim10/sine-constant-low-nominal.30k.csv" ] && echo "ok: --rate 10000 steps the stand at 30 kHz" || { echo "FAIL: no 10k / 30k files"; failures=$((failures + 1)); }
-expect_status 1 "a rate that is not whole kHz" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 2500 --out "$dir/sim5"
+expect_status 2 "a rate that is not whole kHz" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 2500 --out "$dir/sim5"
 expect_in "$dir/err" "--rate 2500: expected a whole number of kHz from 1000 to 12000 Hz" "bad rate named"
+expect_status 2 "a rate of 5500 Hz is a usage error (issue 32 item 10)" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 1 --rate 5500 --out "$dir/sim55"
+expect_in "$dir/err" "--rate 5500: expected a whole number of kHz" "the rate named"
+printf '[parameters]\ninertia_kg_m2 = { value = inf, min = 1e-9, max = inf }\n' > "$dir/inf_inertia.toml"
+expect_status 1 "an infinite inertia in a model (issue 32 item 5)" "$emadiag" model check "$dir/inf_inertia.toml"
+expect_in "$dir/err" "inf_inertia.toml:2: parameter 'inertia_kg_m2': value inf is not a finite number" "the file, row and parameter named"
+printf '[parameters]\ninertia_kg_m2 = { value = 1e-300, min = 1e-300 }\n' > "$dir/tiny_inertia.toml"
+expect_status 1 "an inertia of 1e-300 kg m^2" "$emadiag" model check "$dir/tiny_inertia.toml"
+expect_in "$dir/err" "is more than 6 decades outside the catalog's range" "an absurd value named as such"
 [ ! -e "$dir/sim5" ] && echo "ok: nothing written for a bad rate" || { echo "FAIL: output for a bad rate"; failures=$((failures + 1)); }
 expect_status 0 "simulate a warm-up with a load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --cold-start --load-step 1:0.5 --out "$dir/step"
 expect_in "$dir/step/sine-constant-low-nominal.3k.csv" "# load_step: 1:0.5" "the load step is in the metadata"
-expect_status 1 "a load step after the run" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 3:0.5 --out "$dir/step3"
+expect_status 2 "a load step after the run" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 3:0.5 --out "$dir/step3"
 expect_in "$dir/err" "--load-step '3:0.5': the step at 3 s is after the end of the run (2 s)" "late load step named"
-expect_status 1 "a malformed load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 1:x --out "$dir/stepx"
+expect_status 2 "a malformed load step" "$emadiag" simulate --scenario sine-constant-low-nominal --seconds 2 --load-step 1:x --out "$dir/stepx"
 expect_in "$dir/err" "--load-step '1:x': expected SECONDS:FACTOR" "malformed load step named"
 [ ! -e "$dir/step3" ] && [ ! -e "$dir/stepx" ] && echo "ok: nothing written for a bad load step" || { echo "FAIL: output for a bad load step"; failures=$((failures + 1)); }
 # Stopped by a signal mid-write, simulate leaves no NAME.*.csv.part behind (lib/io/part_files.h).
@@ -182,12 +190,12 @@ expect_status 1 "identify stopped at the iteration limit" "$emadiag" identify --
 expect_in "$dir/err" "did not converge" "non-convergence is said"
 expect_in "$dir/id/fail.json" '"converged": false' "failure JSON says so"
 [ ! -e "$dir/id/never.toml" ] && echo "ok: no model written on failure" || { echo "FAIL: model written on failure"; failures=$((failures + 1)); }
-expect_status 1 "identify with an unknown fixed parameter" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix warp_factor=3 --out "$dir/id/x.toml"
+expect_status 2 "identify with an unknown fixed parameter" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix warp_factor=3 --out "$dir/id/x.toml"
 expect_in "$dir/err" "unknown parameter 'warp_factor'" "unknown parameter named"
-expect_status 1 "identify --fix with a value that is not a number" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix "efficiency= 0.85" --out "$dir/id/x.toml"
+expect_status 2 "identify --fix with a value that is not a number" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix "efficiency= 0.85" --out "$dir/id/x.toml"
 expect_in "$dir/err" "--fix efficiency= 0.85: ' 0.85' is not a number" "the --fix value is named"
 [ ! -e "$dir/id/x.toml" ] && echo "ok: no model written on a bad --fix" || { echo "FAIL: model written on a bad --fix"; failures=$((failures + 1)); }
-expect_status 1 "identify --add twice" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --add spall --add spall --out "$dir/id/x.toml"
+expect_status 2 "identify --add twice" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --add spall --add spall --out "$dir/id/x.toml"
 
 printf '[classifier]\nnetworks = 0\n' > "$dir/zero.toml"
 expect_status 1 "study with zero networks" "$emadiag" study --config "$dir/zero.toml" --out "$dir/study-bad"
@@ -250,9 +258,11 @@ expect_status 1 "compare on a recording with no motion" "$emadiag" compare --dat
 expect_in "$dir/err" "barely moves" "no motion is said"
 [ ! -e "$dir/wb/still.json" ] && echo "ok: nothing written for no motion" || { echo "FAIL: JSON written for no motion"; failures=$((failures + 1)); }
 head -n 1000 "$dir/wb/still.csv" > "$dir/wb/short.csv"
+expect_status 2 "explain --fix of a parameter the model lacks (issue 32 item 10)" "$emadiag" explain --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --fix bogus
+expect_in "$dir/err" "--fix bogus: unknown parameter" "the --fix named"
 expect_status 1 "explain on too short a recording" "$emadiag" explain --data "$dir/wb/short.csv" --model base
 expect_in "$dir/err" "at least 2 s" "too short is said"
-expect_status 1 "identify --add an unknown effect" "$emadiag" identify --data "$dir/wb/sine-spring-high-nominal.3k.csv" --add warp_drive --out "$dir/wb/x.toml"
+expect_status 2 "identify --add an unknown effect" "$emadiag" identify --data "$dir/wb/sine-spring-high-nominal.3k.csv" --add warp_drive --out "$dir/wb/x.toml"
 expect_in "$dir/err" "warp_drive" "the unknown effect is named"
 [ ! -e "$dir/wb/x.toml" ] && echo "ok: no model written for an unknown effect" || { echo "FAIL: model written"; failures=$((failures + 1)); }
 

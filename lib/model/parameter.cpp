@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -22,6 +23,10 @@ PhysicalRange PhysicalRange::of(const ParameterSpec& spec) {
   PhysicalRange r;
   if (spec.min >= 0.0) r.lower = 0.0, r.lower_open = spec.min > 0.0;
   if (spec.unit == "-" && spec.max <= 1.0) r.upper = 1.0;
+  const double scale = std::pow(10.0, kPlausibleDecades);
+  const double largest = scale * std::max(std::abs(spec.min), std::abs(spec.max));
+  r.plausible_upper = largest;
+  r.plausible_lower = spec.min > 0.0 ? spec.min / scale : -largest;
   return r;
 }
 
@@ -52,12 +57,24 @@ void ParameterSet::set_value(std::string_view name, double value) {
 
 void ParameterSet::set(std::string_view name, double value, double min, double max) {
   Parameter& p = parameters_[index(name)];
+  const std::pair<const char*, double> given[] = {{"value", value}, {"min", min}, {"max", max}};
+  for (const auto& [what, x] : given)
+    if (!std::isfinite(x))
+      throw InputError(fmt::format("parameter '{}': {} {} is not a finite number", name, what, x));
   if (!(min <= max))
     throw InputError(fmt::format("parameter '{}': min {} is greater than max {}", name, min, max));
   for (const auto& [what, bound] : {std::pair{"min", min}, std::pair{"max", max}})
     if (!p.physical.contains(bound))
       throw InputError(fmt::format("parameter '{}': {} {} is outside its physical range {}", name,
                                    what, bound, p.physical.text()));
+  for (const auto& [what, x] : given)
+    if (!p.physical.is_plausible(x))
+      throw InputError(fmt::format(
+          "parameter '{}': {} {} [{}] is more than {:g} decades outside the catalog's range "
+          "(plausible: {:g} to {:g}); is its unit right?",
+          name, what, x, p.unit, PhysicalRange::kPlausibleDecades,
+          std::max(p.physical.plausible_lower, p.physical.lower),
+          std::min(p.physical.plausible_upper, p.physical.upper)));
   if (!(value >= min && value <= max))
     throw InputError(
         fmt::format("parameter '{}' = {} is outside its bounds [{}, {}]", name, value, min, max));

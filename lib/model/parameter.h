@@ -28,13 +28,26 @@ struct ParameterSpec {
 /// above 0 makes the parameter positive (a lead, an inertia, a heat capacity), one at 0 makes it
 /// non-negative (a friction, a play), one below 0 leaves it free; a dimensionless parameter ("-")
 /// whose default upper bound is at most 1 is also at most 1 (an efficiency, a factor).
+//
+// Within it, a value or bound must also be finite and plausible: at most kPlausibleDecades
+// decades beyond the spec's default bounds (a positive parameter's below its default lower bound
+// divided by 10^6, any parameter's magnitude above 10^6 times its default bounds' largest). An
+// inertia of 1e-300 kg m^2 or a lead of 5 km/rev is a unit slip, and the solver's errors on it
+// later blame the recording, not the file.
 struct PhysicalRange {
+  static constexpr double kPlausibleDecades = 6;
   double lower = -std::numeric_limits<double>::infinity();
   bool lower_open = false;  ///< the lower end itself excluded (x > lower)
   double upper = std::numeric_limits<double>::infinity();
+  double plausible_lower = -std::numeric_limits<double>::max();
+  double plausible_upper = std::numeric_limits<double>::max();
 
   static PhysicalRange of(const ParameterSpec& spec);
   bool contains(double x) const { return (lower_open ? x > lower : x >= lower) && x <= upper; }
+  /// Finite and within [plausible_lower, plausible_upper].
+  bool is_plausible(double x) const {
+    return x >= plausible_lower && x <= plausible_upper;  // false for NaN and +-inf
+  }
   std::string text() const;  ///< "(0, 1]", "[0, inf)"
 };
 
@@ -63,7 +76,7 @@ class ParameterSet {
   /// Sets a value; InputError naming the parameter and its bounds when outside them.
   void set_value(std::string_view name, double value);
   /// Sets bounds and value together (TOML); InputError when min > max, value outside them, or a
-  /// bound outside the parameter's physical range.
+  /// value or bound outside the parameter's physical range, not finite, or not plausible.
   void set(std::string_view name, double value, double min, double max);
   const Parameter* find(std::string_view name) const;
   const std::vector<Parameter>& all() const { return parameters_; }
