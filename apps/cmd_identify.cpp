@@ -9,6 +9,7 @@
 #include "apps/commands.h"
 #include "estimation/ema_identification.h"
 #include "lib/error.h"
+#include "lib/io/output_directory.h"
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
 #include "lib/parse_number.h"
@@ -123,6 +124,9 @@ void print_ledger(const nlohmann::json& ledger) {
 }
 
 void run_identify(const IdentifyOptions& o) {
+  // before any work, and before the ledger records a model that could not be saved
+  check_output_file("--out", o.out);
+  if (!o.json.empty()) check_output_file("--json", o.json);
   EmaModel model = load_model(o.model);
   for (const std::string& e : o.add) {
     try {

@@ -95,6 +95,12 @@ expect_in "$dir/inspect.json" '"sample_rate_hz": 3000.0' "inspect JSON has the r
 expect_in "$dir/inspect.json" '"temp_nut"' "inspect JSON has the channels"
 expect_in "$dir/sim/sine-spring-low-tc_bias.3k.csv" "temp_nut_F" "paper units in the header"
 printf 'time_s,position_m\n0,1\n1,abc\n' > "$dir/badrec.csv"
+expect_status 1 "inspect --json of an existing directory (issue 32 item 6)" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/a_directory"
+expect_in "$dir/err" "a_directory: that is a directory, not a file" "the directory named"
+[ ! -e "$dir/a_directory.part" ] && echo "ok: no .part left beside the directory" || { echo "FAIL: a_directory.part left"; failures=$((failures + 1)); }
+printf 'time_s,position_m\n0,1\n1,1\n2,1' > "$dir/cut.csv"
+expect_status 1 "a last row without its line end (issue 32 item 11)" "$emadiag" inspect --data "$dir/cut.csv"
+expect_in "$dir/err" "cut.csv:4: the last row has no line end" "the cut row named"
 expect_status 1 "bad recording" "$emadiag" inspect --data "$dir/badrec.csv" --json "$dir/never.json"
 expect_in "$dir/err" "badrec.csv:3: column 'position_m'" "bad cell named by row and column"
 [ ! -e "$dir/never.json" ] && echo "ok: no JSON on failure" || { echo "FAIL: JSON written on failure"; failures=$((failures + 1)); }
@@ -195,6 +201,9 @@ expect_in "$dir/err" "unknown parameter 'warp_factor'" "unknown parameter named"
 expect_status 2 "identify --fix with a value that is not a number" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --fix "efficiency= 0.85" --out "$dir/id/x.toml"
 expect_in "$dir/err" "--fix efficiency= 0.85: ' 0.85' is not a number" "the --fix value is named"
 [ ! -e "$dir/id/x.toml" ] && echo "ok: no model written on a bad --fix" || { echo "FAIL: model written on a bad --fix"; failures=$((failures + 1)); }
+expect_status 1 "identify --out of an existing directory (issue 32 item 6)" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --out "$dir/a_directory"
+expect_in "$dir/err" "--out $dir/a_directory: that is a directory, not a file" "the --out named"
+[ ! -e "$dir/a_directory.ledger.json" ] && echo "ok: no ledger entry for a model that cannot be saved" || { echo "FAIL: a ledger for an unsaved model"; failures=$((failures + 1)); }
 expect_status 2 "identify --add twice" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --add spall --add spall --out "$dir/id/x.toml"
 
 printf '[classifier]\nnetworks = 0\n' > "$dir/zero.toml"

@@ -151,7 +151,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_unit", "time_s,position_ft\n0,1\n1,1\n", {":1", "position_ft", "m, mm, in"}},
         BadCase{"wrong_dimension", "time_s,load_m\n0,1\n1,1\n", {":1", "load_m", "N, kN, lbf"}},
         BadCase{"one_row", "time_s,position_m\n0,1\n", {"two data rows"}},
-        BadCase{"no_header", "# only: metadata\n", {"no header"}}),
+        BadCase{"no_header", "# only: metadata\n", {"no header"}},
+        // issue 32 item 11: 300.3919 cut to 300.3 by a write that stopped
+        BadCase{"cut_last_row",
+                "time_s,position_m,temp_nut_K\n0,1,300.3919\n1,1,300.3919\n2,1,300.3",
+                {":4", "no line end", "cut short"}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(RecordingCsv, MissingFileAndMissingChannelAreNamed) {

@@ -30,4 +30,11 @@ std::pair<std::string, std::string> metadata_entry(std::string_view after_hash);
 /// Blanks and a trailing CR trimmed from both ends.
 std::string_view trim_csv_blank(std::string_view s);
 
+/// Why a data row that ends at the end of the file rather than at a line end is refused: a file
+/// cut short while it was written ends so, and a number cut mid-way (300.3 of 300.3919) reads
+/// as another number.
+inline constexpr const char* kUnterminatedLastRow =
+    "the last row has no line end: the file may have been cut short while it was written (a "
+    "number cut mid-way reads as another number); if the file is complete, end it with a newline";
+
 }  // namespace emadiag

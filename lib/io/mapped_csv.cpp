@@ -292,6 +292,7 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
   while (std::getline(in, line)) {
     ++line_number;
     if (trim_csv_blank(line).empty()) continue;
+    if (in.eof()) throw InputError(located(path, line_number, "", kUnterminatedLastRow));
     if (!split_csv_fields(line, separator, fields))
       throw InputError(located(path, line_number, "", "a quoted field is not closed"));
     if (fields.size() != layout->header.size())

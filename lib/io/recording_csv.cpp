@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <system_error>
 
@@ -218,6 +221,7 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
     ++line_number_;
     if (!trim(line_).empty()) break;
   }
+  if (in_.eof()) throw InputError(located(path_, line_number_, "", kUnterminatedLastRow));
   if (!split_csv_fields(line_, separator_, fields))
     throw InputError(located(path_, line_number_, "", "a quoted field is not closed"));
   if (fields.size() != header_.size())
@@ -402,7 +406,7 @@ void RecordingCsvWriter::write(const std::vector<std::span<const double>>& colum
 
 void RecordingCsvWriter::flush_buffer() {
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
-    throw InputError(fmt::format("{}: write failed (disk full?)", temp_path_));
+    throw InputError(fmt::format("{}: write failed: {}", temp_path_, std::strerror(errno)));
   buffer_.clear();
 }
 
@@ -410,15 +414,20 @@ void RecordingCsvWriter::commit() {
   EMADIAG_CHECK(file_ != nullptr, "commit() once");
   flush_buffer();
   const bool ok = std::fflush(file_) == 0;
+  const int flush_errno = errno;
   std::fclose(file_);
   file_ = nullptr;
   std::error_code ec;
   if (!ok) {
     std::filesystem::remove(temp_path_, ec);
-    throw InputError(fmt::format("{}: write failed (disk full?)", temp_path_));
+    throw InputError(fmt::format("{}: write failed: {}", temp_path_, std::strerror(flush_errno)));
   }
   std::filesystem::rename(temp_path_, path_, ec);
-  if (ec) throw InputError(fmt::format("{}: cannot rename into place: {}", path_, ec.message()));
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temp_path_, ignored);
+    throw InputError(fmt::format("{}: cannot rename into place: {}", path_, ec.message()));
+  }
   removed_on_a_signal_.release();
 }
 
