@@ -16,6 +16,7 @@
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
 #include "lib/parse_number.h"
+#include "lib/random.h"
 #include "lib/split_text.h"
 #include "lib/units.h"
 #include "observers/observer_bank.h"
@@ -180,6 +181,16 @@ EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
   return r.model;
 }
 
+namespace {
+
+// The cache's last line: its row count and the FNV-1a digest of its rows' text (each with its
+// line end). A file cut at a line boundary parses as fewer rows, and was once used as cached.
+std::string end_line(std::size_t rows, std::string_view text) {
+  return fmt::format("# end: rows {} fnv1a {:016x}\n", rows, Rng::fnv1a(text));
+}
+
+}  // namespace
+
 void write_condition_cache(const std::string& path, const std::string& key,
                            const ConditionData& d) {
   std::string out = fmt::format(
@@ -193,16 +204,18 @@ void write_condition_cache(const std::string& path, const std::string& key,
   }
   out += fmt::format("branch,end_s,{},{}\n", fmt::join(kPaperStatisticNames, ","),
                      fmt::join(d.hybrid_names, ","));
+  std::string rows;
+  std::size_t n = 0;
   for (std::size_t k = 0; k < d.branches.size(); ++k) {
     const BranchWindows& b = d.branches[k];
-    for (std::size_t w = 0; w < b.paper.size(); ++w) {
+    for (std::size_t w = 0; w < b.paper.size(); ++w, ++n) {
       const PaperWindowStatistics& p = b.paper[w];
-      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", k, p.end_s, p.temp_nut_mean,
-                         p.temp_motor_mean, p.temp_nut_slope, p.temp_motor_slope, p.sd_x, p.sd_y,
-                         p.sd_z, p.lpi, p.fi, fmt::join(b.hybrid[w], ","));
+      rows += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", k, p.end_s, p.temp_nut_mean,
+                          p.temp_motor_mean, p.temp_nut_slope, p.temp_motor_slope, p.sd_x, p.sd_y,
+                          p.sd_z, p.lpi, p.fi, fmt::join(b.hybrid[w], ","));
     }
   }
-  write_file_atomically(path, out);
+  write_file_atomically(path, out + rows + end_line(n, rows));
 }
 
 namespace {
@@ -250,9 +263,20 @@ bool read_cache_header(std::istream& in, const std::string& path, const std::str
 // The window rows after the header, each into its branch.
 void read_cache_rows(std::istream& in, const std::string& path, ConditionData& d) {
   const std::size_t columns = 11 + d.hybrid_names.size();
-  std::string line;
+  std::string line, text;
   std::vector<std::string_view> p;
+  std::size_t rows = 0;
+  bool ended = false;
   for (std::size_t row = 1; std::getline(in, line); ++row) {
+    if (line.starts_with("# end: ")) {
+      if (line + "\n" != end_line(rows, text) || std::getline(in, line))
+        throw InputError(
+            fmt::format("{}: its rows do not match its end line (a damaged cache)", path));
+      ended = true;
+      break;
+    }
+    text += line + "\n";
+    ++rows;
     // a row without hybrid inputs was written with a trailing comma
     split_text(std::string_view(line).substr(0, line.size() - (line.ends_with(',') ? 1 : 0)), ',',
                p);
@@ -278,6 +302,9 @@ void read_cache_rows(std::istream& in, const std::string& path, ConditionData& d
     d.branches[k].paper.push_back(s);
     d.branches[k].hybrid.push_back(std::move(h));
   }
+  if (!ended)
+    throw InputError(fmt::format(
+        "{}: no end line after {} rows: the cache was cut short (a damaged cache)", path, rows));
 }
 
 }  // namespace

@@ -173,16 +173,25 @@ void expect_damaged_cache_regenerated(const StudyConfig& c, const std::string& d
                                       const StudyResult& r) {
   const std::string windows = dir + "/cache/" + c.conditions[0].name() + ".windows.csv";
   std::filesystem::resize_file(windows, std::filesystem::file_size(windows) / 3);
+  // cut at a line boundary, its first half of lines kept (issue 32 item 7: it was used as
+  // cached, and the committee's FP moved 0.475 -> 0.000)
+  const std::string at_a_line = dir + "/cache/" + c.conditions[1].name() + ".windows.csv";
+  const std::string text = testing::read_text(at_a_line);
+  std::size_t cut = 0;
+  for (std::size_t n = std::count(text.begin(), text.end(), '\n') / 2; n > 0; --n)
+    cut = text.find('\n', cut) + 1;
+  std::ofstream(at_a_line, std::ios::trunc) << text.substr(0, cut);
   for (const auto& f : std::filesystem::directory_iterator(dir + "/cache"))
     if (f.path().extension() == ".toml") std::ofstream(f.path()) << "garbage\n";
   std::vector<std::string> lines;
   const StudyResult again = run_study(c, dir, [&](const std::string& l) { lines.push_back(l); });
-  EXPECT_EQ(again.conditions_cached, 3);
+  EXPECT_EQ(again.conditions_cached, 2);
   const auto said = [&](const std::string& what) {
     return std::any_of(lines.begin(), lines.end(),
                        [&](const std::string& l) { return l.find(what) != std::string::npos; });
   };
   EXPECT_TRUE(said("(a damaged cache): generated again"));
+  EXPECT_TRUE(said("the cache was cut short (a damaged cache): generated again"));
   EXPECT_TRUE(said(": identified again"));
   const nlohmann::json a = study_summary_json(again), b = study_summary_json(r);
   EXPECT_EQ(a["data_driven"]["fp"], b["data_driven"]["fp"]);
