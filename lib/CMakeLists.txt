@@ -12,6 +12,7 @@ add_library(emadiag_lib
   io/column_mapping.cpp
   io/mapped_csv.cpp
   io/toml_file.cpp
+  io/input_file.cpp
   io/atomic_file.cpp
   io/output_directory.cpp
   io/part_files.cpp

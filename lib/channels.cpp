@@ -1,6 +1,10 @@
 #include "lib/channels.h"
 
+#include <fmt/format.h>
+
 #include <array>
+#include <cmath>
+#include <utility>
 
 namespace emadiag {
 namespace {
@@ -26,6 +30,24 @@ constexpr std::array kChannels{
 };
 
 }  // namespace
+
+std::optional<std::string> implausible_reading(Dimension dimension, double si) {
+  if (dimension == Dimension::kTemperature && si < -0.01)
+    return fmt::format("{:.2f} K is below absolute zero; is the unit right?", si);
+  constexpr std::pair<Dimension, double> kLargest[] = {
+      {Dimension::kLength, 100.0},     {Dimension::kForce, 1e9},   {Dimension::kTemperature, 1e4},
+      {Dimension::kAngularSpeed, 1e6}, {Dimension::kCurrent, 1e6}, {Dimension::kAcceleration, 1e8},
+      {Dimension::kVoltage, 1e7}};
+  double limit = 0;
+  for (const auto& [d, largest] : kLargest)
+    if (d == dimension) limit = largest;
+  if (std::abs(si) > limit)
+    return fmt::format(
+        "{:g} {} is beyond what any actuator's {} reads (up to {:g}): a corrupt "
+        "cell or a wrong unit?",
+        si, si_unit(dimension).suffix, dimension_name(dimension), limit);
+  return std::nullopt;
+}
 
 std::span<const ChannelSpec> canonical_channels() {
   return kChannels;

@@ -7,19 +7,16 @@
 namespace emadiag {
 
 void Metadata::set(const std::string& key, const std::string& value) {
-  for (auto& [k, v] : entries_) {
-    if (k == key) {
-      v = value;
-      return;
-    }
-  }
-  entries_.emplace_back(key, value);
+  const auto [it, added] = index_.try_emplace(key, entries_.size());
+  if (added)
+    entries_.emplace_back(key, value);
+  else
+    entries_[it->second].second = value;
 }
 
 const std::string* Metadata::find(const std::string& key) const {
-  for (const auto& [k, v] : entries_)
-    if (k == key) return &v;
-  return nullptr;
+  const auto it = index_.find(key);
+  return it == index_.end() ? nullptr : &entries_[it->second].second;
 }
 
 RateGroup::RateGroup(double sample_rate_hz, double start_time_s)

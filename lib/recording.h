@@ -7,6 +7,7 @@
 // Values are SI.
 #include <cstddef>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -22,6 +23,7 @@ class Metadata {
 
  private:
   std::vector<std::pair<std::string, std::string>> entries_;
+  std::unordered_map<std::string, std::size_t> index_;  // key -> its entry (set in O(1))
 };
 
 /// A uniformly sampled channel: sample k was taken at start_time_s + k / sample_rate_hz.

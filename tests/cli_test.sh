@@ -98,6 +98,13 @@ printf 'time_s,position_m\n0,1\n1,abc\n' > "$dir/badrec.csv"
 expect_status 1 "inspect --json of an existing directory (issue 32 item 6)" "$emadiag" inspect --data "$dir/sim/sine-spring-low-tc_bias.3k.csv" --json "$dir/a_directory"
 expect_in "$dir/err" "a_directory: that is a directory, not a file" "the directory named"
 [ ! -e "$dir/a_directory.part" ] && echo "ok: no .part left beside the directory" || { echo "FAIL: a_directory.part left"; failures=$((failures + 1)); }
+printf 'time_s,position_m\n0,1\n0.001,1\0002\n0.002,1\n' > "$dir/nul.csv"
+expect_status 1 "a NUL inside a cell (issue 32 item 9)" "$emadiag" inspect --data "$dir/nul.csv"
+expect_in "$dir/err" "column 'position_m': '1\\x002' is not a number" "the NUL shown, the cell not cut at it"
+expect_status 1 "a device as the recording (issue 32 item 9)" "$emadiag" inspect --data /dev/zero
+expect_in "$dir/err" "/dev/zero: the recording is not a regular file" "the device named"
+expect_status 1 "a directory as the recording" "$emadiag" compare --data "$dir/a_directory" --model base
+expect_in "$dir/err" "a_directory: the recording is not a regular file" "the directory named"
 printf 'time_s,position_m\n0,1\n1,1\n2,1' > "$dir/cut.csv"
 expect_status 1 "a last row without its line end (issue 32 item 11)" "$emadiag" inspect --data "$dir/cut.csv"
 expect_in "$dir/err" "cut.csv:4: the last row has no line end" "the cut row named"

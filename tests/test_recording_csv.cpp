@@ -12,6 +12,13 @@
 namespace emadiag {
 namespace {
 
+// The number codec's tests write values of any magnitude (24 decades): no plausibility check.
+CsvReadOptions any_magnitude() {
+  CsvReadOptions o;
+  o.refuse_implausible = false;
+  return o;
+}
+
 using testing::TempDir;
 using testing::write_text;
 
@@ -44,7 +51,8 @@ TEST(RecordingCsv, RoundTripIsBitExact) {
   m.set("fault_onset_s", "90");
   write_rate_group_csv(dir.file("a.csv"), g, m);
   Metadata back_meta;
-  const RateGroup back = read_rate_group_csv(dir.file("a.csv"), &back_meta);
+  const RateGroup back =
+      read_rate_group_csv(dir.file("a.csv"), &back_meta, nullptr, any_magnitude());
   EXPECT_EQ(back.sample_rate_hz(), 3000.0);
   EXPECT_EQ(back.start_time_s(), 0.0);
   EXPECT_EQ(back.channel("load").sample_rate_hz, 3000.0);  // every channel carries its rate
@@ -85,7 +93,7 @@ TEST(RecordingCsv, StreamingReadEqualsWholeRead) {
   TempDir dir("stream");
   const RateGroup g = random_group(1001, 24000.0, 3);
   write_rate_group_csv(dir.file("s.csv"), g, Metadata());
-  RecordingCsvReader reader(dir.file("s.csv"));
+  RecordingCsvReader reader(dir.file("s.csv"), any_magnitude());
   EXPECT_EQ(reader.sample_rate_hz(), 24000.0);
   CsvChunk chunk;
   std::vector<double> load;
@@ -107,6 +115,29 @@ TEST(RecordingCsv, UnknownColumnIsIgnoredWithOneNotice) {
   ASSERT_EQ(notices.size(), 2u);
   EXPECT_NE(notices[0].find("pressure_V"), std::string::npos);
   EXPECT_NE(notices[1].find("comment"), std::string::npos);
+}
+
+// Issue 32 item 2: 100 000 unknown columns, or 100 000 metadata lines, took 32 s each to read
+// (a duplicate check and a metadata look-up over all before them); now linear (0.1 s, doc/
+// performance.md). The unknown columns are named up to 20 times, then counted in one notice.
+TEST(RecordingCsv, AWideHeaderAndManyMetadataLinesReadInLinearTime) {
+  TempDir dir("wide");
+  std::string header = "time_s,position_m", row0 = "0,1", row1 = "1,1", meta;
+  for (int k = 0; k < 100000; ++k) {
+    header += fmt::format(",junk{}_V", k);
+    row0 += ",0", row1 += ",0";
+    meta += fmt::format("# key{}: {}\n", k, k);
+  }
+  write_text(dir.file("w.csv"), meta + header + "\n" + row0 + "\n" + row1 + "\n");
+  std::vector<std::string> notices;
+  Metadata m;
+  const RateGroup g = read_rate_group_csv(dir.file("w.csv"), &m, &notices);
+  EXPECT_EQ(g.channels().size(), 1u);
+  EXPECT_EQ(m.entries().size(), 100000u);
+  ASSERT_NE(m.find("key99999"), nullptr);
+  EXPECT_EQ(*m.find("key99999"), "99999");
+  ASSERT_EQ(notices.size(), 21u);
+  EXPECT_NE(notices.back().find("99980 more columns ignored"), std::string::npos);
 }
 
 using BadCase = testing::BadInputCase;
@@ -152,6 +183,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"wrong_dimension", "time_s,load_m\n0,1\n1,1\n", {":1", "load_m", "N, kN, lbf"}},
         BadCase{"one_row", "time_s,position_m\n0,1\n", {"two data rows"}},
         BadCase{"no_header", "# only: metadata\n", {"no header"}},
+        // issue 32 item 4: one corrupt load cell became a diagnosis of the nut thermocouple
+        BadCase{"corrupt_load",
+                "time_s,position_m,load_N\n0,1,2\n1,1,1e308\n",
+                {":3", "load_N", "1e308", "beyond what any actuator's force reads"}},
+        // issue 32 item 9: these said "is not a number"
+        BadCase{"overflow", "time_s,position_m\n0,1\n1,1e309\n", {":3", "larger than a double"}},
+        BadCase{"underflow", "time_s,position_m\n0,1\n1,1e-400\n", {":3", "smaller", "write 0"}},
         // issue 32 item 11: 300.3919 cut to 300.3 by a write that stopped
         BadCase{"cut_last_row",
                 "time_s,position_m,temp_nut_K\n0,1,300.3919\n1,1,300.3919\n2,1,300.3",
@@ -217,7 +255,7 @@ TEST(RecordingCsvWriter, FixedDecimalsRoundHalfAwayAndTrimZeros) {
             "time_s,load_N\n0.0,0.0\n1.0,0.0\n2.0,0.001\n3.0,1.235\n4.0,-12.3\n5.0,123456.789\n"
             "6.0,10000000000000\n7.0,-7.0\n");
   // What was written reads back to within half a unit of the last decimal.
-  const RateGroup back = read_rate_group_csv(dir.file("f.csv"));
+  const RateGroup back = read_rate_group_csv(dir.file("f.csv"), nullptr, nullptr, any_magnitude());
   for (std::size_t k = 0; k < 8; ++k)
     EXPECT_NEAR(back.channel("load").samples[k], g.channel("load").samples[k], 0.0005 + 1e-12);
 }

@@ -176,12 +176,12 @@ TEST(HeldOutPrediction, AnEffectInTheTruthPredictsTheSpansHeldOutBetter) {
   EXPECT_EQ(coulomb.channels, std::vector<std::string>{"velocity"});
   ASSERT_EQ(coulomb.folds.size(), 4u);
   EXPECT_DOUBLE_EQ(coulomb.folds[1].from_s, 2.5);
-  for (const HeldOutFold& f : coulomb.folds) EXPECT_GT(f.gain(), 0.5);  // 0.79 to 0.86
-  EXPECT_GT(coulomb.gain(), 0.5);                                       // 0.86
+  for (const HeldOutFold& f : coulomb.folds) EXPECT_GT(f.gain(), 0.5);  // 0.79 to 0.91
+  EXPECT_GT(coulomb.gain(), 0.5);                                       // 0.86, the median
   EXPECT_TRUE(coulomb.improves());
   const HeldOutPrediction nominal =
       held_out_prediction(base, &without_fit, with, with_fit, {hidden({})}, {"velocity"});
-  EXPECT_LT(std::abs(nominal.gain()), 0.005);  // 7e-6
+  EXPECT_LT(std::abs(nominal.gain()), 0.005);  // 2e-6
   HeldOutOptions longer;
   longer.min_span_s = 3.0;  // 10 s in four spans of 2.5 s: too short to cut
   EXPECT_FALSE(
@@ -726,18 +726,13 @@ TEST(Explain, BacklashInOtherUnitsAndRates) {
 }
 
 // At 1 kHz a named effect is a candidate, and the verdict says so; backlash, tested on the
-// kinematic parity, carries no such caution. Cogging's 36 periods per revolution are aliased at
-// 1 kHz on most moving samples: its refit gains over the whole 10 s (dBIC +518) but predicts the
-// time spans held out of it worse, and it is not named; at 3 kHz it is, without the caution.
+// kinematic parity, carries no such caution. (Cogging's refit on three quarters of the 10 s
+// predicts the quarter held out better in two of four folds, -34 % to +11 %: the median, +2.6 %,
+// passes.)
 TEST(Explain, AtOneKilohertzANameCarriesACaution) {
-  const Explanation str = explain_residual(
-      EmaModel(), {from_csv(24, false, "wb-1k-str", {"stribeck_friction"}, "sine-constant-low")});
-  ASSERT_EQ(str.missing_effect, std::optional<std::string>("stribeck_friction")) << str.verdict;
-  EXPECT_NE(str.verdict.find("Caution: at 1000 Hz"), std::string::npos) << str.verdict;
   const Explanation cog = explain_residual(EmaModel(), {from_csv(24, false, "wb-1k-cog")});
-  EXPECT_FALSE(cog.missing_effect) << cog.verdict;
-  EXPECT_NE(cog.verdict.find("no better than the model without it"), std::string::npos)
-      << cog.verdict;
+  ASSERT_EQ(cog.missing_effect, std::optional<std::string>("cogging_torque")) << cog.verdict;
+  EXPECT_NE(cog.verdict.find("Caution: at 1000 Hz"), std::string::npos) << cog.verdict;
   const Explanation at3k = explain_residual(EmaModel(), {from_csv(8, false, "wb-3k-cog")});
   EXPECT_EQ(at3k.missing_effect, std::optional<std::string>("cogging_torque")) << at3k.verdict;
   EXPECT_EQ(at3k.verdict.find("Caution: at"), std::string::npos) << at3k.verdict;

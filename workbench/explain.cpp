@@ -1063,7 +1063,7 @@ std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
 
 // An effect is named only when its gain carries over to data its refit did not see
 // (held_out_prediction.h): refitted on all time spans of the recording but one, it predicts the
-// spans held out better, over all folds, than the model refitted without it. The whole
+// span held out better than the model refitted without it, in the median over the spans. The whole
 // recording's dBIC rewards any candidate that absorbs a structural misfit or the noise where it
 // is fitted.
 std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
@@ -1088,7 +1088,7 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
       thermal ? "temperatures" : fmt::format("speed over {:g} s", x.o.held_out.horizon_s);
   const std::string evidence = fmt::format(
       "; refitted on all but one of {} time spans, it predicts the span held out ({}) {:.1f} % "
-      "{} in squared error ({})",
+      "{} in squared error, the median over the spans ({})",
       h.folds.size(), predicted, 100 * std::abs(h.gain()), h.gain() > 0 ? "better" : "worse",
       fmt::join(folds, ", "));
   if (h.improves(x.o.min_held_out_gain)) {
@@ -1101,7 +1101,8 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
           "The base model misfits, and no catalog effect explains it on data its refit did not "
           "see. {}'s refit gains over the whole recording (dBIC {:+.1f}), but refitted on all "
           "but one of {} time spans it predicts the span held out ({}) no better than the model "
-          "without it ({:+.1f} % of the squared error over the folds: {}): its gain is the "
+          "without it ({:+.1f} % of the squared error, the median over the spans: {}): its gain is "
+          "the "
           "model's own misfit, or the noise, taken up where it was fitted.",
           sc.c.effect, sc.c.delta_bic, h.folds.size(), predicted, 100 * h.gain(),
           fmt::join(folds, ", "))};

@@ -26,7 +26,7 @@
 //    verdict says where the gain is); of several such, the one with the largest dBIC on those
 //    rows (candidates are listed in that order), and whose gain holds on data its refit did not
 //    see: refitted with and without it on all but one of held_out.folds contiguous time spans of
-//    each recording, it predicts the span held out better, pooled over the folds
+//    each recording, it predicts the span held out better, in the median over the spans
 //    (held_out_prediction.h: the speed over 0.1 s, or the temperatures for a thermal effect;
 //    the first held_out_tests candidates are tested, a refused one's verdict says that the base
 //    model misfits and no catalog effect explains it); when two

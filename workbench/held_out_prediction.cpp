@@ -22,10 +22,12 @@ double start_of(const Recording& r) {
   return t;
 }
 
-// The squared prediction errors of `model` on `spans`, per channel [SI^2].
+// The squared prediction errors of `model` on `spans`, per channel [SI^2], leaving out the
+// rows within one horizon of a step whose input jumps within a sample (`unresolved`, per span).
 std::vector<double> prediction_errors(const EmaModel& model, const std::vector<Recording>& spans,
                                       const std::vector<std::string>& channels,
-                                      const IdentificationOptions& fit, double horizon_s) {
+                                      const IdentificationOptions& fit, double horizon_s,
+                                      const std::vector<std::vector<double>>& unresolved) {
   IdentificationOptions o = fit;
   o.segment_s = horizon_s;
   const ModelFit f = evaluate_model_fit(model, spans, {}, o);
@@ -33,7 +35,15 @@ std::vector<double> prediction_errors(const EmaModel& model, const std::vector<R
   for (const std::string& c : channels) {
     const auto& [y, yhat] = f.channels.at(c);
     double e = 0;
-    for (std::size_t k = 0; k < y.size(); ++k) e += (y[k] - yhat[k]) * (y[k] - yhat[k]);
+    std::size_t k = 0;
+    for (const ResidualRow& row : f.rows) {
+      if (row.channel != c) continue;
+      const std::vector<double>& t = unresolved[row.recording];
+      const auto near = std::lower_bound(t.begin(), t.end(), row.time_s - horizon_s);
+      if (near == t.end() || *near > row.time_s + horizon_s)
+        e += (y[k] - yhat[k]) * (y[k] - yhat[k]);
+      ++k;
+    }
     out.push_back(e);
   }
   return out;
@@ -56,13 +66,11 @@ bool HeldOutPrediction::improves(double min_gain) const {
 
 double HeldOutPrediction::gain() const {
   if (!is_usable()) return NAN;
-  double ratio = 0;
-  for (std::size_t c = 0; c < channels.size(); ++c) {
-    double with = 0, without = 0;
-    for (const HeldOutFold& f : folds) with += f.error_with[c], without += f.error_without[c];
-    ratio += without > 0 ? with / without : 1.0;
-  }
-  return 1.0 - ratio / static_cast<double>(channels.size());
+  std::vector<double> g;
+  for (const HeldOutFold& f : folds) g.push_back(f.gain());
+  std::sort(g.begin(), g.end());
+  const std::size_t n = g.size();
+  return n % 2 ? g[n / 2] : 0.5 * (g[n / 2 - 1] + g[n / 2]);
 }
 
 HeldOutPrediction held_out_prediction(const EmaModel& without,
@@ -94,8 +102,10 @@ HeldOutPrediction held_out_prediction(const EmaModel& without,
     const EmaModel a =
         fit_without ? identify_parameters(without, train, *fit_without).model : without;
     const EmaModel b = identify_parameters(with, train, fit_with).model;
-    fold.error_without = prediction_errors(a, test, out.channels, fit_with, o.horizon_s);
-    fold.error_with = prediction_errors(b, test, out.channels, fit_with, o.horizon_s);
+    const std::vector<std::vector<double>> unresolved = unresolved_input_times(test);
+    fold.error_without =
+        prediction_errors(a, test, out.channels, fit_with, o.horizon_s, unresolved);
+    fold.error_with = prediction_errors(b, test, out.channels, fit_with, o.horizon_s, unresolved);
     out.folds.push_back(std::move(fold));
   }
   return out;

@@ -11,15 +11,20 @@
 //     load alone: IdentificationOptions::segment_s), where a missing torque accumulates;
 //   - the temperatures as the thermal blocks predict them (initial temperatures fitted).
 // With E_c,k the sum of squared prediction errors on channel c over fold k's held-out spans
-// [SI^2], the fold's gain is g_k = 1 - mean_c (E_c,k,with / E_c,k,without) and the test's
-//   g = 1 - mean_c (sum_k E_c,k,with / sum_k E_c,k,without),
-// positive when the effect predicts the data its refit did not see better. A misfit that the
-// effect's parameters absorb only where they were fitted (the noise, or a structural misfit that
-// shifts along the recording) gives no gain there: on the foreign stand's spring-load sine with
-// dry friction on a band of the stroke (an effect the catalog lacks), efficiency asymmetry's refit
-// gained dBIC +714 over the whole 20 s and g = -9 % held out (4 folds); the hidden Coulomb
-// friction's own refit g = +79 %. The folds are contiguous so that a fold's rows are not the
-// neighbours of those fitted: the residuals are correlated over the 0.1 s horizon.
+// [SI^2] (the rows within one horizon of a step whose current or load jumps within a sample left
+// out, as explain leaves them out of its resolved dBIC: unresolved_input_times), the fold's gain is
+//   g_k = 1 - mean_c (E_c,k,with / E_c,k,without),
+// positive when the effect predicts the span its refit did not see better, and the test's gain g
+// is the median of the g_k. A misfit that the effect's parameters absorb only where they were
+// fitted (the noise, or a structural misfit that shifts along the recording) gains nothing there:
+// on the foreign stand's spring-load sine with dry friction on a band of the stroke (an effect
+// the catalog lacks), efficiency asymmetry's refit gained dBIC +714 over the whole 20 s and
+// g_k = -2 to -12 %; the hidden Coulomb friction's own refit g_k = +57 to +84 %. The median,
+// not the pooled error, because one span may hold a regime the others lack: the start from rest
+// in the first quarter of 10 s of our stand, where a hidden Stribeck friction's refit on the
+// steady sine predicted 623 % worse and the three other spans 32-61 % better. The folds are
+// contiguous so that a span's rows are not the neighbours of those fitted: the residuals are
+// correlated over the horizon.
 #include <string>
 #include <vector>
 
@@ -54,7 +59,7 @@ struct HeldOutPrediction {
   bool is_usable() const { return !folds.empty(); }
   /// The test's gain g above min_gain.
   bool improves(double min_gain = 0.0) const;
-  double gain() const;  ///< g (NaN when not usable)
+  double gain() const;  ///< g, the median of the folds' gains (NaN when not usable)
 };
 
 /// The test above for `channels` ("velocity", "position", "temp_nut", "temp_motor"; those the

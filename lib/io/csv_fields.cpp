@@ -1,5 +1,11 @@
 #include "lib/io/csv_fields.h"
 
+#include <fmt/format.h>
+
+#include <charconv>
+
+#include "lib/error.h"
+
 namespace emadiag {
 
 std::string_view trim_csv_blank(std::string_view s) {
@@ -65,6 +71,43 @@ bool split_csv_fields(std::string_view line, char separator,
     if (at == std::string_view::npos) return true;
     start = at + 1;
   }
+}
+
+void check_csv_line_length(const std::string& path, long line, std::size_t bytes) {
+  if (bytes > kMaxCsvLineBytes)
+    throw InputError(located(path, line, "",
+                             fmt::format("the line is {} bytes long, more than the {} MB a "
+                                         "recording's line may hold",
+                                         bytes, kMaxCsvLineBytes >> 20)));
+}
+
+std::string cell_excerpt(std::string_view cell) {
+  constexpr std::size_t kShown = 40;
+  std::string out = "'";
+  for (char c : cell.substr(0, kShown)) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f)
+      out += fmt::format("\\x{:02x}", u);
+    else
+      out += c;
+  }
+  out += cell.size() > kShown ? fmt::format("...' ({} bytes)", cell.size()) : "'";
+  return out;
+}
+
+std::string why_not_a_number(std::string_view cell) {
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+  if (ec == std::errc::result_out_of_range && end == cell.data() + cell.size()) {
+    // from_chars leaves v unchanged on a range error: tell the two apart by the exponent's sign
+    const std::size_t e = cell.find_first_of("eE");
+    const bool small = e != std::string_view::npos && e + 1 < cell.size() && cell[e + 1] == '-';
+    return small ? fmt::format("{} is smaller than a double holds (about 1e-308): write 0",
+                               cell_excerpt(cell))
+                 : fmt::format("{} is larger than a double holds (about 1.8e308)",
+                               cell_excerpt(cell));
+  }
+  return fmt::format("{} is not a number", cell_excerpt(cell));
 }
 
 }  // namespace emadiag

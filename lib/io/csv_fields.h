@@ -6,6 +6,7 @@
 //
 // Fields are views into the line. A quoted field's view is its inside; a doubled quote ("") in it
 // stays doubled, which only text compared against text (a segment selector) could notice.
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -29,6 +30,20 @@ std::pair<std::string, std::string> metadata_entry(std::string_view after_hash);
 
 /// Blanks and a trailing CR trimmed from both ends.
 std::string_view trim_csv_blank(std::string_view s);
+
+/// A cell as an error message quotes it: at most 40 bytes, control bytes (a NUL among them)
+/// written as \xNN, and the cell's length when it was cut ('abc...' (10485760 bytes)).
+std::string cell_excerpt(std::string_view cell);
+
+/// Why `cell` is not a number parse_whole_number takes, for an error message: a magnitude a
+/// double cannot hold ('1e309' overflows, '1e-400' underflows: write 0) or not a number at all.
+std::string why_not_a_number(std::string_view cell);
+
+/// The longest line the CSV readers take [bytes]: a header of 100 000 columns is 1.1 MB.
+inline constexpr std::size_t kMaxCsvLineBytes = 16u << 20;
+
+/// InputError "PATH:LINE: the line is N bytes long, ..." when `bytes` > kMaxCsvLineBytes.
+void check_csv_line_length(const std::string& path, long line, std::size_t bytes);
 
 /// Why a data row that ends at the end of the file rather than at a line end is refused: a file
 /// cut short while it was written ends so, and a number cut mid-way (300.3 of 300.3919) reads

@@ -7,8 +7,10 @@
 #include <fstream>
 #include <numbers>
 
+#include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/io/csv_fields.h"
+#include "lib/io/input_file.h"
 #include "lib/io/sample_clock.h"
 #include "lib/numerics/central_difference.h"
 #include "lib/parse_number.h"
@@ -217,11 +219,9 @@ class SegmentBuilder {
     }
     for (std::size_t k = 0; k < v.size(); ++k) {
       v[k] = to_si(mc.unit, v[k]);
-      if (mc.unit.dimension == Dimension::kTemperature && v[k] < -0.01)
+      if (const std::optional<std::string> why = implausible_reading(mc.unit.dimension, v[k]))
         throw InputError(located(path_, s.lines[k], mc.expression,
-                                 fmt::format("{} reads {:.2f} K, below absolute zero; is the unit "
-                                             "{} right?",
-                                             mc.channel, v[k], mc.unit.suffix)));
+                                 fmt::format("{} ({}): {}", mc.channel, mc.unit.suffix, *why)));
     }
     return resample ? resampled(s.time, v, period, n) : v;
   }
@@ -252,6 +252,7 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
         throw InputError(
             fmt::format("{}: velocity is both mapped ('{}') and derived from {}; keep one",
                         m.source, c.expression, m.velocity_from));
+  check_input_file(path, "recording");
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open the file for reading", path));
   std::vector<std::string> local_notices;
@@ -264,6 +265,7 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
   std::optional<Layout> layout;
   while (!layout && std::getline(in, line)) {
     ++line_number;
+    check_csv_line_length(path, line_number, line.size());
     const std::string_view text =
         trim_csv_blank(line_number == 1 ? without_byte_order_mark(line) : std::string_view(line));
     if (text.empty()) continue;
@@ -291,6 +293,7 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
   };
   while (std::getline(in, line)) {
     ++line_number;
+    check_csv_line_length(path, line_number, line.size());
     if (trim_csv_blank(line).empty()) continue;
     if (in.eof()) throw InputError(located(path, line_number, "", kUnterminatedLastRow));
     if (!split_csv_fields(line, separator, fields))
@@ -316,12 +319,11 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
       const std::string& column = layout->numeric_names[k];
       if (f.empty()) throw InputError(located(path, line_number, column, "empty cell"));
       const auto v = parse_whole_number(f);
-      if (!v)
-        throw InputError(
-            located(path, line_number, column, fmt::format("'{}' is not a number", f)));
+      if (!v) throw InputError(located(path, line_number, column, why_not_a_number(f)));
       if (!std::isfinite(*v))
-        throw InputError(located(path, line_number, column,
-                                 fmt::format("'{}': NaN and infinite values are not allowed", f)));
+        throw InputError(
+            located(path, line_number, column,
+                    fmt::format("{}: NaN and infinite values are not allowed", cell_excerpt(f))));
       current.numeric[k].push_back(*v);
       if (k == layout->time) {
         current.time.push_back(*v);

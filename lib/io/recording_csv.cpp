@@ -10,14 +10,19 @@
 #include <cstring>
 #include <filesystem>
 #include <system_error>
+#include <unordered_set>
 
 #include "lib/channels.h"
 #include "lib/error.h"
 #include "lib/io/csv_fields.h"
+#include "lib/io/input_file.h"
 #include "lib/parse_number.h"
 
 namespace emadiag {
 namespace {
+
+// Ignored columns named one notice each, up to this many; the rest are counted in one.
+constexpr std::size_t kIgnoredColumnNotices = 20;
 
 std::string_view trim(std::string_view s) {
   return trim_csv_blank(s);
@@ -28,7 +33,6 @@ constexpr std::size_t kReadAheadRows = 256;
 
 // Longest text one value can take (general format of a double, or a fixed one up to 1e9).
 constexpr std::size_t kMaxValueChars = 40;
-constexpr double kAbsoluteZeroMargin_K = 0.01;  // below 0 K by more than a written rounding
 
 // Writes v with `decimals` fixed decimals at p, trailing zeros dropped (one kept after the point);
 // returns the end. Values under ~9e15 after scaling go through integer arithmetic: the fraction's
@@ -72,18 +76,19 @@ char* write_fixed(char* p, double v, int decimals) {
 }  // namespace
 
 RecordingCsvReader::RecordingCsvReader(const std::string& path, CsvReadOptions options)
-    : path_(path), options_(options), in_(path) {
+    : path_((check_input_file(path, "recording"), path)), options_(options), in_(path) {
   if (!in_) throw InputError(fmt::format("{}: cannot open the file for reading", path));
   bool have_header = false;
   while (std::getline(in_, line_)) {
     ++line_number_;
+    check_csv_line_length(path_, line_number_, line_.size());
     const std::string_view text =
         trim(line_number_ == 1 ? without_byte_order_mark(line_) : std::string_view(line_));
     if (text.empty()) continue;
     if (text.front() == '#') {
       const auto [key, value] = metadata_entry(text.substr(1));
+      if (!metadata_.find(key)) metadata_lines_.push_back(line_number_);  // its first line
       metadata_.set(key, value);
-      metadata_lines_.push_back(line_number_);
       continue;
     }
     separator_ = detect_csv_separator(text);
@@ -160,11 +165,17 @@ void RecordingCsvReader::parse_header(const std::string& line) {
   if (!split_csv_fields(line, separator_, fields))
     throw InputError(located(path_, line_number_, "", "a quoted column name is not closed"));
   bool have_time = false;
+  std::unordered_set<std::string_view> seen;  // views into `line`
+  std::size_t ignored = 0;
+  const auto ignore = [&](const std::string& column, const char* why) {
+    if (++ignored <= kIgnoredColumnNotices)
+      notices_.push_back(located(path_, line_number_, column, why));
+    column_slot_.push_back(-1);
+  };
   for (std::string_view f : fields) {
     const std::string column(f);
-    for (const std::string& seen : header_)
-      if (seen == column)
-        throw InputError(located(path_, line_number_, column, "duplicate column in the header"));
+    if (!seen.insert(f).second)
+      throw InputError(located(path_, line_number_, column, "duplicate column in the header"));
     header_.push_back(column);
     if (column == "time_s") {
       have_time = true;
@@ -183,9 +194,7 @@ void RecordingCsvReader::parse_header(const std::string& line) {
             path_, line_number_, column,
             fmt::format("unknown unit suffix; {} takes one of: {}", (base ? base : spec)->name,
                         allowed_suffixes((base ? base : spec)->dimension))));
-      notices_.push_back(located(path_, line_number_, column,
-                                 "no known unit suffix (<quantity>_<unit>); column ignored"));
-      column_slot_.push_back(-1);
+      ignore(column, "no known unit suffix (<quantity>_<unit>); column ignored");
       continue;
     }
     if (spec && spec->dimension != parsed->unit.dimension)
@@ -195,10 +204,7 @@ void RecordingCsvReader::parse_header(const std::string& line) {
                               dimension_name(parsed->unit.dimension), spec->name,
                               dimension_name(spec->dimension), allowed_suffixes(spec->dimension))));
     if (!spec) {
-      notices_.push_back(
-          located(path_, line_number_, column,
-                  "not a channel emadiag knows (doc/your-data.md lists them); column ignored"));
-      column_slot_.push_back(-1);
+      ignore(column, "not a channel emadiag knows (doc/your-data.md lists them); column ignored");
       continue;
     }
     for (const std::string& n : names_)
@@ -210,6 +216,11 @@ void RecordingCsvReader::parse_header(const std::string& line) {
     si_units_.emplace_back(si_unit(parsed->unit.dimension).suffix);
     file_units_.push_back(parsed->unit);
   }
+  if (ignored > kIgnoredColumnNotices)
+    notices_.push_back(
+        located(path_, line_number_, "",
+                fmt::format("{} more columns ignored (the first {} are named above)",
+                            ignored - kIgnoredColumnNotices, kIgnoredColumnNotices)));
   if (!have_time)
     throw InputError(located(path_, line_number_, "time_s", "the required time column is missing"));
 }
@@ -219,6 +230,7 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
   for (;;) {
     if (!std::getline(in_, line_)) return false;
     ++line_number_;
+    check_csv_line_length(path_, line_number_, line_.size());
     if (!trim(line_).empty()) break;
   }
   if (in_.eof()) throw InputError(located(path_, line_number_, "", kUnterminatedLastRow));
@@ -235,13 +247,12 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
     const std::string_view f = fields[c];
     if (f.empty()) throw InputError(located(path_, line_number_, header_[c], "empty cell"));
     const std::optional<double> parsed = parse_whole_number(f);
-    if (!parsed)
-      throw InputError(
-          located(path_, line_number_, header_[c], fmt::format("'{}' is not a number", f)));
+    if (!parsed) throw InputError(located(path_, line_number_, header_[c], why_not_a_number(f)));
     const double v = *parsed;
     if (!std::isfinite(v))
-      throw InputError(located(path_, line_number_, header_[c],
-                               fmt::format("'{}': NaN and infinite values are not allowed", f)));
+      throw InputError(
+          located(path_, line_number_, header_[c],
+                  fmt::format("{}: NaN and infinite values are not allowed", cell_excerpt(f))));
     if (slot == -2) {
       time_text_ = f;
       check_time(v);
@@ -249,13 +260,10 @@ bool RecordingCsvReader::parse_next_row(std::vector<double>& values) {
     } else {
       const Unit& unit = file_units_[static_cast<std::size_t>(slot)];
       const double si = to_si(unit, v);
-      // No thermometer reads below absolute zero: such a cell is a unit or file mistake (degC
-      // written under _K), and would drive the thermal fit anywhere. 0 K itself is a dead sensor's
-      // zero output, a fault to diagnose; the margin covers a degF zero's written rounding.
-      if (unit.dimension == Dimension::kTemperature && si < -kAbsoluteZeroMargin_K)
-        throw InputError(located(
-            path_, line_number_, header_[c],
-            fmt::format("'{}' is below absolute zero ({:.2f} K); is the unit right?", f, si)));
+      if (const std::optional<std::string> why =
+              options_.refuse_implausible ? implausible_reading(unit.dimension, si) : std::nullopt)
+        throw InputError(
+            located(path_, line_number_, header_[c], fmt::format("{}: {}", cell_excerpt(f), *why)));
       values[static_cast<std::size_t>(slot) + 1] = si;
     }
   }

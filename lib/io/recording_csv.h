@@ -38,6 +38,10 @@ struct CsvReadOptions {
   /// may differ from the period by twice this, plus the stamps' written resolution
   /// (lib/io/sample_clock.h). Default 0.01.
   double max_time_jitter = 0.01;
+  /// Refuse a reading no actuator gives (lib/channels.h implausible_reading: 1e308 N, a
+  /// temperature below absolute zero) with its row and column. Default on; off reads numbers of
+  /// any magnitude (the number codec's own tests).
+  bool refuse_implausible = true;
 };
 
 /// Rows of a chunk, column-major: time and one vector per channel, values in SI.

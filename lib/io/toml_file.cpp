@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "lib/error.h"
+#include "lib/io/input_file.h"
 
 namespace emadiag {
 namespace {
@@ -71,13 +72,8 @@ toml::table parse_toml_text(std::string_view text, const std::string& source) {
 }
 
 toml::table read_toml_file(const std::string& path, std::string_view what) {
+  check_input_file(path, what);
   std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw InputError(fmt::format("{}: cannot open the {}", path, what));
-  if (!std::filesystem::is_regular_file(status))
-    throw InputError(
-        fmt::format("{}: the {} is not a regular file (a directory or a device)", path, what));
   const auto bytes = std::filesystem::file_size(path, ec);
   if (ec || bytes > kMaxTomlFileBytes)
     throw InputError(
