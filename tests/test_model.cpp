@@ -224,6 +224,16 @@ TEST(ModelToml, InterfaceExampleAndBareNumbers) {
   EXPECT_TRUE(m.has_effect("coulomb_friction"));
 }
 
+// Characters beyond ASCII in comments and strings (TOML allows them there) read; outside them
+// they are refused before toml++ sees them (toml_file.h; issue 32 item 8).
+TEST(ModelToml, CharactersBeyondAsciiInCommentsAndStringsRead) {
+  const EmaModel m = parse_model_toml(
+      "# friction \xc2\xb5 and \xc3\xa9 \xcc\xaa\n[model]\neffects = [\"coulomb_friction\"] # "
+      "\xc3\xbc\n[parameters]\n\"coulomb_friction_Nm\" = 0.1 # 'quoted \"\xcc\xaa\"'\n",
+      "utf8.toml");
+  EXPECT_EQ(m.parameter("coulomb_friction_Nm"), 0.1);
+}
+
 using BadModel = testing::BadInputCase;
 class ModelTomlBadInput : public ::testing::TestWithParam<BadModel> {};
 
@@ -277,6 +287,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadModel{"absurdly_long_lead",
                  "[parameters]\nscrew_lead_m = { value = 5e5, max = 1e6 }\n",
                  {"screw_lead_m", "value 500000", "6 decades"}},
+        // U+032A in a bare key sent toml++ 3.3 down a path with undefined behaviour
+        BadModel{"beyond_ascii_in_a_bare_key",
+                 "[parameters]\n\xcc\xaa = 1\n",
+                 {"bad.toml:2:1", "beyond ASCII outside a string or comment"}},
+        BadModel{"beyond_ascii_after_a_string",
+                 "[model]\neffects = [\"a#\\\"\"] \xc2\xb5\n",
+                 {"bad.toml:2:", "beyond ASCII"}},
         BadModel{"unknown_field",
                  "[parameters]\nefficiency = { value = 0.5, lower = 0.1 }\n",
                  {"efficiency.lower", "value, min, max"}},

@@ -3,10 +3,11 @@
 // that come before the parser, then toml++.
 //
 // The path must be a regular file (a directory or a device is refused, not read as an empty
-// document or without end) of at most kMaxTomlFileBytes, and its bytes valid UTF-8 (RFC 3629),
-// so that malformed sequences never reach toml++ (3.3 in Debian 12 mishandles some non-ASCII
-// input; valid non-ASCII text still goes to it). Each refusal is an InputError naming the file
-// and, for the bytes, the line and column.
+// document or without end) of at most kMaxTomlFileBytes, its bytes valid UTF-8 (RFC 3629), and
+// any character beyond ASCII inside a string or a comment, where TOML 1.0 allows them: toml++ 3.3
+// (Debian 12's package, kept) has undefined behaviour on some non-ASCII input outside strings
+// (U+032A in a bare key; fixed upstream after 3.3), and this pre-check keeps such bytes from it.
+// Each refusal is an InputError naming the file and, for the bytes, the line and column.
 #include <cstddef>
 #include <string>
 #include <string_view>
