@@ -1,6 +1,7 @@
 // emadiag residuals --data REC.csv [--data REC.24k.csv] --model M --out RES.csv [--json OUT]
 //                   [--reference HEALTHY.csv | --baselines B.json] [--baselines-out B.json]
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <fstream>
@@ -173,6 +174,13 @@ void run_residuals(const ResidualsOptions& o) {
   for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
   const ObserverBankResult& r = bank.result();
   for (const std::string& d : r.disabled) fmt::print(stderr, "warning: {}\n", d);
+  if (r.residuals.empty())
+    throw InputError(fmt::format(
+        "{}: no residual generator can run on this recording ({}); `emadiag model residuals` "
+        "lists what each needs",
+        o.data.front(),
+        r.disabled.empty() ? std::string("none enabled")
+                           : fmt::format("{}", fmt::join(r.disabled, "; "))));
   if (r.window_end_s.empty())
     throw InputError(fmt::format("{}: too short for one 1 s window of residuals", o.data.front()));
   if (r.window_end_s.back() <= r.calibration_end_s)

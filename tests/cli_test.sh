@@ -274,6 +274,9 @@ expect_status 1 "compare on a recording with no motion" "$emadiag" compare --dat
 expect_in "$dir/err" "barely moves" "no motion is said"
 [ ! -e "$dir/wb/still.json" ] && echo "ok: nothing written for no motion" || { echo "FAIL: JSON written for no motion"; failures=$((failures + 1)); }
 head -n 1000 "$dir/wb/still.csv" > "$dir/wb/short.csv"
+printf 'time_s,position_m,temp_nut_K\n0,0,300\n0.5,0.0001,300\n1,0.0002,300\n1.5,0.0003,300\n2,0.0004,300\n2.5,0.0005,300\n' > "$dir/no_generator.csv"
+expect_status 1 "residuals when every generator is disabled (issue 32 item 9)" "$emadiag" residuals --data "$dir/no_generator.csv" --out "$dir/no_generator_r.csv"
+expect_in "$dir/err" "no residual generator can run on this recording" "the reason is the disabled generators, not the length"
 expect_status 2 "explain --fix of a parameter the model lacks (issue 32 item 10)" "$emadiag" explain --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --fix bogus
 expect_in "$dir/err" "--fix bogus: unknown parameter" "the --fix named"
 expect_status 1 "explain on too short a recording" "$emadiag" explain --data "$dir/wb/short.csv" --model base
