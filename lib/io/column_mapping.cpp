@@ -126,7 +126,8 @@ void replace_or_add(std::vector<T>& list, T item) {
 void set_channel(ColumnMapping& m, const std::string& key, const std::string& expression,
                  const std::string& where) {
   auto [channel, unit] = channel_and_unit(key, where);
-  std::erase_if(m.constants, [&](const ConstantChannel& c) { return c.channel == channel; });
+  std::erase_if(m.constants,
+                [&name = channel](const ConstantChannel& c) { return c.channel == name; });
   replace_or_add(m.channels,
                  MappedChannel{channel, unit, parse_expression(expression, where), expression});
 }
@@ -135,7 +136,9 @@ void set_constant(ColumnMapping& m, const std::string& key, double value,
                   const std::string& where) {
   auto [channel, unit] = channel_and_unit(key, where);
   if (!std::isfinite(value)) throw InputError(fmt::format("{}: {} must be finite", where, key));
-  std::erase_if(m.channels, [&](const MappedChannel& c) { return c.channel == channel; });
+  // init-captures: clang before 16 does not capture a structured binding itself
+  std::erase_if(m.channels,
+                [&name = channel](const MappedChannel& c) { return c.channel == name; });
   replace_or_add(m.constants, ConstantChannel{channel, unit, value});
 }
 
