@@ -35,6 +35,7 @@ add_executable(emadiag_tests
   test_svg_plot.cpp
   test_foreign_stand.cpp
   test_signatures.cpp
+  test_write_failure.cpp
 )
 target_link_libraries(emadiag_tests PRIVATE foreign_stand emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE
