@@ -309,33 +309,41 @@ class StandSensors {
   std::size_t slow_written_ = 0, fast_written_ = 0;
 };
 
-// The rod's play and the spall's crossings over one step from theta to theta_next: backlash as
-// a play operator (the nut's travel goes into the offset until the play is taken up on one side;
-// from then on the rod follows), and how many spall events the balls passed.
+// The rod's play and the impacts over one step from theta to theta_next: the play
+// (ParameterRole::kinematic_play) as a play operator (the nut's travel goes into the offset until
+// the play is taken up on one side; from then on the rod follows), and how many events of the
+// effects that impact the structure (EffectTraits::impacts_the_structure: a spall's ball
+// crossings) the balls passed while their amplitude is above 0.
 class ContactEvents {
  public:
   explicit ContactEvents(const EmaModel& truth)
-      : gap_(truth.has_effect("backlash") ? truth.parameter("backlash_m") : 0.0),
-        spall_(truth.has_effect("spall")),
-        spall_index_(spall_ ? truth.parameters().index("spall_events_per_rev") : 0),
-        spall_torque_(spall_ ? truth.parameters().index("spall_torque_Nm") : 0) {}
+      : gap_(truth.kinematic_play() ? truth.kinematic_play()->value : 0.0) {
+    for (const Effect* e : truth.effects())
+      if (e->traits().impacts_the_structure)
+        impacts_.push_back(
+            {truth.parameters().index(e->traits().periods_per_rev_parameter),
+             truth.parameters().index(parameter_with_role(*e, ParameterRole::amplitude)->name)});
+  }
 
   void step(std::span<const double> p, double rpr, double theta, double theta_next) {
     if (gap_ > 0.0)
       rod_offset_ = std::clamp(rod_offset_ + rpr * (theta_next - theta), -0.5 * gap_, 0.5 * gap_);
     spall_crossings_ = 0.0;
-    if (spall_ && p[spall_torque_] > 0.0) {
-      const double n = p[spall_index_] / (2.0 * M_PI);
-      spall_crossings_ = std::floor(n * theta_next) - std::floor(n * theta);
-    }
+    for (const Impact& i : impacts_)
+      if (p[i.amplitude] > 0.0) {
+        const double n = p[i.events_per_rev] / (2.0 * M_PI);
+        spall_crossings_ += std::floor(n * theta_next) - std::floor(n * theta);
+      }
   }
   double rod_offset() const { return rod_offset_; }  ///< nut - rod position [m]
   double spall_crossings() const { return spall_crossings_; }
 
  private:
+  struct Impact {
+    std::size_t events_per_rev, amplitude;  // parameter indices
+  };
   double gap_;
-  bool spall_;
-  std::size_t spall_index_, spall_torque_;
+  std::vector<Impact> impacts_;
   double rod_offset_ = 0.0, spall_crossings_ = 0.0;
 };
 

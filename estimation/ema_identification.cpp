@@ -19,6 +19,7 @@
 #include "estimation/kinematic_parity.h"
 #include "estimation/row_influence.h"
 #include "lib/error.h"
+#include "lib/model/effects_catalog.h"
 #include "lib/numerics/determined_inverse.h"
 #include "lib/numerics/noise_sigma.h"
 #include "lib/numerics/runge_kutta.h"
@@ -40,6 +41,14 @@ LoadChannel load_channel_for(const EmaModel& model) {
   return model.models_the_load() ? LoadChannel::kOptional : LoadChannel::kRequired;
 }
 
+// The catalog's effects that estimate the load, for the message that offers them.
+std::string effects_that_model_the_load() {
+  std::vector<std::string_view> names;
+  for (const Effect* e : effects_catalog())
+    if (e->traits().models_the_load) names.push_back(e->name());
+  return fmt::format("{}", fmt::join(names, " or "));
+}
+
 Series series_of(const Recording& rec, std::size_t index, LoadChannel load) {
   const RateGroup* g = rec.group_of("velocity");
   for (const char* c : {"velocity", "current"})
@@ -53,8 +62,8 @@ Series series_of(const Recording& rec, std::size_t index, LoadChannel load) {
         "recording {}: identification needs channel 'load' (with velocity and current in one "
         "rate group). Without a load cell give the load as a constant (`# load_N: VALUE` in the "
         "recording, or `emadiag import --constant`), or estimate it with the model: identify "
-        "--add unmeasured_load (doc/your-data.md)",
-        index + 1));
+        "--add {} (doc/your-data.md)",
+        index + 1, effects_that_model_the_load()));
   Series s;
   s.h = 1.0 / g->sample_rate_hz();
   s.w = g->channel("velocity").samples;
@@ -217,12 +226,9 @@ class EmaOutputError : public LeastSquaresProblem {
     // The mechanics never read the thermal-only parameters (nor the initial temperatures): their
     // Jacobian columns are zero in the mechanical rows, which are therefore differentiated in the
     // other free parameters only (8 directions instead of 16 for the base model).
-    const std::vector<std::string>& thermal = thermal_only_parameters();
-    for (std::size_t j = 0; j < free_.size(); ++j) {
-      const std::string& name = model_.parameters().all()[static_cast<std::size_t>(free_[j])].name;
-      if (std::find(thermal.begin(), thermal.end(), name) == thermal.end())
+    for (std::size_t j = 0; j < free_.size(); ++j)
+      if (!model_.parameters().all()[static_cast<std::size_t>(free_[j])].is_thermal())
         mechanical_columns_.push_back(static_cast<int>(j));
-    }
   }
   int parameter_count() const override {
     return static_cast<int>(free_.size() + 2 * thermal_count());
@@ -1017,13 +1023,12 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
       std::all_of(data.begin(), data.end(), [](const Series& s) { return s.has_x; });
   const ParameterSet& ps = start.parameters();
   std::vector<int> free;
-  const std::vector<std::string>& kThermalOnly = thermal_only_parameters();
   for (const std::string& name : options.fixed) ps.index(name);  // unknown names fail here
   for (std::size_t j = 0; j < ps.size(); ++j) {
-    const std::string& name = ps.all()[j].name;
+    const Parameter& p = ps.all()[j];
+    const std::string& name = p.name;
     bool fix = std::count(options.fixed.begin(), options.fixed.end(), name) > 0;
-    const bool thermal_only = std::count(kThermalOnly.begin(), kThermalOnly.end(), name) > 0;
-    if (!thermal && thermal_only && !fix) {
+    if (!thermal && p.is_thermal() && !fix) {
       warnings.push_back(
           fmt::format("{} held fixed: the recording has no temperature channels", name));
       fix = true;
@@ -1032,14 +1037,16 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
       warnings.push_back("screw_lead_m held fixed: the recording has no position channel");
       fix = true;
     }
-    if (name == "backlash_m" || name == "cogging_periods_per_rev" ||
-        name == "spall_events_per_rev") {
-      // backlash_m is identified after the fit, on the kinematic parity (identify_backlash)
-      if (!fix && name == "backlash_m" && !parity)
+    if (p.spec.role == ParameterRole::kinematic_play) {
+      // estimated after the fit, on the kinematic parity (identify_kinematic_play)
+      if (!fix && !parity)
         warnings.push_back(
-            "backlash_m held fixed: the kinematic parity that estimates it needs position and "
-            "velocity in every recording");
-      else if (!fix && name != "backlash_m")
+            fmt::format("{} held fixed: the kinematic parity that estimates it needs position "
+                        "and velocity in every recording",
+                        name));
+      fix = true;
+    } else if (p.is_shape() && !p.spec.fitted_by_identification) {
+      if (!fix)
         warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));
       fix = true;
     }
@@ -1169,18 +1176,6 @@ std::vector<int> hold_undetermined(const EmaModel& start, const std::vector<Seri
 }
 
 }  // namespace
-
-const std::vector<std::string>& thermal_only_parameters() {
-  static const std::vector<std::string> names{"winding_resistance_ohm",
-                                              "winding_heat_capacity_J_K",
-                                              "winding_thermal_resistance_K_W",
-                                              "nut_heat_capacity_J_K",
-                                              "nut_thermal_resistance_K_W",
-                                              "ambient_temperature_K",
-                                              "winding_temperature_coefficient_1_K",
-                                              "winding_nut_thermal_resistance_K_W"};
-  return names;
-}
 
 double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat) {
   EMADIAG_CHECK(y.size() == yhat.size(), "one prediction per measurement");
@@ -1477,23 +1472,25 @@ bool flag_relative_standard_error(const IdentificationOptions& options, Paramete
 
 // The play between nut and rod, on the kinematic parity (estimation/kinematic_parity.h) with the
 // identified lead: the one-step rows restart from the measured rod and cannot see it. Only when
-// the model has backlash, backlash_m is not held, and the recordings have position and velocity.
-void identify_backlash(const std::vector<Recording>& recordings,
-                       const IdentificationOptions& options, IdentificationResult& result) {
-  if (!result.model.has_effect("backlash") || !has_kinematic_parity(recordings) ||
-      std::count(options.fixed.begin(), options.fixed.end(), "backlash_m") > 0)
+// the model has a play (ParameterRole::kinematic_play) that is not held, and the recordings have
+// position and velocity.
+void identify_kinematic_play(const std::vector<Recording>& recordings,
+                             const IdentificationOptions& options, IdentificationResult& result) {
+  const Parameter* play = result.model.kinematic_play();
+  if (!play || !has_kinematic_parity(recordings) ||
+      std::count(options.fixed.begin(), options.fixed.end(), play->name) > 0)
     return;
-  const Parameter& spec =
-      result.model.parameters().all()[result.model.parameters().index("backlash_m")];
+  const std::string name = play->name;
+  const double min = play->min, max = play->max;
   const KinematicParity p = kinematic_parity_of(result.model, recordings, true);
   for (ParameterEstimate& e : result.parameters)
-    if (e.name == "backlash_m") {
-      e.value = std::clamp(p.gap_m, spec.min, spec.max);
+    if (e.name == name) {
+      e.value = std::clamp(p.gap_m, min, max);
       e.standard_error = p.gap_stderr_m;
       e.fixed = false;
       if (flag_relative_standard_error(options, e))
         e.flags.back() += " (on the kinematic parity: the recording needs position reversals)";
-      result.model.parameters().set_value("backlash_m", e.value);
+      result.model.parameters().set_value(name, e.value);
     }
 }
 
@@ -1671,33 +1668,35 @@ std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
   return out;
 }
 
-// Where the model estimates the load (unmeasured_load), what it took the load to be, per
-// recording, and the part of a load that structure cannot hold.
-void add_unmeasured_load_cautions(const std::vector<Recording>& recordings,
-                                  const IdentificationResult& result,
-                                  std::vector<std::string>& cautions) {
-  if (!result.model.models_the_load()) return;
-  const auto estimate = [&](std::string_view name) {
-    for (const ParameterEstimate& e : result.parameters)
-      if (e.name == name)
-        return e.fixed ? fmt::format("{:.4g} {} (fixed)", e.value, e.unit)
-                       : fmt::format("{:.4g} +- {:.2g} {}", e.value, e.standard_error, e.unit);
-    return std::string("?");
-  };
+// Where the model estimates the load (an effect that models_the_load), what it took the load to
+// be, per recording, in the effect's own words (EffectTraits::fit_caution).
+void add_estimated_load_cautions(const std::vector<Recording>& recordings,
+                                 const IdentificationResult& result,
+                                 std::vector<std::string>& cautions) {
   std::vector<std::string> unmeasured;
   for (std::size_t k = 0; k < recordings.size(); ++k) {
     const RateGroup* g = recordings[k].group_of("velocity");
     if (g && !g->has("load")) unmeasured.push_back(std::to_string(k + 1));
   }
-  cautions.push_back(fmt::format(
-      "{}: the load is estimated as F = F0 + k x (unmeasured_load: F0 = {}, k = {}). A load of "
-      "constant magnitude that always opposes the motion is not in that structure: it has the "
-      "shape of dry friction, and shows as friction.",
+  const std::string where =
       unmeasured.empty()
           ? std::string("Beyond the measured load")
           : fmt::format("Recording{} {} {} no load channel", unmeasured.size() > 1 ? "s" : "",
-                        fmt::join(unmeasured, ", "), unmeasured.size() > 1 ? "have" : "has"),
-      estimate("unmeasured_load_N"), estimate("unmeasured_load_stiffness_N_per_m")));
+                        fmt::join(unmeasured, ", "), unmeasured.size() > 1 ? "have" : "has");
+  for (const Effect* effect : result.model.effects()) {
+    if (!effect->traits().models_the_load || effect->traits().fit_caution.empty()) continue;
+    std::vector<std::string> estimates;
+    for (const ParameterSpec& spec : effect->parameters())
+      for (const ParameterEstimate& e : result.parameters)
+        if (e.name == spec.name)
+          estimates.push_back(e.fixed
+                                  ? fmt::format("{} = {:.4g} {} (fixed)", e.name, e.value, e.unit)
+                                  : fmt::format("{} = {:.4g} +- {:.2g} {}", e.name, e.value,
+                                                e.standard_error, e.unit));
+    cautions.push_back(fmt::format("{}: {}", where,
+                                   fmt::format(fmt::runtime(effect->traits().fit_caution),
+                                               effect->name(), fmt::join(estimates, ", "))));
+  }
 }
 
 // A channel whose second differences are its motion more than its noise (lib/numerics/
@@ -1834,7 +1833,7 @@ IdentificationResult identify_once(const EmaModel& start, const std::vector<Reco
         estimate_of(p, static_cast<Eigen::Index>(it - free.begin()), free, ps, s, options));
     result.model.parameters().set_value(p.name, result.parameters.back().value);
   }
-  identify_backlash(recordings, options, result);
+  identify_kinematic_play(recordings, options, result);
   flag_estimates_resting_on_the_noise_model(free, s, options.max_noise_share, result.parameters);
   flag_estimates_resting_on_few_rows(problem, free, s, options.max_few_rows_shift,
                                      result.parameters);
@@ -1859,7 +1858,7 @@ IdentificationResult identify_once(const EmaModel& start, const std::vector<Reco
   result.undetermined = std::move(usability.undetermined);
   result.cautions = std::move(usability.cautions);
   add_motion_dominated_noise_cautions(data, result.cautions);
-  add_unmeasured_load_cautions(recordings, result, result.cautions);
+  add_estimated_load_cautions(recordings, result, result.cautions);
   return result;
 }
 

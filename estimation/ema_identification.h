@@ -126,9 +126,6 @@ struct IdentificationResult {
   bool converged() const { return summary.converged; }
 };
 
-/// Parameters only the temperatures inform (held when a recording has none).
-const std::vector<std::string>& thermal_only_parameters();
-
 /// Whether a recording has, in its speed's rate group (as identification reads them), the rod
 /// position (each step's rotor angle; the kinematic parity) and the winding and nut temperatures
 /// (the thermal rows).

@@ -209,13 +209,10 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
 KinematicParity kinematic_parity_of(const EmaModel& model, const std::vector<Recording>& recordings,
                                     bool fit_gap) {
   const double lead = model.parameter("screw_lead_m");
-  if (!fit_gap)
-    return kinematic_parity(recordings, lead,
-                            model.has_effect("backlash") ? model.parameter("backlash_m") : 0.0);
-  KinematicParityOptions o;  // the model's own bound when it has the effect, else the catalog's
-  const ParameterSet& ps = model.parameters();
-  o.max_gap_m = model.has_effect("backlash") ? ps.all()[ps.index("backlash_m")].max
-                                             : find_effect("backlash").parameters().front().max;
+  const Parameter* play = model.kinematic_play();
+  if (!fit_gap) return kinematic_parity(recordings, lead, play ? play->value : 0.0);
+  KinematicParityOptions o;  // the model's own bound when it has the play, else the catalog's
+  o.max_gap_m = play ? play->max : catalog_parameter_with_role(ParameterRole::kinematic_play)->max;
   return kinematic_parity(recordings, lead, std::nullopt, o);
 }
 

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -39,23 +42,222 @@ TEST(EmaModel, BaseHasExactlyTheInterfaceParameters) {
   EXPECT_EQ(base.parameters().find("efficiency")->min, 0.2);
 }
 
-TEST(EffectsCatalog, HoldsEveryInterfaceEffectWithDocumentedParameters) {
-  for (const char* name : {"coulomb_friction", "stribeck_friction", "efficiency_asymmetry",
-                           "backlash", "cogging_torque", "winding_resistance_temperature",
-                           "thermal_coupling", "ball_jam", "spall"}) {
-    const Effect& e = find_effect(name);
-    EXPECT_FALSE(e.summary().empty()) << name;
-    EXPECT_FALSE(e.excitation().empty()) << name;
-    EXPECT_FALSE(e.parameters().empty()) << name;
-    for (const ParameterSpec& p : e.parameters()) {
+// Every effect of the catalog, and only those, in doc/model.md's table of effects, each with its
+// description.
+TEST(EffectsCatalog, EveryEffectIsDocumentedAndEveryDocumentedEffectExists) {
+  const std::string model_md =
+      testing::read_text(std::string(EMADIAG_SOURCE_DIR) + "/doc/model.md");
+  const std::size_t section = model_md.find("\n## The effects catalog");
+  ASSERT_NE(section, std::string::npos);
+  const std::string doc = model_md.substr(section, model_md.find("\n## ", section + 1) - section);
+  std::vector<std::string> documented;
+  for (std::size_t at = doc.find("\n| `"); at != std::string::npos;
+       at = doc.find("\n| `", at + 1)) {
+    const std::size_t begin = at + 4, end = doc.find('`', begin);
+    documented.push_back(doc.substr(begin, end - begin));
+  }
+  std::vector<std::string> catalog;
+  for (const Effect* e : effects_catalog()) {
+    catalog.emplace_back(e->name());
+    EXPECT_FALSE(e->summary().empty()) << e->name();
+    EXPECT_FALSE(e->excitation().empty()) << e->name();
+    EXPECT_FALSE(e->parameters().empty()) << e->name();
+    for (const ParameterSpec& p : e->parameters()) {
       EXPECT_LE(p.min, p.default_value) << p.name;
       EXPECT_LE(p.default_value, p.max) << p.name;
       EXPECT_FALSE(p.description.empty()) << p.name;
+      EXPECT_NE(doc.find(fmt::format("`{}`", p.name)), std::string::npos) << p.name;
     }
   }
+  std::sort(documented.begin(), documented.end());
+  std::sort(catalog.begin(), catalog.end());
+  EXPECT_EQ(documented, catalog);
   const std::string message = error_of([] { find_effect("magic_friction"); });
   EXPECT_NE(message.find("magic_friction"), std::string::npos);
-  EXPECT_NE(message.find("coulomb_friction"), std::string::npos);
+  EXPECT_NE(message.find(effects_catalog().front()->name()), std::string::npos);
+}
+
+// What the code outside lib/model learns from an effect's declaration, held against what the
+// effect's terms do, for every effect of the catalog. At operating points across both directions,
+// speeds low and high, both power-flow directions and several rotor angles:
+//  - an amplitude (or play) at its absent value, with the rest at their defaults and absent
+//    values, leaves the base model's terms (the effect vanishes where it says);
+//  - moving an amplitude changes some term; a shape changes none while the amplitudes are absent
+//    (unless the effect shapes the base model), and some once they are not;
+//  - a thermal parameter never changes a term the speed's dynamics read, a mechanical one never
+//    one only the temperatures read;
+//  - the play changes only the dead zone;
+//  - the flags that name a parameter name one of the effect's own.
+class EffectDeclaration : public ::testing::TestWithParam<const Effect*> {
+ protected:
+  static std::vector<EmaOperatingPoint<double>> operating_points() {
+    std::vector<EmaOperatingPoint<double>> out;
+    for (double theta : {0.0, 0.3, 1.7, 4.1})
+      for (double omega : {-40.0, -3.0, -0.2, 0.2, 3.0, 40.0})
+        for (double force : {-2000.0, 1500.0})
+          out.push_back(
+              {theta, 0.00508 * theta / (2 * M_PI), omega, 4.0, force, 340.0, 320.0, 294.26});
+    return out;
+  }
+  static EmaTerms<double> base_terms(const EmaOperatingPoint<double>& x) {
+    EmaTerms<double> t;
+    t.efficiency_drive = t.efficiency_backdrive = 0.9;  // the base's efficiency
+    t.friction_torque = 1e-3 * x.omega;
+    t.conservative_torque = 0.0;
+    t.winding_resistance = 0.3;
+    t.winding_nut_conductance = 0.0;
+    t.unmeasured_load_force = 0.0;
+    t.power_flow_width = kPowerFlowSmoothing;
+    t.power_flow_centre = 0.0;
+    return t;
+  }
+  // The effect's terms at x with parameter values p.
+  EmaTerms<double> terms(const std::vector<double>& p, const EmaOperatingPoint<double>& x) const {
+    EmaTerms<double> t = base_terms(x);
+    GetParam()->apply(p, x, t);
+    return t;
+  }
+  // The terms the speed's dynamics read, and those only the temperatures read.
+  static std::vector<double> mechanical(const EmaTerms<double>& t) {
+    return {t.efficiency_drive,    t.efficiency_backdrive,  t.friction_torque,
+            t.conservative_torque, t.unmeasured_load_force, t.power_flow_width,
+            t.power_flow_centre,   t.backlash_gap};
+  }
+  static std::vector<double> thermal(const EmaTerms<double>& t) {
+    return {t.winding_resistance, t.winding_nut_conductance};
+  }
+  // Largest difference over the operating points of the selected terms between p and q;
+  // conductances of 1e-4 W/K (a heat path of 1e4 K/W, the coupling's absent value) count as none.
+  double largest_change(const std::vector<double>& p, const std::vector<double>& q,
+                        std::vector<double> (*select)(const EmaTerms<double>&)) const {
+    double d = 0;
+    for (const EmaOperatingPoint<double>& x : operating_points()) {
+      const std::vector<double> a = select(terms(p, x)), b = select(terms(q, x));
+      for (std::size_t k = 0; k < a.size(); ++k) d = std::max(d, std::abs(a[k] - b[k]));
+    }
+    return d;
+  }
+  double change(const std::vector<double>& p, const std::vector<double>& q) const {
+    return std::max(largest_change(p, q, mechanical), largest_change(p, q, thermal));
+  }
+  // Each parameter's value where the effect vanishes (shapes at their defaults).
+  std::vector<double> absent() const {
+    std::vector<double> p;
+    for (const ParameterSpec& s : GetParam()->parameters())
+      p.push_back(s.is_shape() ? s.default_value : !s.absent_at.empty() ? 0.9 : s.absent_value);
+    return p;
+  }
+  // An amplitude's typical value where that is not its absent one, else a value a tenth of the
+  // bounds' span away from v, inside them.
+  static double moved(const ParameterSpec& s, double v) {
+    if (!s.is_shape() && s.default_value != v) return s.default_value;
+    const double step = 0.1 * (s.max - s.min);
+    return v + step <= s.max ? v + step : v - step;
+  }
+};
+
+TEST_P(EffectDeclaration, EachRoleHoldsInTheEffectsTerms) {
+  const Effect& e = *GetParam();
+  const std::span<const ParameterSpec> specs = e.parameters();
+  constexpr double kNone = 1e-3;  // below any term's resolution here (the coupling's 1e-4 W/K)
+  const std::vector<double> off = absent();
+  for (const ParameterSpec& s : specs)
+    EXPECT_TRUE(s.is_shape() || !std::isnan(s.absent_value) || !s.absent_at.empty())
+        << s.name << ": an amplitude needs an absent value";
+  EXPECT_LT(largest_change(off, off, mechanical), kNone);
+  for (const EmaOperatingPoint<double>& x : operating_points()) {
+    const std::vector<double> a = mechanical(terms(off, x)), b = mechanical(base_terms(x));
+    const std::vector<double> at = thermal(terms(off, x)), bt = thermal(base_terms(x));
+    for (std::size_t k = 0; k < a.size(); ++k)
+      EXPECT_NEAR(a[k], b[k], 1e-12) << e.name() << " term " << k;
+    for (std::size_t k = 0; k < at.size(); ++k) EXPECT_NEAR(at[k], bt[k], kNone) << e.name();
+  }
+  std::vector<double> on = off;  // every amplitude moved off its absent value
+  for (std::size_t j = 0; j < specs.size(); ++j)
+    if (!specs[j].is_shape()) on[j] = moved(specs[j], off[j]);
+  for (std::size_t j = 0; j < specs.size(); ++j) {
+    const ParameterSpec& s = specs[j];
+    std::vector<double> p = off, q = on;
+    p[j] = moved(s, off[j]);
+    q[j] = moved(s, on[j]);
+    switch (s.role) {
+      case ParameterRole::amplitude:
+        EXPECT_GT(change(off, p), kNone) << s.name << " moved changes nothing";
+        break;
+      case ParameterRole::shape:
+        if (!e.traits().shapes_the_base_model) {
+          EXPECT_LT(change(off, p), kNone) << s.name << " acts while the effect is absent";
+        }
+        EXPECT_GT(change(on, q), kNone) << s.name << " changes nothing";
+        break;
+      case ParameterRole::kinematic_play: {
+        double gap = 0;
+        for (const EmaOperatingPoint<double>& x : operating_points())
+          gap = std::max(gap, std::abs(terms(p, x).backlash_gap - terms(off, x).backlash_gap));
+        EXPECT_GT(gap, 0.0) << s.name;
+        std::vector<double> p_terms = mechanical(terms(p, operating_points()[5]));
+        p_terms.pop_back();  // all but the dead zone
+        std::vector<double> o_terms = mechanical(terms(off, operating_points()[5]));
+        o_terms.pop_back();
+        EXPECT_EQ(p_terms, o_terms) << s.name << " changes more than the dead zone";
+        EXPECT_LT(largest_change(off, p, thermal), kNone) << s.name;
+        break;
+      }
+    }
+    const auto moves = s.is_thermal() ? mechanical : thermal;
+    EXPECT_EQ(largest_change(on, q, moves), 0.0)
+        << s.name << (s.is_thermal() ? " moves the mechanics" : " moves a thermal term");
+    EXPECT_TRUE(s.refit_grid.empty() || s.is_shape()) << s.name;
+    EXPECT_FALSE(s.refitted_with_effects) << s.name << ": only the base's parameters are";
+  }
+  const auto own = [&](std::string_view name) {
+    return std::any_of(specs.begin(), specs.end(),
+                       [&](const ParameterSpec& s) { return s.name == name; });
+  };
+  const EffectTraits t = e.traits();
+  if (!t.periods_per_rev_parameter.empty()) {
+    EXPECT_TRUE(own(t.periods_per_rev_parameter)) << e.name();
+  }
+  if (t.impacts_the_structure) {
+    EXPECT_TRUE(own(t.periods_per_rev_parameter)) << e.name();
+    EXPECT_NE(parameter_with_role(e, ParameterRole::amplitude), nullptr) << e.name();
+  }
+  for (const ParameterSpec& s : specs) {
+    if (!s.absent_at.empty()) {
+      EXPECT_TRUE(EmaModel().parameters().has(s.absent_at)) << s.name;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalog, EffectDeclaration,
+                         ::testing::ValuesIn(effects_catalog().begin(), effects_catalog().end()),
+                         [](const ::testing::TestParamInfo<const Effect*>& info) {
+                           return std::string(info.param->name());
+                         });
+
+// The base model's own declarations: a thermal parameter never moves the shaft's acceleration, a
+// mechanical one does; the refit groups are of one domain each.
+TEST(EffectsCatalog, BaseParametersDomainsAndRefitGroups) {
+  const EmaModel base;
+  const EmaState<double> x{1.3, 20.0, 330.0, 320.0};
+  const EmaInputs<double> u{4.0, 1500.0};
+  const double omega_dot = base.rates(x, u).derivative.omega;
+  for (const Parameter& p : base.parameters().all()) {
+    EmaModel m;
+    m.parameters().set_value(p.name, p.value + 0.1 * (p.max - p.value));
+    const double moved = m.rates(x, u).derivative.omega;
+    if (p.is_thermal()) {
+      EXPECT_EQ(moved, omega_dot) << p.name;
+    } else {
+      EXPECT_GT(std::abs(moved - omega_dot), 1e-9 * std::abs(omega_dot)) << p.name;
+    }
+  }
+  EXPECT_EQ(parameters_refitted_with(ParameterDomain::mechanical),
+            (std::vector<std::string>{"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
+                                      "viscous_friction_Nm_s_rad"}));
+  EXPECT_EQ(parameters_refitted_with(ParameterDomain::thermal),
+            (std::vector<std::string>{"winding_resistance_ohm", "winding_thermal_resistance_K_W",
+                                      "nut_thermal_resistance_K_W"}));
 }
 
 TEST(EmaModel, EffectsKeepCatalogOrderAndValues) {

@@ -72,26 +72,17 @@ double canonical_correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b)
   return Eigen::JacobiSVD<Eigen::MatrixXd>(a.transpose() * b).singularValues()(0);
 }
 
-bool is_shape(const ParameterSpec& s) {
-  return std::isnan(s.absent_value) && s.name != "backdrive_efficiency";
-}
-
 /// The model's own fitted columns: every parameter but shapes, the lead without position, and
 /// those the user holds (explain --fix: the datasheet's values, which no refit moves either).
 std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f,
                                       const std::vector<std::string>& held) {
   std::vector<std::string> out;
   const bool thermal = f.sigma.count("temp_nut") > 0, position = f.sigma.count("position") > 0;
-  std::vector<std::string> shapes;
-  for (const Effect* e : m.effects())
-    for (const ParameterSpec& s : e->parameters())
-      if (is_shape(s)) shapes.emplace_back(s.name);
-  const std::vector<std::string>& kThermal = thermal_only_parameters();
   for (const Parameter& p : m.parameters().all()) {
-    if (std::count(shapes.begin(), shapes.end(), p.name)) continue;
+    if (p.is_shape()) continue;
     if (std::count(held.begin(), held.end(), p.name)) continue;
     if (!position && p.name == "screw_lead_m") continue;
-    if (!thermal && std::count(kThermal.begin(), kThermal.end(), p.name)) continue;
+    if (!thermal && p.is_thermal()) continue;
     out.push_back(p.name);
   }
   return out;
@@ -103,7 +94,7 @@ EmaModel with_shape(const EmaModel& m, const Effect& e, const std::vector<double
   out.add_effect(std::string(e.name()));
   std::size_t k = 0;
   for (const ParameterSpec& s : e.parameters())
-    if (is_shape(s) && k < shape.size())
+    if (s.is_shape() && k < shape.size())
       out.parameters().set_value(std::string(s.name), shape[k++]);
   return out;
 }
@@ -112,44 +103,67 @@ EmaModel with_shape(const EmaModel& m, const Effect& e, const std::vector<double
 EmaModel with_absent(const EmaModel& m, const Effect& e, const std::vector<double>& shape) {
   EmaModel out = with_shape(m, e, shape);
   for (const ParameterSpec& s : e.parameters()) {
-    if (is_shape(s)) continue;
+    if (s.is_shape()) continue;
     const std::string name(s.name);
-    if (std::isnan(s.absent_value))
-      out.parameters().set_value(name, m.parameter("efficiency"));  // back-drive = drive
+    if (!s.absent_at.empty())
+      out.parameters().set_value(name, m.parameter(s.absent_at));
     else
       out.parameters().set_value(name, s.absent_value);
   }
   return out;
 }
 
-/// The grids of shape values tried in the screen.
+/// The model's effect that estimates the load (EffectTraits::models_the_load); empty if none.
+std::string load_effect_of(const EmaModel& m) {
+  for (const Effect* e : m.effects())
+    if (e->traits().models_the_load) return std::string(e->name());
+  return "";
+}
+
+/// The shape values tried in the screen: every combination of the shapes' refit grids (a shape
+/// without one at its default), in the order of the effect's parameters.
 std::vector<std::vector<double>> shape_grid(const Effect& e) {
-  if (e.name() == "stribeck_friction") return {{1.0}, {5.0}, {20.0}};
-  std::vector<double> defaults;
-  for (const ParameterSpec& s : e.parameters())
-    if (is_shape(s)) defaults.push_back(s.default_value);
-  return {defaults};
+  std::vector<std::vector<double>> grid{{}};
+  for (const ParameterSpec& s : e.parameters()) {
+    if (!s.is_shape()) continue;
+    const std::vector<double> values =
+        s.refit_grid.empty() ? std::vector<double>{s.default_value}
+                             : std::vector<double>(s.refit_grid.begin(), s.refit_grid.end());
+    std::vector<std::vector<double>> next;
+    for (const std::vector<double>& head : grid)
+      for (double v : values) {
+        next.push_back(head);
+        next.back().push_back(v);
+      }
+    grid = std::move(next);
+  }
+  return grid;
 }
 
 std::vector<std::string> free_of(const Effect& e) {
   std::vector<std::string> out;
   for (const ParameterSpec& s : e.parameters())
-    if (!is_shape(s)) out.emplace_back(s.name);
+    if (!s.is_shape()) out.emplace_back(s.name);
   return out;
 }
 
-/// The parameters a refit frees with the candidate: the base parameters it trades off with
-/// (mechanical effects: K_t, J, efficiency, viscous friction; thermal ones: the winding resistance
-/// and the two thermal resistances), so that with and without the effect are fitted alike.
-const std::vector<std::string> kMechanicalGroup{"torque_constant_Nm_A", "inertia_kg_m2",
-                                                "efficiency", "viscous_friction_Nm_s_rad"};
-const std::vector<std::string> kThermalGroup{
-    "winding_resistance_ohm", "winding_thermal_resistance_K_W", "nut_thermal_resistance_K_W"};
-const std::vector<std::string>& refit_group(const std::string& effect) {
-  return effect == "winding_resistance_temperature" || effect == "thermal_coupling"
-             ? kThermalGroup
-             : kMechanicalGroup;
+/// The parameters a refit frees with a candidate of domain d: the base parameters it trades off
+/// with (parameters_refitted_with), so that with and without the effect are fitted alike.
+const std::vector<std::string>& refit_group(ParameterDomain d) {
+  static const std::vector<std::string> mechanical =
+      parameters_refitted_with(ParameterDomain::mechanical);
+  static const std::vector<std::string> thermal =
+      parameters_refitted_with(ParameterDomain::thermal);
+  return d == ParameterDomain::thermal ? thermal : mechanical;
 }
+ParameterDomain domain_of(const std::string& effect) {
+  return domain_of(find_effect(effect));
+}
+const std::vector<std::string>& refit_group(const std::string& effect) {
+  return refit_group(domain_of(effect));
+}
+const std::vector<std::string>& kMechanicalGroup = refit_group(ParameterDomain::mechanical);
+const std::vector<std::string>& kThermalGroup = refit_group(ParameterDomain::thermal);
 
 /// Identification options freeing only `group` and `own`, with every row: dBIC compares two
 /// fits' objectives over the same rows, which leaving out outlying rows (each fit its own, and
@@ -353,7 +367,8 @@ std::string regime_evidence(const Comparison& c) {
 std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
                                                    const std::vector<Recording>& recordings,
                                                    const Effect& e, double min_delta_bic) {
-  if (e.name() != "backlash" || !has_kinematic_parity(recordings)) return std::nullopt;
+  if (!parameter_with_role(e, ParameterRole::kinematic_play) || !has_kinematic_parity(recordings))
+    return std::nullopt;
   const KinematicParity p = kinematic_parity_of(model, recordings, true);
   CandidateEffect c;
   c.effect = std::string(e.name());
@@ -531,11 +546,11 @@ MissingExcitation missing_excitation(const Context& x, const Effect& e, double s
   if (e.traits().acts_on_the_screw_efficiency && x.model.models_the_load() &&
       std::any_of(x.recordings.begin(), x.recordings.end(),
                   [](const Recording& r) { return !r.has("load"); }))
-    return {
-        "the load is not measured but estimated (unmeasured_load), and a torque through the "
-        "screw's efficiency is a scale of the load torque: the fit takes any change of it as "
-        "load",
-        "a load channel"};
+    return {fmt::format("the load is not measured but estimated ({}), and a torque through the "
+                        "screw's efficiency is a scale of the load torque: the fit takes any "
+                        "change of it as load",
+                        load_effect_of(x.model)),
+            "a load channel"};
   // a thermal effect (refitted with the thermal group) without thermal rows
   if (&refit_group(std::string(e.name())) == &kThermalGroup &&
       std::none_of(x.recordings.begin(), x.recordings.end(), has_temperatures))
@@ -1126,11 +1141,10 @@ std::vector<std::string> data_cautions(const Context& x, const std::vector<std::
           "value): the model takes it as exact, and the real load's variation is misfit.",
           k + 1, *f));
   if (x.model.models_the_load())
-    out.push_back(
-        "The load is estimated by the model's unmeasured_load (F0 + k x, identified with the "
-        "model): a missing effect that varies like a constant or a spring in the rod position is "
-        "already taken as load, and a load of constant magnitude that always opposes the motion "
-        "looks like dry friction.");
+    out.push_back(fmt::format(
+        "The load is estimated by the model's {} ({}, identified with the model): a missing "
+        "effect that varies as that load can is already taken as load.",
+        load_effect_of(x.model), find_effect(load_effect_of(x.model)).summary()));
   if (const std::string from = velocity_derived_from(x.recordings); !from.empty())
     out.push_back(
         fmt::format("The speed was derived from the rod ({}), not measured: the model's "

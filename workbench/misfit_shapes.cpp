@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "lib/error.h"
+#include "lib/model/effects_catalog.h"
 #include "lib/numerics/chi_square.h"
 #include "lib/numerics/orthonormal_columns.h"
 
@@ -15,10 +16,17 @@ namespace emadiag {
 namespace {
 
 struct Shape {
-  std::string key, words, catalog_effect;
+  std::string key, words;
   std::function<double(const ResidualRow&)> g;
   bool friction_like = false;
 };
+
+// The catalog effect whose torque has the shape `key` (EffectTraits::misfit_shape), or "".
+std::string catalog_effect_of_shape(std::string_view key) {
+  for (const Effect* e : effects_catalog())
+    if (e->traits().misfit_shape == key) return std::string(e->name());
+  return "";
+}
 
 double sign_of(double v) {
   return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0;
@@ -28,10 +36,9 @@ std::vector<Shape> dictionary(const ModelFit& fit, const MisfitShapeOptions& o) 
   const double band = o.speed_band_rad_s;
   std::vector<Shape> d{
       {"dry_friction", "dry friction opposing the motion, of constant magnitude",
-       "coulomb_friction", [](const ResidualRow& r) { return std::tanh(r.speed / 0.5); }, true},
+       [](const ResidualRow& r) { return std::tanh(r.speed / 0.5); }, true},
       {"low_speed_friction",
        fmt::format("friction at low speed, falling off over {:g} rad/s", band),
-       "stribeck_friction",
        [band](const ResidualRow& r) {
          return sign_of(r.speed) * std::exp(-std::abs(r.speed) / band);
        },
@@ -39,16 +46,15 @@ std::vector<Shape> dictionary(const ModelFit& fit, const MisfitShapeOptions& o) 
       {"speed_squared",
        "a torque opposing the motion that grows as the square of the speed (omega |omega|: "
        "churning, seals, a fan)",
-       "", [](const ResidualRow& r) { return r.speed * std::abs(r.speed); }, true},
+       [](const ResidualRow& r) { return r.speed * std::abs(r.speed); }, true},
       {"abs_acceleration",
-       "a torque in proportion to |acceleration|, in both directions of the acceleration", "",
+       "a torque in proportion to |acceleration|, in both directions of the acceleration",
        [](const ResidualRow& r) { return std::abs(r.acceleration); }},
       {"back_driven_load",
        "a torque in proportion to the load while the load back-drives the motor",
-       "efficiency_asymmetry",
        [](const ResidualRow& r) { return r.load * r.speed < 0 ? r.load : 0.0; }},
       {"rod_position",
-       "a torque in proportion to the rod's position (a spring the load cell does not see)", "",
+       "a torque in proportion to the rod's position (a spring the load cell does not see)",
        [](const ResidualRow& r) { return r.position; }},
   };
   // five equal bands of the stroke, dry friction on each
@@ -62,7 +68,6 @@ std::vector<Shape> dictionary(const ModelFit& fit, const MisfitShapeOptions& o) 
       d.push_back({fmt::format("stroke_band_{}", b + 1),
                    fmt::format("dry friction on a band of the stroke, rod at {:.1f} to {:.1f} mm",
                                1e3 * a, 1e3 * z),
-                   "",
                    [a, z](const ResidualRow& r) {
                      return r.position >= a && r.position < z ? std::tanh(r.speed / 0.5) : 0.0;
                    },
@@ -98,7 +103,7 @@ std::vector<MisfitShape> screen_misfit_shapes(const ModelFit& fit, double effect
     MisfitShape m;
     m.shape = s.key;
     m.words = s.words;
-    m.catalog_effect = s.catalog_effect;
+    m.catalog_effect = catalog_effect_of_shape(s.key);
     m.friction_like = s.friction_like;
     m.score = effective_fraction * proj * proj / n2;
     m.p_value = 1.0 - chi_square_cdf(m.score, 1.0);

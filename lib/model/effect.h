@@ -97,6 +97,16 @@ struct EffectTraits {
   /// the driving and the back-driven efficiency): a recording whose load never back-drives the
   /// screw (a constant load opposing the motion) crosses it only at rest, and cannot fit it.
   bool acts_at_the_power_flow_switch = false;
+  /// The effect's events (periods_per_rev_parameter of them a revolution, while its first
+  /// amplitude is above 0) are impacts that excite the structure: the simulator's accelerometers
+  /// ring at each one (datasets/vibration.h).
+  bool impacts_the_structure = false;
+  /// The key of the misfit shape (workbench/misfit_shapes.h) the effect's torque has, so that a
+  /// misfit of that shape names the effect; empty when none of the dictionary's.
+  std::string_view misfit_shape = {};
+  /// What a fit with the effect should always say about it, a format with {0} the effect's name
+  /// and {1} its parameters' estimates (identification's cautions; empty: nothing).
+  std::string_view fit_caution = {};
 };
 
 class Effect {
@@ -179,6 +189,21 @@ class EffectImpl : public Effect {
     Derived::contribute(p, x, terms);
   }
 };
+
+/// An effect's domain: thermal when every parameter it declares is (it acts on the temperatures'
+/// rows alone), else mechanical.
+inline ParameterDomain domain_of(const Effect& e) {
+  for (const ParameterSpec& s : e.parameters())
+    if (!s.is_thermal()) return ParameterDomain::mechanical;
+  return ParameterDomain::thermal;
+}
+
+/// The effect's first parameter with `role`, or nullptr.
+inline const ParameterSpec* parameter_with_role(const Effect& e, ParameterRole role) {
+  for (const ParameterSpec& s : e.parameters())
+    if (s.role == role) return &s;
+  return nullptr;
+}
 
 /// Friction sign functions are smoothed as tanh(omega / kFrictionSmoothingSpeed) so the dynamics
 /// stay differentiable through a speed reversal [rad/s].

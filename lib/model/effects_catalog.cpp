@@ -36,7 +36,8 @@ class CoulombFriction : public EffectImpl<CoulombFriction> {
   static constexpr std::string_view kExcitation =
       "speed reversals the samples resolve (slow ones: a sine profile), or a load that does not "
       "follow the speed's sign (a spring load)";
-  static constexpr EffectTraits kTraits{.mimics_efficiency_under_opposing_load = true};
+  static constexpr EffectTraits kTraits{.mimics_efficiency_under_opposing_load = true,
+                                        .misfit_shape = "dry_friction"};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.friction_torque += p[0] * smooth_sign(x.omega);
@@ -46,18 +47,24 @@ class CoulombFriction : public EffectImpl<CoulombFriction> {
 // tau = T_s exp(-(omega / omega_s)^2) tanh(omega / omega_eps): friction in excess of Coulomb at
 // low speed, falling off over the Stribeck speed.
 class StribeckFriction : public EffectImpl<StribeckFriction> {
+  // explain's screen tries a slow, a middling and a fast fall-off
+  static constexpr std::array kSpeeds{1.0, 5.0, 20.0};
+
  public:
   static constexpr std::array kParams{
       ParameterSpec{"stribeck_friction_Nm", "N m", 0.05, 0.0, 5.0,
                     "breakaway friction in excess of the Coulomb level, at zero speed", 0.0},
       ParameterSpec{"stribeck_speed_rad_s", "rad/s", 5.0, 0.1, 100.0,
-                    "speed over which the excess friction falls off"}};
+                    "speed over which the excess friction falls off"}
+          .as_shape(kSpeeds)
+          .estimated_by_the_fit()};
   static constexpr std::string_view kName = "stribeck_friction";
   static constexpr std::string_view kSummary =
       "Stribeck friction: extra friction at low speed that falls off as the speed grows";
   static constexpr std::string_view kExcitation =
       "speed reversals and a range of speeds (slow and fast passes)";
-  static constexpr EffectTraits kTraits{.acts_at_low_speed_only = true};
+  static constexpr EffectTraits kTraits{.acts_at_low_speed_only = true,
+                                        .misfit_shape = "low_speed_friction"};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::exp;
@@ -72,14 +79,16 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
  public:
   static constexpr std::array kParams{
       ParameterSpec{"backdrive_efficiency", "-", 0.8, 0.2, 0.99,
-                    "screw efficiency while the load back-drives the motor"}};
+                    "screw efficiency while the load back-drives the motor"}
+          .absent_at_value_of("efficiency")};
   static constexpr std::string_view kName = "efficiency_asymmetry";
   static constexpr std::string_view kSummary =
       "the screw's efficiency differs between driving and being back-driven";
   static constexpr std::string_view kExcitation =
       "both power-flow directions: an aiding load (spring returning, load sign changes)";
   static constexpr EffectTraits kTraits{.needs_back_driven_power = true,
-                                        .acts_on_the_screw_efficiency = true};
+                                        .acts_on_the_screw_efficiency = true,
+                                        .misfit_shape = "back_driven_load"};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>&, EmaTerms<T>& t) {
     t.efficiency_backdrive = p[0];
@@ -89,8 +98,9 @@ class EfficiencyAsymmetry : public EffectImpl<EfficiencyAsymmetry> {
 // A dead zone between nut and rod: the rod (LVDT) lags the nut by up to half the gap either way.
 class Backlash : public EffectImpl<Backlash> {
  public:
-  static constexpr std::array kParams{ParameterSpec{"backlash_m", "m", 2e-5, 0.0, 1e-3,
-                                                    "total axial play between nut and rod", 0.0}};
+  static constexpr std::array kParams{
+      ParameterSpec{"backlash_m", "m", 2e-5, 0.0, 1e-3, "total axial play between nut and rod", 0.0}
+          .as_kinematic_play()};
   static constexpr std::string_view kName = "backlash";
   static constexpr std::string_view kSummary =
       "axial play between nut and rod: the rod stops while the nut crosses the gap";
@@ -111,7 +121,8 @@ class CoggingTorque : public EffectImpl<CoggingTorque> {
   static constexpr std::array kParams{
       ParameterSpec{"cogging_torque_Nm", "N m", 0.02, 0.0, 1.0, "cogging torque amplitude", 0.0},
       ParameterSpec{"cogging_periods_per_rev", "1/rev", 36.0, 1.0, 200.0,
-                    "cogging periods per motor revolution (lcm of slots and poles)"}};
+                    "cogging periods per motor revolution (lcm of slots and poles)"}
+          .as_shape()};
   static constexpr std::string_view kName = "cogging_torque";
   static constexpr std::string_view kSummary =
       "cogging: a torque ripple periodic in the rotor angle";
@@ -130,7 +141,8 @@ class WindingResistanceTemperature : public EffectImpl<WindingResistanceTemperat
  public:
   static constexpr std::array kParams{ParameterSpec{
       "winding_temperature_coefficient_1_K", "1/K", 0.00393, 0.0, 0.01,
-      "relative change of winding resistance per kelvin above ambient (copper: 0.00393)", 0.0}};
+      "relative change of winding resistance per kelvin above ambient (copper: 0.00393)", 0.0}
+                                          .as_thermal()};
   static constexpr std::string_view kName = "winding_resistance_temperature";
   static constexpr std::string_view kSummary =
       "the winding resistance rises with winding temperature, so heating accelerates";
@@ -150,7 +162,8 @@ class ThermalCoupling : public EffectImpl<ThermalCoupling> {
  public:
   static constexpr std::array kParams{
       ParameterSpec{"winding_nut_thermal_resistance_K_W", "K/W", 4.0, 0.05, 1e4,
-                    "thermal resistance of the heat path from winding to nut", 1e4}};
+                    "thermal resistance of the heat path from winding to nut", 1e4}
+          .as_thermal()};
   static constexpr std::string_view kName = "thermal_coupling";
   static constexpr std::string_view kSummary =
       "winding and nut exchange heat, so each temperature follows the other's losses";
@@ -189,13 +202,15 @@ class Spall : public EffectImpl<Spall> {
       ParameterSpec{"spall_torque_Nm", "N m", 0.15, 0.0, 5.0,
                     "peak drag torque while a ball crosses the spall", 0.0},
       ParameterSpec{"spall_events_per_rev", "1/rev", 3.0, 0.1, 50.0,
-                    "ball crossings of the spall per screw revolution"}};
+                    "ball crossings of the spall per screw revolution"}
+          .as_shape()};
   static constexpr std::string_view kName = "spall";
   static constexpr std::string_view kSummary =
       "spall: friction pulses (and vibration impulses) each time a ball crosses the flaw";
   static constexpr std::string_view kExcitation = "motion across the spalled region";
   static constexpr EffectTraits kTraits{.depends_on_rotor_angle = true,
-                                        .periods_per_rev_parameter = "spall_events_per_rev"};
+                                        .periods_per_rev_parameter = "spall_events_per_rev",
+                                        .impacts_the_structure = true};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::cos;
@@ -227,7 +242,13 @@ class UnmeasuredLoad : public EffectImpl<UnmeasuredLoad> {
   static constexpr std::string_view kExcitation =
       "motion over the stroke (the spring) and both directions of motion (the constant, apart "
       "from friction)";
-  static constexpr EffectTraits kTraits{.depends_on_rotor_angle = true, .models_the_load = true};
+  static constexpr EffectTraits kTraits{
+      .depends_on_rotor_angle = true,
+      .models_the_load = true,
+      .fit_caution =
+          "the load is estimated as F = F0 + k x ({0}: {1}). A load of constant magnitude that "
+          "always opposes the motion is not in that structure: it has the shape of dry "
+          "friction, and shows as friction."};
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     t.unmeasured_load_force += p[0] + p[1] * x.rod_position;
@@ -243,7 +264,9 @@ class PowerFlowSwitch : public EffectImpl<PowerFlowSwitch> {
   static constexpr std::array kParams{
       ParameterSpec{"power_flow_width_W", "W", 1.0, 0.01, 100.0,
                     "power over which the screw's efficiency switches between driving and "
-                    "back-driven"},
+                    "back-driven"}
+          .as_shape()
+          .estimated_by_the_fit(),
       ParameterSpec{"power_flow_centre_W", "W", 0.0, -100.0, 100.0,
                     "power at which the switch is centred, from where the screw's loss changes "
                     "sign (a switch centred elsewhere has a loss of the other sign within it)",
@@ -296,6 +319,12 @@ const Effect& find_effect(std::string_view name) {
   for (const Effect* e : kCatalog)
     if (e->name() == name) return *e;
   throw InputError(fmt::format("unknown effect '{}'; the catalog has: {}", name, effect_names()));
+}
+
+const ParameterSpec* catalog_parameter_with_role(ParameterRole role) {
+  for (const Effect* e : kCatalog)
+    if (const ParameterSpec* s = parameter_with_role(*e, role)) return s;
+  return nullptr;
 }
 
 std::size_t catalog_position(const Effect& effect) {

@@ -15,5 +15,8 @@ const Effect& find_effect(std::string_view name);
 /// Catalog position (application order) of an effect.
 std::size_t catalog_position(const Effect& effect);
 std::string effect_names();
+/// The first parameter of the catalog with `role` (the play's bounds where a model lacks it), or
+/// nullptr.
+const ParameterSpec* catalog_parameter_with_role(ParameterRole role);
 
 }  // namespace emadiag

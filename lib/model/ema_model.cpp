@@ -16,30 +16,56 @@ constexpr std::array kBase{
     ParameterSpec{"screw_lead_m", "m/rev", 0.00508, 0.001, 0.025,
                   "rod travel per screw revolution"},
     ParameterSpec{"torque_constant_Nm_A", "N m/A", 0.5, 0.02, 10.0,
-                  "motor torque per ampere of torque-producing current"},
+                  "motor torque per ampere of torque-producing current"}
+        .refitted_with_candidates(),
     ParameterSpec{"inertia_kg_m2", "kg m^2", 2e-4, 1e-6, 1e-1,
-                  "rotor, screw and nut inertia reflected to the motor shaft"},
-    ParameterSpec{"efficiency", "-", 0.9, 0.2, 0.99, "ballscrew efficiency (both directions)"},
+                  "rotor, screw and nut inertia reflected to the motor shaft"}
+        .refitted_with_candidates(),
+    ParameterSpec{"efficiency", "-", 0.9, 0.2, 0.99, "ballscrew efficiency (both directions)"}
+        .refitted_with_candidates(),
     ParameterSpec{"viscous_friction_Nm_s_rad", "N m s/rad", 1e-3, 0.0, 1.0,
-                  "viscous friction on the shaft (bearings, seals, lubricant)"},
+                  "viscous friction on the shaft (bearings, seals, lubricant)"}
+        .refitted_with_candidates(),
     ParameterSpec{"winding_resistance_ohm", "ohm", 0.3, 0.005, 50.0,
-                  "winding resistance seen by the torque-producing current (i^2 R heats it)"},
+                  "winding resistance seen by the torque-producing current (i^2 R heats it)"}
+        .as_thermal()
+        .refitted_with_candidates(),
     ParameterSpec{"winding_heat_capacity_J_K", "J/K", 600.0, 1.0, 1e5,
-                  "winding and stator heat capacity"},
+                  "winding and stator heat capacity"}
+        .as_thermal(),
     ParameterSpec{"winding_thermal_resistance_K_W", "K/W", 0.3, 0.01, 100.0,
-                  "thermal resistance winding -> ambient"},
+                  "thermal resistance winding -> ambient"}
+        .as_thermal()
+        .refitted_with_candidates(),
     ParameterSpec{"nut_heat_capacity_J_K", "J/K", 400.0, 1.0, 1e5,
-                  "nut (and local screw) heat capacity"},
+                  "nut (and local screw) heat capacity"}
+        .as_thermal(),
     ParameterSpec{"nut_thermal_resistance_K_W", "K/W", 0.25, 0.01, 100.0,
-                  "thermal resistance nut -> ambient"},
+                  "thermal resistance nut -> ambient"}
+        .as_thermal()
+        .refitted_with_candidates(),
     ParameterSpec{"ambient_temperature_K", "K", (70.0 - 32.0) * 5.0 / 9.0 + 273.15, 200.0, 400.0,
-                  "ambient temperature of the test cell (70 degF)"},
+                  "ambient temperature of the test cell (70 degF)"}
+        .as_thermal(),
 };
 
 }  // namespace
 
 std::span<const ParameterSpec> base_parameter_specs() {
   return kBase;
+}
+
+std::vector<std::string> parameters_refitted_with(ParameterDomain d) {
+  std::vector<std::string> out;
+  for (const ParameterSpec& s : kBase)
+    if (s.refitted_with_effects && s.domain == d) out.emplace_back(s.name);
+  return out;
+}
+
+const Parameter* EmaModel::kinematic_play() const {
+  for (const Parameter& p : parameters_.all())
+    if (p.spec.role == ParameterRole::kinematic_play) return &p;
+  return nullptr;
 }
 
 EmaModel::EmaModel() {

@@ -46,6 +46,11 @@ enum BaseParameter : std::size_t {
 };
 
 std::span<const ParameterSpec> base_parameter_specs();
+/// The base parameters that explain frees with a candidate effect of domain d (domain_of) in its
+/// refits with and without it (ParameterSpec::refitted_with_effects): K_t, J, efficiency and
+/// viscous friction for a mechanical effect; the winding and thermal resistances for a thermal
+/// one. In base-model order.
+std::vector<std::string> parameters_refitted_with(ParameterDomain d);
 
 /// Smoothing power of the driving/back-driven switch [W]: well below the test loads' power.
 inline constexpr double kPowerFlowSmoothing = 1.0;
@@ -160,6 +165,9 @@ class EmaModel {
   ParameterSet& parameters() { return parameters_; }
   const ParameterSet& parameters() const { return parameters_; }
   double parameter(std::string_view name) const { return parameters_.value(name); }
+  /// The parameter of the play between motor angle and rod (ParameterRole::kinematic_play), or
+  /// nullptr when no effect of the model has one.
+  const Parameter* kinematic_play() const;
 
   /// Screw lead over 2 pi: rod metres per shaft radian.
   double rod_per_radian() const { return parameters_.all()[kScrewLead].value / (2.0 * M_PI); }

@@ -16,7 +16,7 @@ void ParameterSet::add(const ParameterSpec& spec) {
                 "default outside bounds for " + std::string(spec.name));
   parameters_.push_back(Parameter{
       std::string(spec.name), std::string(spec.unit), spec.default_value, spec.min, spec.max,
-      std::string(spec.description), PhysicalRange::of(spec), spec.default_value});
+      std::string(spec.description), PhysicalRange::of(spec), spec.default_value, spec});
 }
 
 PhysicalRange PhysicalRange::of(const ParameterSpec& spec) {

@@ -4,12 +4,37 @@
 // inside the bounds, the TOML file stores them.
 #include <cstddef>
 #include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace emadiag {
 
+/// What a parameter is to the effect (or base model) that declares it; identification and the
+/// workbench act on the role, never on the parameter's name.
+enum class ParameterRole : unsigned char {
+  /// A size fitted with the rest (a friction torque, an inertia, a thermal resistance); for an
+  /// effect's parameter, the effect vanishes at its absent value.
+  amplitude,
+  /// Where or how the effect acts (a Stribeck speed, periods per revolution, a switch's width):
+  /// the one-step fit holds it (unless the spec says the fit estimates it), explain tries it on
+  /// the spec's refit grid and never takes it into a score test.
+  shape,
+  /// The play between the motor's angle and the rod's position: the one-step rows take the rod
+  /// from its sensor at each step and cannot see it, so identification estimates it after the fit
+  /// on the kinematic parity (estimation/kinematic_parity.h), and explain screens it there.
+  kinematic_play,
+};
+
+/// Which rows of identification read a parameter: the mechanics (the speed's one-step rows and
+/// the kinematics), or only the temperatures' (a heat capacity, the winding resistance that only
+/// the i^2 R heat reads, since the current is measured).
+enum class ParameterDomain : unsigned char { mechanical, thermal };
+
+/// A parameter's static description: the catalog's and base model's tables are lists of these.
+/// The fluent setters below give the role, domain and grid where they are not the defaults
+/// (an amplitude of the mechanics), e.g. `ParameterSpec{...}.as_shape(kSpeeds)`.
 struct ParameterSpec {
   std::string_view name;
   std::string_view unit;
@@ -21,6 +46,57 @@ struct ParameterSpec {
   /// NaN for a shape parameter (a Stribeck speed) that has none. Faults switch on from it; the
   /// workbench tests candidate effects at it.
   double absent_value = std::numeric_limits<double>::quiet_NaN();
+  ParameterRole role = ParameterRole::amplitude;
+  ParameterDomain domain = ParameterDomain::mechanical;
+  /// Where the effect vanishes at another parameter's value, not at a constant (a back-driven
+  /// efficiency equal to the driving one): that parameter's name (absent_value is then NaN).
+  std::string_view absent_at = {};
+  /// A shape: the values explain's screen tries (empty: the default value alone).
+  std::span<const double> refit_grid = {};
+  /// A shape that the one-step fit estimates where the recordings determine it (the power
+  /// flow's switch width), rather than holds.
+  bool fitted_by_identification = false;
+  /// A base parameter that explain frees together with a candidate effect of its domain in the
+  /// refits with and without it (the parameters a missing effect trades off with: K_t, J, the
+  /// efficiency and viscous friction; the winding and thermal resistances).
+  bool refitted_with_effects = false;
+
+  /// The parameter is a shape tried on `grid` (empty: its default alone) and held in the fit.
+  constexpr ParameterSpec as_shape(std::span<const double> grid = {}) const {
+    ParameterSpec s = *this;
+    s.role = ParameterRole::shape;
+    s.refit_grid = grid;
+    return s;
+  }
+  /// A shape that identification estimates (not held): a smooth one the gradient can follow.
+  constexpr ParameterSpec estimated_by_the_fit() const {
+    ParameterSpec s = *this;
+    s.fitted_by_identification = true;
+    return s;
+  }
+  constexpr ParameterSpec as_kinematic_play() const {
+    ParameterSpec s = *this;
+    s.role = ParameterRole::kinematic_play;
+    return s;
+  }
+  constexpr ParameterSpec as_thermal() const {
+    ParameterSpec s = *this;
+    s.domain = ParameterDomain::thermal;
+    return s;
+  }
+  /// The effect vanishes where this parameter equals the base parameter `base`.
+  constexpr ParameterSpec absent_at_value_of(std::string_view base) const {
+    ParameterSpec s = *this;
+    s.absent_at = base;
+    return s;
+  }
+  constexpr ParameterSpec refitted_with_candidates() const {
+    ParameterSpec s = *this;
+    s.refitted_with_effects = true;
+    return s;
+  }
+  bool is_shape() const { return role == ParameterRole::shape; }
+  bool is_thermal() const { return domain == ParameterDomain::thermal; }
 };
 
 /// Where a parameter's bounds may lie at all, whatever a model file asks: no negative inertia, no
@@ -62,6 +138,10 @@ struct Parameter {
   /// The catalog's default value: a typical magnitude, whatever value a model file sets (the
   /// identification judges what a recording determines against it when the start is 0).
   double typical = 0.0;
+  /// The static description it was made from (role, domain, grid; its strings are the catalog's).
+  ParameterSpec spec;
+  bool is_shape() const { return spec.is_shape(); }
+  bool is_thermal() const { return spec.is_thermal(); }
 };
 
 class ParameterSet {
