@@ -1,5 +1,7 @@
 # lib: what everything stands on — units, recordings and their CSV, the EMA model and its effects
 # catalog, model TOML, numerics.
+# The effects: one file each (doc/adding-an-effect.md), picked up as they are added.
+file(GLOB effect_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/effects/*.cpp)
 add_library(emadiag_lib
   error.cpp
   random.cpp
@@ -25,6 +27,7 @@ add_library(emadiag_lib
   numerics/student_t.cpp
   numerics/fisher_f.cpp
   report/svg_plot.cpp
+  ${effect_sources}
 )
 target_include_directories(emadiag_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(emadiag_lib

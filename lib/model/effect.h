@@ -10,6 +10,7 @@
 //
 // Effects are evaluated for double and for Dual (forward-mode automatic differentiation), so
 // identification gets exact derivatives through the same code the simulator runs.
+#include <cmath>
 #include <span>
 #include <string_view>
 
@@ -208,5 +209,20 @@ inline const ParameterSpec* parameter_with_role(const Effect& e, ParameterRole r
 /// Friction sign functions are smoothed as tanh(omega / kFrictionSmoothingSpeed) so the dynamics
 /// stay differentiable through a speed reversal [rad/s].
 inline constexpr double kFrictionSmoothingSpeed = 0.5;
+
+/// The smoothed sign of a speed, tanh(omega / kFrictionSmoothingSpeed), that every friction uses.
+template <class T>
+T smooth_sign(const T& omega) {
+  using std::tanh;
+  return tanh(omega / kFrictionSmoothingSpeed);
+}
+
+/// Defines `const Effect& NAME_effect()`, the one instance of effect class CLASS, by which the
+/// catalog's list (lib/model/effects_catalog.cpp) finds it. One per file of lib/model/effects/.
+#define EMADIAG_DEFINE_EFFECT(NAME, CLASS)   \
+  const ::emadiag::Effect& NAME##_effect() { \
+    static const CLASS effect;               \
+    return effect;                           \
+  }
 
 }  // namespace emadiag
