@@ -32,7 +32,7 @@ for p in screw_lead_m ambient_temperature_K nut_heat_capacity_J_K nut_thermal_re
   winding_heat_capacity_J_K winding_resistance_ohm winding_thermal_resistance_K_W; do
   datasheet+=(--fix "$p")
 done
-effects="none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature"
+effects=${EFFECTS:-"none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature churning_drag"}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 jobs=()

@@ -13,6 +13,7 @@
 #include "lib/io/recording_csv.h"
 #include "tests/foreign_stand/family.h"
 #include "tests/test_helpers.h"
+#include "workbench/compare.h"
 #include "workbench/explain.h"
 
 namespace foreign_stand {
@@ -46,7 +47,8 @@ TEST(ForeignStand, ConservesEnergyAcrossItsStructures) {
         C{"sharp_power_flow", "efficiency_asymmetry", Load::kSpring},
         C{"stiction", "stribeck_friction", Load::kSpring},
         C{"staircase_current", "coulomb_friction", Load::kConstant},
-        C{"reference", "backlash", Load::kSpring}, C{"reference", "quadratic_drag", Load::kSpring},
+        C{"reference", "backlash", Load::kSpring}, C{"reference", "churning_drag", Load::kSpring},
+        C{"reference", "torque_ripple", Load::kSpring},
         C{"reference", "stroke_friction", Load::kConstant}}) {
     SCOPED_TRACE(std::string(c.variation) + "/" + c.hidden);
     const Record r = simulate(short_case(c.variation, c.hidden, c.load));
@@ -136,6 +138,8 @@ TEST(ForeignStand, UnknownNamesAreRefusedWithTheKnownOnes) {
 namespace emadiag_on_foreign {
 
 struct Verdict {
+  emadiag::Recording recording;
+  emadiag::EmaModel model;  ///< identified on the recording
   emadiag::Explanation explanation;
   bool identified = false;
   std::optional<std::string> missing_effect, sensor_fault_channel;
@@ -151,6 +155,8 @@ Verdict user_loop(const Case& k, const std::string& dir,
   const emadiag::IdentificationResult m1 =
       emadiag::identify_parameters(emadiag::EmaModel(first_effects), {r});
   Verdict v;
+  v.recording = r;
+  v.model = m1.model;
   v.identified = m1.summary.converged;
   const emadiag::Explanation x = emadiag::explain_residual(m1.model, {r});
   v.explanation = x;
@@ -243,6 +249,36 @@ TEST(ForeignOutOfCatalog, StrokeFrictionIsNotNamedAsACatalogEffect) {
       ASSERT_EQ(c.held_out_gains.size(), 4u) << c.evidence;
       EXPECT_GT(c.delta_bic, 100.0);
     }
+}
+
+// doc/adding-an-effect.md's example on the foreign stand: c omega |omega| (2.3e-5 N m s^2) hidden
+// under the spring-load sine (20 s), the switch fitted. explain names churning_drag (it named
+// coulomb_friction before the catalog had it), and its refit predicts every held-out span better
+// (measured: +62 % to +93 %). identify --add churning_drag then estimates the drag (measured
+// 2.71e-5 +- 0.20e-5: with the viscous friction at rho = -0.99, the nearest this recording can
+// separate the two) and raises the speed's 0.1 s fit (measured 99.00 % -> 99.67 %: its error
+// falls by two thirds).
+TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
+  emadiag::testing::TempDir dir("foreign-churning");
+  Case k;
+  k.hidden = "churning_drag";
+  const Verdict v = user_loop(k, dir.path().string(), {"power_flow_switch"});
+  ASSERT_TRUE(v.identified);
+  ASSERT_EQ(v.missing_effect.value_or("none"), "churning_drag") << v.text;
+  for (double gain : v.explanation.candidates.front().held_out_gains) EXPECT_GT(gain, 0.5);
+  emadiag::EmaModel with = v.model;
+  with.add_effect("churning_drag");
+  const emadiag::IdentificationResult m2 = emadiag::identify_parameters(with, {v.recording});
+  ASSERT_TRUE(m2.summary.converged);
+  EXPECT_NEAR(m2.model.parameter("churning_drag_Nm_s2_rad2"), 2.3e-5, 0.6e-5);
+  const auto speed_fit = [&](const emadiag::EmaModel& m) {
+    for (const emadiag::ChannelComparison& c : emadiag::compare_model(m, {v.recording}).channels)
+      if (c.channel == "velocity") return c.horizon_fit_percent;
+    return std::nan("");
+  };
+  const double before = speed_fit(v.model), after = speed_fit(m2.model);
+  EXPECT_GT(after, before);
+  EXPECT_LT(100.0 - after, 0.5 * (100.0 - before)) << before << " -> " << after;
 }
 
 // The sharp switch under a spring load, nothing hidden, its width and centre fitted in the first

@@ -105,7 +105,7 @@ TEST(MisfitShapes, NamesAMissingSquareLawDragAndItsAmplitude) {
   const std::vector<MisfitShape> m = screen_misfit_shapes(f, 1.0, 2e-4, 1.0 / 3000);
   ASSERT_FALSE(m.empty());
   EXPECT_EQ(m[0].shape, "speed_squared");
-  EXPECT_TRUE(m[0].catalog_effect.empty());
+  EXPECT_EQ(m[0].catalog_effect, "churning_drag");  // the effect that declares that shape
   // omega |omega| keeps about a fifth of its norm against omega on a sine: with noise 0.1 the
   // amplitude's standard error is 1.6e-7 N m s^2 (1.6 %)
   EXPECT_NEAR(m[0].amplitude_Nm, 1e-5, 0.05e-5);

@@ -190,7 +190,8 @@ TEST(HeldOutPrediction, AnEffectInTheTruthPredictsTheSpansHeldOutBetter) {
 }
 
 TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
-  for (const char* effect : {"cogging_torque", "efficiency_asymmetry", "backlash"}) {
+  for (const char* effect :
+       {"cogging_torque", "efficiency_asymmetry", "backlash", "churning_drag"}) {
     const Explanation x = explain_residual(EmaModel(), {hidden({effect})});
     ASSERT_TRUE(x.missing_effect.has_value()) << effect << ": " << x.verdict;
     EXPECT_EQ(*x.missing_effect, effect) << x.verdict;
@@ -440,17 +441,21 @@ TEST(Explain, ATinyGainOnALongNominalRecordingNamesNothing) {
 TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
   // 30 s with Coulomb friction hidden: over 95 % of its signature is what the efficiency and the
   // viscous term already do, yet its refit (against those refitted from the same start) clears
-  // dBIC 10 and beats Stribeck friction, the look-alike that would otherwise be named.
+  // dBIC 10 and beats the look-alikes that would otherwise be named, churning drag and Stribeck
+  // friction (measured: +129 against +86 and +77).
   const Explanation x = explain_residual(EmaModel(), {hidden({"coulomb_friction"}, 1, {}, 30.0)});
   ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
   EXPECT_EQ(*x.missing_effect, "coulomb_friction") << x.verdict;
   const CandidateEffect& first = x.candidates.at(0);
-  const CandidateEffect& second = x.candidates.at(1);
   EXPECT_EQ(first.effect, "coulomb_friction");
   EXPECT_NE(first.evidence.find("already do"), std::string::npos) << first.evidence;
-  EXPECT_EQ(second.effect, "stribeck_friction");
-  EXPECT_GT(second.delta_bic, 10.0);
-  EXPECT_GT(first.delta_bic, second.delta_bic + 10.0);
+  for (const char* look_alike : {"churning_drag", "stribeck_friction"}) {
+    const auto c = std::find_if(x.candidates.begin(), x.candidates.end(),
+                                [&](const CandidateEffect& c) { return c.effect == look_alike; });
+    ASSERT_NE(c, x.candidates.end()) << look_alike;
+    EXPECT_GT(c->delta_bic, 10.0) << look_alike;
+    EXPECT_GT(first.delta_bic, c->delta_bic + 10.0) << look_alike;
+  }
 }
 
 TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {

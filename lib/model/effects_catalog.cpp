@@ -21,6 +21,7 @@
   X(thermal_coupling)               \
   X(ball_jam)                       \
   X(spall)                          \
+  X(churning_drag)                  \
   X(unmeasured_load)                \
   X(power_flow_switch)
 

@@ -60,10 +60,14 @@ constexpr std::array kHidden{
            [](Config& c) { c.hidden.resistance_temp_coeff_1_K = 0.0039; }},
     Hidden{"thermal_coupling", true, "2 K/W between winding and nut",
            [](Config& c) { c.hidden.winding_nut_resistance_K_W = 2.0; }},
-    Hidden{"quadratic_drag", false, "outside the catalog: 2.3e-5 N m s^2 omega |omega|",
-           [](Config& c) { c.hidden.quadratic_drag_Nm_s2 = 2.3e-5; }},
+    Hidden{"churning_drag", true, "2.3e-5 N m s^2 omega |omega|",
+           [](Config& c) { c.hidden.churning_drag_Nm_s2 = 2.3e-5; }},
     Hidden{"stroke_friction", false, "outside the catalog: 0.15 N m of dry friction at 8 +- 4 mm",
            [](Config& c) { c.hidden.stroke_friction_Nm = 0.15; }},
+    Hidden{"torque_ripple", false,
+           "outside the catalog: the motor's torque ripple, 3 % of K_t i at 18 periods a "
+           "revolution",
+           [](Config& c) { c.hidden.torque_ripple_fraction = 0.03; }},
 };
 
 template <class T, std::size_t N>

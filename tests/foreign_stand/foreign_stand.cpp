@@ -145,12 +145,15 @@ class Plant_ {
     const double i = c_.structure.current_loop == CurrentLoop::kStaircase ? i_cmd : s[kCurrent];
     if (c_.structure.current_loop == CurrentLoop::kContinuous)
       d[kCurrent] = 2 * kPi * c_.structure.current_bandwidth_hz * (i_cmd - s[kCurrent]);
-    const double tau_motor = p.torque_constant_Nm_A * i;
+    const double tau_motor =
+        p.torque_constant_Nm_A * i *
+        (1.0 + h.torque_ripple_fraction * std::sin(h.torque_ripple_periods_per_rev * s[kTheta] +
+                                                   h.torque_ripple_phase_rad));
     const double tau_screw = screw_torque(f_contact, omega);
     const double tau_cog =
         h.cogging_Nm * std::sin(h.cogging_periods_per_rev * s[kTheta] + h.cogging_phase_rad);
     const double tau_wet =
-        p.viscous_Nm_s_rad * omega + h.quadratic_drag_Nm_s2 * omega * std::abs(omega);
+        p.viscous_Nm_s_rad * omega + h.churning_drag_Nm_s2 * omega * std::abs(omega);
     const double net = tau_motor - tau_screw - tau_cog - tau_wet;
     const double tau_dry = dry_friction(omega, x_rod, net);
     d[kTheta] = omega;

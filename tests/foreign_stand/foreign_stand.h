@@ -62,9 +62,13 @@ struct HiddenEffects {
   double cogging_periods_per_rev = 24, cogging_phase_rad = 0.7;
   double resistance_temp_coeff_1_K = 0;   ///< winding_resistance_temperature
   double winding_nut_resistance_K_W = 0;  ///< thermal_coupling (0: none)
-  double quadratic_drag_Nm_s2 = 0;        ///< outside: tau = c omega |omega| (churning, seals)
+  double churning_drag_Nm_s2 = 0;         ///< churning_drag: tau = c omega |omega|
   double stroke_friction_Nm = 0;          ///< outside: dry friction on a band of the stroke
   double stroke_friction_centre_m = 0.008, stroke_friction_width_m = 0.004;
+  /// outside: the motor's torque ripple, K_t i (1 + a sin(N theta + phi)), a share a of the
+  /// electromagnetic torque (back-EMF harmonics), unlike cogging in proportion to the current
+  double torque_ripple_fraction = 0;
+  double torque_ripple_periods_per_rev = 18, torque_ripple_phase_rad = 0.3;
 };
 
 struct Structure {
