@@ -486,9 +486,14 @@ double total_derivative(const S& x, int d) {
     return x.derivatives()[d];
 }
 
-// f() with everything it calls inlined into it (GCC's flatten).
+// f() with everything it calls inlined into it (GCC's flatten). Not in the sanitizer build
+// (EMADIAG_SANITIZE): flattening the instrumented Jacobian passes made this file take over 40 CPU
+// minutes to compile, and the attribute changes speed only.
 template <class F>
-[[gnu::flatten]] bool flattened(const F& f) {
+#ifndef EMADIAG_NO_FLATTEN
+[[gnu::flatten]]
+#endif
+bool flattened(const F& f) {
   return f();
 }
 
