@@ -760,8 +760,7 @@ TEST(FitUsability, ADeterminedFitIsUsable) {
 }
 
 TEST(FitUsability, EachDegeneracyMakesItUnusableAndSaysWhy) {
-  const Parameter& kt =
-      EmaModel().parameters().all()[EmaModel().parameters().index("torque_constant_Nm_A")];
+  const double kt_min = EmaModel().parameters().find("torque_constant_Nm_A")->min;
   const std::vector<std::string> kt_only{"torque_constant_Nm_A"},
       both{"inertia_kg_m2", "torque_constant_Nm_A"};
   struct Case {
@@ -770,7 +769,7 @@ TEST(FitUsability, EachDegeneracyMakesItUnusableAndSaysWhy) {
     std::vector<std::string> undetermined;
   };
   const std::vector<Case> cases{
-      {hand_made_fit(kt.min, 0.001, 0.3), "sits at its bound", kt_only},
+      {hand_made_fit(kt_min, 0.001, 0.3), "sits at its bound", kt_only},
       {hand_made_fit(0.5, 0.6, 0.3), "120 % of its value", kt_only},
       {hand_made_fit(0.5, 0.0, 0.3), "standard error of 0", kt_only},
       {hand_made_fit(0.5, 0.005, -0.995), "correlated (rho = -0.9950)", both},
