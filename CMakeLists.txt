@@ -20,14 +20,14 @@ if(EMADIAG_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # AddressSanitizer and UndefinedBehaviorSanitizer on everything, tests included (scripts/sanitize.sh
-# builds it into build-sanitize/ and runs the whole ctest suite). -O1 and line tables only (-g1)
-# keep the build and the suite's run time practical; GCC's flatten (an inlining hint of the
-# identification's Jacobian passes) is off, as with the instrumentation it made that file take over
-# 40 CPU minutes to compile. Any UB report is fatal, so a test cannot pass over it.
+# builds it into build-sanitize/ and runs the whole ctest suite; not part of CI: doc/performance.md
+# has its times). Line tables only (-g1); GCC's flatten (an inlining hint of the identification's
+# Jacobian passes) is off, as with the instrumentation it made that file take over 40 CPU minutes
+# to compile. Any UB report is fatal, so a test cannot pass over it.
 option(EMADIAG_SANITIZE "Build with -fsanitize=address,undefined (scripts/sanitize.sh)" OFF)
 if(EMADIAG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -O1 -g1)
+                      -fno-omit-frame-pointer -O2 -g1)
   add_compile_definitions(EMADIAG_NO_FLATTEN)
   add_link_options(-fsanitize=address,undefined)
 endif()

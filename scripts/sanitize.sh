@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole ctest suite under AddressSanitizer and UndefinedBehaviorSanitizer: configures
-# build-sanitize/ with -DEMADIAG_SANITIZE=ON (-O1, -g, every UB report fatal), builds it and runs
-# ctest there. Extra arguments go to ctest (e.g. -R Csv). CI runs it after the test command.
+# build-sanitize/ with -DEMADIAG_SANITIZE=ON (-O2, -g1, every UB report fatal), builds it and runs
+# ctest there. Extra arguments go to ctest (e.g. -R Csv). Not part of CI yet: its tests run
+# about 11 times slower than in Release (doc/performance.md).
 #   bash scripts/sanitize.sh [CTEST-ARGS...]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
