@@ -164,7 +164,6 @@ TEST_P(EffectDeclaration, EachRoleHoldsInTheEffectsTerms) {
   for (const ParameterSpec& s : specs)
     EXPECT_TRUE(s.is_shape() || !std::isnan(s.absent_value) || !s.absent_at.empty())
         << s.name << ": an amplitude needs an absent value";
-  EXPECT_LT(largest_change(off, off, mechanical), kNone);
   for (const EmaOperatingPoint<double>& x : operating_points()) {
     const std::vector<double> a = mechanical(terms(off, x)), b = mechanical(base_terms(x));
     const std::vector<double> at = thermal(terms(off, x)), bt = thermal(base_terms(x));

@@ -113,11 +113,11 @@ EmaModel with_absent(const EmaModel& m, const Effect& e, const std::vector<doubl
   return out;
 }
 
-/// The model's effect that estimates the load (EffectTraits::models_the_load); empty if none.
-std::string load_effect_of(const EmaModel& m) {
+/// The model's effect that estimates the load (EffectTraits::models_the_load); nullptr if none.
+const Effect* load_effect_of(const EmaModel& m) {
   for (const Effect* e : m.effects())
-    if (e->traits().models_the_load) return std::string(e->name());
-  return "";
+    if (e->traits().models_the_load) return e;
+  return nullptr;
 }
 
 /// The shape values tried in the screen: every combination of the shapes' refit grids (a shape
@@ -549,7 +549,7 @@ MissingExcitation missing_excitation(const Context& x, const Effect& e, double s
     return {fmt::format("the load is not measured but estimated ({}), and a torque through the "
                         "screw's efficiency is a scale of the load torque: the fit takes any "
                         "change of it as load",
-                        load_effect_of(x.model)),
+                        load_effect_of(x.model)->name()),
             "a load channel"};
   // a thermal effect (refitted with the thermal group) without thermal rows
   if (&refit_group(std::string(e.name())) == &kThermalGroup &&
@@ -1144,7 +1144,7 @@ std::vector<std::string> data_cautions(const Context& x, const std::vector<std::
     out.push_back(fmt::format(
         "The load is estimated by the model's {} ({}, identified with the model): a missing "
         "effect that varies as that load can is already taken as load.",
-        load_effect_of(x.model), find_effect(load_effect_of(x.model)).summary()));
+        load_effect_of(x.model)->name(), load_effect_of(x.model)->summary()));
   if (const std::string from = velocity_derived_from(x.recordings); !from.empty())
     out.push_back(
         fmt::format("The speed was derived from the rod ({}), not measured: the model's "
