@@ -10,6 +10,7 @@
 #include "lib/error.h"
 #include "lib/io/output_directory.h"
 #include "lib/io/recording_csv.h"
+#include "lib/model/effects_catalog.h"
 #include "lib/model/model_toml.h"
 #include "workbench/explain.h"
 #include "workbench/parameter_change.h"
@@ -24,7 +25,8 @@ struct WorkbenchOptions {
   std::vector<std::string> reference;  ///< compare: healthy recordings to identify the model on
   bool compensated_refits = ExplainOptions().compensated_refits;
   int held_out_tests = ExplainOptions().held_out_tests;
-  std::vector<std::string> fixed;  ///< explain's refits hold these (the datasheet's values)
+  std::vector<std::string> fixed;       ///< explain's refits hold these (the datasheet's values)
+  std::vector<std::string> candidates;  ///< explain screens only these effects (empty: all)
 };
 
 // What the workbench needs of a recording.
@@ -180,6 +182,20 @@ void run_explain(const WorkbenchOptions& o) {
       throw UsageError(fmt::format("--fix {}: unknown parameter; this model has: {}", name,
                                    model.parameters().names()));
   options.identification.fixed = o.fixed;
+  for (const std::string& name : o.candidates) {
+    const Effect* e = nullptr;
+    try {
+      e = &find_effect(name);
+    } catch (const InputError& error) {
+      throw UsageError(fmt::format("--candidate {}: {}", name, error.what()));
+    }
+    if (!may_name_as_missing(model, *e))
+      throw UsageError(fmt::format(
+          "--candidate {}: the model has it already, or explain never names it (it models the "
+          "load, or is a structural choice of the base model: doc/model.md)",
+          name));
+  }
+  options.candidates = o.candidates;
   const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
   fmt::print("  {:<32} {:>10} {:>9} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "resolved",
@@ -269,6 +285,9 @@ void add_workbench(CLI::App& app) {
   e->add_option("--fix", explain.fixed,
                 "hold a parameter at the model's value in every refit (repeatable; e.g. the "
                 "datasheet's torque_constant_Nm_A and screw_lead_m, doc/workbench.md)");
+  e->add_option("--candidate", explain.candidates,
+                "screen only this catalog effect (repeatable; default: every effect the model "
+                "lacks), e.g. to test a look-alike of the one named (doc/workbench.md)");
   e->callback([]() { run_explain(explain); });
 }
 

@@ -279,6 +279,10 @@ expect_status 1 "residuals when every generator is disabled (issue 32 item 9)" "
 expect_in "$dir/err" "no residual generator can run on this recording" "the reason is the disabled generators, not the length"
 expect_status 2 "explain --fix of a parameter the model lacks (issue 32 item 10)" "$emadiag" explain --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --fix bogus
 expect_in "$dir/err" "--fix bogus: unknown parameter" "the --fix named"
+expect_status 2 "explain --candidate of an effect the catalog lacks" "$emadiag" explain --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --candidate warp_drive
+expect_in "$dir/err" "--candidate warp_drive: unknown effect 'warp_drive'; the catalog has:" "the unknown candidate named, with the catalog"
+expect_status 2 "explain --candidate of a structural choice" "$emadiag" explain --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --candidate power_flow_switch
+expect_in "$dir/err" "--candidate power_flow_switch: the model has it already, or explain never names it" "the refused candidate named"
 expect_status 1 "explain on too short a recording" "$emadiag" explain --data "$dir/wb/short.csv" --model base
 expect_in "$dir/err" "at least 2 s" "too short is said"
 expect_status 2 "identify --add an unknown effect" "$emadiag" identify --data "$dir/wb/sine-spring-high-nominal.3k.csv" --add warp_drive --out "$dir/wb/x.toml"

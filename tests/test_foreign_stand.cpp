@@ -281,6 +281,38 @@ TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
   EXPECT_LT(100.0 - after, 0.5 * (100.0 - before)) << before << " -> " << after;
 }
 
+// Stribeck friction (an exponential fall-off over 4 rad/s) hidden under the spring-load sine
+// (20 s), the switch fitted. The sine reverses at the same rotor angles every cycle, so a spall's
+// pulses placed there take the low-speed excess: its refit gains over the whole recording
+// (measured dBIC +28.1) and on every held-out span (+22 % to +45 %), and explain named a spall.
+// A spall drags at every speed; outside the slowest quarter of the speed rows its refit gains
+// nothing (measured -11.0), so it is not named. Asked of the spall and Stribeck friction alone
+// (explain --candidate), the verdict names neither: what explain names among all candidates here
+// is open in issue 27 (churning drag, a look-alike of a friction curve falling at low speed).
+TEST(ForeignStribeckFriction, IsNotCalledASpall) {
+  emadiag::testing::TempDir dir("foreign-stribeck");
+  Case k;
+  k.hidden = "stribeck_friction";
+  const Verdict all = user_loop(k, dir.path().string(), {"power_flow_switch"});
+  ASSERT_TRUE(all.identified);
+  EXPECT_NE(all.missing_effect.value_or("none"), "spall") << all.text;
+  emadiag::ExplainOptions o;
+  o.candidates = {"spall", "stribeck_friction"};
+  const emadiag::Explanation x = emadiag::explain_residual(all.model, {all.recording}, o);
+  EXPECT_FALSE(x.missing_effect) << x.verdict;
+  EXPECT_FALSE(x.sensor_fault_channel) << x.verdict;
+  ASSERT_EQ(x.candidates.size(), 2u);
+  const emadiag::CandidateEffect* spall = nullptr;
+  for (const emadiag::CandidateEffect& c : x.candidates)
+    if (c.effect == "spall") spall = &c;
+  ASSERT_NE(spall, nullptr);
+  ASSERT_TRUE(spall->refitted);
+  EXPECT_GT(spall->delta_bic, 20.0) << spall->evidence;
+  EXPECT_NE(spall->evidence.find("(all but the slowest quarter) its refit gains"),
+            std::string::npos)
+      << spall->evidence;
+}
+
 // The sharp switch under a spring load, nothing hidden, its width and centre fitted in the first
 // identify (doc/model.md, power_flow_switch): nothing is named.
 TEST(ForeignSharpSwitch, WithTheSwitchFittedNothingIsNamed) {

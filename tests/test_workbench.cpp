@@ -191,7 +191,7 @@ TEST(HeldOutPrediction, AnEffectInTheTruthPredictsTheSpansHeldOutBetter) {
 
 TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   for (const char* effect :
-       {"cogging_torque", "efficiency_asymmetry", "backlash", "churning_drag"}) {
+       {"spall", "cogging_torque", "efficiency_asymmetry", "backlash", "churning_drag"}) {
     const Explanation x = explain_residual(EmaModel(), {hidden({effect})});
     ASSERT_TRUE(x.missing_effect.has_value()) << effect << ": " << x.verdict;
     EXPECT_EQ(*x.missing_effect, effect) << x.verdict;
@@ -201,6 +201,28 @@ TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   const Explanation none = explain_residual(EmaModel(), {hidden({})});
   EXPECT_FALSE(none.missing_effect.has_value()) << none.verdict;
   EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
+}
+
+// ExplainOptions::candidates: only those effects are screened; one the catalog lacks, one the
+// model has and one explain never names are refused by name.
+TEST(Explain, ScreensOnlyTheCandidatesAsked) {
+  const Recording r = hidden({"backlash"});
+  ExplainOptions o;
+  o.candidates = {"coulomb_friction", "backlash"};
+  const Explanation x = explain_residual(EmaModel(), {r}, o);
+  ASSERT_EQ(x.candidates.size(), 2u);
+  for (const CandidateEffect& c : x.candidates)
+    EXPECT_TRUE(c.effect == "coulomb_friction" || c.effect == "backlash") << c.effect;
+  EXPECT_EQ(x.missing_effect.value_or("none"), "backlash") << x.verdict;
+  for (const auto& [candidate, message] : std::vector<std::pair<std::string, std::string>>{
+           {"warp_drive", "unknown effect 'warp_drive'"},
+           {"coulomb_friction", "candidate coulomb_friction: the model has it already"},
+           {"power_flow_switch", "candidate power_flow_switch: the model has it already, or"}}) {
+    o.candidates = {candidate};
+    const std::string error =
+        testing::error_of([&] { explain_residual(EmaModel({"coulomb_friction"}), {r}, o); });
+    EXPECT_NE(error.find(message), std::string::npos) << error;
+  }
 }
 
 // explain's refits keep identify's input-noise term. On 10 s of sine-spring-high, seed 2, hidden

@@ -416,6 +416,9 @@ struct Screened {
   std::vector<ChannelExcess> excess_with;  // of its refit
   // dBIC of its refit on the rows away from the power flow's switch (off_switch_rows)
   double delta_bic_off_switch = 0;
+  // dBIC of its refit on the speed and position rows outside the slowest quarter (at_speed_rows)
+  double delta_bic_at_speed = 0;
+  double slow_speed_rad_s = 0;  // the top of the slowest quarter's |omega|
 };
 
 // The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
@@ -567,8 +570,9 @@ std::vector<Screened> screen_candidates(const Context& x) {
   const double back_driven = back_driven_share(x.model, x.f0);
   std::vector<Screened> screened;
   for (const Effect* e : effects_catalog()) {
-    if (x.model.has_effect(e->name()) || e->traits().models_the_load ||
-        e->traits().shapes_the_base_model)
+    if (!may_name_as_missing(x.model, *e)) continue;
+    if (!x.o.candidates.empty() &&
+        std::find(x.o.candidates.begin(), x.o.candidates.end(), e->name()) == x.o.candidates.end())
       continue;
     MissingExcitation m = missing_excitation(x, *e, back_driven);
     // the kinematic parity tests play only where the motor's angle is measured apart from the rod
@@ -658,6 +662,27 @@ std::vector<Eigen::Index> off_switch_rows(const Context& x, const ModelFit& f) {
   return out;
 }
 
+// The speed and position rows outside the slowest quarter of them: |omega| at or above that
+// quarter's top (returned), where an effect whose torque is as large where the motor turns fast
+// (EffectTraits::acts_where_fast) acts as much as near the reversals.
+std::pair<std::vector<Eigen::Index>, double> at_speed_rows(const ModelFit& f) {
+  std::vector<double> speeds;
+  for (const ResidualRow& row : f.rows)
+    if (row.channel == "velocity" || row.channel == "position")
+      speeds.push_back(std::abs(row.speed));
+  if (speeds.empty()) return {{}, 0.0};
+  auto quarter = speeds.begin() + static_cast<std::ptrdiff_t>(speeds.size() / 4);
+  std::nth_element(speeds.begin(), quarter, speeds.end());
+  const double slowest = *quarter;
+  std::vector<Eigen::Index> out;
+  for (std::size_t k = 0; k < f.rows.size(); ++k) {
+    const ResidualRow& row = f.rows[k];
+    if ((row.channel == "velocity" || row.channel == "position") && std::abs(row.speed) >= slowest)
+      out.push_back(static_cast<Eigen::Index>(k));
+  }
+  return {out, slowest};
+}
+
 // 2. Refit the model with sc's effect against its group refitted without it, from the same
 // start (identification weights the rows from its start model's K_t and J, so only fits from one
 // start have comparable costs), and score the cost drop by BIC, in all and away from the rows in
@@ -700,6 +725,9 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   c.delta_bic_resolved = delta_bic(drop - std::max(0.0, unresolved));
   sc.delta_bic_off_switch =
       delta_bic(cost_drop_on(off_switch_rows(x, fit_with), without.fit(group), fit_with));
+  const auto [fast, slowest] = at_speed_rows(fit_with);
+  sc.delta_bic_at_speed = delta_bic(cost_drop_on(fast, without.fit(group), fit_with));
+  sc.slow_speed_rad_s = slowest;
 }
 
 // Confirms the leaders significant at p_screen, at most `refits` of them, skipping those whose
@@ -1044,7 +1072,7 @@ std::string misfit_words(const Context& x, const std::vector<MisfitShape>& shape
 struct Refusal {
   std::string effect, evidence, verdict;
 };
-std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
+std::optional<Refusal> low_speed_refusal(const Context& x, const Screened& sc) {
   const Effect& e = find_effect(sc.c.effect);
   if (!e.acts_at_low_speed_only() || sc.shape.empty()) return std::nullopt;
   const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * sc.shape[0], x.f);
@@ -1074,6 +1102,40 @@ std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
           "current "
           "moves between samples shape the residual as well; look there before adding friction.",
           s.band_rad_s, sc.c.effect, sc.c.delta_bic, by_quadrant)};
+}
+
+// An effect whose torque is as large where the motor turns fast (EffectTraits::acts_where_fast:
+// a spall's drag at fixed rotor angles) is named only when its refit gains outside the slowest
+// quarter of the speed rows too. On a periodic profile the reversals come back at the same rotor
+// angles, so a spall's pulses placed there absorb a friction that acts at low speed alone, and
+// the gain carries over to held-out spans, each of which reverses there alike: hidden Stribeck
+// friction on the foreign stand was named a spall in 11 of 27 sine recordings, held out +22 to
+// +45 %, its refit gaining dBIC -11 outside the slowest quarter (a spall in the truth on our own
+// stand is named, and gains there).
+std::optional<Refusal> at_speed_refusal(const Context& x, const Screened& sc) {
+  if (!find_effect(sc.c.effect).traits().acts_where_fast ||
+      sc.delta_bic_at_speed > x.o.min_delta_bic || sc.slow_speed_rad_s <= 0)
+    return std::nullopt;
+  return Refusal{
+      sc.c.effect,
+      fmt::format("; its signature does not hold: on the rows faster than "
+                  "{:.1f} rad/s (all but the slowest quarter) its refit gains dBIC {:+.1f}",
+                  sc.slow_speed_rad_s, sc.delta_bic_at_speed),
+      fmt::format(
+          "The base model misfits where the rod moves slowly, and no catalog effect explains it. "
+          "{}'s refit absorbs the misfit (dBIC {:+.1f}), but it acts where the motor turns fast "
+          "as much as where it turns slowly, and on the rows faster than {:.1f} rad/s (all but "
+          "the slowest quarter) it gains dBIC {:+.1f}: what it takes up acts at low speed, near "
+          "the "
+          "reversals (friction there, or the power flow's switch between driving and "
+          "back-driven: doc/model.md).",
+          sc.c.effect, sc.c.delta_bic, sc.slow_speed_rad_s, sc.delta_bic_at_speed)};
+}
+
+// The physical signature of the effect where it acts (low_speed_refusal, at_speed_refusal).
+std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
+  if (std::optional<Refusal> r = low_speed_refusal(x, sc)) return r;
+  return at_speed_refusal(x, sc);
 }
 
 // An effect is named only when its gain carries over to data its refit did not see
@@ -1158,8 +1220,19 @@ std::vector<std::string> data_cautions(const Context& x, const std::vector<std::
 
 }  // namespace
 
+bool may_name_as_missing(const EmaModel& m, const Effect& e) {
+  return !m.has_effect(e.name()) && !e.traits().models_the_load &&
+         !e.traits().shapes_the_base_model;
+}
+
 Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
                              const ExplainOptions& o) {
+  for (const std::string& name : o.candidates)
+    if (!may_name_as_missing(model, find_effect(name)))
+      throw InputError(fmt::format(
+          "candidate {}: the model has it already, or explain never names it (it models the "
+          "load, or is a structural choice of the base model: doc/model.md)",
+          name));
   Explanation out;
   CompareOptions co;
   co.identification = o.identification;

@@ -53,6 +53,11 @@
 namespace emadiag {
 
 struct ExplainOptions {
+  /// The catalog effects screened (each must be in the catalog, and neither in the model nor an
+  /// effect explain never names); empty, the default: every effect the model lacks. To ask
+  /// whether one of a few effects is missing, e.g. a look-alike of the one named
+  /// (`explain --candidate`).
+  std::vector<std::string> candidates;
   double p_screen = 1e-3;  ///< screen significance for a refit
   int refits = 4;          ///< leaders confirmed by refitting
   /// A leader is not refitted when its screen statistic is below this fraction of the best dBIC
@@ -157,6 +162,12 @@ struct Explanation {
   Comparison comparison;  ///< of the model as given
 };
 
+/// Whether explain may name e as missing from m: m lacks it, and it is a physical effect of the
+/// actuator (not the load's model, not a structural choice of the base model).
+bool may_name_as_missing(const EmaModel& m, const Effect& e);
+
+/// InputError when options.candidates holds an effect that is not in the catalog or that
+/// may_name_as_missing refuses.
 Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
                              const ExplainOptions& options = {});
 

@@ -74,6 +74,13 @@ struct EffectTraits {
   bool acts_at_low_speed_only = false;
   bool mimics_efficiency_under_opposing_load = false;
   bool depends_on_rotor_angle = false;
+  /// The effect's torque is as large where the motor turns fast as where it turns slowly (a
+  /// spall's drag at fixed rotor angles): its refit must gain outside the slowest quarter of the
+  /// speed rows too, or what it absorbs acts at low speed only (explain's at-speed signature).
+  /// Not for a drag growing with the speed: its one-step gain over the viscous friction it
+  /// trades with lies mostly at middle speeds (churning drag in the truth on our own stand:
+  /// dBIC +1 on the faster half, +41 on the slower).
+  bool acts_where_fast = false;
   /// For an effect periodic in the rotor angle: the parameter that holds its periods per
   /// revolution, so that explain can tell whether the samples resolve that period at the
   /// recording's speeds (a period needs a few samples; empty otherwise).

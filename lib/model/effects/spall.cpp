@@ -22,6 +22,7 @@ class Spall : public EffectImpl<Spall> {
       "spall: friction pulses (and vibration impulses) each time a ball crosses the flaw";
   static constexpr std::string_view kExcitation = "motion across the spalled region";
   static constexpr EffectTraits kTraits{.depends_on_rotor_angle = true,
+                                        .acts_where_fast = true,
                                         .periods_per_rev_parameter = "spall_events_per_rev",
                                         .impacts_the_structure = true};
   template <class T>
