@@ -235,8 +235,13 @@ void run_explain(const WorkbenchOptions& o) {
     write_workbench_report({"emadiag explain: " + o.model, &x.comparison, nullptr, &x}, o.report);
     fmt::print("report written to {}/report.html\n", o.report);
   }
+  nlohmann::json refused = nlohmann::json::array();
+  for (const RefusedCandidate& r : x.refused)
+    refused.push_back({{"effect", r.effect}, {"reason", r.reason}});
   if (!o.json.empty())
     write_json(o.json, {{"candidates", candidates},
+                        {"kind", std::string(to_string(x.kind))},
+                        {"refused", refused},
                         {"missing_effect",
                          x.missing_effect ? nlohmann::json(*x.missing_effect) : nlohmann::json()},
                         {"sensor_fault_channel", x.sensor_fault_channel

@@ -247,8 +247,16 @@ expect_in "$dir/err" "--add unmeasured_load" "the missing load names how to esti
 expect_status 0 "identify --add unmeasured_load without a load channel" "$emadiag" identify --data "$dir/wb/no-load.csv" --add unmeasured_load --out "$dir/wb/no-load.toml" --json "$dir/wb/no-load.json"
 expect_in "$dir/out" "has no load channel: the load is estimated as F = F0 + k x" "identify states the estimated load"
 expect_in "$dir/out" "torque_constant_Nm_A held at its start" "identify holds the torque constant's scale"
-expect_status 0 "explain with the estimated load" "$emadiag" explain --data "$dir/wb/no-load.csv" --model "$dir/wb/no-load.toml" --fix torque_constant_Nm_A
+expect_status 0 "explain with the estimated load" "$emadiag" explain --data "$dir/wb/no-load.csv" --model "$dir/wb/no-load.toml" --fix torque_constant_Nm_A --json "$dir/wb/no-load.explain.json"
 expect_in "$dir/out" "estimated by the model's unmeasured_load" "explain cautions the estimated load"
+python3 - "$dir/wb/no-load.explain.json" <<'PY' && echo "ok: explain's JSON has a kind of doc/formats.md and its refused list" || { echo "FAIL: explain's JSON kind"; failures=$((failures + 1)); }
+import json, sys
+j = json.load(open(sys.argv[1]))
+kinds = {"effect_missing", "sensor_fault", "model_off", "misfit_unexplained", "nothing_missing"}
+assert j["kind"] in kinds, j["kind"]
+assert (j["kind"] == "effect_missing") == (j["missing_effect"] is not None)
+assert all(set(r) == {"effect", "reason"} for r in j["refused"])
+PY
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
 if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, look at it
   # Flags as this machine class needs them headless as root: no sandbox, no GPU, and none of the

@@ -242,6 +242,12 @@ TEST(ForeignOutOfCatalog, StrokeFrictionIsNotNamedAsACatalogEffect) {
   ASSERT_TRUE(v.identified);
   EXPECT_FALSE(v.missing_effect) << v.text;
   EXPECT_FALSE(v.sensor_fault_channel) << v.text;
+  EXPECT_EQ(v.explanation.kind, emadiag::VerdictKind::misfit_unexplained);
+  ASSERT_FALSE(v.explanation.refused.empty());
+  EXPECT_EQ(v.explanation.refused.front().effect, "efficiency_asymmetry");
+  EXPECT_NE(v.explanation.refused.front().reason.find("refitted on all but one of 4 time spans"),
+            std::string::npos)
+      << v.explanation.refused.front().reason;
   EXPECT_NE(v.text.find("no better than the model without it"), std::string::npos) << v.text;
   EXPECT_NE(v.text.find("dry friction on a band of the stroke"), std::string::npos) << v.text;
   for (const emadiag::CandidateEffect& c : v.explanation.candidates)
@@ -301,6 +307,7 @@ TEST(ForeignStribeckFriction, IsNotCalledASpall) {
   const emadiag::Explanation x = emadiag::explain_residual(all.model, {all.recording}, o);
   EXPECT_FALSE(x.missing_effect) << x.verdict;
   EXPECT_FALSE(x.sensor_fault_channel) << x.verdict;
+  EXPECT_EQ(x.kind, emadiag::VerdictKind::misfit_unexplained) << x.verdict;
   ASSERT_EQ(x.candidates.size(), 2u);
   const emadiag::CandidateEffect* spall = nullptr;
   for (const emadiag::CandidateEffect& c : x.candidates)

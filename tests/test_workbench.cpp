@@ -195,11 +195,14 @@ TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
     const Explanation x = explain_residual(EmaModel(), {hidden({effect})});
     ASSERT_TRUE(x.missing_effect.has_value()) << effect << ": " << x.verdict;
     EXPECT_EQ(*x.missing_effect, effect) << x.verdict;
+    EXPECT_EQ(x.kind, VerdictKind::effect_missing);
     EXPECT_NE(x.verdict.find(effect), std::string::npos);
     EXPECT_GT(x.candidates.front().explained_fraction, 0.0);
   }
   const Explanation none = explain_residual(EmaModel(), {hidden({})});
   EXPECT_FALSE(none.missing_effect.has_value()) << none.verdict;
+  EXPECT_EQ(none.kind, VerdictKind::nothing_missing);
+  EXPECT_TRUE(none.refused.empty());
   EXPECT_NE(none.verdict.find("No catalog effect"), std::string::npos);
 }
 
@@ -610,6 +613,7 @@ TEST(Explain, AStepInOneSensorIsASensorFaultNotPhysics) {
   EXPECT_FALSE(x.missing_effect.has_value()) << x.verdict;
   ASSERT_TRUE(x.sensor_fault_channel.has_value()) << x.verdict;
   EXPECT_EQ(*x.sensor_fault_channel, "temp_nut");
+  EXPECT_EQ(x.kind, VerdictKind::sensor_fault);
   // and a ramp: the thermocouple drifting at 0.1 K/s from 3 s; the model is not "fixed" to fit it
   SensorFaultSpec drift = bias;
   drift.kind = SensorFaultKind::kDrift;
@@ -778,9 +782,9 @@ TEST(Explain, AnActuatorFarFromTheDefaults) {
   const Recording r = simulate_recording(c);
   // from the defaults: the model is off, and explain says so rather than blame a sensor
   const Explanation off = explain_residual(EmaModel(), {r});
-  if (!off.missing_effect) {
-    EXPECT_NE(off.verdict.find("Identify the model"), std::string::npos) << off.verdict;
-  }
+  EXPECT_EQ(off.kind, VerdictKind::model_off) << off.verdict;
+  EXPECT_NE(off.verdict.find("Identify the model"), std::string::npos) << off.verdict;
+  EXPECT_FALSE(off.missing_effect.has_value()) << off.verdict;
   EXPECT_FALSE(off.sensor_fault_channel.has_value()) << off.verdict;
   // identified first (the mechanics; thermal and lead from the datasheet), it names the effect
   IdentificationOptions o;

@@ -1220,6 +1220,22 @@ std::vector<std::string> data_cautions(const Context& x, const std::vector<std::
 
 }  // namespace
 
+std::string_view to_string(VerdictKind kind) {
+  switch (kind) {
+    case VerdictKind::effect_missing:
+      return "effect_missing";
+    case VerdictKind::sensor_fault:
+      return "sensor_fault";
+    case VerdictKind::model_off:
+      return "model_off";
+    case VerdictKind::misfit_unexplained:
+      return "misfit_unexplained";
+    case VerdictKind::nothing_missing:
+      return "nothing_missing";
+  }
+  return "unknown";
+}
+
 bool may_name_as_missing(const EmaModel& m, const Effect& e) {
   return !m.has_effect(e.name()) && !e.traits().models_the_load &&
          !e.traits().shapes_the_base_model;
@@ -1290,11 +1306,16 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   for (const Refusal& r : refused)
     for (CandidateEffect& c : out.candidates)
       if (c.effect == r.effect) c.evidence += r.evidence;
+  for (const Refusal& r : refused)  // the evidence continues a candidate's: "; its signature ..."
+    out.refused.push_back(
+        {r.effect, r.evidence.rfind("; ", 0) == 0 ? r.evidence.substr(2) : r.evidence});
   const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
   if (best && (!lead.alone || account.explains)) {
+    out.kind = VerdictKind::effect_missing;
     out.missing_effect = best->c.effect;
     out.verdict = named_verdict(x, *best, lead, account, screened);
   } else if (base_gain > 0.3) {
+    out.kind = VerdictKind::model_off;
     out.verdict = fmt::format(
         "The model's own parameters do not fit this recording: refitting the torque constant, "
         "inertia, efficiency and viscous friction alone removes {:.0f} % of the speed and position "
@@ -1302,15 +1323,18 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
         "effect can be judged against a model that is off.",
         100 * base_gain);
   } else if (!refused.empty() && !lead.alone) {
+    out.kind = VerdictKind::misfit_unexplained;
     out.verdict = refused.front().verdict;
     for (std::size_t k = 1; k < refused.size(); ++k)
       out.verdict +=
           fmt::format(" Nor {}: its refit gains too{}.", refused[k].effect, refused[k].evidence);
     out.verdict += misfit_words(x, out.misfit_shapes);
   } else if (lead.alone) {
+    out.kind = VerdictKind::sensor_fault;
     out.sensor_fault_channel = lead.lead->channel;
     out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
   } else {
+    out.kind = VerdictKind::nothing_missing;
     out.verdict =
         nothing_missing_verdict(x, out.candidates, hidden) + misfit_words(x, out.misfit_shapes);
   }

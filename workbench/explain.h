@@ -147,11 +147,31 @@ struct CandidateEffect {
   std::string evidence;
 };
 
+/// What explain concluded, before the words.
+enum class VerdictKind {
+  effect_missing,      ///< a catalog effect is named (Explanation::missing_effect)
+  sensor_fault,        ///< one sensor carries the residual alone (sensor_fault_channel)
+  model_off,           ///< the model's own parameters do not fit: identify it on the data first
+  misfit_unexplained,  ///< the base model misfits and each candidate that absorbs it was refused
+  nothing_missing,     ///< no candidate explains a significant part of the residual
+};
+/// "effect_missing", "sensor_fault", ... (the JSON's `kind`).
+std::string_view to_string(VerdictKind kind);
+
+/// A candidate whose refit gained but that was not named, and why (its signature where it acts,
+/// or its gain on held-out spans).
+struct RefusedCandidate {
+  std::string effect;
+  std::string reason;
+};
+
 struct Explanation {
   std::vector<CandidateEffect> candidates;  ///< best first (refitted by dBIC, then by score)
+  VerdictKind kind = VerdictKind::nothing_missing;
   std::optional<std::string> missing_effect;
   std::optional<std::string> sensor_fault_channel;
-  std::string verdict;
+  std::vector<RefusedCandidate> refused;  ///< in naming order
+  std::string verdict;                    ///< kind, effect and reasons in words
   /// What the recording's data call for, whatever the verdict ("none" included): a slow rate,
   /// inputs that jump within a sample, a speed derived from the rod, the effects it cannot show.
   std::vector<std::string> cautions;
