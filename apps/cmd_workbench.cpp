@@ -242,6 +242,7 @@ void run_explain(const WorkbenchOptions& o) {
     write_json(o.json, {{"candidates", candidates},
                         {"kind", std::string(to_string(x.kind))},
                         {"refused", refused},
+                        {"look_alikes", x.look_alikes},
                         {"missing_effect",
                          x.missing_effect ? nlohmann::json(*x.missing_effect) : nlohmann::json()},
                         {"sensor_fault_channel", x.sensor_fault_channel

@@ -102,8 +102,12 @@ for f in sorted(glob.glob(os.path.join(d, "*.explain.json"))):
         stats["catalog"] += 1
         if can_show:
             stats["showable"] += 1; v["showable"] += 1
+            look_alikes = j.get("look_alikes", [])
             stats["right"] += named == hidden; v["right"] += named == hidden
-            wrong = named not in ("none", hidden)
+            stats["right_hedged"] += named == hidden and bool(look_alikes)
+            among = named not in ("none", hidden) and hidden in look_alikes
+            stats["among"] += among; v["among"] += among
+            wrong = named not in ("none", hidden) and hidden not in look_alikes
             stats["wrong"] += wrong; v["wrong"] += wrong
     else:
         stats["outside"] += 1
@@ -131,14 +135,17 @@ for h in catalog:
     if h in rows:
         out.append(f"| {h} | " + " | ".join(str(rows[h][n]) if rows[h][n] else "" for n in names) + " |")
 out.append("")
-out.append("| variation | showable hidden effect named | wrong name | nominal null |")
-out.append("|---|---|---|---|")
+out.append("| variation | showable hidden effect named | a look-alike named, the hidden said | wrong name | nominal null |")
+out.append("|---|---|---|---|---|")
 for var, v in by_variation.items():
-    out.append(f"| {var} | {pct(v['right'], v['showable'])} | {pct(v['wrong'], v['showable'])} | "
-               f"{pct(v['nominal_null'], v['nominal'])} |")
+    out.append(f"| {var} | {pct(v['right'], v['showable'])} | {pct(v['among'], v['showable'])} | "
+               f"{pct(v['wrong'], v['showable'])} | {pct(v['nominal_null'], v['nominal'])} |")
 out.append("")
-out.append(f"- catalog effects the recording can show, named first: {pct(stats['right'], stats['showable'])}; "
-           f"a wrong name: {pct(stats['wrong'], stats['showable'])} "
+out.append(f"- catalog effects the recording can show, named first: {pct(stats['right'], stats['showable'])} "
+           f"({stats['right_hedged']} of them with look-alikes the recording cannot tell apart); "
+           f"a look-alike named first, the hidden effect said as one it cannot be told from: "
+           f"{pct(stats['among'], stats['showable'])}; "
+           f"a wrong name (the hidden effect not among its look-alikes): {pct(stats['wrong'], stats['showable'])} "
            f"({stats['catalog'] - stats['showable']} cases explain says cannot show the effect)")
 out.append(f"- nominal recordings null: {pct(stats['nominal_null'], stats['nominal'])}")
 out.append(f"- effects outside the catalog named as a catalog effect: {pct(stats['outside_named'], stats['outside'])}")

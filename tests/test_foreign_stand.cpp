@@ -271,6 +271,7 @@ TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
   const Verdict v = user_loop(k, dir.path().string(), {"power_flow_switch"});
   ASSERT_TRUE(v.identified);
   ASSERT_EQ(v.missing_effect.value_or("none"), "churning_drag") << v.text;
+  EXPECT_TRUE(v.explanation.look_alikes.empty()) << v.text;  // Stribeck friction does not absorb it
   for (double gain : v.explanation.candidates.front().held_out_gains) EXPECT_GT(gain, 0.5);
   emadiag::EmaModel with = v.model;
   with.add_effect("churning_drag");
@@ -293,15 +294,21 @@ TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
 // (measured dBIC +28.1) and on every held-out span (+22 % to +45 %), and explain named a spall.
 // A spall drags at every speed; outside the slowest quarter of the speed rows its refit gains
 // nothing (measured -11.0), so it is not named. Asked of the spall and Stribeck friction alone
-// (explain --candidate), the verdict names neither: what explain names among all candidates here
-// is open in issue 27 (churning drag, a look-alike of a friction curve falling at low speed).
-TEST(ForeignStribeckFriction, IsNotCalledASpall) {
+// (explain --candidate), the verdict names neither.
+TEST(ForeignStribeckFriction, IsNotCalledASpallAndIsSaidWhereItsLookAlikeIsNamed) {
   emadiag::testing::TempDir dir("foreign-stribeck");
   Case k;
   k.hidden = "stribeck_friction";
   const Verdict all = user_loop(k, dir.path().string(), {"power_flow_switch"});
   ASSERT_TRUE(all.identified);
   EXPECT_NE(all.missing_effect.value_or("none"), "spall") << all.text;
+  // Named among all candidates: churning drag, which this recording cannot tell from Stribeck
+  // friction (refitted together, measured: churning +7.7 over Stribeck alone, Stribeck -11.0 over
+  // churning alone), and the verdict says so.
+  const std::vector<std::string>& look_alikes = all.explanation.look_alikes;
+  EXPECT_TRUE(all.missing_effect.value_or("none") == "stribeck_friction" ||
+              std::count(look_alikes.begin(), look_alikes.end(), "stribeck_friction"))
+      << all.text;
   emadiag::ExplainOptions o;
   o.candidates = {"spall", "stribeck_friction"};
   const emadiag::Explanation x = emadiag::explain_residual(all.model, {all.recording}, o);

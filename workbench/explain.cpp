@@ -419,6 +419,7 @@ struct Screened {
   // dBIC of its refit on the speed and position rows outside the slowest quarter (at_speed_rows)
   double delta_bic_at_speed = 0;
   double slow_speed_rad_s = 0;  // the top of the slowest quarter's |omega|
+  double cost_with = 0;         // its refit's final cost (refitted only)
 };
 
 // The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
@@ -714,6 +715,7 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
       with = std::move(r), sc.shape = shape;
   }
   c.refitted = true;
+  sc.cost_with = with->summary.final_cost;
   const double drop = std::max(0.0, cost0 - with->summary.final_cost);
   c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
   c.delta_bic = delta_bic(drop);
@@ -1185,6 +1187,41 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
           fmt::join(folds, ", "))};
 }
 
+// Two confirmed candidates this recording cannot tell apart: refitted together (from the same
+// start, each at its refit's shape), neither gains dBIC above min_delta_bic over the other refitted
+// alone. On the foreign stand's spring-load sine (20 s) Coulomb friction, Stribeck friction and
+// churning drag each absorb the others with the viscous friction and the efficiency refitted (the
+// friction curve's shape over the speeds a sine visits), and which one explain named followed the
+// noise: hidden Stribeck friction was named churning drag in 9 of 27 cases, hidden Coulomb friction
+// in 3.
+struct LookAlike {
+  std::string effect;
+  double gain_of_named = 0, gain_of_other = 0;  // dBIC of each given the other
+};
+std::optional<LookAlike> look_alike(const Context& x, const Screened& named,
+                                    const Screened& other) {
+  if (&named == &other || other.kinematic || named.kinematic || !other.c.refitted ||
+      !confirmed_on_resolved_rows(other.c, x.o) ||
+      domain_of(named.c.effect) != domain_of(other.c.effect))
+    return std::nullopt;
+  const Effect& a = find_effect(named.c.effect);
+  const Effect& b = find_effect(other.c.effect);
+  const EmaModel both = with_shape(with_shape(x.model, a, named.shape), b, other.shape);
+  std::vector<std::string> own = free_of(a);
+  for (const std::string& p : free_of(b)) own.push_back(p);
+  const IdentificationResult r = identify_parameters(
+      both, x.recordings, refit_options(x.o, both, refit_group(named.c.effect), own));
+  const auto gain = [&](double cost_alone, double dof) {
+    return 2.0 * x.f * std::max(0.0, cost_alone - r.summary.final_cost) -
+           dof * std::log(std::max(2.0, x.f * x.n));
+  };
+  LookAlike out{other.c.effect, gain(other.cost_with, static_cast<double>(free_of(a).size())),
+                gain(named.cost_with, static_cast<double>(free_of(b).size()))};
+  if (out.gain_of_named > x.o.min_delta_bic || out.gain_of_other > x.o.min_delta_bic)
+    return std::nullopt;
+  return out;
+}
+
 // What this recording's data call for, whatever the verdict: inputs that jump within a sample, a
 // slow rate, a speed derived from the rod, the effects it cannot show.
 std::vector<std::string> data_cautions(const Context& x, const std::vector<std::string>& hidden) {
@@ -1314,6 +1351,16 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
     out.kind = VerdictKind::effect_missing;
     out.missing_effect = best->c.effect;
     out.verdict = named_verdict(x, *best, lead, account, screened);
+    for (const Screened& sc : screened)
+      if (const std::optional<LookAlike> l = look_alike(x, *best, sc)) {
+        out.look_alikes.push_back(l->effect);
+        out.verdict += fmt::format(
+            " This recording cannot tell it from {}: refitted together, {} gains dBIC {:+.1f} "
+            "over {} alone and {} gains {:+.1f} over {} alone, so what is missing may be {} "
+            "(which needs {}).",
+            l->effect, best->c.effect, l->gain_of_named, l->effect, l->effect, l->gain_of_other,
+            best->c.effect, l->effect, find_effect(l->effect).excitation());
+      }
   } else if (base_gain > 0.3) {
     out.kind = VerdictKind::model_off;
     out.verdict = fmt::format(

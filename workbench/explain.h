@@ -171,7 +171,10 @@ struct Explanation {
   std::optional<std::string> missing_effect;
   std::optional<std::string> sensor_fault_channel;
   std::vector<RefusedCandidate> refused;  ///< in naming order
-  std::string verdict;                    ///< kind, effect and reasons in words
+  /// Confirmed candidates this recording cannot tell from the named effect: refitted together
+  /// with it, neither gains dBIC above min_delta_bic over the other alone.
+  std::vector<std::string> look_alikes;
+  std::string verdict;  ///< kind, effect and reasons in words
   /// What the recording's data call for, whatever the verdict ("none" included): a slow rate,
   /// inputs that jump within a sample, a speed derived from the rod, the effects it cannot show.
   std::vector<std::string> cautions;
