@@ -32,7 +32,7 @@ for p in screw_lead_m ambient_temperature_K nut_heat_capacity_J_K nut_thermal_re
   winding_heat_capacity_J_K winding_resistance_ohm winding_thermal_resistance_K_W; do
   datasheet+=(--fix "$p")
 done
-effects=${EFFECTS:-"none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature churning_drag"}
+effects=${EFFECTS:-"none coulomb_friction stribeck_friction backlash efficiency_asymmetry cogging_torque winding_resistance_temperature churning_drag spall"}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 jobs=()
@@ -75,7 +75,7 @@ DETAILS=${DETAILS:-0} /usr/bin/python3 - "$dir" $effects <<'PY'
 import json, sys, glob, os, collections
 d, effects = sys.argv[1], sys.argv[2:]
 table = collections.defaultdict(collections.Counter)
-right = total = 0
+right = total = hedged = 0
 shown_right = shown = 0  # cases whose recording explain does not call unable to show the effect
 for f in sorted(glob.glob(os.path.join(d, "*.json"))):
     hidden = os.path.basename(f).split(".")[0]
@@ -84,6 +84,7 @@ for f in sorted(glob.glob(os.path.join(d, "*.json"))):
     table[hidden][named] += 1
     total += 1
     right += named == hidden
+    hedged += bool(j.get("look_alikes"))
     own = next((c for c in j["candidates"] if c["effect"] == hidden), None)
     if not own or "cannot show" not in own.get("evidence", ""):
         shown += 1
@@ -91,7 +92,7 @@ for f in sorted(glob.glob(os.path.join(d, "*.json"))):
     if os.environ.get("DETAILS") == "1":
         c = next((c for c in j["candidates"] if c["effect"] == named), j["candidates"][0])
         print(f"{os.path.basename(f)[:-5]:<55} named {named:<22} dBIC {c.get('delta_bic')} "
-              f"explained {c['explained_fraction']:.5f}")
+              f"explained {c['explained_fraction']:.5f} look-alikes {','.join(j.get('look_alikes', [])) or '-'}")
 names = sorted({n for row in table.values() for n in row} | set(effects))
 print("| hidden \\ named | " + " | ".join(names) + " |")
 print("|---" * (len(names) + 1) + "|")
@@ -100,6 +101,7 @@ for h in effects:
 print(f"\n{right} of {total} right ({100 * right / max(1, total):.0f} %)")
 print(f"{shown_right} of the {shown} cases whose recording explain does not call unable to show "
       f"the hidden effect ({100 * shown_right / max(1, shown):.0f} %)")
+print(f"{hedged} of {total} verdicts list look-alikes the recording cannot tell from the named effect")
 
 refits = sorted(glob.glob(os.path.join(d, "refit", "*", "after.json")))
 if refits:

@@ -42,6 +42,13 @@ target_compile_definitions(emadiag_tests PRIVATE
   EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EMADIAG_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/reference")
 gtest_discover_tests(emadiag_tests DISCOVERY_TIMEOUT 60)
+if(EMADIAG_SANITIZE)
+  # GCC 12 inlines libstdc++'s <regex> automaton differently under -fsanitize and then warns that
+  # a std::function member of its states "may be used uninitialized" (a false positive, in the
+  # library's code); these two files use <regex>.
+  set_source_files_properties(test_least_squares.cpp test_svg_plot.cpp
+                              PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 
 add_test(NAME cli_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:emadiag>)
