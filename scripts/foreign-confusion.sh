@@ -115,13 +115,23 @@ for f in sorted(glob.glob(os.path.join(d, "*.explain.json"))):
     before, after = (os.path.join(d, f"{tag}.{k}.json") for k in ("before", "after"))
     gain = ""
     if os.path.exists(after):
+        # the channel the named effect shows in: the play in the kinematic parity (the rod
+        # against the screw's travel), a thermal effect in its temperature, else the speed over
+        # compare's 0.1 s horizon
         b, a = json.load(open(before)), json.load(open(after))
-        hb = b["channels"]["velocity"].get("horizon_fit_percent")
-        ha = a["channels"]["velocity"].get("horizon_fit_percent")
+        if named == "backlash" and "kinematic_parity" in b:
+            what, hb, ha = "kinematic parity", b["kinematic_parity"]["fit_percent"], a["kinematic_parity"]["fit_percent"]
+        elif named in ("winding_resistance_temperature", "thermal_coupling"):
+            ch = "temp_motor" if named == "winding_resistance_temperature" else "temp_nut"
+            what, hb, ha = ch, b["channels"][ch]["fit_percent"], a["channels"][ch]["fit_percent"]
+        else:
+            what = "speed over 0.1 s"
+            hb = b["channels"]["velocity"].get("horizon_fit_percent")
+            ha = a["channels"]["velocity"].get("horizon_fit_percent")
         if hb is not None and ha is not None:
             stats["refitted"] += 1
             stats["refit_raised"] += ha > hb
-            gain = f"speed over 0.1 s {hb:.3f} -> {ha:.3f} %"
+            gain = f"{what} {hb:.3f} -> {ha:.3f} %"
     details.append(f"{tag:<60} {named:<32} {gain}")
 
 def pct(a, b):
@@ -149,7 +159,8 @@ out.append(f"- catalog effects the recording can show, named first: {pct(stats['
            f"({stats['catalog'] - stats['showable']} cases explain says cannot show the effect)")
 out.append(f"- nominal recordings null: {pct(stats['nominal_null'], stats['nominal'])}")
 out.append(f"- effects outside the catalog named as a catalog effect: {pct(stats['outside_named'], stats['outside'])}")
-out.append(f"- after identify --add of the named effect, the speed's fit over 0.1 s rose in "
+out.append(f"- after identify --add of the named effect, the fit of the channel it shows in (the kinematic "
+           f"parity for backlash, else the speed over 0.1 s) rose in "
            f"{pct(stats['refit_raised'], stats['refitted'])} named cases")
 out.append(f"- {os.environ['SECONDS_']} s records; wall time {os.environ['ELAPSED']} s")
 text = "\n".join(out)
