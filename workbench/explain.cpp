@@ -1255,6 +1255,93 @@ std::vector<std::string> data_cautions(const Context& x, const std::vector<std::
   return out;
 }
 
+// The first candidate, in naming order (confirm_leaders), confirmed on the resolved rows whose
+// physical signature holds where it acts and whose gain holds on held-out spans (the first
+// ExplainOptions::held_out_tests of them are tested), and the candidates refused on the way.
+struct Naming {
+  const Screened* best = nullptr;
+  std::vector<Refusal> refused;
+};
+Naming first_named(const Context& x, std::vector<Screened>& screened) {
+  Naming out;
+  int held_out_tests = 0;
+  for (Screened& sc : screened) {
+    if (!confirmed_on_resolved_rows(sc.c, x.o)) continue;
+    std::optional<Refusal> r = signature_refusal(x, sc);
+    if (!r && !sc.kinematic && held_out_tests < x.o.held_out_tests) {
+      ++held_out_tests;
+      r = held_out_refusal(x, sc);
+    } else if (!r && !sc.kinematic && x.o.held_out_tests > 0) {
+      r = Refusal{sc.c.effect,
+                  "; not named: only the first candidates are tested on held-out spans",
+                  fmt::format("No catalog effect's gain holds on held-out spans; {} was not "
+                              "tested (ExplainOptions::held_out_tests).",
+                              sc.c.effect)};
+    }
+    if (!r) {
+      out.best = &sc;
+      return out;
+    }
+    out.refused.push_back(std::move(*r));
+  }
+  return out;
+}
+
+// The look-alikes of the named effect (look_alike), into the explanation and its verdict.
+void add_look_alikes(const Context& x, const Screened& best, const std::vector<Screened>& screened,
+                     Explanation& out) {
+  for (const Screened& sc : screened)
+    if (const std::optional<LookAlike> l = look_alike(x, best, sc)) {
+      out.look_alikes.push_back(l->effect);
+      out.verdict += fmt::format(
+          " This recording cannot tell it from {}: refitted together, {} gains dBIC {:+.1f} "
+          "over {} alone and {} gains {:+.1f} over {} alone, so what is missing may be {} "
+          "(which needs {}).",
+          l->effect, best.c.effect, l->gain_of_named, l->effect, l->effect, l->gain_of_other,
+          best.c.effect, l->effect, find_effect(l->effect).excitation());
+    }
+}
+
+// The verdict: a candidate the recording cannot show is never named (it is either not refitted,
+// or an absorbed candidate its refit did not confirm); a residual that sits in one channel as a
+// step or ramp is a sensor fault unless the best effect accounts for it.
+void conclude(const Context& x, const std::vector<Screened>& screened, const Naming& naming,
+              double base_gain, RefitsWithout& without, const std::vector<std::string>& hidden,
+              Explanation& out) {
+  const LeadChannel lead = lead_channel(x, out.comparison);
+  const Screened* best = naming.best;
+  const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
+  if (best && (!lead.alone || account.explains)) {
+    out.kind = VerdictKind::effect_missing;
+    out.missing_effect = best->c.effect;
+    out.verdict = named_verdict(x, *best, lead, account, screened);
+    add_look_alikes(x, *best, screened, out);
+  } else if (base_gain > 0.3) {
+    out.kind = VerdictKind::model_off;
+    out.verdict = fmt::format(
+        "The model's own parameters do not fit this recording: refitting the torque constant, "
+        "inertia, efficiency and viscous friction alone removes {:.0f} % of the speed and position "
+        "residual. Identify the model on it first (emadiag identify), then ask again: no missing "
+        "effect can be judged against a model that is off.",
+        100 * base_gain);
+  } else if (!naming.refused.empty() && !lead.alone) {
+    out.kind = VerdictKind::misfit_unexplained;
+    out.verdict = naming.refused.front().verdict;
+    for (std::size_t k = 1; k < naming.refused.size(); ++k)
+      out.verdict += fmt::format(" Nor {}: its refit gains too{}.", naming.refused[k].effect,
+                                 naming.refused[k].evidence);
+    out.verdict += misfit_words(x, out.misfit_shapes);
+  } else if (lead.alone) {
+    out.kind = VerdictKind::sensor_fault;
+    out.sensor_fault_channel = lead.lead->channel;
+    out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
+  } else {
+    out.kind = VerdictKind::nothing_missing;
+    out.verdict =
+        nothing_missing_verdict(x, out.candidates, hidden) + misfit_words(x, out.misfit_shapes);
+  }
+}
+
 }  // namespace
 
 std::string_view to_string(VerdictKind kind) {
@@ -1304,87 +1391,18 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   confirm_leaders(x, screened, without, unresolved_at);
   const std::string where = regime_evidence(out.comparison);
   std::vector<std::string> hidden;  // candidates this recording cannot show
-  for (Screened& sc : screened) {
-    describe(x, sc, where, hidden);
-    out.candidates.push_back(sc.c);
-  }
+  for (Screened& sc : screened) describe(x, sc, where, hidden);
 
-  // A candidate the recording cannot show is never named (it is either not refitted, or an
-  // absorbed candidate its refit did not confirm); a residual that sits in one channel as a step or
-  // ramp is a sensor fault unless the best effect accounts for it.
-  const LeadChannel lead = lead_channel(x, out.comparison);
-  // screened is in naming order (confirm_leaders): the first confirmed on the resolved rows whose
-  // physical signature holds where it acts
-  // physical signature holds where it acts and whose gain holds on held-out spans
-  std::vector<Refusal> refused;
-  int held_out_tests = 0;
-  const auto first = std::find_if(screened.begin(), screened.end(), [&](Screened& sc) {
-    if (!confirmed_on_resolved_rows(sc.c, o)) return false;
-    std::optional<Refusal> r = signature_refusal(x, sc);
-    if (!r && !sc.kinematic && held_out_tests < o.held_out_tests) {
-      ++held_out_tests;
-      r = held_out_refusal(x, sc);
-    } else if (!r && !sc.kinematic && o.held_out_tests > 0) {
-      r = Refusal{sc.c.effect,
-                  "; not named: only the first candidates are tested on held-out spans",
-                  fmt::format("No catalog effect's gain holds on held-out spans; {} was not "
-                              "tested (ExplainOptions::held_out_tests).",
-                              sc.c.effect)};
-    }
-    if (!r) return true;
-    refused.push_back(std::move(*r));
-    return false;
-  });
-  const Screened* best = first != screened.end() ? &*first : nullptr;
-  for (const Screened& sc : screened)
-    for (CandidateEffect& c : out.candidates)
-      if (c.effect == sc.c.effect)
-        c.held_out_gains = sc.c.held_out_gains, c.evidence = sc.c.evidence;
-  for (const Refusal& r : refused)
+  Naming naming = first_named(x, screened);
+  for (const Screened& sc : screened) out.candidates.push_back(sc.c);
+  for (const Refusal& r : naming.refused) {
     for (CandidateEffect& c : out.candidates)
       if (c.effect == r.effect) c.evidence += r.evidence;
-  for (const Refusal& r : refused)  // the evidence continues a candidate's: "; its signature ..."
+    // the evidence continues a candidate's: "; its signature ..."
     out.refused.push_back(
         {r.effect, r.evidence.rfind("; ", 0) == 0 ? r.evidence.substr(2) : r.evidence});
-  const LeadAccount account = best ? account_for_lead(x, lead, *best, without) : LeadAccount{};
-  if (best && (!lead.alone || account.explains)) {
-    out.kind = VerdictKind::effect_missing;
-    out.missing_effect = best->c.effect;
-    out.verdict = named_verdict(x, *best, lead, account, screened);
-    for (const Screened& sc : screened)
-      if (const std::optional<LookAlike> l = look_alike(x, *best, sc)) {
-        out.look_alikes.push_back(l->effect);
-        out.verdict += fmt::format(
-            " This recording cannot tell it from {}: refitted together, {} gains dBIC {:+.1f} "
-            "over {} alone and {} gains {:+.1f} over {} alone, so what is missing may be {} "
-            "(which needs {}).",
-            l->effect, best->c.effect, l->gain_of_named, l->effect, l->effect, l->gain_of_other,
-            best->c.effect, l->effect, find_effect(l->effect).excitation());
-      }
-  } else if (base_gain > 0.3) {
-    out.kind = VerdictKind::model_off;
-    out.verdict = fmt::format(
-        "The model's own parameters do not fit this recording: refitting the torque constant, "
-        "inertia, efficiency and viscous friction alone removes {:.0f} % of the speed and position "
-        "residual. Identify the model on it first (emadiag identify), then ask again: no missing "
-        "effect can be judged against a model that is off.",
-        100 * base_gain);
-  } else if (!refused.empty() && !lead.alone) {
-    out.kind = VerdictKind::misfit_unexplained;
-    out.verdict = refused.front().verdict;
-    for (std::size_t k = 1; k < refused.size(); ++k)
-      out.verdict +=
-          fmt::format(" Nor {}: its refit gains too{}.", refused[k].effect, refused[k].evidence);
-    out.verdict += misfit_words(x, out.misfit_shapes);
-  } else if (lead.alone) {
-    out.kind = VerdictKind::sensor_fault;
-    out.sensor_fault_channel = lead.lead->channel;
-    out.verdict = sensor_fault_verdict(lead, best ? &best->c : nullptr, account);
-  } else {
-    out.kind = VerdictKind::nothing_missing;
-    out.verdict =
-        nothing_missing_verdict(x, out.candidates, hidden) + misfit_words(x, out.misfit_shapes);
   }
+  conclude(x, screened, naming, base_gain, without, hidden, out);
   out.cautions = data_cautions(x, hidden);
   return out;
 }
