@@ -10,7 +10,6 @@
 #include "lib/error.h"
 #include "lib/io/output_directory.h"
 #include "lib/io/recording_csv.h"
-#include "lib/model/effects_catalog.h"
 #include "lib/model/model_toml.h"
 #include "workbench/explain.h"
 #include "workbench/parameter_change.h"
@@ -182,19 +181,11 @@ void run_explain(const WorkbenchOptions& o) {
       throw UsageError(fmt::format("--fix {}: unknown parameter; this model has: {}", name,
                                    model.parameters().names()));
   options.identification.fixed = o.fixed;
-  for (const std::string& name : o.candidates) {
-    const Effect* e = nullptr;
-    try {
-      e = &find_effect(name);
+  for (const std::string& name : o.candidates) try {
+      check_candidate(model, name);
     } catch (const InputError& error) {
-      throw UsageError(fmt::format("--candidate {}: {}", name, error.what()));
+      throw UsageError(fmt::format("--{}", error.what()));
     }
-    if (!may_name_as_missing(model, *e))
-      throw UsageError(fmt::format(
-          "--candidate {}: the model has it already, or explain never names it (it models the "
-          "load, or is a structural choice of the base model: doc/model.md)",
-          name));
-  }
   options.candidates = o.candidates;
   const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
   // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses

@@ -684,6 +684,12 @@ std::pair<std::vector<Eigen::Index>, double> at_speed_rows(const ModelFit& f) {
   return {out, slowest};
 }
 
+// The BIC's gain of a refit whose cost fell by `drop` with `dof` more free parameters: 2 f drop
+// - dof ln(f n), f the effective sample fraction.
+double delta_bic_of(const Context& x, double drop, int dof) {
+  return 2.0 * x.f * std::max(0.0, drop) - dof * std::log(std::max(2.0, x.f * x.n));
+}
+
 // 2. Refit the model with sc's effect against its group refitted without it, from the same
 // start (identification weights the rows from its start model's K_t and J, so only fits from one
 // start have comparable costs), and score the cost drop by BIC, in all and away from the rows in
@@ -694,8 +700,7 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const std::vector<std::string>& group = refit_group(c.effect);
   const double cost0 = without.result(group).summary.final_cost;
   const Effect& e = find_effect(c.effect);
-  const double penalty = c.dof * std::log(std::max(2.0, x.f * x.n));
-  const auto delta_bic = [&](double drop) { return 2.0 * x.f * std::max(0.0, drop) - penalty; };
+  const auto delta_bic = [&](double drop) { return delta_bic_of(x, drop, c.dof); };
   // Refitted at the screen's best point of its shape grid, and then, if that refit confirms the
   // effect, at every other point whose screen is significant too; the best refit counts. The
   // screen's choice alone misled: at 1 kHz, with Stribeck friction in the truth at 5 rad/s, the
@@ -1128,8 +1133,7 @@ std::optional<Refusal> at_speed_refusal(const Context& x, const Screened& sc) {
           "{}'s refit absorbs the misfit (dBIC {:+.1f}), but it acts where the motor turns fast "
           "as much as where it turns slowly, and on the rows faster than {:.1f} rad/s (all but "
           "the slowest quarter) it gains dBIC {:+.1f}: what it takes up acts at low speed, near "
-          "the "
-          "reversals (friction there, or the power flow's switch between driving and "
+          "the reversals (friction there, or the power flow's switch between driving and "
           "back-driven: doc/model.md).",
           sc.c.effect, sc.c.delta_bic, sc.slow_speed_rad_s, sc.delta_bic_at_speed)};
 }
@@ -1211,12 +1215,9 @@ std::optional<LookAlike> look_alike(const Context& x, const Screened& named,
   for (const std::string& p : free_of(b)) own.push_back(p);
   const IdentificationResult r = identify_parameters(
       both, x.recordings, refit_options(x.o, both, refit_group(named.c.effect), own));
-  const auto gain = [&](double cost_alone, double dof) {
-    return 2.0 * x.f * std::max(0.0, cost_alone - r.summary.final_cost) -
-           dof * std::log(std::max(2.0, x.f * x.n));
-  };
-  LookAlike out{other.c.effect, gain(other.cost_with, static_cast<double>(free_of(a).size())),
-                gain(named.cost_with, static_cast<double>(free_of(b).size()))};
+  const double both_cost = r.summary.final_cost;
+  LookAlike out{other.c.effect, delta_bic_of(x, other.cost_with - both_cost, named.c.dof),
+                delta_bic_of(x, named.cost_with - both_cost, other.c.dof)};
   if (out.gain_of_named > x.o.min_delta_bic || out.gain_of_other > x.o.min_delta_bic)
     return std::nullopt;
   return out;
@@ -1365,14 +1366,23 @@ bool may_name_as_missing(const EmaModel& m, const Effect& e) {
          !e.traits().shapes_the_base_model;
 }
 
+void check_candidate(const EmaModel& m, const std::string& name) {
+  const Effect* e = nullptr;
+  try {
+    e = &find_effect(name);
+  } catch (const InputError& error) {
+    throw InputError(fmt::format("candidate {}: {}", name, error.what()));
+  }
+  if (!may_name_as_missing(m, *e))
+    throw InputError(fmt::format(
+        "candidate {}: the model has it already, or explain never names it (it models the "
+        "load, or is a structural choice of the base model: doc/model.md)",
+        name));
+}
+
 Explanation explain_residual(const EmaModel& model, const std::vector<Recording>& recordings,
                              const ExplainOptions& o) {
-  for (const std::string& name : o.candidates)
-    if (!may_name_as_missing(model, find_effect(name)))
-      throw InputError(fmt::format(
-          "candidate {}: the model has it already, or explain never names it (it models the "
-          "load, or is a structural choice of the base model: doc/model.md)",
-          name));
+  for (const std::string& name : o.candidates) check_candidate(model, name);
   Explanation out;
   CompareOptions co;
   co.identification = o.identification;

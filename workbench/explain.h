@@ -188,6 +188,9 @@ struct Explanation {
 /// Whether explain may name e as missing from m: m lacks it, and it is a physical effect of the
 /// actuator (not the load's model, not a structural choice of the base model).
 bool may_name_as_missing(const EmaModel& m, const Effect& e);
+/// InputError naming `name` when it is not in the catalog or may_name_as_missing refuses it (an
+/// entry of ExplainOptions::candidates).
+void check_candidate(const EmaModel& m, const std::string& name);
 
 /// InputError when options.candidates holds an effect that is not in the catalog or that
 /// may_name_as_missing refuses.
