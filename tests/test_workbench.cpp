@@ -189,6 +189,21 @@ TEST(HeldOutPrediction, AnEffectInTheTruthPredictsTheSpansHeldOutBetter) {
           .is_usable());
 }
 
+// An effect periodic in the rotor angle is held out one step ahead: over 0.1 s its torque is
+// evaluated at a predicted angle, whose error puts it out of phase. On 10 s of
+// sine-constant-low, seed 2, a hidden cogging torque's refit gains dBIC +1174, and predicted over
+// 0.1 s its refit did 2.7 % worse in the median over the spans held out (+12.4, -38.5, +0.2,
+// -5.6 %), so explain refused it; one step ahead each span is predicted 6.8 to 9.4 % better.
+TEST(Explain, AnAnglePeriodicEffectIsHeldOutOneStepAhead) {
+  const Explanation x =
+      explain_residual(EmaModel(), {simulated("sine-constant-low", {"cogging_torque"}, 2)});
+  ASSERT_EQ(x.missing_effect.value_or("none"), "cogging_torque") << x.verdict;
+  const CandidateEffect& c = *candidate(x, "cogging_torque");
+  ASSERT_EQ(c.held_out_gains.size(), 4u);
+  for (double g : c.held_out_gains) EXPECT_GT(g, 0.03) << x.verdict;  // 0.068 to 0.094
+  EXPECT_NE(x.verdict.find("speed one step ahead"), std::string::npos) << x.verdict;
+}
+
 TEST(Explain, NamesTheHiddenEffectAndNothingWhenNothingIsMissing) {
   for (const char* effect :
        {"spall", "cogging_torque", "efficiency_asymmetry", "backlash", "churning_drag"}) {

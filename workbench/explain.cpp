@@ -1155,11 +1155,13 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
   const bool thermal = &group == &kThermalGroup;
   const EmaModel with = with_shape(x.model, e, sc.shape);
   const IdentificationOptions without_fit = refit_options(x.o, x.model, group, {});
+  HeldOutOptions ho = x.o.held_out;
+  if (e.traits().depends_on_rotor_angle) ho.horizon_s = 0;
   const HeldOutPrediction h = held_out_prediction(
       x.model, &without_fit, with, refit_options(x.o, with, group, free_of(e)), x.recordings,
       thermal ? std::vector<std::string>{"temp_nut", "temp_motor"}
               : std::vector<std::string>{"velocity"},
-      x.o.held_out);
+      ho);
   if (!h.is_usable()) return std::nullopt;
   std::vector<std::string> folds;
   for (const HeldOutFold& fold : h.folds) {
@@ -1167,8 +1169,9 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
     folds.push_back(
         fmt::format("{:+.1f} % on {:.1f}-{:.1f} s", 100 * fold.gain(), fold.from_s, fold.to_s));
   }
-  const std::string predicted =
-      thermal ? "temperatures" : fmt::format("speed over {:g} s", x.o.held_out.horizon_s);
+  const std::string predicted = thermal            ? "temperatures"
+                                : ho.horizon_s > 0 ? fmt::format("speed over {:g} s", ho.horizon_s)
+                                                   : std::string("speed one step ahead");
   const std::string evidence = fmt::format(
       "; refitted on all but one of {} time spans, it predicts the span held out ({}) {:.1f} % "
       "{} in squared error, the median over the spans ({})",

@@ -110,8 +110,9 @@ struct ExplainOptions {
   /// efficiency asymmetry named (doc/workbench.md, other sample rates); at 2 kHz and above none.
   double reliable_rate_hz = 2000.0;
   /// The cross-validation over time spans (held_out_prediction.h) a named effect must pass: its
-  /// refit on every span but one predicts that span better, for every span (gain above
-  /// min_held_out_gain), the speed over held_out.horizon_s for a mechanical effect, the
+  /// refit on every span but one predicts that span better, in the median over the spans (gain
+  /// above min_held_out_gain): the speed over held_out.horizon_s for a mechanical effect (one
+  /// step ahead for one periodic in the rotor angle, EffectTraits::depends_on_rotor_angle), the
   /// temperatures for a thermal one. At most held_out_tests candidates are tested (each test
   /// is 2 x held_out.folds refits); 0 turns the test off.
   HeldOutOptions held_out;

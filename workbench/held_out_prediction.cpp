@@ -22,11 +22,19 @@ double start_of(const Recording& r) {
   return t;
 }
 
+// The longest sample period of the recording's rate groups [s].
+double sample_period_of(const Recording& r) {
+  double h = 0;
+  for (const RateGroup& g : r.groups) h = std::max(h, 1.0 / g.sample_rate_hz());
+  return h;
+}
+
 // The squared prediction errors of `model` on `spans`, per channel [SI^2], leaving out the
-// rows within one horizon of a step whose input jumps within a sample (`unresolved`, per span).
+// rows within `window_s` of a step whose input jumps within a sample (`unresolved`, per span).
 std::vector<double> prediction_errors(const EmaModel& model, const std::vector<Recording>& spans,
                                       const std::vector<std::string>& channels,
                                       const IdentificationOptions& fit, double horizon_s,
+                                      double window_s,
                                       const std::vector<std::vector<double>>& unresolved) {
   IdentificationOptions o = fit;
   o.segment_s = horizon_s;
@@ -39,8 +47,8 @@ std::vector<double> prediction_errors(const EmaModel& model, const std::vector<R
     for (const ResidualRow& row : f.rows) {
       if (row.channel != c) continue;
       const std::vector<double>& t = unresolved[row.recording];
-      const auto near = std::lower_bound(t.begin(), t.end(), row.time_s - horizon_s);
-      if (near == t.end() || *near > row.time_s + horizon_s)
+      const auto near = std::lower_bound(t.begin(), t.end(), row.time_s - window_s);
+      if (near == t.end() || *near > row.time_s + window_s)
         e += (y[k] - yhat[k]) * (y[k] - yhat[k]);
       ++k;
     }
@@ -79,7 +87,7 @@ HeldOutPrediction held_out_prediction(const EmaModel& without,
                                       const std::vector<Recording>& recordings,
                                       const std::vector<std::string>& channels,
                                       const HeldOutOptions& o) {
-  EMADIAG_CHECK(o.folds >= 2 && o.horizon_s > 0, "at least two folds and a positive horizon");
+  EMADIAG_CHECK(o.folds >= 2 && o.horizon_s >= 0, "at least two folds and a horizon >= 0");
   HeldOutPrediction out;
   if (recordings.empty()) return out;
   for (const std::string& c : channels)
@@ -103,9 +111,11 @@ HeldOutPrediction held_out_prediction(const EmaModel& without,
         fit_without ? identify_parameters(without, train, *fit_without).model : without;
     const EmaModel b = identify_parameters(with, train, fit_with).model;
     const std::vector<std::vector<double>> unresolved = unresolved_input_times(test);
+    const double window_s = std::max(o.horizon_s, 1.5 * sample_period_of(test.front()));
     fold.error_without =
-        prediction_errors(a, test, out.channels, fit_with, o.horizon_s, unresolved);
-    fold.error_with = prediction_errors(b, test, out.channels, fit_with, o.horizon_s, unresolved);
+        prediction_errors(a, test, out.channels, fit_with, o.horizon_s, window_s, unresolved);
+    fold.error_with =
+        prediction_errors(b, test, out.channels, fit_with, o.horizon_s, window_s, unresolved);
     out.folds.push_back(std::move(fold));
   }
   return out;

@@ -12,7 +12,8 @@
 //   - the temperatures as the thermal blocks predict them (initial temperatures fitted).
 // With E_c,k the sum of squared prediction errors on channel c over fold k's held-out spans
 // [SI^2] (the rows within one horizon of a step whose current or load jumps within a sample left
-// out, as explain leaves them out of its resolved dBIC: unresolved_input_times), the fold's gain is
+// out, as explain leaves them out of its resolved dBIC: unresolved_input_times; within 1.5
+// samples one step ahead), the fold's gain is
 //   g_k = 1 - mean_c (E_c,k,with / E_c,k,without),
 // positive when the effect predicts the span its refit did not see better, and the test's gain g
 // is the median of the g_k. A misfit that the effect's parameters absorb only where they were
@@ -39,7 +40,10 @@ struct HeldOutOptions {
   /// stand Stribeck friction's refit on the first half predicted the second 10 % worse (dBIC
   /// +549 over the whole); with 4 each refit sees three quarters.
   int folds = 4;
-  double horizon_s = 0.1;  ///< of the speed's and position's prediction [s]
+  /// Of the speed's and position's prediction [s]; 0: one step ahead from the measured speed and
+  /// angle (explain's test for an effect periodic in the rotor angle, whose torque a predicted
+  /// angle puts out of phase within 0.1 s).
+  double horizon_s = 0.1;
   /// Spans shorter than this are not cross-validated (HeldOutPrediction::folds stays empty):
   /// a refit on less cannot determine the model's own parameters [s].
   double min_span_s = 2.0;
