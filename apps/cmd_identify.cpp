@@ -96,12 +96,19 @@ nlohmann::json report_identification(const IdentificationResult& result) {
     fmt::print("  fit {:<12} {:>6} %\n", c, fit_text(f, 2));
     fit[c] = f;
   }
-  return {{"converged", s.converged},    {"iterations", s.iterations},
-          {"message", s.message},        {"final_cost", s.final_cost},
-          {"seconds", s.seconds},        {"parameters", params},
-          {"fit_percent", fit},          {"warnings", result.warnings},
-          {"usable", result.usable},     {"undetermined", result.undetermined},
-          {"cautions", result.cautions}, {"held_undetermined", result.held_undetermined}};
+  return {{"converged", s.converged()},
+          {"status", std::string(to_string(s.status))},
+          {"iterations", s.iterations},
+          {"message", s.message},
+          {"final_cost", s.final_cost},
+          {"seconds", s.seconds},
+          {"parameters", params},
+          {"fit_percent", fit},
+          {"warnings", result.warnings},
+          {"usable", result.usable},
+          {"undetermined", result.undetermined},
+          {"cautions", result.cautions},
+          {"held_undetermined", result.held_undetermined}};
 }
 
 // One line per model version of the ledger: its effects, BIC and fit per channel.
@@ -141,7 +148,7 @@ void run_identify(const IdentifyOptions& o) {
   const IdentificationResult result = identify_parameters(model, recordings, options);
   const nlohmann::json summary = report_identification(result);
   if (!o.json.empty()) write_json(o.json, summary);
-  if (!result.summary.converged)
+  if (!result.summary.converged())
     throw InputError(
         fmt::format("identification did not converge ({}); the best point so far is above{}",
                     result.summary.message, o.json.empty() ? "" : " and in " + o.json));
@@ -174,10 +181,10 @@ void add_identify(CLI::App& app) {
   cmd->add_option("--fix", o.fix,
                   "hold a parameter, optionally at a value: NAME or NAME=VALUE (repeatable)");
   cmd->add_option("--out", o.out, "identified model TOML")->required();
-  cmd->add_option(
-      "--json", o.json,
-      "result JSON: converged, usable, undetermined, cautions, iterations, parameters (value, "
-      "stderr, unit), fit_percent, held_undetermined");
+  cmd->add_option("--json", o.json,
+                  "result JSON: converged, status, usable, undetermined, cautions, iterations, "
+                  "parameters (value, "
+                  "stderr, unit), fit_percent, held_undetermined");
   cmd->add_flag("--global", o.global, "NLopt global search over the bounds before Ipopt");
   cmd->add_flag("--fit-undetermined", o.fit_undetermined,
                 "also fit the parameters the recordings cannot determine (by default they are "

@@ -5,6 +5,14 @@ find_package(NLopt REQUIRED)
 add_library(emadiag_estimation
   least_squares.cpp
   ema_identification.cpp
+  ema_output_error.cpp
+  identifiability_report.cpp
+  identification_series.cpp
+  input_noise_term.cpp
+  one_step_rows.cpp
+  outlier_refits.cpp
+  parameter_selection.cpp
+  thermal_rows.cpp
   fit_usability.cpp
   kinematic_parity.cpp
   row_influence.cpp

@@ -123,7 +123,7 @@ struct IdentificationResult {
   /// (estimation/fit_usability.h).
   bool usable = false;
   std::vector<std::string> undetermined, cautions;
-  bool converged() const { return summary.converged; }
+  bool converged() const { return summary.converged(); }
 };
 
 /// Whether a recording has, in its speed's rate group (as identification reads them), the rod

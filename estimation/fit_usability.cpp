@@ -62,7 +62,7 @@ void parameter_reasons(const IdentificationResult& r, const FitUsabilityOptions&
 
 FitUsability assess_fit_usability(const IdentificationResult& r, const FitUsabilityOptions& o) {
   FitUsability u;
-  if (!r.summary.converged)
+  if (!r.summary.converged())
     u.cautions.push_back(fmt::format("The fit did not converge ({}).", r.summary.message));
   parameter_reasons(r, o, u.cautions, u.undetermined);
   std::sort(u.undetermined.begin(), u.undetermined.end());

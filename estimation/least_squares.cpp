@@ -286,6 +286,28 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   bool trial_point_ = false, jacobian_asked_ = false, speculate_ = true;
 };
 
+SolverStatus status_of(Ipopt::ApplicationReturnStatus s) {
+  using S = Ipopt::ApplicationReturnStatus;
+  switch (s) {
+    case S::Solve_Succeeded:
+      return SolverStatus::converged;
+    case S::Solved_To_Acceptable_Level:
+      return SolverStatus::converged_acceptable;
+    case S::Maximum_Iterations_Exceeded:
+    case S::Maximum_CpuTime_Exceeded:
+      return SolverStatus::iteration_limit;
+    case S::Search_Direction_Becomes_Too_Small:
+    case S::Restoration_Failed:
+    case S::Feasible_Point_Found:
+    case S::User_Requested_Stop:
+      return SolverStatus::no_progress;
+    case S::Infeasible_Problem_Detected:
+      return SolverStatus::infeasible_bounds;
+    default:
+      return SolverStatus::numerical_failure;
+  }
+}
+
 std::string status_words(Ipopt::ApplicationReturnStatus s) {
   using S = Ipopt::ApplicationReturnStatus;
   switch (s) {
@@ -485,7 +507,7 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   LeastSquaresSummary s;
   s.parameters = start;
   if (std::string crossed = crossed_bounds(lower, upper); !crossed.empty()) {
-    s.status = "Infeasible_Bounds";
+    s.status = SolverStatus::infeasible_bounds;
     s.message = "failed: " + crossed;
     return s;
   }
@@ -496,7 +518,7 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   Ipopt::SmartPtr<LeastSquaresNlp> nlp =
       new LeastSquaresNlp(problem, x0, lower, upper, scale, options, s);
   if (!nlp->evaluate_start(s.initial_cost)) {
-    s.status = "Invalid_Start";
+    s.status = SolverStatus::invalid_start;
     s.message = "failed: the model gave a non-finite value at the starting point";
     return s;
   }
@@ -509,15 +531,14 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   set_ipopt_options(*app, options);
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
-    s.status = "Ipopt_Initialize_Failed";
+    s.status = SolverStatus::solver_unavailable;
     s.message = "failed: Ipopt could not initialize";
     return s;
   }
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   const bool step_stop = status == Ipopt::User_Requested_Stop && s.step_standard_errors >= 0.0;
-  s.converged =
-      status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level || step_stop;
-  s.status = fmt::format("{}", static_cast<int>(status));
+  s.status = step_stop ? SolverStatus::converged_step : status_of(status);
+  s.ipopt_status = static_cast<int>(status);
   s.message = step_stop ? fmt::format(
                               "converged: the next Gauss-Newton step is {:.2g} standard "
                               "errors long",
@@ -545,6 +566,17 @@ std::string LeastSquaresSummary::report() const {
       "{:.2f} s",
       message, iterations, cost_evaluations, jacobian_evaluations, global_evaluations, initial_cost,
       final_cost, seconds);
+}
+
+std::string_view to_string(SolverStatus status) {
+  // In the enum's order (least_squares.h).
+  static constexpr std::string_view kNames[] = {
+      "converged",         "converged_acceptable", "converged_step",
+      "iteration_limit",   "no_progress",          "numerical_failure",
+      "infeasible_bounds", "invalid_start",        "solver_unavailable"};
+  static_assert(std::size(kNames) ==
+                static_cast<std::size_t>(SolverStatus::solver_unavailable) + 1);
+  return kNames[static_cast<std::size_t>(status)];
 }
 
 }  // namespace emadiag

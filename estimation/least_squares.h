@@ -17,6 +17,7 @@
 // / (se_i se_j).
 #include <Eigen/Core>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace emadiag {
@@ -86,12 +87,41 @@ struct LeastSquaresOptions {
   double standard_error_tolerance = 0.0;
 };
 
+/// Why a solve stopped: Ipopt's return status, the step test, or why it did not run.
+enum class SolverStatus {
+  converged,             ///< Ipopt's optimality tolerance was met
+  converged_acceptable,  ///< Ipopt's acceptable (looser) tolerance was met
+  converged_step,        ///< the next Gauss-Newton step is below standard_error_tolerance
+  iteration_limit,       ///< max_iterations or the time limit: the best point so far
+  no_progress,           ///< the search direction became too small, or the line search failed
+  numerical_failure,     ///< a non-finite value or an error in Ipopt's step computation
+  infeasible_bounds,     ///< not run: a lower bound above its upper
+  invalid_start,         ///< not run: the problem is not finite at the start
+  solver_unavailable,    ///< not run: Ipopt could not initialize
+};
+/// The status's name, as in the enum ("iteration_limit").
+std::string_view to_string(SolverStatus status);
+
 struct LeastSquaresSummary {
-  bool converged = false;  ///< Ipopt reached its tolerance, or the step test below stopped it
+  /// Why it stopped; Ceres' TerminationType. The default: nothing was solved.
+  SolverStatus status = SolverStatus::solver_unavailable;
+  /// Ipopt's ApplicationReturnStatus as an integer, when Ipopt ran (else 0 and not meaningful).
+  int ipopt_status = 0;
+  /// At an optimum: one of the three converged statuses.
+  bool converged() const {
+    return status == SolverStatus::converged || status == SolverStatus::converged_acceptable ||
+           status == SolverStatus::converged_step;
+  }
+  /// The solver ran and `parameters` is a finite point it accepted as its best (converged, or
+  /// stopped at a limit or for lack of progress): usable as an estimate, converged() or not
+  /// (Ceres' IsSolutionUsable).
+  bool is_usable() const {
+    return converged() || status == SolverStatus::iteration_limit ||
+           status == SolverStatus::no_progress;
+  }
   /// When LeastSquaresOptions::standard_error_tolerance stopped the solve: the length of the
   /// step not taken, in standard errors; else -1.
   double step_standard_errors = -1.0;
-  std::string status;   ///< Ipopt's return status, or why it did not run
   std::string message;  ///< why it stopped, in words
   int iterations = 0;
   int cost_evaluations = 0, jacobian_evaluations = 0, global_evaluations = 0;

@@ -157,7 +157,7 @@ Verdict user_loop(const Case& k, const std::string& dir,
   Verdict v;
   v.recording = r;
   v.model = m1.model;
-  v.identified = m1.summary.converged;
+  v.identified = m1.summary.converged();
   const emadiag::Explanation x = emadiag::explain_residual(m1.model, {r});
   v.explanation = x;
   v.missing_effect = x.missing_effect;
@@ -276,7 +276,7 @@ TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
   emadiag::EmaModel with = v.model;
   with.add_effect("churning_drag");
   const emadiag::IdentificationResult m2 = emadiag::identify_parameters(with, {v.recording});
-  ASSERT_TRUE(m2.summary.converged);
+  ASSERT_TRUE(m2.summary.converged());
   EXPECT_NEAR(m2.model.parameter("churning_drag_Nm_s2_rad2"), 2.3e-5, 0.6e-5);
   const auto speed_fit = [&](const emadiag::EmaModel& m) {
     for (const emadiag::ChannelComparison& c : emadiag::compare_model(m, {v.recording}).channels)

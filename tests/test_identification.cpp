@@ -677,7 +677,7 @@ TEST(Identification, AQuantizedThermometerDoesNotOutweighTheMechanics) {
   IdentificationOptions o = fitting_only(EmaModel(), kMechanics);
   o.fixed.push_back("screw_lead_m");
   const IdentificationResult fit = identify_parameters(EmaModel(), {r}, o);
-  EXPECT_TRUE(fit.summary.converged) << fit.summary.message;
+  EXPECT_TRUE(fit.summary.converged()) << fit.summary.message;
   EXPECT_NEAR(fit.model.parameter("inertia_kg_m2"), 2e-4, 0.02 * 2e-4);
   EXPECT_NEAR(fit.model.parameter("efficiency"), 0.9, 0.002);
 }
@@ -737,7 +737,7 @@ namespace {
 // made by hand: each rule of estimation/fit_usability.h on a case that triggers it.
 IdentificationResult hand_made_fit(double kt, double kt_se, double rho) {
   IdentificationResult r;
-  r.summary.converged = true;
+  r.summary.status = SolverStatus::converged;
   r.model = EmaModel();
   const ParameterSet& ps = r.model.parameters();
   r.free_names = {"torque_constant_Nm_A", "inertia_kg_m2"};
@@ -783,7 +783,7 @@ TEST(FitUsability, EachDegeneracyMakesItUnusableAndSaysWhy) {
     EXPECT_EQ(u.undetermined, c.undetermined) << c.words;
   }
   IdentificationResult unconverged = hand_made_fit(0.5, 0.005, 0.3);
-  unconverged.summary.converged = false;
+  unconverged.summary.status = SolverStatus::iteration_limit;
   unconverged.summary.message = "Maximum_Iterations_Exceeded";
   const FitUsability u = assess_fit_usability(unconverged);
   EXPECT_FALSE(u.usable);

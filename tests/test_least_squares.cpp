@@ -142,7 +142,7 @@ void check_nist(const Case& c, Expect first = Expect::kCertified,
                 s.message.c_str(), 2.0 * s.final_cost, p.certified_rss, worst);
     switch (e) {
       case Expect::kCertified:
-        EXPECT_TRUE(s.converged) << c.name << " start " << start + 1 << ": " << s.message;
+        EXPECT_TRUE(s.converged()) << c.name << " start " << start + 1 << ": " << s.message;
         EXPECT_GE(worst, 4.0) << c.name << " start " << start + 1;
         break;
       case Expect::kOtherStationaryPoint:
@@ -229,7 +229,9 @@ TEST(LeastSquaresFailures, IterationLimitEndsWithTheBestPointAndSaysSo) {
   LeastSquaresOptions o;
   o.max_iterations = 2;
   const LeastSquaresSummary s = solve_unbounded(problem, p.starts.row(0).transpose(), o);
-  EXPECT_FALSE(s.converged);
+  EXPECT_FALSE(s.converged());
+  EXPECT_EQ(to_string(s.status), "iteration_limit");
+  EXPECT_TRUE(s.is_usable());  // the best point so far is an estimate, though not converged
   EXPECT_NE(s.message.find("iteration limit"), std::string::npos) << s.message;
   EXPECT_LE(s.final_cost, s.initial_cost);
   EXPECT_EQ(s.parameters.size(), 2);
@@ -247,7 +249,9 @@ TEST(LeastSquaresFailures, NonFiniteModelNeverCrashes) {
   const LeastSquaresSummary bad_start =
       solve_least_squares(problem, Eigen::VectorXd::Constant(1, 5.0),
                           Eigen::VectorXd::Constant(1, -10.0), Eigen::VectorXd::Constant(1, 10.0));
-  EXPECT_FALSE(bad_start.converged);
+  EXPECT_FALSE(bad_start.converged());
+  EXPECT_EQ(bad_start.status, SolverStatus::invalid_start) << to_string(bad_start.status);
+  EXPECT_FALSE(bad_start.is_usable());
   EXPECT_NE(bad_start.message.find("non-finite"), std::string::npos) << bad_start.message;
 }
 
@@ -286,7 +290,7 @@ TEST(LeastSquaresEvaluations, NoPassIsRepeatedAtOnePointAndTheSummaryCountsThem)
     const int jacobians = static_cast<int>(counted.jacobian_points.size());
     std::printf("Misra1a start %d: %d iterations, %d residual and %d Jacobian passes\n", start + 1,
                 s.iterations, counted.residual_passes, jacobians);
-    ASSERT_TRUE(s.converged) << s.message;
+    ASSERT_TRUE(s.converged()) << s.message;
     EXPECT_EQ(s.cost_evaluations, counted.residual_passes);
     EXPECT_GE(jacobians, s.jacobian_evaluations);
     EXPECT_LE(jacobians, s.jacobian_evaluations + 1);
@@ -317,7 +321,7 @@ TEST(LeastSquaresStepStop, StopsWithinTheToleranceInStandardErrorsOfTheCertified
       o.standard_error_tolerance = kTolerance;
       const LeastSquaresSummary s =
           solve_unbounded(problems[k], data[k]->starts.row(start).transpose(), o);
-      ASSERT_TRUE(s.converged) << s.message;
+      ASSERT_TRUE(s.converged()) << s.message;
       EXPECT_GE(s.step_standard_errors, 0.0) << s.message;
       EXPECT_LE(s.step_standard_errors, kTolerance);
       EXPECT_NE(s.message.find("standard errors"), std::string::npos) << s.message;
@@ -332,7 +336,7 @@ TEST(LeastSquaresStepStop, StopsWithinTheToleranceInStandardErrorsOfTheCertified
   }
   // Off (the default): Ipopt's tests alone, and the Summary says the step test did not stop it.
   const LeastSquaresSummary s = solve_unbounded(problems[0], misra.starts.row(0).transpose());
-  EXPECT_TRUE(s.converged);
+  EXPECT_TRUE(s.converged());
   EXPECT_EQ(s.step_standard_errors, -1.0);
 }
 
@@ -374,7 +378,7 @@ class RidgeLine : public LeastSquaresProblem {
 TEST(LeastSquaresCostTerm, TheSolverMinimizesTheResidualsPlusTheTerm) {
   const RidgeLine problem;
   const LeastSquaresSummary s = solve_unbounded(problem, Eigen::VectorXd::Zero(2));
-  ASSERT_TRUE(s.converged) << s.message;
+  ASSERT_TRUE(s.converged()) << s.message;
   const Eigen::MatrixXd A = RidgeLine::A();
   const Eigen::VectorXd exact =
       (A.transpose() * A + RidgeLine::kLambda * Eigen::MatrixXd::Identity(2, 2))
@@ -491,7 +495,7 @@ class UndeterminedPair : public LeastSquaresProblem {
 TEST(LeastSquaresUncertainty, AnUndeterminedPairLeavesTheOtherStandardErrorsAlone) {
   const UndeterminedPair problem;
   const LeastSquaresSummary s = solve_unbounded(problem, Eigen::VectorXd::Ones(3));
-  ASSERT_TRUE(s.converged) << s.message;
+  ASSERT_TRUE(s.converged()) << s.message;
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(100, 2);  // columns a + b, c
   X.col(0).head(50).setOnes();
   for (int i = 0; i < 50; ++i) X(50 + i, 0) = 0.3, X(50 + i, 1) = UndeterminedPair::x(i);
@@ -508,8 +512,9 @@ TEST(LeastSquaresFailures, InfeasibleBoundsAreReported) {
   const LeastSquaresSummary s =
       solve_least_squares(problem, Eigen::VectorXd::Constant(1, 0.0),
                           Eigen::VectorXd::Constant(1, 1.0), Eigen::VectorXd::Constant(1, -1.0));
-  EXPECT_FALSE(s.converged);
-  EXPECT_EQ(s.status, "Infeasible_Bounds");
+  EXPECT_FALSE(s.converged());
+  EXPECT_EQ(s.status, SolverStatus::infeasible_bounds);
+  EXPECT_FALSE(s.is_usable());
   EXPECT_NE(s.message.find("lower bound 1 above its upper bound -1"), std::string::npos)
       << s.message;
 }

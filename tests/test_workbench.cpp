@@ -855,7 +855,7 @@ namespace {
 TEST(Explain, AnAsymmetryRestingOnTheSwitchAloneIsCautioned) {
   const Recording r = hidden({"efficiency_asymmetry"});
   const IdentificationResult free_kt = identify_parameters(EmaModel(), {r});
-  ASSERT_TRUE(free_kt.summary.converged);
+  ASSERT_TRUE(free_kt.summary.converged());
   // the absorption: K_t 0.5 sqrt(0.9 / 0.8) = 0.530, the efficiency sqrt(0.9 0.8) = 0.849
   EXPECT_NEAR(free_kt.model.parameter("torque_constant_Nm_A"), 0.530, 0.01);
   EXPECT_NEAR(free_kt.model.parameter("efficiency"), 0.849, 0.01);
@@ -873,7 +873,7 @@ TEST(Explain, AnAsymmetryRestingOnTheSwitchAloneIsCautioned) {
              ch.end());
   }
   const IdentificationResult m1 = identify_parameters(EmaModel(), {mechanics});
-  ASSERT_TRUE(m1.summary.converged);
+  ASSERT_TRUE(m1.summary.converged());
   const Explanation at_switch = explain_residual(m1.model, {mechanics});
   EXPECT_EQ(at_switch.missing_effect.value_or("none"), "efficiency_asymmetry") << at_switch.verdict;
   EXPECT_NE(at_switch.verdict.find(caution), std::string::npos) << at_switch.verdict;
@@ -881,7 +881,7 @@ TEST(Explain, AnAsymmetryRestingOnTheSwitchAloneIsCautioned) {
   IdentificationOptions datasheet;  // at the stand's 0.5 N m/A and 5.08 mm
   datasheet.fixed = {"torque_constant_Nm_A", "screw_lead_m"};
   const IdentificationResult held = identify_parameters(EmaModel(), {mechanics}, datasheet);
-  ASSERT_TRUE(held.summary.converged);
+  ASSERT_TRUE(held.summary.converged());
   ExplainOptions explain_held;
   explain_held.identification.fixed = datasheet.fixed;
   const Explanation x = explain_residual(held.model, {mechanics}, explain_held);

@@ -54,7 +54,7 @@ void row(const char* what, const EmaModel& start, const std::vector<Recording>& 
     if (k == 0 || again.summary.seconds < r.summary.seconds) r = std::move(again);
   }
   fmt::print("| {} | {} | {} | {} / {} | {:.6g} | {:.4f} | {:.4f} / {:.4f} | {:.4f} |\n", what,
-             r.summary.converged ? "yes" : "no", r.summary.iterations, r.summary.cost_evaluations,
+             r.summary.converged() ? "yes" : "no", r.summary.iterations, r.summary.cost_evaluations,
              r.summary.jacobian_evaluations, r.summary.final_cost, r.summary.seconds,
              r.summary.residual_seconds, r.summary.jacobian_seconds, best);
 }
