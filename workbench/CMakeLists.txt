@@ -3,6 +3,13 @@ add_library(emadiag_workbench
   compare.cpp
   excitation.cpp
   explain.cpp
+  explain_context.cpp
+  naming_checks.cpp
+  refit_confirmation.cpp
+  score_test.cpp
+  sensor_fault_check.cpp
+  showability.cpp
+  verdict_words.cpp
   held_out_prediction.cpp
   friction_signature.cpp
   misfit_shapes.cpp

@@ -1,0 +1,152 @@
+#include "workbench/score_test.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "estimation/kinematic_parity.h"
+#include "lib/model/effects_catalog.h"
+#include "lib/numerics/chi_square.h"
+#include "lib/numerics/orthonormal_columns.h"
+#include "workbench/explain_context.h"
+#include "workbench/showability.h"
+
+namespace emadiag::explain_steps {
+
+namespace {
+
+// Backlash acts on the rod alone, and the one-step rows take the rod from the LVDT at every
+// step: it is screened and confirmed on the kinematic parity instead (LVDT against the
+// integrated resolver speed, estimation/kinematic_parity.h), whose play search is its refit.
+// dBIC = 2 f_k (cost_without - cost_with) - ln(f_k n), f_k from the parity residual's own lag-1
+// autocorrelation with the play in. Empty for another effect, or without position and velocity.
+std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
+                                                   const std::vector<Recording>& recordings,
+                                                   const Effect& e, double min_delta_bic) {
+  if (!parameter_with_role(e, ParameterRole::kinematic_play) || !has_kinematic_parity(recordings))
+    return std::nullopt;
+  const KinematicParity p = kinematic_parity_of(model, recordings, true);
+  CandidateEffect c;
+  c.effect = std::string(e.name());
+  c.dof = 1;
+  const double f = p.effective_fraction();
+  const double drop = std::max(0.0, p.cost_without - p.cost_with);
+  c.score = 2.0 * f * drop;
+  c.p_value = 1.0 - chi_square_cdf(c.score, 1.0);
+  c.refitted = true;
+  c.explained_fraction = p.cost_without > 0 ? drop / p.cost_without : 0.0;
+  c.delta_bic = c.score - std::log(std::max(2.0, f * static_cast<double>(p.samples)));
+  c.delta_bic_resolved = c.delta_bic;
+  c.evidence = fmt::format(
+      "{}; the rod's position against the screw's travel integrated from the speed (kinematic "
+      "parity) {} a play of {:.1f} +- {:.1f} um: the rod stands while the nut crosses it at "
+      "every reversal; it removes {:.1f} % of that residual's variance (chi2 = {:.1f} on 1 dof, "
+      "dBIC {:+.1f}; residual lag-1 autocorrelation {:.2f} -> {:.2f})",
+      e.summary(), c.delta_bic > min_delta_bic ? "shows" : "is best fitted with", 1e6 * p.gap_m,
+      1e6 * p.gap_stderr_m, 100 * c.explained_fraction, c.score, c.delta_bic, p.lag1_without,
+      p.lag1_with);
+  return c;
+}
+
+// The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
+// the model's own (the first nb) and the nuisance columns.
+struct ProjectedScore {
+  double T = 0;
+  Eigen::MatrixXd Qe;    // the candidate's sensitivities with S_b projected out, orthonormal
+  double surviving = 0;  // |S_e perp| / |S_e|
+  bool blind = false;    // S_e = 0
+};
+
+ProjectedScore projected_score(const ModelFit& f, Eigen::Index nb, Eigen::Index ne, double f_eff) {
+  const auto nn = static_cast<Eigen::Index>(f.nuisance_columns);
+  Eigen::MatrixXd Sb(f.J.rows(), nb + nn);
+  Sb << f.J.leftCols(nb), f.J.rightCols(nn);
+  const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
+  const Eigen::VectorXd& r = f.r;
+  // one Q_b: the difference of two projections would carry the rounding of two factorizations
+  const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
+  const Eigen::VectorXd r_perp = r - Qb * (Qb.transpose() * r);
+  const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
+  ProjectedScore out;
+  out.Qe = orthonormal_columns(Se_perp);
+  out.T = f_eff * (out.Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
+  out.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
+  out.blind = Se.norm() == 0.0;
+  return out;
+}
+
+// 1. The screen of effect e at the best of its shape grid: d_e = 1/2 |P[Se_perp] r_perp|^2, with
+// S_b's span (the model's own columns and the nuisances) projected out of both.
+Screened screen_effect(const Context& x, const std::vector<std::string>& base, const Effect& e) {
+  const std::vector<std::string> own = free_of(e);
+  Screened best;
+  best.c.effect = std::string(e.name());
+  best.c.score = -1;
+  best.c.dof = static_cast<int>(own.size());
+  const Eigen::Index nb = static_cast<Eigen::Index>(base.size()),
+                     ne = static_cast<Eigen::Index>(own.size());
+  for (const auto& shape : shape_grid(e)) {
+    std::vector<std::string> cols = base;
+    cols.insert(cols.end(), own.begin(), own.end());
+    const ModelFit f =
+        evaluate_model_fit(with_absent(x.model, e, shape), x.recordings, cols, x.o.identification);
+    ProjectedScore ps = projected_score(f, nb, ne, x.f);
+    const double p = 1.0 - chi_square_cdf(ps.T, static_cast<double>(ne));
+    best.shape_screens.emplace_back(shape, p);
+    if (ps.T > best.c.score) {
+      best.c.score = ps.T;
+      best.c.p_value = p;
+      best.basis = std::move(ps.Qe);
+      best.shape = shape;
+      best.surviving = ps.surviving;
+      best.blind = ps.blind;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+double back_driven_share(const EmaModel& m, const ModelFit& f) {
+  double back = 0, rows = 0;
+  for (const ResidualRow& row : f.rows)
+    if (row.channel == "velocity") {
+      rows += 1;
+      if (power_flow(m.rod_per_radian(), row.load, row.speed, m.power_flow_width()) < -5.0)
+        back += 1;
+    }
+  return rows > 0 ? back / rows : 0.0;
+}
+
+std::vector<Screened> screen_candidates(const Context& x) {
+  const std::vector<std::string> base = base_columns(x.model, x.f0, x.o.identification.fixed);
+  const double back_driven = back_driven_share(x.model, x.f0);
+  std::vector<Screened> screened;
+  for (const Effect* e : effects_catalog()) {
+    if (!may_name_as_missing(x.model, *e)) continue;
+    if (!x.o.candidates.empty() &&
+        std::find(x.o.candidates.begin(), x.o.candidates.end(), e->name()) == x.o.candidates.end())
+      continue;
+    MissingExcitation m = missing_excitation(x, *e, back_driven);
+    // the kinematic parity tests play only where the motor's angle is measured apart from the rod
+    const bool parity_meaningful = m.reason.empty() || !e->traits().needs_a_motor_side_angle;
+    auto k = parity_meaningful ? kinematic_candidate(x.model, x.recordings, *e, x.o.min_delta_bic)
+                               : std::nullopt;
+    if (k) {
+      Screened sc;
+      sc.c = std::move(*k);
+      sc.kinematic = true;
+      screened.push_back(std::move(sc));
+    } else {
+      screened.push_back(screen_effect(x, base, *e));
+    }
+    screened.back().cannot_show = std::move(m.reason);
+    screened.back().needs = std::move(m.needs);
+  }
+  std::sort(screened.begin(), screened.end(),
+            [](const Screened& a, const Screened& b) { return a.c.score > b.c.score; });
+  return screened;
+}
+
+}  // namespace emadiag::explain_steps

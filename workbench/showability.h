@@ -1,0 +1,26 @@
+#pragma once
+// Whether a recording can show an effect at all: the channels it acts through, the excitation
+// it needs (back-driven power, resolved angle periods, slow passes); and the cautions the data
+// call for whatever the verdict. Internal to explain.
+#include <string>
+#include <vector>
+
+#include "lib/model/ema_model.h"
+#include "workbench/explain.h"
+#include "workbench/explain_context.h"
+
+namespace emadiag::explain_steps {
+
+// Why this recording cannot show effect e: a channel it acts through is missing (then `needs`
+// names the channel), or the excitation it needs is (empty when neither).
+struct MissingExcitation {
+  std::string reason, needs;
+};
+
+MissingExcitation missing_excitation(const Context& x, const Effect& e, double share);
+
+// What this recording's data call for, whatever the verdict: inputs that jump within a sample, a
+// slow rate, a speed derived from the rod, the effects it cannot show.
+std::vector<std::string> data_cautions(const Context& x, const std::vector<std::string>& hidden);
+
+}  // namespace emadiag::explain_steps
