@@ -169,10 +169,8 @@ void run_compare(const WorkbenchOptions& o) {
   }
 }
 
-void run_explain(const WorkbenchOptions& o) {
-  if (!o.reference.empty()) return run_compare_with_reference(o);
-  if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
-  const EmaModel model = load_model(o.model);
+// explain's options from the command line's, each --fix and --candidate checked against the model.
+ExplainOptions explain_options_of(const WorkbenchOptions& o, const EmaModel& model) {
   ExplainOptions options;
   options.compensated_refits = o.compensated_refits;
   options.held_out_tests = o.held_out_tests;
@@ -187,19 +185,31 @@ void run_explain(const WorkbenchOptions& o) {
       throw UsageError(fmt::format("--{}", error.what()));
     }
   options.candidates = o.candidates;
-  const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds), options);
-  // "resolved": dBIC away from the steps the samples do not resolve, the one the naming uses
+  return options;
+}
+
+// The candidates' table ("resolved": dBIC away from the steps the samples do not resolve, the
+// one the naming uses).
+void print_candidates(const Explanation& x) {
   fmt::print("  {:<32} {:>10} {:>9} {:>9} {:>10}\n", "candidate", "screen", "dBIC", "resolved",
              "explained");
-  nlohmann::json candidates = nlohmann::json::array();
-  const auto refitted = [](const CandidateEffect& c, double v) {
-    return c.refitted ? nlohmann::json(v) : nlohmann::json();
-  };
-  for (const CandidateEffect& c : x.candidates) {
+  for (const CandidateEffect& c : x.candidates)
     fmt::print("  {:<32} {:>10.1f} {:>9} {:>9} {:>10}\n", c.effect, c.score,
                c.refitted ? fmt::format("{:+.1f}", c.delta_bic) : "-",
                c.refitted ? fmt::format("{:+.1f}", c.delta_bic_resolved) : "-",
                c.refitted ? fmt::format("{:.2f} %", 100 * c.explained_fraction) : "-");
+}
+
+// explain --json (doc/formats.md).
+nlohmann::json explanation_json(const Explanation& x) {
+  const auto refitted = [](const CandidateEffect& c, double v) {
+    return c.refitted ? nlohmann::json(v) : nlohmann::json();
+  };
+  const auto or_null = [](const std::optional<std::string>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json();
+  };
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const CandidateEffect& c : x.candidates)
     candidates.push_back({{"effect", c.effect},
                           {"score", c.score},
                           {"p_value", c.p_value},
@@ -209,7 +219,6 @@ void run_explain(const WorkbenchOptions& o) {
                           {"unresolved_share", refitted(c, c.unresolved_share)},
                           {"held_out_gains", c.held_out_gains},
                           {"evidence", c.evidence}});
-  }
   nlohmann::json shapes = nlohmann::json::array();
   for (const MisfitShape& m : x.misfit_shapes)
     shapes.push_back(
@@ -220,29 +229,35 @@ void run_explain(const WorkbenchOptions& o) {
          {"amplitude_Nm", m.amplitude_Nm},
          {"catalog_effect",
           m.catalog_effect.empty() ? nlohmann::json() : nlohmann::json(m.catalog_effect)}});
+  nlohmann::json refused = nlohmann::json::array();
+  for (const RefusedCandidate& r : x.refused)
+    refused.push_back({{"effect", r.effect}, {"reason", r.reason}});
+  return {{"candidates", candidates},
+          {"kind", std::string(to_string(x.kind))},
+          {"refused", refused},
+          {"look_alikes", x.look_alikes},
+          {"missing_effect", or_null(x.missing_effect)},
+          {"sensor_fault_channel", or_null(x.sensor_fault_channel)},
+          {"verdict", x.verdict},
+          {"cautions", x.cautions},
+          {"misfit_shapes", shapes},
+          {"comparison", comparison_json(x.comparison)}};
+}
+
+void run_explain(const WorkbenchOptions& o) {
+  if (!o.reference.empty()) return run_compare_with_reference(o);
+  if (!o.report.empty()) create_output_directory("--report", o.report);  // before the work
+  const EmaModel model = load_model(o.model);
+  const Explanation x = explain_residual(model, read_recordings(o.data, kWorkbenchNeeds),
+                                         explain_options_of(o, model));
+  print_candidates(x);
   fmt::print("verdict: {}\n", x.verdict);
   for (const std::string& c : x.cautions) fmt::print("caution: {}\n", c);
   if (!o.report.empty()) {
     write_workbench_report({"emadiag explain: " + o.model, &x.comparison, nullptr, &x}, o.report);
     fmt::print("report written to {}/report.html\n", o.report);
   }
-  nlohmann::json refused = nlohmann::json::array();
-  for (const RefusedCandidate& r : x.refused)
-    refused.push_back({{"effect", r.effect}, {"reason", r.reason}});
-  if (!o.json.empty())
-    write_json(o.json, {{"candidates", candidates},
-                        {"kind", std::string(to_string(x.kind))},
-                        {"refused", refused},
-                        {"look_alikes", x.look_alikes},
-                        {"missing_effect",
-                         x.missing_effect ? nlohmann::json(*x.missing_effect) : nlohmann::json()},
-                        {"sensor_fault_channel", x.sensor_fault_channel
-                                                     ? nlohmann::json(*x.sensor_fault_channel)
-                                                     : nlohmann::json()},
-                        {"verdict", x.verdict},
-                        {"cautions", x.cautions},
-                        {"misfit_shapes", shapes},
-                        {"comparison", comparison_json(x.comparison)}});
+  if (!o.json.empty()) write_json(o.json, explanation_json(x));
 }
 
 void add_common(CLI::App* cmd, WorkbenchOptions& o) {

@@ -37,6 +37,47 @@ std::vector<RowKind> classify_rows(const std::vector<double>& v, double steady_f
   return kind;
 }
 
+// theta = argmin |A theta - b|, A's rows (1, moving, moving * stroke sign) or, for a current
+// magnitude, (1, moving * stroke sign, moving); its residual RMS and standard errors.
+void solve_effort(const std::vector<Eigen::Vector3d>& rows, const std::vector<double>& y,
+                  EffortFit& fit) {
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(rows.size()), 3);
+  for (std::size_t r = 0; r < rows.size(); ++r) A.row(static_cast<Eigen::Index>(r)) = rows[r];
+  const Eigen::Map<const Eigen::VectorXd> b(y.data(), static_cast<Eigen::Index>(y.size()));
+  const Eigen::Matrix3d AtA = A.transpose() * A;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(AtA);
+  fit.theta = ldlt.solve(A.transpose() * b);
+  const Eigen::VectorXd r = b - A * fit.theta;
+  const double dof = static_cast<double>(rows.size()) - 3.0;
+  const double s2 = r.squaredNorm() / std::max(dof, 1.0);
+  fit.residual_rms_A = std::sqrt(r.squaredNorm() / static_cast<double>(rows.size()));
+  fit.standard_error = (s2 * ldlt.solve(Eigen::Matrix3d::Identity()).diagonal()).cwiseSqrt();
+}
+
+// What the fit cannot say: without a motor-side speed, with one stroke speed, from a magnitude.
+void add_effort_cautions(const Recording& recording, bool has_command, bool magnitude,
+                         EffortFit& fit) {
+  // A speed derived from the rod (a column mapping's velocity_from) is no motor-side channel.
+  if (!recording.has("velocity") || recording.metadata.find("velocity_derived_from")) {
+    fit.cautions.push_back(fmt::format(
+        "No speed channel: the rod's speed is taken from {}{}.", fit.speed_source,
+        has_command ? ", assuming the rod follows its command (a stepper that does not lose steps)"
+                    : ""));
+    fit.cautions.push_back(
+        "Backlash cannot show: play needs a motor-side angle (a speed or angle channel) beside the "
+        "rod's position, so a change here is never named backlash.");
+  }
+  fit.cautions.push_back(fmt::format(
+      "One stroke speed ({:.3g} mm/s): the friction effort is Coulomb and viscous friction "
+      "together at that speed.",
+      fit.stroke_speed_m_s * 1e3));
+  if (magnitude)
+    fit.cautions.push_back(
+        "The current is a magnitude (never negative): effort is read from how much current the "
+        "drive spends, in amperes; a drive at its current limit spends no more when the work "
+        "grows, which the stroke's mean cannot tell.");
+}
+
 }  // namespace
 
 EffortFit fit_effort(const Recording& recording, const std::string& name,
@@ -82,36 +123,8 @@ EffortFit fit_effort(const Recording& recording, const std::string& name,
         "{}: the effort model needs both strokes and a hold ({} rows extending, {} retracting, "
         "{} at hold): with one of them missing friction and load effort are one number",
         name, fit.rows_extending, fit.rows_retracting, fit.rows_hold));
-  Eigen::MatrixXd A(static_cast<Eigen::Index>(rows.size()), 3);
-  for (std::size_t r = 0; r < rows.size(); ++r) A.row(static_cast<Eigen::Index>(r)) = rows[r];
-  const Eigen::Map<const Eigen::VectorXd> b(y.data(), static_cast<Eigen::Index>(y.size()));
-  const Eigen::Matrix3d AtA = A.transpose() * A;
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(AtA);
-  fit.theta = ldlt.solve(A.transpose() * b);
-  const Eigen::VectorXd r = b - A * fit.theta;
-  const double dof = static_cast<double>(rows.size()) - 3.0;
-  const double s2 = r.squaredNorm() / std::max(dof, 1.0);
-  fit.residual_rms_A = std::sqrt(r.squaredNorm() / static_cast<double>(rows.size()));
-  fit.standard_error = (s2 * ldlt.solve(Eigen::Matrix3d::Identity()).diagonal()).cwiseSqrt();
-  // A speed derived from the rod (a column mapping's velocity_from) is no motor-side channel.
-  if (!recording.has("velocity") || recording.metadata.find("velocity_derived_from")) {
-    fit.cautions.push_back(fmt::format(
-        "No speed channel: the rod's speed is taken from {}{}.", fit.speed_source,
-        has_command ? ", assuming the rod follows its command (a stepper that does not lose steps)"
-                    : ""));
-    fit.cautions.push_back(
-        "Backlash cannot show: play needs a motor-side angle (a speed or angle channel) beside the "
-        "rod's position, so a change here is never named backlash.");
-  }
-  fit.cautions.push_back(fmt::format(
-      "One stroke speed ({:.3g} mm/s): the friction effort is Coulomb and viscous friction "
-      "together at that speed.",
-      fit.stroke_speed_m_s * 1e3));
-  if (magnitude)
-    fit.cautions.push_back(
-        "The current is a magnitude (never negative): effort is read from how much current the "
-        "drive spends, in amperes; a drive at its current limit spends no more when the work "
-        "grows, which the stroke's mean cannot tell.");
+  solve_effort(rows, y, fit);
+  add_effort_cautions(recording, has_command, magnitude, fit);
   return fit;
 }
 

@@ -242,8 +242,10 @@ std::string file_safe_label(const std::string& label) {
   return out;
 }
 
-std::vector<MappedRecording> read_mapped_csv(const std::string& path, const ColumnMapping& m,
-                                             std::vector<std::string>* notices) {
+namespace {
+
+// A mapping that names nothing, or that both maps the velocity and derives it.
+void check_mapping(const ColumnMapping& m) {
   if (m.channels.empty() && m.constants.empty())
     throw InputError(fmt::format("{}: names no channel ([channels] or --column)", m.source));
   if (!m.velocity_from.empty())
@@ -252,18 +254,22 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
         throw InputError(
             fmt::format("{}: velocity is both mapped ('{}') and derived from {}; keep one",
                         m.source, c.expression, m.velocity_from));
-  check_input_file(path, "recording");
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the file for reading", path));
-  std::vector<std::string> local_notices;
-  std::vector<std::string>& said = notices ? *notices : local_notices;
+}
+
+// What precedes the rows: the `# key: value` metadata, the header's layout and its separator.
+struct MappedHeader {
+  Metadata metadata;
+  Layout layout;
+  char separator = ',';
+};
+
+// Reads up to and including the header row; line_number counts the lines read.
+MappedHeader read_mapped_header(std::istream& in, const std::string& path, const ColumnMapping& m,
+                                long& line_number) {
   Metadata metadata;
   std::string line;
-  long line_number = 0;
-  char separator = ',';
   std::vector<std::string_view> fields;
-  std::optional<Layout> layout;
-  while (!layout && std::getline(in, line)) {
+  while (std::getline(in, line)) {
     ++line_number;
     check_csv_line_length(path, line_number, line.size());
     const std::string_view text =
@@ -274,14 +280,52 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
       metadata.set(key, value);
       continue;
     }
-    separator = detect_csv_separator(text);
+    const char separator = detect_csv_separator(text);
     if (!split_csv_fields(text, separator, fields))
       throw InputError(located(path, line_number, "", "a quoted column name is not closed"));
-    layout =
-        layout_of(std::vector<std::string>(fields.begin(), fields.end()), m, path, line_number);
+    return {std::move(metadata),
+            layout_of(std::vector<std::string>(fields.begin(), fields.end()), m, path, line_number),
+            separator};
   }
-  if (!layout) throw InputError(fmt::format("{}: no header row", path));
-  const SegmentBuilder builder(path, m, *layout, metadata, said);
+  throw InputError(fmt::format("{}: no header row", path));
+}
+
+// One row's numeric cells appended to its segment (the time column's resolution too).
+void append_row(Segment& current, const std::vector<std::string_view>& fields, const Layout& layout,
+                const std::string& path, long line_number) {
+  for (std::size_t k = 0; k < layout.numeric.size(); ++k) {
+    const std::string_view f = fields[layout.numeric[k]];
+    const std::string& column = layout.numeric_names[k];
+    if (f.empty()) throw InputError(located(path, line_number, column, "empty cell"));
+    const auto v = parse_whole_number(f);
+    if (!v) throw InputError(located(path, line_number, column, why_not_a_number(f)));
+    if (!std::isfinite(*v))
+      throw InputError(
+          located(path, line_number, column,
+                  fmt::format("{}: NaN and infinite values are not allowed", cell_excerpt(f))));
+    current.numeric[k].push_back(*v);
+    if (k == layout.time) {
+      current.time.push_back(*v);
+      current.resolution.push_back(stamp_resolution_s(f));
+    }
+  }
+  current.lines.push_back(line_number);
+}
+
+}  // namespace
+
+std::vector<MappedRecording> read_mapped_csv(const std::string& path, const ColumnMapping& m,
+                                             std::vector<std::string>* notices) {
+  check_mapping(m);
+  check_input_file(path, "recording");
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open the file for reading", path));
+  std::vector<std::string> local_notices;
+  std::vector<std::string>& said = notices ? *notices : local_notices;
+  long line_number = 0;
+  const MappedHeader header = read_mapped_header(in, path, m, line_number);
+  const Layout& layout = header.layout;
+  const SegmentBuilder builder(path, m, layout, header.metadata, said);
   std::vector<MappedRecording> out;
   Segment current;
   bool open = false;
@@ -291,46 +335,32 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
     current = Segment{};
     open = false;
   };
+  std::string line;
+  std::vector<std::string_view> fields;
   while (std::getline(in, line)) {
     ++line_number;
     check_csv_line_length(path, line_number, line.size());
     if (trim_csv_blank(line).empty()) continue;
     if (in.eof()) throw InputError(located(path, line_number, "", kUnterminatedLastRow));
-    if (!split_csv_fields(line, separator, fields))
+    if (!split_csv_fields(line, header.separator, fields))
       throw InputError(located(path, line_number, "", "a quoted field is not closed"));
-    if (fields.size() != layout->header.size())
+    if (fields.size() != layout.header.size())
       throw InputError(located(path, line_number, "",
                                fmt::format("ragged row: {} fields, the header has {}",
-                                           fields.size(), layout->header.size())));
+                                           fields.size(), layout.header.size())));
     bool selected = true;
     for (std::size_t k = 0; k < m.select.size(); ++k)
-      selected = selected && fields[layout->select[k]] == m.select[k].value;
+      selected = selected && fields[layout.select[k]] == m.select[k].value;
     if (!selected) continue;
-    const std::string key = layout->segment_by ? std::string(fields[*layout->segment_by]) : "";
+    const std::string key = layout.segment_by ? std::string(fields[*layout.segment_by]) : "";
     if (open && key != current.key) close();
     if (!open) {
       open = true;
       current.key = key;
-      current.numeric.resize(layout->numeric.size());
-      for (std::size_t c : layout->metadata) current.metadata_values.emplace_back(fields[c]);
+      current.numeric.resize(layout.numeric.size());
+      for (std::size_t c : layout.metadata) current.metadata_values.emplace_back(fields[c]);
     }
-    for (std::size_t k = 0; k < layout->numeric.size(); ++k) {
-      const std::string_view f = fields[layout->numeric[k]];
-      const std::string& column = layout->numeric_names[k];
-      if (f.empty()) throw InputError(located(path, line_number, column, "empty cell"));
-      const auto v = parse_whole_number(f);
-      if (!v) throw InputError(located(path, line_number, column, why_not_a_number(f)));
-      if (!std::isfinite(*v))
-        throw InputError(
-            located(path, line_number, column,
-                    fmt::format("{}: NaN and infinite values are not allowed", cell_excerpt(f))));
-      current.numeric[k].push_back(*v);
-      if (k == layout->time) {
-        current.time.push_back(*v);
-        current.resolution.push_back(stamp_resolution_s(f));
-      }
-    }
-    current.lines.push_back(line_number);
+    append_row(current, fields, layout, path, line_number);
   }
   close();
   if (out.empty())
