@@ -4,6 +4,8 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(NLopt REQUIRED)
 add_library(emadiag_estimation
   least_squares.cpp
+  least_squares_problem.cpp
+  global_start.cpp
   ema_identification.cpp
   ema_output_error.cpp
   identifiability_report.cpp

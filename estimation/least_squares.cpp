@@ -3,74 +3,18 @@
 #include <fmt/format.h>
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
-#include <nlopt.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
+#include "estimation/global_start.h"
 #include "lib/error.h"
 #include "lib/numerics/determined_inverse.h"
 #include "lib/numerics/tall_gram.h"
 
 namespace emadiag {
-
-namespace {
-
-// The central-difference step for a parameter at value v.
-double difference_step(double v) {
-  return 1e-6 * std::max(std::abs(v), 1e-8);
-}
-
-}  // namespace
-
-bool LeastSquaresProblem::finite_difference_jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
-                                                     Eigen::MatrixXd& J) const {
-  if (!residuals(p, r)) return false;
-  J.resize(r.size(), p.size());
-  Eigen::VectorXd q = p, rp, rm;
-  for (Eigen::Index j = 0; j < p.size(); ++j) {
-    const double h = difference_step(p[j]);
-    q[j] = p[j] + h;
-    if (!residuals(q, rp)) return false;
-    q[j] = p[j] - h;
-    if (!residuals(q, rm)) return false;
-    q[j] = p[j];
-    J.col(j) = (rp - rm) / (2.0 * h);
-  }
-  return true;
-}
-
-Eigen::MatrixXd LeastSquaresProblem::normal_matrix(const Eigen::MatrixXd& J) const {
-  return tall_gram(J);
-}
-
-Eigen::VectorXd LeastSquaresProblem::finite_difference_cost_term_gradient(
-    const Eigen::VectorXd& p) const {
-  Eigen::VectorXd g(p.size()), q = p;
-  for (Eigen::Index j = 0; j < p.size(); ++j) {
-    const double h = difference_step(p[j]);
-    q[j] = p[j] + h;
-    const double up = cost_term(q, nullptr, nullptr);
-    q[j] = p[j] - h;
-    g[j] = (up - cost_term(q, nullptr, nullptr)) / (2.0 * h);
-    q[j] = p[j];
-  }
-  return g;
-}
-
-double LeastSquaresProblem::cost_term(const Eigen::VectorXd& p, Eigen::VectorXd* gradient,
-                                      Eigen::MatrixXd* hessian) const {
-  if (gradient) gradient->setZero(p.size());
-  if (hessian) hessian->setZero(p.size(), p.size());
-  return 0.0;
-}
-
-bool LeastSquaresProblem::jacobian(const Eigen::VectorXd& p, Eigen::VectorXd& r,
-                                   Eigen::MatrixXd& J) const {
-  return finite_difference_jacobian(p, r, J);
-}
 
 namespace {
 
@@ -85,7 +29,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-constexpr double kInfinity = 1e20;  // Ipopt's "no bound" is anything beyond 1e19
 
 // Ipopt's view of the problem: z = p / scale; caches r and J for the last point.
 class LeastSquaresNlp : public Ipopt::TNLP {
@@ -117,10 +60,10 @@ class LeastSquaresNlp : public Ipopt::TNLP {
   bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
                        Ipopt::Number*, Ipopt::Number*) override {
     for (Ipopt::Index j = 0; j < n; ++j) {
-      x_l[j] = std::isfinite(lower_[j]) && std::abs(lower_[j]) < kInfinity ? lower_[j] / scale_[j]
-                                                                           : -kInfinity;
-      x_u[j] = std::isfinite(upper_[j]) && std::abs(upper_[j]) < kInfinity ? upper_[j] / scale_[j]
-                                                                           : kInfinity;
+      x_l[j] = std::isfinite(lower_[j]) && std::abs(lower_[j]) < kNoBound ? lower_[j] / scale_[j]
+                                                                           : -kNoBound;
+      x_u[j] = std::isfinite(upper_[j]) && std::abs(upper_[j]) < kNoBound ? upper_[j] / scale_[j]
+                                                                           : kNoBound;
     }
     return true;
   }
@@ -334,49 +277,6 @@ std::string status_words(Ipopt::ApplicationReturnStatus s) {
   }
 }
 
-// NLopt's global search over the box (controlled random search with local mutation), in the
-// scaled variables; returns the best point and its cost.
-double global_search(const LeastSquaresProblem& problem, Eigen::VectorXd& p,
-                     const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
-                     const Eigen::VectorXd& scale, const LeastSquaresOptions& o, int& evaluations) {
-  const auto n = static_cast<unsigned>(p.size());
-  nlopt::srand(o.global_seed);
-  nlopt::opt opt(nlopt::GN_CRS2_LM, n);
-  std::vector<double> lo(n), hi(n), z(n);
-  for (unsigned j = 0; j < n; ++j) {
-    lo[j] = lower[j] / scale[j];
-    hi[j] = upper[j] / scale[j];
-    z[j] = std::clamp(p[j] / scale[j], lo[j], hi[j]);
-  }
-  opt.set_lower_bounds(lo);
-  opt.set_upper_bounds(hi);
-  opt.set_maxeval(o.global_evaluations);
-  struct Data {
-    const LeastSquaresProblem* problem;
-    const Eigen::VectorXd* scale;
-    int* evaluations;
-  } data{&problem, &scale, &evaluations};
-  opt.set_min_objective(
-      [](unsigned m, const double* x, double*, void* d) -> double {
-        auto* dd = static_cast<Data*>(d);
-        Eigen::VectorXd q(m), r;
-        for (unsigned j = 0; j < m; ++j) q[j] = x[j] * (*dd->scale)[j];
-        ++*dd->evaluations;
-        if (!dd->problem->residuals(q, r) || !r.allFinite()) return 1e300;
-        const double f = 0.5 * r.squaredNorm() + dd->problem->cost_term(q, nullptr, nullptr);
-        return std::isfinite(f) ? f : 1e300;
-      },
-      &data);
-  double best = 0.0;
-  try {
-    opt.optimize(z, best);
-  } catch (const std::exception&) {
-    // A budget reached or a roundoff stop still leaves z at the best point found.
-  }
-  for (unsigned j = 0; j < n; ++j) p[j] = z[j] * scale[j];
-  return best;
-}
-
 // Standard errors, correlations and the eigensystem of the normalized J'J at the solution, from
 // r, J and the cost term's Gauss-Newton Hessian T there (unscaled).
 void fill_uncertainty(const LeastSquaresProblem& problem, const Eigen::VectorXd& r,
@@ -438,7 +338,7 @@ Eigen::VectorXd parameter_scales(const Eigen::VectorXd& start, const Eigen::Vect
       scale[j] = options.scale[j];
       continue;
     }
-    const bool bounded = std::abs(lower[j]) < kInfinity && std::abs(upper[j]) < kInfinity;
+    const bool bounded = std::abs(lower[j]) < kNoBound && std::abs(upper[j]) < kNoBound;
     scale[j] = std::max(std::abs(start[j]), bounded ? 1e-3 * (upper[j] - lower[j]) : 1e-12);
     if (!(scale[j] > 0)) scale[j] = 1.0;
   }
@@ -478,20 +378,6 @@ void set_ipopt_options(Ipopt::IpoptApplication& app, const LeastSquaresOptions& 
   }
 }
 
-// NLopt's global search over the bounds from x0: its best point, with its cost and evaluations
-// in s.
-Eigen::VectorXd global_start(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
-                             const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
-                             const Eigen::VectorXd& scale, const LeastSquaresOptions& options,
-                             LeastSquaresSummary& s) {
-  if (!(lower.array().abs() < kInfinity).all() || !(upper.array().abs() < kInfinity).all())
-    throw InputError(
-        "least squares: the NLopt global start needs finite bounds on every parameter");
-  Eigen::VectorXd g = x0;
-  s.global_cost = global_search(problem, g, lower, upper, scale, options, s.global_evaluations);
-  return g;
-}
-
 }  // namespace
 
 LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
@@ -523,7 +409,7 @@ LeastSquaresSummary solve_least_squares(const LeastSquaresProblem& problem,
     return s;
   }
   if (options.global_start) {
-    const Eigen::VectorXd g = global_start(problem, x0, lower, upper, scale, options, s);
+    const Eigen::VectorXd g = detail::global_start(problem, x0, lower, upper, scale, options, s);
     if (s.global_cost < s.initial_cost)
       nlp = new LeastSquaresNlp(problem, g, lower, upper, scale, options, s);
   }

@@ -87,6 +87,9 @@ struct LeastSquaresOptions {
   double standard_error_tolerance = 0.0;
 };
 
+/// A bound at or beyond this magnitude is none (Ipopt's nlp_lower/upper_bound_inf are 1e19).
+constexpr double kNoBound = 1e20;
+
 /// Why a solve stopped: Ipopt's return status, the step test, or why it did not run.
 enum class SolverStatus {
   converged,             ///< Ipopt's optimality tolerance was met
