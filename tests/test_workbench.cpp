@@ -189,11 +189,26 @@ TEST(HeldOutPrediction, AnEffectInTheTruthPredictsTheSpansHeldOutBetter) {
           .is_usable());
 }
 
+// The median rule and the every-span rule on folds of known gains (1 - with / without).
+TEST(HeldOutPrediction, OneStepAheadEverySpanMustGain) {
+  HeldOutPrediction h;
+  h.channels = {"velocity"};
+  for (double with : {0.999, 1.001, 0.999, 0.999}) h.folds.push_back({0, 0, {1.0}, {with}});
+  EXPECT_NEAR(h.gain(), 0.001, 1e-12);  // the median of +0.1, -0.1, +0.1, +0.1 %
+  EXPECT_TRUE(h.improves());
+  EXPECT_FALSE(h.improves_on_every_span());
+  h.folds[1].error_with = {0.9};
+  EXPECT_TRUE(h.improves_on_every_span());
+  EXPECT_FALSE(h.improves_on_every_span(0.05));
+  EXPECT_FALSE(HeldOutPrediction{}.improves_on_every_span());  // not usable
+}
+
 // An effect periodic in the rotor angle is held out one step ahead: over 0.1 s its torque is
 // evaluated at a predicted angle, whose error puts it out of phase. On 10 s of
 // sine-constant-low, seed 2, a hidden cogging torque's refit gains dBIC +1174, and predicted over
 // 0.1 s its refit did 2.7 % worse in the median over the spans held out (+12.4, -38.5, +0.2,
-// -5.6 %), so explain refused it; one step ahead each span is predicted 6.8 to 9.4 % better.
+// -5.6 %), so explain refused it; one step ahead each span is predicted 6.8 to 9.4 % better, and
+// one step ahead every span must gain (HeldOutPrediction::improves_on_every_span).
 TEST(Explain, AnAnglePeriodicEffectIsHeldOutOneStepAhead) {
   const Explanation x =
       explain_residual(EmaModel(), {simulated("sine-constant-low", {"cogging_torque"}, 2)});

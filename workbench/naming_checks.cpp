@@ -112,12 +112,14 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
   const std::string predicted = thermal            ? "temperatures"
                                 : ho.horizon_s > 0 ? fmt::format("speed over {:g} s", ho.horizon_s)
                                                    : std::string("speed one step ahead");
+  const bool one_step = ho.horizon_s == 0;
   const std::string evidence = fmt::format(
       "; refitted on all but one of {} time spans, it predicts the span held out ({}) {:.1f} % "
       "{} in squared error, the median over the spans ({})",
       h.folds.size(), predicted, 100 * std::abs(h.gain()), h.gain() > 0 ? "better" : "worse",
       fmt::join(folds, ", "));
-  if (h.improves(x.o.min_held_out_gain)) {
+  if (one_step ? h.improves_on_every_span(x.o.min_held_out_gain)
+               : h.improves(x.o.min_held_out_gain)) {
     sc.c.evidence += evidence;
     return std::nullopt;
   }
@@ -127,11 +129,10 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
           "The base model misfits, and no catalog effect explains it on data its refit did not "
           "see. {}'s refit gains over the whole recording (dBIC {:+.1f}), but refitted on all "
           "but one of {} time spans it predicts the span held out ({}) no better than the model "
-          "without it ({:+.1f} % of the squared error, the median over the spans: {}): its gain is "
-          "the "
-          "model's own misfit, or the noise, taken up where it was fitted.",
-          sc.c.effect, sc.c.delta_bic, h.folds.size(), predicted, 100 * h.gain(),
-          fmt::join(folds, ", "))};
+          "without it {} ({:+.1f} % of the squared error, the median over the spans: {}): its "
+          "gain is the model's own misfit, or the noise, taken up where it was fitted.",
+          sc.c.effect, sc.c.delta_bic, h.folds.size(), predicted,
+          one_step ? "on every span" : "in the median", 100 * h.gain(), fmt::join(folds, ", "))};
 }
 
 }  // namespace
