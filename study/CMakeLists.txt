@@ -3,6 +3,7 @@ add_library(emadiag_study
   study_config.cpp
   study_data.cpp
   study.cpp
+  study_pipeline.cpp
   study_report.cpp
   study_html.cpp
 )
