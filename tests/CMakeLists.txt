@@ -31,6 +31,8 @@ add_executable(emadiag_tests
   test_windowed_parameters.cpp
   test_study.cpp
   test_workbench.cpp
+  test_explain.cpp
+  test_explain_data.cpp
   test_excitation.cpp
   test_svg_plot.cpp
   test_foreign_stand.cpp

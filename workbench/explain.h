@@ -112,11 +112,18 @@ struct ExplainOptions {
   /// The cross-validation over time spans (held_out_prediction.h) a named effect must pass: its
   /// refit on every span but one predicts that span better, in the median over the spans (gain
   /// above min_held_out_gain): the speed over held_out.horizon_s for a mechanical effect (one
-  /// step ahead for one periodic in the rotor angle, EffectTraits::depends_on_rotor_angle), the
-  /// temperatures for a thermal one. At most held_out_tests candidates are tested (each test
-  /// is 2 x held_out.folds refits); 0 turns the test off.
+  /// step ahead, gain above min_one_step_held_out_gain, for one periodic in the rotor angle,
+  /// EffectTraits::depends_on_rotor_angle), the temperatures for a thermal one. At most
+  /// held_out_tests candidates are tested (each test is 2 x held_out.folds refits); 0 turns the
+  /// test off.
   HeldOutOptions held_out;
   double min_held_out_gain = 0.0;
+  /// The same for an effect predicted one step ahead (periodic in the rotor angle). There the
+  /// squared error is mostly the sensors' noise, and a refit that takes up a small structural
+  /// misfit gains a little on most spans: a cogging torque that was not in the foreign stand's
+  /// truth (30 % off our parameters, constant load) +0.1 % in the median; a true one on our
+  /// stand 5.5-10 % on the spans without the start from rest, a spall 34-90 %.
+  double min_one_step_held_out_gain = 0.01;
   int held_out_tests = 2;
   /// The residuals' formulation and the solver. The refits keep every row and identification's
   /// input-noise term (unless !compensated_refits); outliers are not left out, so the fits with

@@ -72,11 +72,6 @@ bool HeldOutPrediction::improves(double min_gain) const {
   return is_usable() && gain() > min_gain;
 }
 
-bool HeldOutPrediction::improves_on_every_span(double min_gain) const {
-  return is_usable() && std::all_of(folds.begin(), folds.end(),
-                                    [&](const HeldOutFold& f) { return f.gain() > min_gain; });
-}
-
 double HeldOutPrediction::gain() const {
   if (!is_usable()) return NAN;
   std::vector<double> g;

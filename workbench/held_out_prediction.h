@@ -63,11 +63,6 @@ struct HeldOutPrediction {
   bool is_usable() const { return !folds.empty(); }
   /// The test's gain g above min_gain.
   bool improves(double min_gain = 0.0) const;
-  /// Every fold's gain g_k above min_gain: the rule one step ahead, where the squared error is
-  /// mostly the noise and an effect that takes up noise gains on some spans and loses on others
-  /// (on the foreign stand, 30 % off our parameters, a cogging torque that was not there: +0.1,
-  /// -0.1, +0.1, +0.1 %; a true one on our stand: +6.8 to +9.4 %).
-  bool improves_on_every_span(double min_gain = 0.0) const;
   double gain() const;  ///< g, the median of the folds' gains (NaN when not usable)
 };
 

@@ -118,8 +118,7 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
       "{} in squared error, the median over the spans ({})",
       h.folds.size(), predicted, 100 * std::abs(h.gain()), h.gain() > 0 ? "better" : "worse",
       fmt::join(folds, ", "));
-  if (one_step ? h.improves_on_every_span(x.o.min_held_out_gain)
-               : h.improves(x.o.min_held_out_gain)) {
+  if (h.improves(one_step ? x.o.min_one_step_held_out_gain : x.o.min_held_out_gain)) {
     sc.c.evidence += evidence;
     return std::nullopt;
   }
@@ -129,10 +128,11 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
           "The base model misfits, and no catalog effect explains it on data its refit did not "
           "see. {}'s refit gains over the whole recording (dBIC {:+.1f}), but refitted on all "
           "but one of {} time spans it predicts the span held out ({}) no better than the model "
-          "without it {} ({:+.1f} % of the squared error, the median over the spans: {}): its "
+          "without it{} ({:+.1f} % of the squared error, the median over the spans: {}): its "
           "gain is the model's own misfit, or the noise, taken up where it was fitted.",
           sc.c.effect, sc.c.delta_bic, h.folds.size(), predicted,
-          one_step ? "on every span" : "in the median", 100 * h.gain(), fmt::join(folds, ", "))};
+          one_step ? fmt::format(" by {:g} % or more", 100 * x.o.min_one_step_held_out_gain) : "",
+          100 * h.gain(), fmt::join(folds, ", "))};
 }
 
 }  // namespace
