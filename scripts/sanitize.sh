@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The whole ctest suite under AddressSanitizer and UndefinedBehaviorSanitizer: configures
 # build-sanitize/ with -DEMADIAG_SANITIZE=ON (-O2, -g1, every UB report fatal), builds it and runs
-# ctest there. Extra arguments go to ctest (e.g. -R Csv). Not part of CI yet: its tests run
-# about 11 times slower than in Release (doc/performance.md).
+# ctest there. Extra arguments go to ctest (e.g. -R Csv). CI runs it as a step of its own
+# (.ci/sanitize): its tests run about 11 times slower than in Release (doc/performance.md).
+# Build from a clean tree and leave the sources alone while it builds: an object compiled against
+# a header changed meanwhile is not rebuilt, and a type whose size differs between objects shows
+# as a false stack-buffer-overflow.
 #   bash scripts/sanitize.sh [CTEST-ARGS...]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
