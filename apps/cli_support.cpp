@@ -1,6 +1,7 @@
 #include "apps/cli_support.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +13,33 @@
 
 namespace emadiag::cli {
 
+namespace {
+
+// The JSON outputs' format, raised when a key changes meaning or goes (doc/formats.md).
+constexpr int kJsonFormat = 1;
+
+std::string& command_line() {
+  static std::string line;
+  return line;
+}
+
+}  // namespace
+
+std::string_view version() {
+  return EMADIAG_VERSION;
+}
+
+void set_command_line(int argc, const char* const* argv) {
+  std::vector<std::string_view> words(argv, argv + argc);
+  command_line() = fmt::format("{}", fmt::join(words, " "));
+}
+
 void write_json(const std::string& path, const nlohmann::json& value) {
-  write_file_atomically(path, value.dump(2) + "\n");
+  nlohmann::json out = value;
+  if (out.is_object())
+    out["emadiag"] = {
+        {"version", std::string(version())}, {"format", kJsonFormat}, {"command", command_line()}};
+  write_file_atomically(path, out.dump(2) + "\n");
 }
 
 std::vector<Recording> read_recordings(const std::vector<std::string>& paths,

@@ -3,13 +3,20 @@
 // mapping of errors to exit status (1: the data or model is wrong; 2: usage).
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lib/recording.h"
 
 namespace emadiag::cli {
 
-/// Writes JSON to path atomically (pretty, 2-space indent).
+/// This build's version ("0.1.0", the CMake project's).
+std::string_view version();
+/// The command line as given (main sets it), for the provenance of what the commands write.
+void set_command_line(int argc, const char* const* argv);
+
+/// Writes JSON to path atomically (pretty, 2-space indent). An object gets the key "emadiag":
+/// {"version", "format" (of the JSON outputs, doc/formats.md), "command"}, what wrote it.
 void write_json(const std::string& path, const nlohmann::json& value);
 
 /// What a task needs of each recording it reads.

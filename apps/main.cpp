@@ -2,14 +2,24 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
 
+#include "apps/cli_support.h"
 #include "apps/commands.h"
 #include "lib/error.h"
 #include "lib/io/part_files.h"
 
+namespace {
+std::string version_line() {
+  return "emadiag " + std::string(emadiag::cli::version());
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   emadiag::remove_part_files_on_signals();
+  emadiag::cli::set_command_line(argc, argv);
   CLI::App app{"emadiag: model-based diagnosis of ballscrew electro-mechanical actuators"};
+  app.set_version_flag("--version", version_line());
   app.require_subcommand(1);
   emadiag::cli::add_effort(app);
   emadiag::cli::add_import(app);

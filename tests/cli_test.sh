@@ -22,6 +22,8 @@ expect_in() {  # file text description
 }
 
 expect_status 0 "help" "$emadiag" --help
+expect_status 0 "version" "$emadiag" --version
+expect_in "$dir/out" "emadiag 0." "--version prints the version"
 expect_status 2 "no subcommand" "$emadiag"
 expect_status 2 "unknown option" "$emadiag" simulate --scenario all --out "$dir" --bogus
 expect_status 0 "model base" "$emadiag" model base
@@ -232,6 +234,12 @@ expect_in "$dir/study/metrics.csv" ',committee,' "metrics.csv has the committee'
 expect_status 0 "simulate for the workbench" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 3 --truth-effect cogging_torque --out "$dir/wb"
 expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --json "$dir/wb/cmp.json" --report "$dir/wb/rep"
 expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
+python3 - "$dir/wb/cmp.json" <<'PY' && echo "ok: compare JSON says what wrote it" || { echo "FAIL: compare JSON's provenance"; failures=$((failures + 1)); }
+import json, sys
+e = json.load(open(sys.argv[1]))["emadiag"]
+assert e["format"] == 1 and e["version"].count(".") == 2, e
+assert " compare --data " in e["command"] and e["command"].endswith("--report " + sys.argv[1].rsplit("/", 1)[0] + "/rep"), e
+PY
 expect_in "$dir/wb/cmp.json" '"fit_percent"' "compare JSON has per-channel fits"
 expect_in "$dir/wb/cmp.json" '"horizon_fit_percent"' "compare JSON has the speed's fit over the horizon"
 expect_in "$dir/wb/rep/report.html" "fit % over 0.1 s" "compare report has the fit over the horizon"
