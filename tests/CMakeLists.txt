@@ -25,6 +25,8 @@ add_executable(emadiag_tests
   test_ema_ekf.cpp
   test_least_squares.cpp
   test_identification.cpp
+  test_identification_data.cpp
+  test_fit_usability.cpp
   test_kinematic_parity.cpp
   test_classifier.cpp
   test_paper_features.cpp
