@@ -46,18 +46,20 @@ const Effect* load_effect_of(const EmaModel& m);
 /// without one at its default), in the order of the effect's parameters.
 std::vector<std::vector<double>> shape_grid(const Effect& e);
 
+/// The effect's own parameters a refit frees: all but its shapes.
 std::vector<std::string> free_of(const Effect& e);
 
 /// The parameters a refit frees with a candidate of domain d: the base parameters it trades off
 /// with (parameters_refitted_with), so that with and without the effect are fitted alike.
 const std::vector<std::string>& refit_group(ParameterDomain d);
 
+/// The domain of the catalog effect named `effect` (mechanical or thermal).
 ParameterDomain domain_of(const std::string& effect);
-
+/// The refit group of the catalog effect named `effect`.
 const std::vector<std::string>& refit_group(const std::string& effect);
 
+/// The two refit groups; compared by address (`&group == &kThermalGroup`).
 extern const std::vector<std::string>& kMechanicalGroup;
-
 extern const std::vector<std::string>& kThermalGroup;
 
 /// Identification options freeing only `group` and `own`, with every row: dBIC compares two
@@ -68,6 +70,7 @@ IdentificationOptions refit_options(const ExplainOptions& x, const EmaModel& m,
                                     const std::vector<std::string>& group,
                                     const std::vector<std::string>& own);
 
+/// The lag-1 autocorrelation of the speed rows' residuals (0 with fewer than 3 rows).
 double lag1(const ModelFit& f);
 
 /// Per channel: the cost above white noise, and the share of it in 1 s window means.
@@ -76,6 +79,7 @@ struct ChannelExcess {
   double excess = 0, trend_share = 0;
 };
 
+/// Each channel's excess on fit f.
 std::vector<ChannelExcess> channel_excess(const ModelFit& f);
 
 // The RMSE of a channel in the comparison [SI] (0 when it has none).

@@ -23,6 +23,7 @@ struct LookAlike {
   double gain_of_named = 0, gain_of_other = 0;  // dBIC of each given the other
 };
 
+/// `other` as a look-alike of `named` (above), or nothing.
 std::optional<LookAlike> look_alike(const Context& x, const Screened& named, const Screened& other);
 
 // The first candidate, in naming order (confirm_leaders), confirmed on the resolved rows whose
@@ -33,6 +34,7 @@ struct Naming {
   std::vector<Refusal> refused;
 };
 
+/// The first candidate named, and those refused before it (above).
 Naming first_named(const Context& x, std::vector<Screened>& screened);
 
 }  // namespace emadiag::explain_steps

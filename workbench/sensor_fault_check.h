@@ -35,6 +35,7 @@ struct LeadChannel {
   bool alone = false;
 };
 
+/// The lead channel of x's fit, and whether it carries the residual alone.
 LeadChannel lead_channel(const Context& x, const Comparison& comparison);
 
 // Whether the best confirmed candidate accounts for the lead channel's step or ramp: when its
@@ -57,6 +58,7 @@ struct LeadAccount {
   SensorFaultFit fault;                                  // the competing sensor fault
 };
 
+/// Whether refit_of's effect accounts for the lead channel's step or ramp (above).
 LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Screened& refit_of,
                              RefitsWithout& without);
 

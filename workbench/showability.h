@@ -17,6 +17,7 @@ struct MissingExcitation {
   std::string reason, needs;
 };
 
+/// Why this recording cannot show e (`share`: the back-driven share of its speed rows).
 MissingExcitation missing_excitation(const Context& x, const Effect& e, double share);
 
 // What this recording's data call for, whatever the verdict: inputs that jump within a sample, a

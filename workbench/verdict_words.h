@@ -11,6 +11,7 @@
 
 namespace emadiag::explain_steps {
 
+/// Where the speed residual is largest, by regime, in words (empty when it is nowhere).
 std::string regime_evidence(const Comparison& c);
 
 // The evidence of a candidate in words. A candidate this recording cannot show (its cannot_show
