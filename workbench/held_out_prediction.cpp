@@ -22,11 +22,11 @@ double start_of(const Recording& r) {
   return t;
 }
 
-// The longest sample period of the recording's rate groups [s].
-double sample_period_of(const Recording& r) {
-  double h = 0;
-  for (const RateGroup& g : r.groups) h = std::max(h, 1.0 / g.sample_rate_hz());
-  return h;
+// The speed group's sample period [s]: the one-step rows' step (a slower group of the same
+// recording, temperatures at 10 Hz, would widen the window one step ahead to its own period).
+double speed_sample_period(const Recording& r) {
+  const RateGroup* g = r.group_of("velocity");
+  return g ? 1.0 / g->sample_rate_hz() : 0.0;
 }
 
 // The squared prediction errors of `model` on `spans`, per channel [SI^2], leaving out the
@@ -111,7 +111,7 @@ HeldOutPrediction held_out_prediction(const EmaModel& without,
         fit_without ? identify_parameters(without, train, *fit_without).model : without;
     const EmaModel b = identify_parameters(with, train, fit_with).model;
     const std::vector<std::vector<double>> unresolved = unresolved_input_times(test);
-    const double window_s = std::max(o.horizon_s, 1.5 * sample_period_of(test.front()));
+    const double window_s = std::max(o.horizon_s, 1.5 * speed_sample_period(test.front()));
     fold.error_without =
         prediction_errors(a, test, out.channels, fit_with, o.horizon_s, window_s, unresolved);
     fold.error_with =
