@@ -14,6 +14,7 @@ add_library(emadiag_estimation
   one_step_rows.cpp
   outlier_refits.cpp
   parameter_selection.cpp
+  prepared_recordings.cpp
   thermal_rows.cpp
   fit_usability.cpp
   kinematic_parity.cpp

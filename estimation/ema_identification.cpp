@@ -16,6 +16,7 @@
 #include "estimation/model_fit.h"
 #include "estimation/outlier_refits.h"
 #include "estimation/parameter_selection.h"
+#include "estimation/prepared_recordings.h"
 #include "lib/error.h"
 
 namespace emadiag {
@@ -154,15 +155,16 @@ void measure_the_fit(EmaOutputError& problem, IdentificationResult& result) {
   result.noise_sigma = problem.channel_sigmas();
 }
 
-IdentificationResult identify_once(const EmaModel& start, const std::vector<Recording>& recordings,
+IdentificationResult identify_once(const EmaModel& start, const PreparedRecordings& prepared,
                                    const IdentificationOptions& options) {
+  const std::vector<Recording>& recordings = prepared.recordings();
   require_rotor_angle(start, recordings);
-  const std::vector<Series> data = series_of(recordings, load_channel_for(start));
+  const std::vector<Series>& data = prepared.series_for(start);
   require_varying_outputs(data);
   IdentificationResult result;
   result.model = start;
   const ParameterSet& ps = start.parameters();
-  warn_unresolved_inputs(data, result.warnings);
+  result.warnings = prepared.input_resolution_warnings();
   std::vector<int> free = hold_the_torque_scale(
       start, recordings, free_parameters(start, data, options, result.warnings), result);
   free = hold_an_unexercised_switch(start, data, std::move(free), result);
@@ -207,7 +209,12 @@ IdentificationResult identify_once(const EmaModel& start, const std::vector<Reco
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
                                          const IdentificationOptions& options) {
-  IdentificationResult first = identify_once(start, recordings, options);
+  return identify_parameters(start, PreparedRecordings(recordings), options);
+}
+
+IdentificationResult identify_parameters(const EmaModel& start, const PreparedRecordings& prepared,
+                                         const IdentificationOptions& options) {
+  IdentificationResult first = identify_once(start, prepared, options);
   // An unmeasured load that starts at 0 gives what scales it (the efficiency) no information at
   // the start, so hold_undetermined holds it: judged again from the load the first fit found.
   const auto held = [&](const IdentificationResult& r) {
@@ -216,13 +223,20 @@ IdentificationResult identify_parameters(const EmaModel& start,
                       base_parameter_specs()[kTorqueConstant].name);
   };
   if (!start.models_the_load() || held(first) == 0 || !first.converged()) return first;
-  return identify_once(first.model, recordings, options);
+  return identify_once(first.model, prepared, options);
 }
 
 ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>& recordings,
                             const std::vector<std::string>& parameters,
                             const IdentificationOptions& options, const EmaModel* weights_from) {
-  const std::vector<Series> data = series_of(recordings, load_channel_for(model));
+  return evaluate_model_fit(model, PreparedRecordings(recordings), parameters, options,
+                            weights_from);
+}
+
+ModelFit evaluate_model_fit(const EmaModel& model, const PreparedRecordings& prepared,
+                            const std::vector<std::string>& parameters,
+                            const IdentificationOptions& options, const EmaModel* weights_from) {
+  const std::vector<Series>& data = prepared.series_for(model);
   const ParameterSet& ps = model.parameters();
   // 1. the nuisance: initial temperatures, from each recording's first thermal block (its mean
   // holds the sensor noise to sigma / sqrt(block); fitting them by Ipopt cost 4x the whole

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "estimation/least_squares.h"
+#include "estimation/prepared_recordings.h"
 #include "lib/model/ema_model.h"
 #include "lib/recording.h"
 
@@ -170,6 +171,10 @@ std::vector<std::vector<double>> unresolved_input_times(const std::vector<Record
 /// per-recording initial temperatures). InputError naming the channel a recording lacks.
 IdentificationResult identify_parameters(const EmaModel& start,
                                          const std::vector<Recording>& recordings,
+                                         const IdentificationOptions& options = {});
+/// The same on recordings prepared once (estimation/prepared_recordings.h), for many fits on one
+/// set of recordings.
+IdentificationResult identify_parameters(const EmaModel& start, const PreparedRecordings& prepared,
                                          const IdentificationOptions& options = {});
 
 }  // namespace emadiag

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "estimation/ema_identification.h"
+#include "estimation/prepared_recordings.h"
 #include "lib/error.h"
 #include "lib/model/effects_catalog.h"
 #include "lib/numerics/noise_sigma.h"
@@ -30,6 +31,17 @@ std::string effects_that_model_the_load() {
 
 }  // namespace
 
+void require_load(const Recording& rec, std::size_t index) {
+  const RateGroup* g = rec.group_of("velocity");
+  if (!g || !g->has("load"))
+    throw InputError(fmt::format(
+        "recording {}: identification needs channel 'load' (with velocity and current in one "
+        "rate group). Without a load cell give the load as a constant (`# load_N: VALUE` in the "
+        "recording, or `emadiag import --constant`), or estimate it with the model: identify "
+        "--add {} (doc/your-data.md)",
+        index + 1, effects_that_model_the_load()));
+}
+
 Series series_of(const Recording& rec, std::size_t index, LoadChannel load) {
   const RateGroup* g = rec.group_of("velocity");
   for (const char* c : {"velocity", "current"})
@@ -38,13 +50,7 @@ Series series_of(const Recording& rec, std::size_t index, LoadChannel load) {
           "recording {}: identification needs channel '{}' (with velocity, current, load "
           "in one rate group)",
           index + 1, c));
-  if (!g->has("load") && load == LoadChannel::kRequired)
-    throw InputError(fmt::format(
-        "recording {}: identification needs channel 'load' (with velocity and current in one "
-        "rate group). Without a load cell give the load as a constant (`# load_N: VALUE` in the "
-        "recording, or `emadiag import --constant`), or estimate it with the model: identify "
-        "--add {} (doc/your-data.md)",
-        index + 1, effects_that_model_the_load()));
+  if (load == LoadChannel::kRequired) require_load(rec, index);
   Series s;
   s.h = 1.0 / g->sample_rate_hz();
   s.w = g->channel("velocity").samples;
@@ -190,18 +196,11 @@ using detail::LoadChannel;
 using detail::Series;
 
 std::vector<std::vector<double>> unresolved_input_times(const std::vector<Recording>& recordings) {
-  const std::vector<Series> data = series_of(recordings, LoadChannel::kOptional);
-  const std::vector<std::vector<std::size_t>> steps = unresolved_steps(data);
-  std::vector<std::vector<double>> out(data.size());
-  for (std::size_t r = 0; r < data.size(); ++r)
-    for (std::size_t k : steps[r]) out[r].push_back(static_cast<double>(k) * data[r].h);
-  return out;
+  return PreparedRecordings(recordings).unresolved_input_times();
 }
 
 std::vector<std::string> input_resolution_warnings(const std::vector<Recording>& recordings) {
-  std::vector<std::string> warnings;
-  warn_unresolved_inputs(series_of(recordings, LoadChannel::kOptional), warnings);
-  return warnings;
+  return PreparedRecordings(recordings).input_resolution_warnings();
 }
 
 bool has_rod_position(const Recording& recording) {

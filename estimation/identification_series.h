@@ -27,6 +27,8 @@ struct Series {
 enum class LoadChannel { kRequired, kOptional };
 LoadChannel load_channel_for(const EmaModel& model);
 
+/// InputError naming recording `index` (from 0) when its speed's rate group has no load.
+void require_load(const Recording& rec, std::size_t index);
 /// Recording `index` (for messages) as a Series; InputError naming the channel it lacks.
 Series series_of(const Recording& rec, std::size_t index, LoadChannel load);
 /// Every recording; InputError when there is none.

@@ -45,5 +45,10 @@ ModelFit evaluate_model_fit(const EmaModel& model, const std::vector<Recording>&
                             const std::vector<std::string>& parameters,
                             const IdentificationOptions& options = {},
                             const EmaModel* weights_from = nullptr);
+/// The same on recordings prepared once (estimation/prepared_recordings.h).
+ModelFit evaluate_model_fit(const EmaModel& model, const PreparedRecordings& prepared,
+                            const std::vector<std::string>& parameters,
+                            const IdentificationOptions& options = {},
+                            const EmaModel* weights_from = nullptr);
 
 }  // namespace emadiag

@@ -27,6 +27,7 @@ add_executable(emadiag_tests
   test_identification.cpp
   test_identification_data.cpp
   test_fit_usability.cpp
+  test_prepared_recordings.cpp
   test_kinematic_parity.cpp
   test_classifier.cpp
   test_paper_features.cpp

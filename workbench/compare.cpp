@@ -168,11 +168,11 @@ ChannelComparison kinematic_comparison(const EmaModel& model,
 }
 
 // The speed's and position's fits over the prediction horizon (CompareOptions::horizon_s).
-void add_horizon_fits(const EmaModel& model, const std::vector<Recording>& recordings,
+void add_horizon_fits(const EmaModel& model, const PreparedRecordings& prepared,
                       const CompareOptions& o, Comparison& c) {
   IdentificationOptions segments = o.identification;
   segments.segment_s = o.horizon_s;
-  const ModelFit h = evaluate_model_fit(model, recordings, {}, segments);
+  const ModelFit h = evaluate_model_fit(model, prepared, {}, segments);
   for (ChannelComparison& ch : c.channels) {
     const auto it = h.channels.find(ch.channel);
     if (it == h.channels.end() || it->second.first.empty() ||
@@ -201,9 +201,15 @@ std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag) {
 
 Comparison compare_model(const EmaModel& model, const std::vector<Recording>& recordings,
                          const CompareOptions& o) {
+  return compare_model(model, PreparedRecordings(recordings), o);
+}
+
+Comparison compare_model(const EmaModel& model, const PreparedRecordings& prepared,
+                         const CompareOptions& o) {
+  const std::vector<Recording>& recordings = prepared.recordings();
   require_rotor_angle(model, recordings);
   Comparison c;
-  c.fit = evaluate_model_fit(model, recordings, {}, o.identification);
+  c.fit = evaluate_model_fit(model, prepared, {}, o.identification);
   const ModelFit& f = c.fit;
   double fits = 0;
   int defined = 0;
@@ -220,7 +226,7 @@ Comparison compare_model(const EmaModel& model, const std::vector<Recording>& re
     if (std::isfinite(c.channels.back().fit_percent))
       fits += c.channels.back().fit_percent, ++defined;
   }
-  if (o.horizon_s > 0 && o.identification.segment_s == 0) add_horizon_fits(model, recordings, o, c);
+  if (o.horizon_s > 0 && o.identification.segment_s == 0) add_horizon_fits(model, prepared, o, c);
   if (has_kinematic_parity(recordings))
     c.kinematic = kinematic_comparison(model, recordings, o, c.kinematic_position);
   c.overall_fit_percent = defined > 0 ? fits / defined : NAN;

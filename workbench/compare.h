@@ -82,6 +82,9 @@ struct Comparison {
 
 Comparison compare_model(const EmaModel& model, const std::vector<Recording>& recordings,
                          const CompareOptions& options = {});
+/// The same on recordings prepared once (estimation/prepared_recordings.h).
+Comparison compare_model(const EmaModel& model, const PreparedRecordings& prepared,
+                         const CompareOptions& options = {});
 
 /// Autocorrelation of x at lags 0..max_lag (x's mean removed), normalized by lag 0.
 std::vector<double> autocorrelation(const std::vector<double>& x, int max_lag);

@@ -94,17 +94,18 @@ Explanation explain_residual(const EmaModel& model, const std::vector<Recording>
   Explanation out;
   CompareOptions co;
   co.identification = o.identification;
-  out.comparison = compare_model(model, recordings, co);
+  const PreparedRecordings prepared(recordings);
+  out.comparison = compare_model(model, prepared, co);
   const ModelFit& f0 = out.comparison.fit;
   out.effective_fraction = effective_sample_fraction(lag1(f0));
   const Context x{
-      model, recordings, o, f0, out.effective_fraction, static_cast<double>(f0.r.size())};
+      model, recordings, prepared, o, f0, out.effective_fraction, static_cast<double>(f0.r.size())};
 
   std::vector<Screened> screened = screen_candidates(x);
   out.misfit_shapes = misfit_shapes_of(x);
   RefitsWithout without(x);
   // the rows where a refit's gain may be an artefact of the sampling (the same rows in every fit)
-  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(f0, recordings);
+  const std::vector<Eigen::Index> unresolved_at = unresolved_rows(f0, prepared);
   const double base_gain = base_refit_gain(x, without, unresolved_at);
   confirm_leaders(x, screened, without, unresolved_at);
   const std::string where = regime_evidence(out.comparison);

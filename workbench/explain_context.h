@@ -9,6 +9,7 @@
 
 #include "estimation/ema_identification.h"
 #include "estimation/model_fit.h"
+#include "estimation/prepared_recordings.h"
 #include "lib/model/ema_model.h"
 #include "lib/recording.h"
 #include "workbench/explain.h"
@@ -95,6 +96,7 @@ double slowest_speed_rate(const std::vector<Recording>& recordings);
 struct Context {
   const EmaModel& model;
   const std::vector<Recording>& recordings;
+  const PreparedRecordings& prepared;  // the recordings as every evaluation and refit reads them
   const ExplainOptions& o;
   const ModelFit& f0;
   double f;  // effective sample fraction (1 - rho) / (1 + rho)

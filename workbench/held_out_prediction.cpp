@@ -30,12 +30,13 @@ double speed_sample_period(const Recording& r) {
 }
 
 // The squared prediction errors of `model` on `spans`, per channel [SI^2], leaving out the
-// rows within `window_s` of a step whose input jumps within a sample (`unresolved`, per span).
-std::vector<double> prediction_errors(const EmaModel& model, const std::vector<Recording>& spans,
+// rows within `window_s` of a step whose input jumps within a sample (its unresolved input
+// times).
+std::vector<double> prediction_errors(const EmaModel& model, const PreparedRecordings& spans,
                                       const std::vector<std::string>& channels,
                                       const IdentificationOptions& fit, double horizon_s,
-                                      double window_s,
-                                      const std::vector<std::vector<double>>& unresolved) {
+                                      double window_s) {
+  const std::vector<std::vector<double>>& unresolved = spans.unresolved_input_times();
   IdentificationOptions o = fit;
   o.segment_s = horizon_s;
   const ModelFit f = evaluate_model_fit(model, spans, {}, o);
@@ -107,15 +108,14 @@ HeldOutPrediction held_out_prediction(const EmaModel& without,
         (j == k ? test : train).push_back(time_span(r, t0 + j * span, t0 + (j + 1) * span));
       if (&r == &recordings.front()) fold.from_s = k * span, fold.to_s = (k + 1) * span;
     }
+    const PreparedRecordings training(train), testing(test);
     const EmaModel a =
-        fit_without ? identify_parameters(without, train, *fit_without).model : without;
-    const EmaModel b = identify_parameters(with, train, fit_with).model;
-    const std::vector<std::vector<double>> unresolved = unresolved_input_times(test);
+        fit_without ? identify_parameters(without, training, *fit_without).model : without;
+    const EmaModel b = identify_parameters(with, training, fit_with).model;
     const double window_s = std::max(o.horizon_s, 1.5 * speed_sample_period(test.front()));
     fold.error_without =
-        prediction_errors(a, test, out.channels, fit_with, o.horizon_s, window_s, unresolved);
-    fold.error_with =
-        prediction_errors(b, test, out.channels, fit_with, o.horizon_s, window_s, unresolved);
+        prediction_errors(a, testing, out.channels, fit_with, o.horizon_s, window_s);
+    fold.error_with = prediction_errors(b, testing, out.channels, fit_with, o.horizon_s, window_s);
     out.folds.push_back(std::move(fold));
   }
   return out;

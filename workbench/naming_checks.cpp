@@ -149,7 +149,7 @@ std::optional<LookAlike> look_alike(const Context& x, const Screened& named,
   std::vector<std::string> own = free_of(a);
   for (const std::string& p : free_of(b)) own.push_back(p);
   const IdentificationResult r = identify_parameters(
-      both, x.recordings, refit_options(x.o, both, refit_group(named.c.effect), own));
+      both, x.prepared, refit_options(x.o, both, refit_group(named.c.effect), own));
   const double both_cost = r.summary.final_cost;
   LookAlike out{other.c.effect, delta_bic_of(x, other.cost_with - both_cost, named.c.dof),
                 delta_bic_of(x, named.cost_with - both_cost, other.c.dof)};

@@ -72,7 +72,7 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
     if (with && delta_bic(cost0 - with->summary.final_cost) <= x.o.min_delta_bic) break;
     const EmaModel m = with_shape(x.model, e, shape);
     IdentificationResult r =
-        identify_parameters(m, x.recordings, refit_options(x.o, m, group, free_of(e)));
+        identify_parameters(m, x.prepared, refit_options(x.o, m, group, free_of(e)));
     if (!with || r.summary.final_cost < with->summary.final_cost)
       with = std::move(r), sc.shape = shape;
   }
@@ -82,7 +82,7 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
   c.delta_bic = delta_bic(drop);
   const ModelFit fit_with =
-      evaluate_model_fit(with->model, x.recordings, {}, x.o.identification, &x.model);
+      evaluate_model_fit(with->model, x.prepared, {}, x.o.identification, &x.model);
   sc.excess_with = channel_excess(fit_with);
   const double unresolved = cost_drop_on(unresolved_at, without.fit(group), fit_with);
   c.unresolved_share = drop > 0 ? std::clamp(unresolved / drop, 0.0, 1.0) : 0.0;
@@ -96,11 +96,10 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
 
 }  // namespace
 
-std::vector<Eigen::Index> unresolved_rows(const ModelFit& f,
-                                          const std::vector<Recording>& recordings) {
-  const std::vector<std::vector<double>> times = unresolved_input_times(recordings);
+std::vector<Eigen::Index> unresolved_rows(const ModelFit& f, const PreparedRecordings& prepared) {
+  const std::vector<std::vector<double>>& times = prepared.unresolved_input_times();
   std::vector<double> steps;  // each recording's one-step interval [s]
-  for (const Recording& r : recordings)
+  for (const Recording& r : prepared.recordings())
     steps.push_back(1.0 / r.group_of("velocity")->sample_rate_hz());
   std::vector<Eigen::Index> out;
   for (std::size_t i = 0; i < f.rows.size(); ++i) {

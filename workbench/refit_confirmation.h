@@ -18,8 +18,7 @@ namespace emadiag::explain_steps {
 // one-step prediction spans a step where the current or the load jumps within a sample
 // (unresolved_input_times). There the base model misses by tens of sigma, and an effect that is
 // not in the truth can buy a large cost drop at exactly those rows.
-std::vector<Eigen::Index> unresolved_rows(const ModelFit& f,
-                                          const std::vector<Recording>& recordings);
+std::vector<Eigen::Index> unresolved_rows(const ModelFit& f, const PreparedRecordings& prepared);
 
 // A refit group's parameters refitted without any candidate, from the model's start, and the
 // fit of that refit: each computed once, when first asked for.
@@ -30,7 +29,7 @@ class RefitsWithout {
     auto it = results_.find(&group);
     if (it == results_.end())
       it = results_
-               .emplace(&group, identify_parameters(x_.model, x_.recordings,
+               .emplace(&group, identify_parameters(x_.model, x_.prepared,
                                                     refit_options(x_.o, x_.model, group, {})))
                .first;
     return it->second;
@@ -39,7 +38,7 @@ class RefitsWithout {
     auto it = fits_.find(&group);
     if (it == fits_.end())
       it = fits_
-               .emplace(&group, evaluate_model_fit(result(group).model, x_.recordings, {},
+               .emplace(&group, evaluate_model_fit(result(group).model, x_.prepared, {},
                                                    x_.o.identification, &x_.model))
                .first;
     return it->second;

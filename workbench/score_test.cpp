@@ -90,7 +90,7 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
     std::vector<std::string> cols = base;
     cols.insert(cols.end(), own.begin(), own.end());
     const ModelFit f =
-        evaluate_model_fit(with_absent(x.model, e, shape), x.recordings, cols, x.o.identification);
+        evaluate_model_fit(with_absent(x.model, e, shape), x.prepared, cols, x.o.identification);
     ProjectedScore ps = projected_score(f, nb, ne, x.f);
     const double p = 1.0 - chi_square_cdf(ps.T, static_cast<double>(ne));
     best.shape_screens.emplace_back(shape, p);

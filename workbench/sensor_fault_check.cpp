@@ -31,10 +31,10 @@ std::pair<double, double> fault_coefficient(const ModelFit& f, const Eigen::Matr
 
 // `model` is the start of every refit, `refitted` the group's refit without the fault.
 SensorFaultFit sensor_fault_fit(const EmaModel& model, const EmaModel& refitted,
-                                const std::vector<Recording>& recordings,
+                                const PreparedRecordings& prepared,
                                 const IdentificationOptions& group_options,
                                 const std::vector<std::string>& group, const std::string& channel) {
-  const ModelFit f = evaluate_model_fit(refitted, recordings, group, group_options);
+  const ModelFit f = evaluate_model_fit(refitted, prepared, group, group_options);
   const Eigen::MatrixXd Q = orthonormal_columns(f.J);
   double t0 = INFINITY, t1 = -INFINITY;
   for (const ResidualRow& row : f.rows)
@@ -60,7 +60,7 @@ SensorFaultFit sensor_fault_fit(const EmaModel& model, const EmaModel& refitted,
       }
   }
   const double sigma = rr > 0 ? dr / rr : 0.0;
-  std::vector<Recording> corrected = recordings;
+  std::vector<Recording> corrected = prepared.recordings();
   ModelFit g = f;
   for (int iteration = 0; iteration < 3; ++iteration) {
     const double dc = fault_coefficient(g, orthonormal_columns(g.J),
@@ -75,8 +75,9 @@ SensorFaultFit sensor_fault_fit(const EmaModel& model, const EmaModel& refitted,
             if (dt >= 0) x[k] += dc * sigma * (best.ramp ? dt : 1.0);
           }
         }
-    const IdentificationResult refit = identify_parameters(model, corrected, group_options);
-    g = evaluate_model_fit(refit.model, corrected, group, group_options);
+    const PreparedRecordings corrected_series(corrected);
+    const IdentificationResult refit = identify_parameters(model, corrected_series, group_options);
+    g = evaluate_model_fit(refit.model, corrected_series, group, group_options);
   }
   best.gain = std::max(best.gain, f.cost - g.cost);
   return best;
@@ -115,7 +116,7 @@ LeadAccount account_for_lead(const Context& x, const LeadChannel& l, const Scree
     a.left_with = left_by(refit_of.excess_with);
     a.left_without = left_by(channel_excess(without.fit(kThermalGroup)));
     a.effect_gain = 0.5 * (a.left_without - a.left_with);
-    a.fault = sensor_fault_fit(x.model, without.result(kThermalGroup).model, x.recordings,
+    a.fault = sensor_fault_fit(x.model, without.result(kThermalGroup).model, x.prepared,
                                refit_options(x.o, x.model, kThermalGroup, {}), kThermalGroup,
                                lead.channel);
     a.thermal_structure = a.left_with < 0.5 * a.left_without && a.effect_gain > a.fault.gain;

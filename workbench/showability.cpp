@@ -98,7 +98,7 @@ MissingExcitation missing_excitation(const Context& x, const Effect& e, double s
 
 std::vector<std::string> data_cautions(const Context& x, const std::vector<std::string>& hidden) {
   std::vector<std::string> out;
-  for (const std::string& w : input_resolution_warnings(x.recordings)) out.push_back(w + ".");
+  for (const std::string& w : x.prepared.input_resolution_warnings()) out.push_back(w + ".");
   const double rate = slowest_speed_rate(x.recordings);
   if (rate < x.o.reliable_rate_hz)
     out.push_back(fmt::format(

@@ -140,7 +140,7 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
         "would ({:.1f}): that is physics, not a sensor's drift",
         l.lead->channel, 100 * (1 - a.left_with / a.left_without), a.effect_gain, a.fault.gain);
   v += ".";
-  for (const std::string& w : input_resolution_warnings(x.recordings))
+  for (const std::string& w : x.prepared.input_resolution_warnings())
     v += fmt::format(" Caution: {}.", w);
   const double rate = slowest_speed_rate(x.recordings);
   if (rate < x.o.reliable_rate_hz && !refit_of.kinematic)
@@ -227,8 +227,8 @@ std::string nothing_missing_verdict(const Context& x, const std::vector<Candidat
 
 std::vector<MisfitShape> misfit_shapes_of(const Context& x) {
   const ModelFit f =
-      evaluate_model_fit(x.model, x.recordings,
-                         base_columns(x.model, x.f0, x.o.identification.fixed), x.o.identification);
+      evaluate_model_fit(x.model, x.prepared, base_columns(x.model, x.f0, x.o.identification.fixed),
+                         x.o.identification);
   const double rate = slowest_speed_rate(x.recordings);
   if (!(rate > 0)) return {};
   return screen_misfit_shapes(f, x.f, x.model.parameter("inertia_kg_m2"), 1.0 / rate);
