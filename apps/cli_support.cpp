@@ -42,6 +42,15 @@ void write_json(const std::string& path, const nlohmann::json& value) {
   write_file_atomically(path, out.dump(2) + "\n");
 }
 
+void add_switch(CLI::App* app, const std::string& on_name, const std::string& off_name, bool& value,
+                const std::string& on_help, const std::string& off_help) {
+  CLI::Option* on = app->add_flag_callback(
+      on_name, [&value] { value = true; }, on_help);
+  app->add_flag_callback(
+         off_name, [&value] { value = false; }, off_help)
+      ->excludes(on);
+}
+
 std::vector<Recording> read_recordings(const std::vector<std::string>& paths,
                                        const RecordingNeeds& needs) {
   std::vector<Recording> out;

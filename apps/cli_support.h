@@ -1,6 +1,7 @@
 #pragma once
 // Shared pieces of the emadiag subcommands: JSON output written whole or not at all, and the
 // mapping of errors to exit status (1: the data or model is wrong; 2: usage).
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -18,6 +19,12 @@ void set_command_line(int argc, const char* const* argv);
 /// Writes JSON to path atomically (pretty, 2-space indent). An object gets the key "emadiag":
 /// {"version", "format" (of the JSON outputs, doc/formats.md), "command"}, what wrote it.
 void write_json(const std::string& path, const nlohmann::json& value);
+
+/// A switch that is on or off by default: `on_name` sets `value`, `off_name` clears it (both
+/// given is a usage error), and the help shows each with what it does instead of CLI11's
+/// negated-flag form ("--a,--no-a{false}", which reads as if the default were off).
+void add_switch(CLI::App* app, const std::string& on_name, const std::string& off_name, bool& value,
+                const std::string& on_help, const std::string& off_help);
 
 /// What a task needs of each recording it reads.
 struct RecordingNeeds {

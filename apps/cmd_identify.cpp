@@ -200,9 +200,11 @@ void add_identify(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seconds", o.seconds, "use only the first S seconds of each recording")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--compensate-input-noise,!--no-compensate-input-noise", o.compensate_input_noise,
-                "bias-compensate the fit for the current's and load's noise (errors in variables; "
-                "on by default; doc/identification.md)");
+  add_switch(cmd, "--compensate-input-noise", "--no-compensate-input-noise",
+             o.compensate_input_noise,
+             "bias-compensate the fit for the current's and load's noise (errors in variables; "
+             "the default; doc/identification.md)",
+             "fit by plain least squares instead");
   cmd->add_option("--leave-out-beyond", o.leave_out_beyond,
                   "leave out one-step rows beyond SIGMA robust sigmas and refit (default 4; 0 "
                   "keeps every row)")

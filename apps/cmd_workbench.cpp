@@ -283,9 +283,9 @@ void add_workbench(CLI::App& app) {
   c->callback([]() { run_compare(compare); });
   auto* e = app.add_subcommand("explain", "which catalog effect the model is missing, in words");
   add_common(e, explain);
-  e->add_flag("--compensated-refits,!--plain-refits", explain.compensated_refits,
-              "the refits keep identify's input-noise term (the default); --plain-refits: plain "
-              "least squares (doc/workbench.md)");
+  add_switch(e, "--compensated-refits", "--plain-refits", explain.compensated_refits,
+             "the refits keep identify's input-noise term (the default; doc/workbench.md)",
+             "the refits are plain least squares");
   e->add_option("--held-out-tests", explain.held_out_tests,
                 "candidates tested on held-out time spans before one is named (0: no test; "
                 "doc/workbench.md)")

@@ -181,6 +181,10 @@ expect_in "$dir/id/m.json" '"torque_constant_Nm_A"' "identify JSON has the param
 expect_status 0 "identify by plain least squares" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --model base --fix winding_resistance_ohm --no-compensate-input-noise --leave-out-beyond 0 --out "$dir/id/plain.toml"
 ! grep -q "robust sigmas" "$dir/out" && echo "ok: plain least squares keeps every row" || { echo "FAIL: rows left out with --leave-out-beyond 0"; failures=$((failures + 1)); }
 cmp -s "$dir/id/m.toml" "$dir/id/plain.toml" && { echo "FAIL: plain least squares gave the defaults' model"; failures=$((failures + 1)); } || echo "ok: plain least squares is another fit"
+expect_status 2 "a switch and its opposite together" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --compensate-input-noise --no-compensate-input-noise --out "$dir/id/x.toml"
+expect_status 0 "identify --help" "$emadiag" identify --help
+expect_in "$dir/out" "--no-compensate-input-noise" "the switch's off form is in the help"
+! grep -q "{false}" "$dir/out" && echo "ok: the help shows no negated-flag default" || { echo "FAIL: identify --help shows '{false}'"; failures=$((failures + 1)); }
 expect_status 2 "identify --leave-out-beyond negative" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --leave-out-beyond -1 --out "$dir/id/x.toml"
 expect_in "$dir/id/m.json" '"fit_percent"' "identify JSON has the fits"
 expect_status 0 "identify with every parameter free holds what a warm stand cannot determine" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --out "$dir/id/free.toml" --json "$dir/id/free.json"
