@@ -1,4 +1,4 @@
-// emadiag compare --data REC.csv --model M [--json OUT]
+// emadiag compare --data REC.csv --model M [--json OUT] [--predictions OUT.csv]
 // emadiag explain --data REC.csv --model M [--json OUT]
 #include <fmt/format.h>
 
@@ -8,11 +8,13 @@
 #include "apps/cli_support.h"
 #include "apps/commands.h"
 #include "lib/error.h"
+#include "lib/io/atomic_file.h"
 #include "lib/io/output_directory.h"
 #include "lib/io/recording_csv.h"
 #include "lib/model/model_toml.h"
 #include "workbench/explain.h"
 #include "workbench/parameter_change.h"
+#include "workbench/predictions_csv.h"
 #include "workbench/workbench_report.h"
 
 namespace emadiag::cli {
@@ -21,6 +23,7 @@ namespace {
 struct WorkbenchOptions {
   std::vector<std::string> data;
   std::string model = "base", json, report, before;
+  std::string predictions;             ///< compare: the predictions beside the measurements, as CSV
   std::vector<std::string> reference;  ///< compare: healthy recordings to identify the model on
   bool compensated_refits = ExplainOptions().compensated_refits;
   int held_out_tests = ExplainOptions().held_out_tests;
@@ -162,6 +165,7 @@ void run_compare(const WorkbenchOptions& o) {
                fit_text(before->kinematic->fit_percent), fit_text(c.kinematic->fit_percent));
   print_comparison(c);
   if (!o.json.empty()) write_json(o.json, comparison_json(c));
+  if (!o.predictions.empty()) write_file_atomically(o.predictions, predictions_csv(c.fit));
   if (!o.report.empty()) {
     write_workbench_report(
         {"emadiag compare: " + o.model, &c, before ? &*before : nullptr, nullptr}, o.report);
@@ -277,6 +281,9 @@ void add_workbench(CLI::App& app) {
   auto* c = app.add_subcommand("compare", "the model against a recording: fit, whiteness, regimes");
   add_common(c, compare);
   c->add_option("--before", compare.before, "the model before a change: before/after view");
+  c->add_option("--predictions", compare.predictions,
+                "write the predictions beside the measurements as CSV (recording, channel, "
+                "time_s, unit, measured, predicted; doc/formats.md)");
   c->add_option("--reference", compare.reference,
                 "healthy recordings: identify the model on them and on --data, and say which "
                 "parameters changed, by how much, with their uncertainty (doc/workbench.md)");

@@ -238,6 +238,10 @@ expect_in "$dir/study/metrics.csv" ',committee,' "metrics.csv has the committee'
 expect_status 0 "simulate for the workbench" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 3 --truth-effect cogging_torque --out "$dir/wb"
 expect_status 0 "compare" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --json "$dir/wb/cmp.json" --report "$dir/wb/rep"
 expect_in "$dir/wb/cmp.json" '"overall_fit_percent"' "compare JSON has the overall fit"
+expect_status 0 "compare --predictions" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --predictions "$dir/wb/predictions.csv"
+expect_in "$dir/wb/predictions.csv" "recording,channel,time_s,unit,measured,predicted" "the predictions CSV's header"
+expect_in "$dir/wb/predictions.csv" ",velocity," "the predictions CSV has the speed's rows"
+expect_status 1 "compare --predictions into a directory that is not there" "$emadiag" compare --data "$dir/wb/sine-spring-high-nominal.3k.csv" --model base --predictions "$dir/no/such/dir/p.csv"
 python3 - "$dir/wb/cmp.json" <<'PY' && echo "ok: compare JSON says what wrote it" || { echo "FAIL: compare JSON's provenance"; failures=$((failures + 1)); }
 import json, sys
 e = json.load(open(sys.argv[1]))["emadiag"]

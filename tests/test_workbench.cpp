@@ -9,16 +9,19 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 
 #include "datasets/scenarios.h"
 #include "datasets/sensor_faults.h"
 #include "estimation/kinematic_parity.h"
 #include "lib/io/recording_csv.h"
 #include "lib/io/recording_sink.h"
+#include "lib/split_text.h"
 #include "test_helpers.h"
 #include "workbench/explain.h"
 #include "workbench/model_ledger.h"
 #include "workbench/parameter_change.h"
+#include "workbench/predictions_csv.h"
 #include "workbench/workbench_report.h"
 #include "workbench_recordings.h"
 
@@ -49,6 +52,39 @@ TEST(Compare, NothingMissingGivesWhiteResidualsAndNoRegimeBias) {
   EXPECT_NEAR(bin(c, "speed sign", 0).rms, 1.0, 0.1);  // normalized: noise has RMS 1
   EXPECT_EQ(c.worst.size(), 5u);
   EXPECT_GE(c.worst.front().rms, c.worst.back().rms);
+}
+
+// compare --predictions: one CSV row per residual row, the values exact (shortest round trip),
+// and the fit % recomputed from the file's velocity rows is compare's.
+TEST(Compare, ThePredictionsCsvHoldsEveryRowOfTheFitExactly) {
+  const Comparison c = compare_model(EmaModel(), {hidden({})});
+  std::istringstream in(predictions_csv(c.fit));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "recording,channel,time_s,unit,measured,predicted");
+  std::size_t rows = 0;
+  std::vector<double> y, yhat;
+  std::vector<std::string_view> f;
+  while (std::getline(in, line)) {
+    split_text(line, ',', f);
+    ASSERT_EQ(f.size(), 6u) << line;
+    const ResidualRow& row = c.fit.rows.at(rows++);
+    EXPECT_EQ(f[0], "1");
+    EXPECT_EQ(f[1], row.channel);
+    EXPECT_EQ(std::stod(std::string(f[2])), row.time_s);
+    if (f[1] == "velocity") {
+      EXPECT_EQ(f[3], "rad_s");
+      y.push_back(std::stod(std::string(f[4]))), yhat.push_back(std::stod(std::string(f[5])));
+    }
+  }
+  EXPECT_EQ(rows, c.fit.rows.size());
+  const auto& [measured, modelled] = c.fit.channels.at("velocity");
+  EXPECT_EQ(y, measured);
+  EXPECT_EQ(yhat, modelled);
+  for (const ChannelComparison& ch : c.channels)
+    if (ch.channel == "velocity") {
+      EXPECT_NEAR(fit_percent(y, yhat), ch.fit_percent, 1e-12);
+    }
 }
 
 TEST(Compare, HiddenCoulombFrictionShowsWithTheSignOfTheSpeed) {

@@ -1,6 +1,7 @@
 # workbench: the model against measurements — compare, where it fails, which effect is missing.
 add_library(emadiag_workbench
   compare.cpp
+  predictions_csv.cpp
   excitation.cpp
   explain.cpp
   explain_context.cpp
