@@ -34,11 +34,14 @@ void set_command_line(int argc, const char* const* argv) {
   command_line() = fmt::format("{}", fmt::join(words, " "));
 }
 
+nlohmann::json provenance() {
+  return {
+      {"version", std::string(version())}, {"format", kJsonFormat}, {"command", command_line()}};
+}
+
 void write_json(const std::string& path, const nlohmann::json& value) {
   nlohmann::json out = value;
-  if (out.is_object())
-    out["emadiag"] = {
-        {"version", std::string(version())}, {"format", kJsonFormat}, {"command", command_line()}};
+  if (out.is_object()) out["emadiag"] = provenance();
   write_file_atomically(path, out.dump(2) + "\n");
 }
 

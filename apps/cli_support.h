@@ -16,8 +16,10 @@ std::string_view version();
 /// The command line as given (main sets it), for the provenance of what the commands write.
 void set_command_line(int argc, const char* const* argv);
 
+/// What wrote an output: {"version", "format" (of the JSON outputs, doc/formats.md), "command"}.
+nlohmann::json provenance();
 /// Writes JSON to path atomically (pretty, 2-space indent). An object gets the key "emadiag":
-/// {"version", "format" (of the JSON outputs, doc/formats.md), "command"}, what wrote it.
+/// its provenance().
 void write_json(const std::string& path, const nlohmann::json& value);
 
 /// A switch that is on or off by default: `on_name` sets `value`, `off_name` clears it (both

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "apps/cli_support.h"
 #include "apps/commands.h"
 #include "lib/error.h"
 #include "lib/io/output_directory.h"
@@ -30,7 +31,7 @@ void run_study_command(const StudyOptions& o) {
     std::fprintf(stderr, "%s\n", line.c_str());
     std::fflush(stderr);
   });
-  write_study_report(r, o.out);
+  write_study_report(r, o.out, provenance());
   // networks deciding alone (means over the networks), then the ensembles' committees
   const auto row = [](const char* name, double fp, double fn, double mc, double ni) {
     fmt::print("  {:<22} {:>7.2f}% {:>7.2f}% {:>7.2f}% {:>7.2f}%\n", name, 100 * fp, 100 * fn,

@@ -126,7 +126,7 @@ nlohmann::json study_summary_json(const StudyResult& r) {
   return j;
 }
 
-void write_study_report(StudyResult r, const std::string& dir) {
+void write_study_report(StudyResult r, const std::string& dir, const nlohmann::json& provenance) {
   const auto t0 = std::chrono::steady_clock::now();
   // decision "networks": mean, sd and Student-t interval over the networks deciding alone;
   // "committee": the ensemble's committee, its value and bootstrap interval (no sd)
@@ -173,7 +173,9 @@ void write_study_report(StudyResult r, const std::string& dir) {
   // last, with the time of everything before it
   r.seconds["report"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_file_atomically(dir + "/summary.json", study_summary_json(r).dump(2) + "\n");
+  nlohmann::json summary = study_summary_json(r);
+  if (!provenance.is_null()) summary["emadiag"] = provenance;
+  write_file_atomically(dir + "/summary.json", summary.dump(2) + "\n");
 }
 
 }  // namespace emadiag

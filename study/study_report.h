@@ -20,7 +20,10 @@
 namespace emadiag {
 
 nlohmann::json study_summary_json(const StudyResult& result);
-/// Writes every file above; summary.json last, with seconds.report (the other files' time).
-void write_study_report(StudyResult result, const std::string& out_dir);
+/// Writes every file above; summary.json last, with seconds.report (the other files' time) and,
+/// when `provenance` is not null, the key "emadiag" holding it (what wrote the study: the CLI's
+/// version, JSON format and command line, doc/formats.md).
+void write_study_report(StudyResult result, const std::string& out_dir,
+                        const nlohmann::json& provenance = nullptr);
 
 }  // namespace emadiag
