@@ -82,6 +82,28 @@ Recording from_csv(int slow_decimation, bool paper_units, const std::string& tag
   return read_recording_csv({sink.paths()[0]});  // the 3 kHz-class group alone
 }
 
+// A torque's share of the one-step error goes as h^2, so at 12 kHz a true cogging torque held out
+// one step ahead gains about a sixteenth of what it gains at 3 kHz (+0.5 to +0.6 % on the spans
+// without the start from rest, against the 1 % asked at 3 kHz). The threshold falls with the
+// rate (ExplainOptions::one_step_gain_rate_hz) and the torque is named; held at the 3 kHz
+// threshold it is refused.
+TEST(Explain, AtTwelveKilohertzTheOneStepHeldOutThresholdFallsWithTheRate) {
+  const Recording r = from_csv(2, false, "wb-12k-cogging");
+  const Explanation x = explain_residual(EmaModel(), {r});
+  ASSERT_EQ(x.missing_effect.value_or("none"), "cogging_torque") << x.verdict;
+  std::vector<double> gains = candidate(x, "cogging_torque")->held_out_gains;
+  ASSERT_EQ(gains.size(), 4u);
+  std::sort(gains.begin(), gains.end());
+  const double median = 0.5 * (gains[1] + gains[2]);
+  EXPECT_LT(median, 0.01);
+  EXPECT_GT(median, 0.01 / 16.0);
+  ExplainOptions unscaled;
+  unscaled.one_step_gain_rate_hz = 12000.0;  // 1 % at 12 kHz
+  const Explanation y = explain_residual(EmaModel(), {r}, unscaled);
+  EXPECT_FALSE(y.missing_effect.has_value()) << y.verdict;
+  EXPECT_NE(y.verdict.find("by 1 % or more"), std::string::npos) << y.verdict;
+}
+
 // At 1 kHz the start from rest misses by about 97 sigma in its one step (the current jumps within
 // the first sample, which the first step reads with its own clamped stencil). It is now one of the
 // steps the samples do not resolve: neither the base model's refit nor a candidate is credited

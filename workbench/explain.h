@@ -122,8 +122,13 @@ struct ExplainOptions {
   /// squared error is mostly the sensors' noise, and a refit that takes up a small structural
   /// misfit gains a little on most spans: a cogging torque that was not in the foreign stand's
   /// truth (30 % off our parameters, constant load) +0.1 % in the median; a true one on our
-  /// stand 5.5-10 % on the spans without the start from rest, a spall 34-90 %.
+  /// stand 5.5-10 % on the spans without the start from rest, a spall 34-90 %. That is at
+  /// one_step_gain_rate_hz; faster, the threshold falls as (one_step_gain_rate_hz / rate)^2, the
+  /// speed rate's: a torque's share of the one-step error goes as h^2 (its speed change h tau / J
+  /// against the same speed noise per sample), so the same torque passes at any rate (a true
+  /// cogging torque at 10 kHz gained 0.9 % in the median). Slower, it stays.
   double min_one_step_held_out_gain = 0.01;
+  double one_step_gain_rate_hz = 3000.0;
   int held_out_tests = 2;
   /// The residuals' formulation and the solver. The refits keep every row and identification's
   /// input-noise term (unless !compensated_refits); outliers are not left out, so the fits with

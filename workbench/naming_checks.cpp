@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "lib/model/effects_catalog.h"
@@ -89,6 +90,13 @@ std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
 // span held out better than the model refitted without it, in the median over the spans. The whole
 // recording's dBIC rewards any candidate that absorbs a structural misfit or the noise where it
 // is fitted.
+// The median one-step held-out gain a candidate must reach at these recordings' speed rate
+// (ExplainOptions::min_one_step_held_out_gain, scaled above one_step_gain_rate_hz).
+double one_step_gain_threshold(const Context& x) {
+  const double s = std::min(1.0, x.o.one_step_gain_rate_hz / slowest_speed_rate(x.recordings));
+  return x.o.min_one_step_held_out_gain * s * s;
+}
+
 std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
   const Effect& e = find_effect(sc.c.effect);
   const std::vector<std::string>& group = refit_group(sc.c.effect);
@@ -118,7 +126,8 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
       "{} in squared error, the median over the spans ({})",
       h.folds.size(), predicted, 100 * std::abs(h.gain()), h.gain() > 0 ? "better" : "worse",
       fmt::join(folds, ", "));
-  if (h.improves(one_step ? x.o.min_one_step_held_out_gain : x.o.min_held_out_gain)) {
+  const double threshold = one_step ? one_step_gain_threshold(x) : x.o.min_held_out_gain;
+  if (h.improves(threshold)) {
     sc.c.evidence += evidence;
     return std::nullopt;
   }
@@ -131,8 +140,8 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
           "without it{} ({:+.1f} % of the squared error, the median over the spans: {}): its "
           "gain is the model's own misfit, or the noise, taken up where it was fitted.",
           sc.c.effect, sc.c.delta_bic, h.folds.size(), predicted,
-          one_step ? fmt::format(" by {:g} % or more", 100 * x.o.min_one_step_held_out_gain) : "",
-          100 * h.gain(), fmt::join(folds, ", "))};
+          one_step ? fmt::format(" by {:.2g} % or more", 100 * threshold) : "", 100 * h.gain(),
+          fmt::join(folds, ", "))};
 }
 
 }  // namespace
