@@ -73,7 +73,8 @@ for name in "${wanted[@]}"; do
       foreign) path=$here/scripts/foreign-confusion.sh ;;
       timing) path=$here/scripts/workbench-timing.sh ;;
     esac
-    shown="${envs[*]:+${envs[*]} }bash scripts/${path##*/} $(printf '"%s" ' "$@")"
+    shown="${envs[*]:+${envs[*]} }bash scripts/${path##*/}"
+    [ $# -gt 0 ] && shown="$shown $(printf '"%s" ' "$@")"
     printf '\n## `%s`\n\n' "${shown% }" >> "$part"
     if [ "$script" = foreign ]; then
       env "${envs[@]}" EMADIAG="$bin/emadiag" FOREIGN="$bin/foreign_stand_sim" \
