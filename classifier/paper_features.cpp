@@ -56,7 +56,8 @@ struct MotionSums {
 }  // namespace
 
 struct PaperFeatureExtractor::Hop {
-  std::array<Moments, kRoles> moments;
+  std::array<Moments, kRoles> moments;  // the sums each role's statistics use
+  Moments time;                         // n, st, stt while the hop is in progress
   MotionSums motion;
   double duration_s = 0;
   int parts = 0;  // groups that have contributed
@@ -102,51 +103,93 @@ void PaperFeatureExtractor::begin(const Metadata&, const std::vector<RateGroupLa
     throw InputError("the force indicator needs 'position' and 'load' at the same sample rate");
 }
 
+namespace {
+
+// The running sums of one role over the samples [i, i + n) of its column, the sample times
+// t0 + k h (seconds from the hop's start): y's sums for the temperatures' mean and slope, y and
+// y^2 for the accelerations' deviation. Each sum runs over the samples in order, as one
+// accumulator, so that the features do not depend on how the rows arrive.
+void add_temperature(const double* y, std::size_t n, std::size_t first, double h, Moments& m) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(first + k) * h;
+    m.sy += y[k], m.sty += t * y[k];
+  }
+}
+void add_vibration(const double* y, std::size_t n, Moments& m) {
+  for (std::size_t k = 0; k < n; ++k) m.sy += y[k], m.syy += y[k] * y[k];
+}
+
+}  // namespace
+
 void PaperFeatureExtractor::write(std::size_t g, const std::vector<std::span<const double>>& c) {
   Group& G = groups_.at(g);
   const std::size_t rows = c.empty() ? 0 : c.front().size();
   const double h = 1.0 / G.rate;
-  const double x0 = options_.neutral_position_m;
-  for (std::size_t i = 0; i < rows; ++i) {
-    const double t = static_cast<double>(G.in_hop) * h;
-    for (int r = 0; r < kRoles; ++r)
-      if (G.column[r] >= 0)
-        G.current.moments[r].add(t, c[static_cast<std::size_t>(G.column[r])][i]);
-    if (G.column[kPosition] >= 0) {
-      const double x = c[static_cast<std::size_t>(G.column[kPosition])][i];
-      const double a = std::abs(c[static_cast<std::size_t>(G.column[kLoad])][i]);
-      const double b = std::abs(x - x0);
-      MotionSums& m = G.current.motion;
-      if (a > m.peak) m.peak = a, m.d_at_peak = b;
-      m.n += 1, m.sa += a, m.sb += b, m.saa += a * a, m.sbb += b * b, m.sab += a * b;
-      G.segment.push_back(x);
-      if (G.segment.size() == G.segment_samples) {
-        // least-squares slope over the sub-segment, samples at j = 0..m-1
-        const double mm = static_cast<double>(G.segment_samples), jbar = 0.5 * (mm - 1);
-        double num = 0;
-        for (std::size_t j = 0; j < G.segment.size(); ++j)
-          num += (static_cast<double>(j) - jbar) * G.segment[j];
-        const double s = num / (mm * (mm * mm - 1) / 12.0) * G.rate;
-        m.segments += 1, m.s_abs += std::abs(s), m.s_sq += s * s;
-        G.segment.clear();
-      }
-    }
-    if (++G.in_hop == G.hop_samples) {
-      G.current.duration_s = static_cast<double>(G.hop_samples) * h;
-      if (hops_.size() <= G.hops_done) hops_.resize(G.hops_done + 1);
-      Hop& H = hops_[G.hops_done];
-      for (int r = 0; r < kRoles; ++r)
-        if (G.column[r] >= 0) H.moments[r] = G.current.moments[r];
-      if (G.column[kPosition] >= 0) H.motion = G.current.motion;
-      H.duration_s = G.current.duration_s;
-      ++H.parts;
-      G.current = Hop{};
-      G.segment.clear();  // sub-segments do not straddle hops (0.5 s / 0.002 s = 250 exactly)
-      G.in_hop = 0;
-      ++G.hops_done;
-    }
+  for (std::size_t i = 0; i < rows;) {
+    const std::size_t n = std::min(rows - i, G.hop_samples - G.in_hop);  // up to the hop's end
+    add_samples(G, c, i, n, h);
+    i += n;
+    G.in_hop += n;
+    if (G.in_hop == G.hop_samples) finish_hop(G, h);
   }
   close_hops();
+}
+
+void PaperFeatureExtractor::add_samples(Group& G, const std::vector<std::span<const double>>& c,
+                                        std::size_t i, std::size_t n, double h) {
+  Moments& time = G.current.time;  // the sample times' sums, the same for every role
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(G.in_hop + k) * h;
+    time.n += 1, time.st += t, time.stt += t * t;
+  }
+  const auto column = [&](int r) { return c[static_cast<std::size_t>(G.column[r])].data() + i; };
+  for (int r : {kTempNut, kTempMotor})
+    if (G.column[r] >= 0) add_temperature(column(r), n, G.in_hop, h, G.current.moments[r]);
+  for (int r : {kAccelX, kAccelY, kAccelZ})
+    if (G.column[r] >= 0) add_vibration(column(r), n, G.current.moments[r]);
+  if (G.column[kPosition] >= 0) add_motion(G, column(kPosition), column(kLoad), n);
+}
+
+void PaperFeatureExtractor::add_motion(Group& G, const double* x, const double* f, std::size_t n) {
+  const double x0 = options_.neutral_position_m;
+  MotionSums& m = G.current.motion;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double a = std::abs(f[k]);
+    const double b = std::abs(x[k] - x0);
+    if (a > m.peak) m.peak = a, m.d_at_peak = b;
+    m.n += 1, m.sa += a, m.sb += b, m.saa += a * a, m.sbb += b * b, m.sab += a * b;
+    G.segment.push_back(x[k]);
+    if (G.segment.size() == G.segment_samples) {
+      // least-squares slope over the sub-segment, samples at j = 0..m-1
+      const double mm = static_cast<double>(G.segment_samples), jbar = 0.5 * (mm - 1);
+      double num = 0;
+      for (std::size_t j = 0; j < G.segment.size(); ++j)
+        num += (static_cast<double>(j) - jbar) * G.segment[j];
+      const double s = num / (mm * (mm * mm - 1) / 12.0) * G.rate;
+      m.segments += 1, m.s_abs += std::abs(s), m.s_sq += s * s;
+      G.segment.clear();
+    }
+  }
+}
+
+void PaperFeatureExtractor::finish_hop(Group& G, double h) {
+  G.current.duration_s = static_cast<double>(G.hop_samples) * h;
+  if (hops_.size() <= G.hops_done) hops_.resize(G.hops_done + 1);
+  Hop& H = hops_[G.hops_done];
+  for (int r = 0; r < kRoles; ++r)
+    if (G.column[r] >= 0) {
+      H.moments[r] = G.current.moments[r];
+      H.moments[r].n = G.current.time.n;
+      H.moments[r].st = G.current.time.st;
+      H.moments[r].stt = G.current.time.stt;
+    }
+  if (G.column[kPosition] >= 0) H.motion = G.current.motion;
+  H.duration_s = G.current.duration_s;
+  ++H.parts;
+  G.current = Hop{};
+  G.segment.clear();  // sub-segments do not straddle hops (0.5 s / 0.002 s = 250 exactly)
+  G.in_hop = 0;
+  ++G.hops_done;
 }
 
 void PaperFeatureExtractor::close_hops() {

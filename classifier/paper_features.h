@@ -1,6 +1,7 @@
 #pragma once
-// The papers' nine classifier features (the EMA-diagnostics paper, Tables 7-8), streamed from a recording: per 1 s
-// window every 0.5 s (windows end at 1.0, 1.5, ... s, the observer bank's grid), in two stages.
+// The papers' nine classifier features (the EMA-diagnostics paper, Tables 7-8), streamed from a
+// recording: per 1 s window every 0.5 s (windows end at 1.0, 1.5, ... s, the observer bank's grid),
+// in two stages.
 //
 // Stage 1, per recording (PaperFeatureExtractor, a RecordingSink; memory: one hop of sums):
 //   temperature   window mean Tbar and least-squares slope dT/dt of temp_nut and temp_motor [K,
@@ -65,6 +66,10 @@ class PaperFeatureExtractor : public RecordingSink {
  private:
   struct Hop;
   struct Group;
+  void add_samples(Group& g, const std::vector<std::span<const double>>& columns, std::size_t first,
+                   std::size_t n, double h);
+  void add_motion(Group& g, const double* position, const double* load, std::size_t n);
+  void finish_hop(Group& g, double h);
   void close_hops();
   PaperFeatureOptions options_;
   std::vector<Group> groups_;

@@ -8,6 +8,7 @@ bash "$here/scripts/build.sh"
 "$here/build/tests/bench/bench_observers"
 "$here/build/tests/bench/observer_bank_table" --table
 "$here/build/tests/bench/bench_identification" "$(mktemp -d)"  # with the scipy peer
+"$here/build/tests/bench/bench_features" "$(mktemp -d)"  # with the numpy peer
 "$here/build/tests/bench/bench_classifier"  # with the PyTorch peer
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT

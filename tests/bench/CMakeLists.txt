@@ -13,3 +13,6 @@ target_compile_definitions(bench_classifier PRIVATE EMADIAG_SOURCE_DIR="${PROJEC
 target_compile_definitions(bench_identification PRIVATE EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(explain_null_distribution explain_null_distribution.cpp)
 target_link_libraries(explain_null_distribution PRIVATE emadiag_workbench emadiag_datasets emadiag_lib emadiag_warnings)
+add_executable(bench_features bench_features.cpp)
+target_link_libraries(bench_features PRIVATE emadiag_classifier emadiag_datasets emadiag_lib emadiag_warnings)
+target_compile_definitions(bench_features PRIVATE EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
