@@ -9,8 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(EMADIAG_WERROR "Treat warnings as errors (on in CI)" OFF)
-option(EMADIAG_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(EMADIAG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Tests and benchmarks are emadiag's own: off when it is another project's subproject.
+option(EMADIAG_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(EMADIAG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(EMADIAG_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 if(EMADIAG_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -32,6 +33,7 @@ if(EMADIAG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The project's own warnings: linked PRIVATE by each of its targets, never a user's.
 add_library(emadiag_warnings INTERFACE)
 target_compile_options(emadiag_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(EMADIAG_WERROR)
@@ -53,9 +55,15 @@ check_cxx_source_runs("
 unset(CMAKE_REQUIRED_FLAGS)
 option(EMADIAG_AVX2 "Compile with -mavx2 -mfma (default: when this machine has them)"
        ${EMADIAG_MACHINE_HAS_AVX2})
+# The instruction set, on emadiag's targets and on every target that links them (emadiag_lib
+# carries it PUBLIC): Eigen's fixed-size types are aligned to 32 bytes with AVX and to 16 without,
+# so code that shares them must be compiled alike. Not a global flag: a project that adds emadiag
+# gets it through the targets it links.
+add_library(emadiag_isa INTERFACE)
 if(EMADIAG_AVX2)
-  add_compile_options(-mavx2 -mfma)
+  target_compile_options(emadiag_isa INTERFACE -mavx2 -mfma)
 endif()
+target_link_libraries(emadiag_warnings INTERFACE emadiag_isa)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -76,6 +84,7 @@ add_subdirectory(apps)
 if(EMADIAG_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+include(cmake/package.cmake)
 
 if(EMADIAG_BUILD_TESTS)
   enable_testing()

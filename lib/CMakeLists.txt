@@ -29,7 +29,10 @@ add_library(emadiag_lib
   report/svg_plot.cpp
   ${effect_sources}
 )
-target_include_directories(emadiag_lib PUBLIC ${PROJECT_SOURCE_DIR})
+# Included by path from the repository root (#include "lib/model/ema_model.h"); installed under
+# include/emadiag (doc/formats.md, the C++ package).
+target_include_directories(emadiag_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                              $<INSTALL_INTERFACE:include/emadiag>)
 target_link_libraries(emadiag_lib
-  PUBLIC Eigen3::Eigen fmt::fmt
+  PUBLIC Eigen3::Eigen fmt::fmt emadiag_isa
   PRIVATE tomlplusplus::tomlplusplus emadiag_warnings)

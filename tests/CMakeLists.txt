@@ -64,3 +64,7 @@ add_executable(emadiag_no_malloc_tests test_kalman_no_malloc.cpp)
 target_include_directories(emadiag_no_malloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(emadiag_no_malloc_tests PRIVATE Eigen3::Eigen GTest::gtest_main emadiag_warnings)
 gtest_discover_tests(emadiag_no_malloc_tests DISCOVERY_TIMEOUT 60)
+
+# The C++ package: installed into a temporary prefix, and an outside project built against it.
+add_test(NAME cmake_package
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR})
