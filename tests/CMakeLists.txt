@@ -65,6 +65,10 @@ target_include_directories(emadiag_no_malloc_tests PRIVATE ${PROJECT_SOURCE_DIR}
 target_link_libraries(emadiag_no_malloc_tests PRIVATE Eigen3::Eigen GTest::gtest_main emadiag_warnings)
 gtest_discover_tests(emadiag_no_malloc_tests DISCOVERY_TIMEOUT 60)
 
-# The C++ package: installed into a temporary prefix, and an outside project built against it.
-add_test(NAME cmake_package
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR})
+# The C++ package: installed into a temporary prefix, and an outside project built against it
+# (not in the sanitizer build: its libraries need the sanitizers' runtime, which the outside
+# project does not link).
+if(NOT EMADIAG_SANITIZE)
+  add_test(NAME cmake_package
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR})
+endif()
