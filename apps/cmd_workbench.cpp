@@ -1,6 +1,7 @@
 // emadiag compare --data REC.csv --model M [--json OUT] [--predictions OUT.csv]
 // emadiag explain --data REC.csv --model M [--json OUT]
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <optional>
@@ -30,6 +31,13 @@ struct WorkbenchOptions {
   std::vector<std::string> fixed;       ///< explain's refits hold these (the datasheet's values)
   std::vector<std::string> candidates;  ///< explain screens only these effects (empty: all)
 };
+
+// The report's title: the command, the model and the recordings, and the version that wrote it
+// (no date, so that the same inputs give the same report).
+std::string report_title(const char* command, const WorkbenchOptions& o) {
+  return fmt::format("emadiag {} {}: model {} on {}", version(), command, o.model,
+                     fmt::join(o.data, ", "));
+}
 
 // What the workbench needs of a recording.
 const RecordingNeeds kWorkbenchNeeds{"the workbench", 2.0};
@@ -167,8 +175,8 @@ void run_compare(const WorkbenchOptions& o) {
   if (!o.json.empty()) write_json(o.json, comparison_json(c));
   if (!o.predictions.empty()) write_file_atomically(o.predictions, predictions_csv(c.fit));
   if (!o.report.empty()) {
-    write_workbench_report(
-        {"emadiag compare: " + o.model, &c, before ? &*before : nullptr, nullptr}, o.report);
+    write_workbench_report({report_title("compare", o), &c, before ? &*before : nullptr, nullptr},
+                           o.report);
     fmt::print("report written to {}/report.html\n", o.report);
   }
 }
@@ -258,7 +266,7 @@ void run_explain(const WorkbenchOptions& o) {
   fmt::print("verdict: {}\n", x.verdict);
   for (const std::string& c : x.cautions) fmt::print("caution: {}\n", c);
   if (!o.report.empty()) {
-    write_workbench_report({"emadiag explain: " + o.model, &x.comparison, nullptr, &x}, o.report);
+    write_workbench_report({report_title("explain", o), &x.comparison, nullptr, &x}, o.report);
     fmt::print("report written to {}/report.html\n", o.report);
   }
   if (!o.json.empty()) write_json(o.json, explanation_json(x));

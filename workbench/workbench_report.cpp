@@ -12,14 +12,30 @@
 namespace emadiag {
 namespace {
 
-/// At most `n` evenly spaced samples of a series, for plotting, at `at` (their times, one per
-/// sample; empty: their indices).
-void thin(const std::vector<double>& y, std::size_t n, std::vector<double>& x,
-          std::vector<double>& out, const std::vector<double>& at = {}) {
+/// The whole series in at most `n` buckets of consecutive samples: each bucket's mean as the line,
+/// its minimum and maximum as the band, so that a spike anywhere in the record stays visible; x
+/// the bucket's first time (`at`, one per sample) or index (`at` empty).
+PlotSeries envelope(std::string name, const std::vector<double>& y, std::size_t n,
+                    const std::vector<double>& at, std::string color, bool dashed = false) {
   EMADIAG_CHECK(at.empty() || at.size() == y.size(), "a time per sample");
-  const std::size_t step = std::max<std::size_t>(1, y.size() / n);
-  for (std::size_t k = 0; k < y.size(); k += step)
-    x.push_back(at.empty() ? static_cast<double>(k) : at[k]), out.push_back(y[k]);
+  PlotSeries s{std::move(name), {}, {}, {}, {}, std::move(color), dashed};
+  const std::size_t size = std::max<std::size_t>(1, (y.size() + n - 1) / n);
+  for (std::size_t k = 0; k < y.size(); k += size) {
+    const std::size_t end = std::min(y.size(), k + size);
+    double sum = 0, lo = y[k], hi = y[k];
+    for (std::size_t j = k; j < end; ++j)
+      sum += y[j], lo = std::min(lo, y[j]), hi = std::max(hi, y[j]);
+    s.x.push_back(at.empty() ? static_cast<double>(k) : at[k]);
+    s.y.push_back(sum / static_cast<double>(end - k));
+    s.lo.push_back(lo), s.hi.push_back(hi);
+  }
+  return s;
+}
+
+/// "name [unit]" for an axis (the unit's suffix as the recording CSV writes it; um as µm).
+std::string with_unit(const std::string& name, std::string unit) {
+  if (unit == "um") unit = "\u00b5m";
+  return unit.empty() || unit == "-" ? name : fmt::format("{} [{}]", name, unit);
 }
 
 /// The times of a channel's rows [s] when they all come from one recording (several recordings
@@ -44,24 +60,19 @@ std::string channel_plots(const Comparison& c) {
     const auto& yy = *p;
     std::vector<double> t = channel_times(c.fit, name);
     if (t.size() != yy.first.size()) t.clear();  // the kinematic parity has rows of its own
-    PlotSeries measured{"measured", {}, {}, {}, {}, "#444"};
-    PlotSeries model{"model", {}, {}, {}, {}, "#d62728", true};
-    const auto n = static_cast<long>(std::min<std::size_t>(yy.first.size(), 2000));
-    const std::vector<double> head(yy.first.begin(), yy.first.begin() + n),
-        mhead(yy.second.begin(), yy.second.begin() + n),
-        thead(t.begin(), t.begin() + (t.empty() ? 0 : n));
-    thin(head, 400, measured.x, measured.y, thead);
-    thin(mhead, 400, model.x, model.y, thead);
-    const std::string x_label = t.empty() ? fmt::format("row (first {})", n)
-                                          : fmt::format("time [s] (first {} samples)", n);
-    PlotAxes a{"measured vs model: " + name, x_label, name};
-    s += svg_line_plot(a, {measured, model});
-    PlotSeries r{"residual", {}, {}, {}, {}, "#1f77b4"};
+    std::string unit;
+    for (const ChannelComparison& ch : c.channels)
+      if (ch.channel == name) unit = ch.unit;
+    if (c.kinematic && name == c.kinematic->channel) unit = c.kinematic->unit;
+    // the whole record, each bucket's mean with its range as the band
+    const std::string x_label = t.empty() ? "row" : "time [s]";
+    PlotAxes a{"measured vs model: " + name, x_label, with_unit(name, unit)};
+    s += svg_line_plot(a, {envelope("measured", yy.first, 400, t, "#444"),
+                           envelope("model", yy.second, 400, t, "#d62728", true)});
     std::vector<double> res;
     for (std::size_t k = 0; k < yy.first.size(); ++k) res.push_back(yy.second[k] - yy.first[k]);
-    thin(res, 600, r.x, r.y, t);
-    PlotAxes b{"residual (model - measured): " + name, t.empty() ? "row" : "time [s]", name};
-    s += svg_line_plot(b, {r});
+    PlotAxes b{"residual (model - measured): " + name, x_label, with_unit(name, unit)};
+    s += svg_line_plot(b, {envelope("residual", res, 600, t, "#1f77b4")});
   }
   return s + "</div>";
 }
@@ -107,22 +118,34 @@ std::string fit_table(const Comparison& now, const Comparison* before) {
   return s + "</table>";
 }
 
-std::string regime_plot(const Comparison& now, const Comparison* before) {
+// The speed residual by regime, one chart of `value` (the bins' RMS or mean), the previous
+// model's beside.
+std::string regime_chart(const Comparison& now, const Comparison* before, PlotAxes axes,
+                         double RegimeBin::*value) {
   std::vector<std::string> cats;
   PlotSeries a{"now", {}, {}, {}, {}, "#d62728"};
   PlotSeries b{"before", {}, {}, {}, {}, "#7f7f7f"};
   for (const RegimeBin& r : now.regimes) {
     cats.push_back(r.bin);
-    a.y.push_back(r.rms);
+    a.y.push_back(r.*value);
     if (before)
       for (const RegimeBin& q : before->regimes)
-        if (q.regime == r.regime && q.bin == r.bin) b.y.push_back(q.rms);
+        if (q.regime == r.regime && q.bin == r.bin) b.y.push_back(q.*value);
   }
-  PlotAxes axes{"speed residual RMS by regime (1 = noise)", "", "RMS"};
-  axes.y_min = 0, axes.width = std::max<int>(640, 56 * static_cast<int>(cats.size()));
+  axes.width = std::max<int>(640, 56 * static_cast<int>(cats.size()));
   std::vector<PlotSeries> series = {a};
   if (before) series.push_back(b);
   return svg_bar_chart(axes, cats, series);
+}
+
+// RMS and mean side by side: a missing Coulomb friction is a mean of opposite sign for each
+// direction of motion, which the RMS alone hides.
+std::string regime_plot(const Comparison& now, const Comparison* before) {
+  PlotAxes rms{"speed residual RMS by regime (1 = noise)", "", "RMS"};
+  rms.y_min = 0;
+  const PlotAxes mean{"speed residual mean by regime (bias; 0 = none)", "", "mean"};
+  return regime_chart(now, before, rms, &RegimeBin::rms) +
+         regime_chart(now, before, mean, &RegimeBin::mean);
 }
 
 std::string time_plot(const Comparison& now, const Comparison* before) {
@@ -144,17 +167,15 @@ std::string kinematic_plot(const Comparison& now, const Comparison* before) {
   if (!now.kinematic) return "";
   const auto residual = [](const Comparison& c, const std::string& name, const std::string& color,
                            bool dashed) {
-    PlotSeries r{name, {}, {}, {}, {}, color, dashed};
     std::vector<double> res;
     const auto& [y, yhat] = c.kinematic_position;
     for (std::size_t k = 0; k < y.size(); ++k) res.push_back(1e6 * (yhat[k] - y[k]));
-    thin(res, 800, r.x, r.y);
-    return r;
+    return envelope(name, res, 800, {}, color, dashed);
   };
   std::vector<PlotSeries> series = {residual(now, "now", "#d62728", false)};
   if (before && before->kinematic) series.push_back(residual(*before, "before", "#7f7f7f", true));
   PlotAxes axes{"kinematic parity residual (rod vs integrated speed through the play)", "row",
-                "um"};
+                with_unit("residual", "um")};
   axes.width = 640;
   return svg_line_plot(axes, series);
 }
@@ -204,7 +225,10 @@ void write_workbench_report(const WorkbenchReport& r, const std::string& dir) {
         "<tr><td>{:.1f}-{:.1f} s</td><td>{:.3f}</td><td style=\"text-align:left\">{}"
         "</td></tr>",
         w.start_s, w.end_s, w.rms, html_escape(w.doing));
-  s += "</table><h2>Measured vs model</h2>" + channel_plots(*r.now);
+  s += "</table><h2>Measured vs model</h2><p>The whole record in 400 parts (600 for the "
+       "residuals): the line is each part's mean, the band its range, so a spike anywhere "
+       "shows.</p>" +
+       channel_plots(*r.now);
   write_file_atomically(dir + "/report.html", s + "</body></html>\n");
 }
 
