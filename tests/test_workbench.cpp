@@ -245,6 +245,17 @@ TEST(Workbench, AddingBacklashRaisesTheKinematicFitAndWhitensIt) {
   const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(html.find("<td>kinematic_parity</td>"), std::string::npos);
   EXPECT_NE(html.find("kinematic parity residual"), std::string::npos);
+  EXPECT_NE(html.find("residual [\u00b5m]"), std::string::npos);  // the axis has its unit
+  EXPECT_NE(html.find("speed residual mean by regime"), std::string::npos);
+  // each channel whose fit % is below 0 gets its sentence: the nut thermometer on this warm stand
+  // (-77 % for 0.011 K RMS), and no other
+  int notes = 0;
+  for (const ChannelComparison& ch : after.channels) {
+    const bool noted = html.find("<p>" + ch.channel + ": a fit below 0 %") != std::string::npos;
+    EXPECT_EQ(noted, ch.fit_percent < 0) << ch.channel << " " << ch.fit_percent;
+    notes += noted;
+  }
+  EXPECT_EQ(notes, 1);
 }
 
 TEST(Ledger, KeepsEveryVersionFromTheStartingModel) {

@@ -84,6 +84,26 @@ std::string fit_cell(const ChannelComparison* ch, bool horizon) {
   return fmt::format("<td>{}</td>", horizon && !std::isfinite(f) ? "-" : fit_text(f));
 }
 
+// A sentence for each channel whose fit % says little: undefined (the measurement never changes)
+// or below 0, where the error is larger than the measurement's own spread about its mean (a
+// temperature that hardly moves on a warm stand): judge those by the RMSE.
+std::string fit_notes(const std::vector<const ChannelComparison*>& rows) {
+  std::string s;
+  for (const ChannelComparison* ch : rows)
+    if (!std::isfinite(ch->fit_percent))
+      s += fmt::format(
+          "<p>{}: no fit %: the measurement does not change (a stuck sensor, or a "
+          "constant given for it).</p>",
+          html_escape(ch->channel));
+    else if (ch->fit_percent < 0)
+      s += fmt::format(
+          "<p>{}: a fit below 0 % means the error ({:.3g} {} RMS) is larger than the "
+          "measurement's own spread about its mean, as on a channel that hardly moves; judge it "
+          "by the RMSE and the whiteness, not the fit %.</p>",
+          html_escape(ch->channel), ch->rmse, html_escape(ch->unit));
+  return s;
+}
+
 std::string fit_table(const Comparison& now, const Comparison* before) {
   const bool horizon = now.horizon_s > 0;
   const std::string over = fmt::format("fit % over {:g} s", now.horizon_s);
@@ -115,7 +135,7 @@ std::string fit_table(const Comparison& now, const Comparison* before) {
         ch.white ? "white"
                  : fmt::format("not white ({:.0f} % of lags outside)", 100 * ch.outside_fraction));
   }
-  return s + "</table>";
+  return s + "</table>" + fit_notes(rows);
 }
 
 // The speed residual by regime, one chart of `value` (the bins' RMS or mean), the previous
