@@ -125,54 +125,74 @@ class Plant_ {
 
   // ds/dt at time t with the held current command i_cmd.
   State rates(const State& s, double i_cmd) const {
-    const Plant& p = c_.plant;
-    const HiddenEffects& h = c_.hidden;
     State d{};
-    const double omega = s[kOmega];
-    const double x_nut = r_ * s[kTheta], v_nut = r_ * omega;
-    const double x_rod = has_play_ ? s[kRodX] : x_nut, v_rod = has_play_ ? s[kRodV] : v_nut;
-    const double f_load = load_force(x_rod, v_rod);
-    double f_contact = f_load;
-    if (has_play_) {
-      const double half = 0.5 * h.play_m, gap = x_nut - x_rod;
-      const double pen = gap > half ? gap - half : gap < -half ? gap + half : 0.0;
-      f_contact =
-          pen != 0 ? kContactStiffness_N_m * pen + kContactDamping_N_s_m * (v_nut - v_rod) : 0.0;
-      d[kRodX] = v_rod;
-      d[kRodV] = (f_contact - f_load) / p.rod_mass_kg;
-      d[kContact] = f_contact * (v_nut - v_rod);
-    }
-    const double i = c_.structure.current_loop == CurrentLoop::kStaircase ? i_cmd : s[kCurrent];
-    if (c_.structure.current_loop == CurrentLoop::kContinuous)
-      d[kCurrent] = 2 * kPi * c_.structure.current_bandwidth_hz * (i_cmd - s[kCurrent]);
-    const double tau_motor =
-        p.torque_constant_Nm_A * i *
-        (1.0 + h.torque_ripple_fraction * std::sin(h.torque_ripple_periods_per_rev * s[kTheta] +
-                                                   h.torque_ripple_phase_rad));
-    const double tau_screw = screw_torque(f_contact, omega);
-    const double tau_cog =
-        h.cogging_Nm * std::sin(h.cogging_periods_per_rev * s[kTheta] + h.cogging_phase_rad);
-    const double tau_wet =
-        p.viscous_Nm_s_rad * omega + h.churning_drag_Nm_s2 * omega * std::abs(omega);
-    const double net = tau_motor - tau_screw - tau_cog - tau_wet;
-    const double tau_dry = dry_friction(omega, x_rod, net);
-    d[kTheta] = omega;
-    d[kOmega] = (net - tau_dry) / j_total_;
-
-    const double r_w = winding_resistance(s[kTw]);
-    const double copper = i * i * r_w;
-    const double screw_loss = (tau_screw - r_ * f_contact) * omega;
-    const double friction = (tau_wet + tau_dry) * omega;
-    d[kElectrical] = copper + tau_motor * omega;
-    d[kLoadWork] = f_load * v_rod;
+    const Mechanics m = mechanics(s, i_cmd, d);
+    const double copper = m.i * m.i * winding_resistance(s[kTw]);
+    const double screw_loss = (m.tau_screw - r_ * m.f_contact) * m.omega;
+    const double friction = (m.tau_wet + m.tau_dry) * m.omega;
+    d[kElectrical] = copper + m.tau_motor * m.omega;
+    d[kLoadWork] = m.f_load * m.v_rod;
     d[kCopper] = copper;
     d[kScrewLoss] = screw_loss;
     d[kFriction] = friction;
-    d[kCogging] = tau_cog * omega;
-
+    d[kCogging] = m.tau_cog * m.omega;
     const double nut_heat = c_.structure.thermal == ThermalTopology::kFrictionHeatsNut
                                 ? friction
                                 : friction + screw_loss;
+    heat(s, copper, nut_heat, d);
+    if (c_.sensors.anti_alias_hz > 0) filters(s, m, d);
+    return d;
+  }
+
+ private:
+  // The mechanics of one evaluation: the forces and torques the ledger, the heat and the
+  // sensors' filters read.
+  struct Mechanics {
+    double i, omega, x_rod, v_rod, f_load, f_contact;
+    double tau_motor, tau_screw, tau_cog, tau_wet, tau_dry;
+  };
+
+  // The shaft, the rod and the current loop's rates into d; what they act with.
+  Mechanics mechanics(const State& s, double i_cmd, State& d) const {
+    const Plant& p = c_.plant;
+    const HiddenEffects& h = c_.hidden;
+    Mechanics m{};
+    m.omega = s[kOmega];
+    const double x_nut = r_ * s[kTheta], v_nut = r_ * m.omega;
+    m.x_rod = has_play_ ? s[kRodX] : x_nut, m.v_rod = has_play_ ? s[kRodV] : v_nut;
+    m.f_load = load_force(m.x_rod, m.v_rod);
+    m.f_contact = m.f_load;
+    if (has_play_) {
+      const double half = 0.5 * h.play_m, gap = x_nut - m.x_rod;
+      const double pen = gap > half ? gap - half : gap < -half ? gap + half : 0.0;
+      m.f_contact =
+          pen != 0 ? kContactStiffness_N_m * pen + kContactDamping_N_s_m * (v_nut - m.v_rod) : 0.0;
+      d[kRodX] = m.v_rod;
+      d[kRodV] = (m.f_contact - m.f_load) / p.rod_mass_kg;
+      d[kContact] = m.f_contact * (v_nut - m.v_rod);
+    }
+    m.i = c_.structure.current_loop == CurrentLoop::kStaircase ? i_cmd : s[kCurrent];
+    if (c_.structure.current_loop == CurrentLoop::kContinuous)
+      d[kCurrent] = 2 * kPi * c_.structure.current_bandwidth_hz * (i_cmd - s[kCurrent]);
+    m.tau_motor =
+        p.torque_constant_Nm_A * m.i *
+        (1.0 + h.torque_ripple_fraction * std::sin(h.torque_ripple_periods_per_rev * s[kTheta] +
+                                                   h.torque_ripple_phase_rad));
+    m.tau_screw = screw_torque(m.f_contact, m.omega);
+    m.tau_cog =
+        h.cogging_Nm * std::sin(h.cogging_periods_per_rev * s[kTheta] + h.cogging_phase_rad);
+    m.tau_wet = p.viscous_Nm_s_rad * m.omega + h.churning_drag_Nm_s2 * m.omega * std::abs(m.omega);
+    const double net = m.tau_motor - m.tau_screw - m.tau_cog - m.tau_wet;
+    m.tau_dry = dry_friction(m.omega, m.x_rod, net);
+    d[kTheta] = m.omega;
+    d[kOmega] = (net - m.tau_dry) / j_total_;
+    return m;
+  }
+
+  // The winding's and the nut's temperatures (and the housing's, in that topology) into d.
+  void heat(const State& s, double copper, double nut_heat, State& d) const {
+    const Plant& p = c_.plant;
+    const HiddenEffects& h = c_.hidden;
     const double coupling =
         h.winding_nut_resistance_K_W > 0 ? (s[kTw] - s[kTn]) / h.winding_nut_resistance_K_W : 0.0;
     if (c_.structure.thermal == ThermalTopology::kHousingNode) {
@@ -191,23 +211,21 @@ class Plant_ {
       d[kTn] = (nut_heat + coupling - (s[kTn] - p.ambient_K) / p.nut_thermal_resistance_K_W) /
                p.nut_heat_capacity_J_K;
     }
-
-    // the sensors' anti-alias filters: y'' = w^2 (u - y) - sqrt(2) w y'
-    if (c_.sensors.anti_alias_hz > 0) {
-      const double w = 2 * kPi * c_.sensors.anti_alias_hz;
-      const auto filter = [&](int y, double u) {
-        d[y] = s[y + 1];
-        d[y + 1] = w * w * (u - s[y]) - std::sqrt(2.0) * w * s[y + 1];
-      };
-      filter(kFiltPos, x_rod);
-      filter(kFiltVel, omega);
-      filter(kFiltCur, i);
-      filter(kFiltLoad, f_load);
-    }
-    return d;
   }
 
- private:
+  // The sensors' anti-alias filters: y'' = w^2 (u - y) - sqrt(2) w y'.
+  void filters(const State& s, const Mechanics& m, State& d) const {
+    const double w = 2 * kPi * c_.sensors.anti_alias_hz;
+    const auto filter = [&](int y, double u) {
+      d[y] = s[y + 1];
+      d[y + 1] = w * w * (u - s[y]) - std::sqrt(2.0) * w * s[y + 1];
+    };
+    filter(kFiltPos, m.x_rod);
+    filter(kFiltVel, m.omega);
+    filter(kFiltCur, m.i);
+    filter(kFiltLoad, m.f_load);
+  }
+
   const Config& c_;
   double r_;
   bool has_play_;
@@ -249,100 +267,147 @@ void check(const Config& c) {
 
 }  // namespace
 
+namespace {
+
+// One run of the stand: the plant's state, the cascaded controller, the sensors' noise and the
+// record the samples go to, stepped by Heun's method at the run's substep.
+class Stand {
+ public:
+  explicit Stand(const Config& c)
+      : c_(c),
+        plant_(c),
+        run_(c.run),
+        h_(1.0 / (run_.sample_rate_hz * run_.substeps)),
+        n_samples_(static_cast<long>(std::llround(run_.seconds * run_.sample_rate_hz))),
+        skew_current_(
+            static_cast<int>(std::lround(c.sensors.current_skew_samples * run_.substeps))),
+        skew_load_(static_cast<int>(std::lround(c.sensors.load_skew_samples * run_.substeps))),
+        steps_per_control_(std::max(1L, std::lround(1.0 / (run_.controller_rate_hz * h_)))),
+        noise_(run_.seed) {
+    // gains of a velocity loop at 40 Hz, its integral at 8 Hz, and a position loop at 6 Hz
+    kv_ = 2 * kPi * 40 * plant_.total_inertia() / c.plant.torque_constant_Nm_A;
+    ki_ = kv_ * 2 * kPi * 8, kp_ = 2 * kPi * 6;
+    s_[kTw] = c.plant.ambient_K + 9;
+    s_[kTn] = c.plant.ambient_K + 4;
+    s_[kTh] = c.plant.ambient_K + 5;
+    out_.sample_rate_hz = run_.sample_rate_hz;
+    for (auto* v : {&out_.position_cmd_m, &out_.position_m, &out_.velocity_rad_s, &out_.current_A,
+                    &out_.load_N, &out_.temp_motor_K, &out_.temp_nut_K})
+      v->assign(static_cast<std::size_t>(n_samples_), 0.0);
+    if (c.sensors.anti_alias_hz > 0) s_[kFiltPos] = x_rod(), s_[kFiltVel] = s_[kOmega];
+  }
+
+  Record run() {
+    const long n_steps = n_samples_ * run_.substeps + std::max(skew_current_, skew_load_);
+    for (long step = 0; step <= n_steps; ++step) {
+      sample(step);
+      if (step == n_steps) break;
+      if (step % steps_per_control_ == 0) control(step * h_);
+      heun_step();
+    }
+    return finish();
+  }
+
+ private:
+  double x_rod() const {
+    return plant_.has_play() ? s_[kRodX] : plant_.rod_per_radian() * s_[kTheta];
+  }
+  double v_rod() const {
+    return plant_.has_play() ? s_[kRodV] : plant_.rod_per_radian() * s_[kOmega];
+  }
+  // A sensor's reading of `raw`, through its anti-alias filter's state where there is one.
+  double measured(int filtered, double raw) const {
+    return c_.sensors.anti_alias_hz > 0 ? s_[filtered] : raw;
+  }
+  // The sample index that step `step` records with a skew of `skew` substeps, or -1.
+  long sample_at(long step, int skew) const {
+    const long k = step - skew;
+    return (k >= 0 && k % run_.substeps == 0 && k / run_.substeps < n_samples_) ? k / run_.substeps
+                                                                                : -1;
+  }
+
+  // Position, speed and temperatures at k M, current and load at k M + their skews.
+  void sample(long step) {
+    const double t = step * h_;
+    const bool q = c_.sensors.quantize;
+    const double i_now =
+        c_.structure.current_loop == CurrentLoop::kStaircase ? i_cmd_ : s_[kCurrent];
+    if (const long k = sample_at(step, 0); k >= 0) {
+      const auto u = static_cast<std::size_t>(k);
+      out_.position_cmd_m[u] = command(run_, t).x;
+      out_.position_m[u] = quantized(
+          measured(kFiltPos, x_rod()) + c_.sensors.position_noise_m * noise_(), q ? 5e-6 : 0);
+      out_.velocity_rad_s[u] =
+          quantized(measured(kFiltVel, s_[kOmega]) + c_.sensors.velocity_noise_rad_s * noise_(),
+                    q ? 0.05 : 0);
+      out_.temp_motor_K[u] =
+          quantized(s_[kTw] + c_.sensors.temp_motor_noise_K * noise_(), q ? 0.1 : 0);
+      out_.temp_nut_K[u] = quantized(s_[kTn] + c_.sensors.temp_nut_noise_K * noise_(), q ? 0.1 : 0);
+    }
+    if (const long k = sample_at(step, skew_current_); k >= 0)
+      out_.current_A[static_cast<std::size_t>(k)] = quantized(
+          measured(kFiltCur, i_now) + c_.sensors.current_noise_A * noise_(), q ? 0.02 : 0);
+    if (const long k = sample_at(step, skew_load_); k >= 0)
+      out_.load_N[static_cast<std::size_t>(k)] =
+          quantized(measured(kFiltLoad, plant_.load_force(x_rod(), v_rod())) +
+                        c_.sensors.load_noise_N * noise_(),
+                    q ? 10.0 : 0);
+  }
+
+  // The position loop and the velocity PI at a controller update (time t), with anti-wind-up.
+  void control(double t) {
+    constexpr double kCurrentLimit_A = 40;
+    const double t_control = steps_per_control_ * h_;
+    const Command cmd = command(run_, t);
+    const double omega_cmd = (cmd.v + kp_ * (cmd.x - x_rod())) / plant_.rod_per_radian();
+    const double e = omega_cmd - s_[kOmega];
+    const double unclamped = kv_ * e + ki_ * (z_ + e * t_control);
+    i_cmd_ = std::clamp(unclamped, -kCurrentLimit_A, kCurrentLimit_A);
+    if (unclamped == i_cmd_) z_ += e * t_control;  // no wind-up
+  }
+
+  void heun_step() {
+    const State k1 = plant_.rates(s_, i_cmd_);
+    State mid;
+    for (int j = 0; j < kSlots; ++j) mid[j] = s_[j] + h_ * k1[j];
+    const State k2 = plant_.rates(mid, i_cmd_);
+    for (int j = 0; j < kSlots; ++j) s_[j] += 0.5 * h_ * (k1[j] + k2[j]);
+  }
+
+  // The energy ledger's integrals and the kinetic energy at the end.
+  Record finish() {
+    out_.electrical_J = s_[kElectrical];
+    out_.load_work_J = s_[kLoadWork];
+    out_.copper_J = s_[kCopper];
+    out_.screw_loss_J = s_[kScrewLoss];
+    out_.friction_J = s_[kFriction];
+    out_.cogging_J = s_[kCogging];
+    out_.contact_J = s_[kContact];
+    const double v = v_rod();
+    out_.kinetic_change_J = 0.5 * plant_.total_inertia() * s_[kOmega] * s_[kOmega] +
+                            (plant_.has_play() ? 0.5 * c_.plant.rod_mass_kg * v * v : 0.0);
+    return std::move(out_);
+  }
+
+  const Config& c_;
+  const Plant_ plant_;
+  const Run& run_;
+  const double h_;
+  const long n_samples_;
+  const int skew_current_, skew_load_;
+  const long steps_per_control_;
+  double kv_ = 0, ki_ = 0, kp_ = 0;
+  State s_{};
+  double z_ = 0, i_cmd_ = 0;
+  Gaussian noise_;
+  Record out_;
+};
+
+}  // namespace
+
 Record simulate(const Config& c) {
   check(c);
-  const Plant_ plant(c);
-  const Run& run = c.run;
-  const double h = 1.0 / (run.sample_rate_hz * run.substeps);
-  const auto n_samples = static_cast<long>(std::llround(run.seconds * run.sample_rate_hz));
-  const int skew_current =
-      static_cast<int>(std::lround(c.sensors.current_skew_samples * run.substeps));
-  const int skew_load = static_cast<int>(std::lround(c.sensors.load_skew_samples * run.substeps));
-  const long n_steps = n_samples * run.substeps + std::max(skew_current, skew_load);
-  const long steps_per_control = std::max(1L, std::lround(1.0 / (run.controller_rate_hz * h)));
-  const double t_control = steps_per_control * h;
-
-  // gains of a velocity loop at 40 Hz, its integral at 8 Hz, and a position loop at 6 Hz
-  const double r = plant.rod_per_radian();
-  const double kv = 2 * kPi * 40 * plant.total_inertia() / c.plant.torque_constant_Nm_A;
-  const double ki = kv * 2 * kPi * 8, kp = 2 * kPi * 6;
-  constexpr double kCurrentLimit_A = 40;
-
-  State s{};
-  s[kTw] = c.plant.ambient_K + 9;
-  s[kTn] = c.plant.ambient_K + 4;
-  s[kTh] = c.plant.ambient_K + 5;
-  double z = 0, i_cmd = 0;
-
-  Record out;
-  out.sample_rate_hz = run.sample_rate_hz;
-  const auto n = static_cast<std::size_t>(n_samples);
-  for (auto* v : {&out.position_cmd_m, &out.position_m, &out.velocity_rad_s, &out.current_A,
-                  &out.load_N, &out.temp_motor_K, &out.temp_nut_K})
-    v->assign(n, 0.0);
-  const bool aa = c.sensors.anti_alias_hz > 0, q = c.sensors.quantize;
-  const auto measured = [&](int filtered, double raw) { return aa ? s[filtered] : raw; };
-  double i_now = 0;  // the current the plant carries at this step
-  const auto x_rod_of = [&] { return plant.has_play() ? s[kRodX] : r * s[kTheta]; };
-  const auto v_rod_of = [&] { return plant.has_play() ? s[kRodV] : r * s[kOmega]; };
-  if (aa) s[kFiltPos] = x_rod_of(), s[kFiltVel] = s[kOmega];
-
-  Gaussian noise(run.seed);
-  for (long step = 0; step <= n_steps; ++step) {
-    const double t = step * h;
-    i_now = c.structure.current_loop == CurrentLoop::kStaircase ? i_cmd : s[kCurrent];
-    // sample: position, speed and temperatures at k M, current and load at k M + their skews
-    const auto sample_at = [&](int skew) -> long {
-      const long k = step - skew;
-      return (k >= 0 && k % run.substeps == 0 && k / run.substeps < n_samples) ? k / run.substeps
-                                                                               : -1;
-    };
-    if (const long k = sample_at(0); k >= 0) {
-      const auto u = static_cast<std::size_t>(k);
-      out.position_cmd_m[u] = command(run, t).x;
-      out.position_m[u] = quantized(
-          measured(kFiltPos, x_rod_of()) + c.sensors.position_noise_m * noise(), q ? 5e-6 : 0);
-      out.velocity_rad_s[u] = quantized(
-          measured(kFiltVel, s[kOmega]) + c.sensors.velocity_noise_rad_s * noise(), q ? 0.05 : 0);
-      out.temp_motor_K[u] = quantized(s[kTw] + c.sensors.temp_motor_noise_K * noise(), q ? 0.1 : 0);
-      out.temp_nut_K[u] = quantized(s[kTn] + c.sensors.temp_nut_noise_K * noise(), q ? 0.1 : 0);
-    }
-    if (const long k = sample_at(skew_current); k >= 0)
-      out.current_A[static_cast<std::size_t>(k)] =
-          quantized(measured(kFiltCur, i_now) + c.sensors.current_noise_A * noise(), q ? 0.02 : 0);
-    if (const long k = sample_at(skew_load); k >= 0)
-      out.load_N[static_cast<std::size_t>(k)] =
-          quantized(measured(kFiltLoad, plant.load_force(x_rod_of(), v_rod_of())) +
-                        c.sensors.load_noise_N * noise(),
-                    q ? 10.0 : 0);
-    if (step == n_steps) break;
-
-    if (step % steps_per_control == 0) {
-      const Command cmd = command(run, t);
-      const double omega_cmd = (cmd.v + kp * (cmd.x - x_rod_of())) / r;
-      const double e = omega_cmd - s[kOmega];
-      const double unclamped = kv * e + ki * (z + e * t_control);
-      i_cmd = std::clamp(unclamped, -kCurrentLimit_A, kCurrentLimit_A);
-      if (unclamped == i_cmd) z += e * t_control;  // no wind-up
-    }
-    // Heun's method
-    const State k1 = plant.rates(s, i_cmd);
-    State mid;
-    for (int j = 0; j < kSlots; ++j) mid[j] = s[j] + h * k1[j];
-    const State k2 = plant.rates(mid, i_cmd);
-    for (int j = 0; j < kSlots; ++j) s[j] += 0.5 * h * (k1[j] + k2[j]);
-  }
-  out.electrical_J = s[kElectrical];
-  out.load_work_J = s[kLoadWork];
-  out.copper_J = s[kCopper];
-  out.screw_loss_J = s[kScrewLoss];
-  out.friction_J = s[kFriction];
-  out.cogging_J = s[kCogging];
-  out.contact_J = s[kContact];
-  const double v_rod = v_rod_of();
-  out.kinetic_change_J = 0.5 * plant.total_inertia() * s[kOmega] * s[kOmega] +
-                         (plant.has_play() ? 0.5 * c.plant.rod_mass_kg * v_rod * v_rod : 0.0);
-  return out;
+  return Stand(c).run();
 }
 
 void write_csv(const Record& rec, const std::string& path,
