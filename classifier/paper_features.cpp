@@ -55,9 +55,20 @@ struct MotionSums {
 
 }  // namespace
 
+namespace {
+// The accelerations' sums in four lanes, sample j of the hop in lane j mod 4 (what the rows'
+// chunking cannot change), so that the 24 kHz sums vectorize; finish_hop adds the lanes.
+struct Lanes {
+  std::array<double, 4> sy{}, syy{};
+  double total_sy() const { return (sy[0] + sy[1]) + (sy[2] + sy[3]); }
+  double total_syy() const { return (syy[0] + syy[1]) + (syy[2] + syy[3]); }
+};
+}  // namespace
+
 struct PaperFeatureExtractor::Hop {
   std::array<Moments, kRoles> moments;  // the sums each role's statistics use
   Moments time;                         // n, st, stt while the hop is in progress
+  std::array<Lanes, kRoles> lanes;      // the accelerations' sums while it is in progress
   MotionSums motion;
   double duration_s = 0;
   int parts = 0;  // groups that have contributed
@@ -107,16 +118,24 @@ namespace {
 
 // The running sums of one role over the samples [i, i + n) of its column, the sample times
 // t0 + k h (seconds from the hop's start): y's sums for the temperatures' mean and slope, y and
-// y^2 for the accelerations' deviation. Each sum runs over the samples in order, as one
-// accumulator, so that the features do not depend on how the rows arrive.
+// y^2 for the accelerations' deviation (in lanes). Each sum runs over the samples in an order
+// the rows' chunking cannot change, so that the features do not depend on how the rows arrive.
 void add_temperature(const double* y, std::size_t n, std::size_t first, double h, Moments& m) {
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(first + k) * h;
     m.sy += y[k], m.sty += t * y[k];
   }
 }
-void add_vibration(const double* y, std::size_t n, Moments& m) {
-  for (std::size_t k = 0; k < n; ++k) m.sy += y[k], m.syy += y[k] * y[k];
+void add_vibration(const double* y, std::size_t n, std::size_t first, Lanes& l) {
+  std::size_t k = 0;
+  const auto one = [&](std::size_t at) {
+    const std::size_t j = (first + at) & 3;
+    l.sy[j] += y[at], l.syy[j] += y[at] * y[at];
+  };
+  for (; k < n && ((first + k) & 3) != 0; ++k) one(k);
+  for (; k + 4 <= n; k += 4)
+    for (std::size_t j = 0; j < 4; ++j) l.sy[j] += y[k + j], l.syy[j] += y[k + j] * y[k + j];
+  for (; k < n; ++k) one(k);
 }
 
 }  // namespace
@@ -146,7 +165,7 @@ void PaperFeatureExtractor::add_samples(Group& G, const std::vector<std::span<co
   for (int r : {kTempNut, kTempMotor})
     if (G.column[r] >= 0) add_temperature(column(r), n, G.in_hop, h, G.current.moments[r]);
   for (int r : {kAccelX, kAccelY, kAccelZ})
-    if (G.column[r] >= 0) add_vibration(column(r), n, G.current.moments[r]);
+    if (G.column[r] >= 0) add_vibration(column(r), n, G.in_hop, G.current.lanes[r]);
   if (G.column[kPosition] >= 0) add_motion(G, column(kPosition), column(kLoad), n);
 }
 
@@ -179,6 +198,9 @@ void PaperFeatureExtractor::finish_hop(Group& G, double h) {
   for (int r = 0; r < kRoles; ++r)
     if (G.column[r] >= 0) {
       H.moments[r] = G.current.moments[r];
+      if (r == kAccelX || r == kAccelY || r == kAccelZ)
+        H.moments[r].sy = G.current.lanes[r].total_sy(),
+        H.moments[r].syy = G.current.lanes[r].total_syy();
       H.moments[r].n = G.current.time.n;
       H.moments[r].st = G.current.time.st;
       H.moments[r].stt = G.current.time.stt;
