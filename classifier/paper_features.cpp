@@ -18,9 +18,6 @@ constexpr const char* kRoleChannel[kRoles] = {"temp_nut", "temp_motor", "accel_x
 /// start of the sums' first hop.
 struct Moments {
   double n = 0, sy = 0, syy = 0, st = 0, stt = 0, sty = 0;
-  void add(double t, double y) {
-    n += 1, sy += y, syy += y * y, st += t, stt += t * t, sty += t * y;
-  }
   /// This (earlier) hop followed by `later`, whose times start `offset_s` after this one's.
   Moments then(const Moments& later, double offset_s) const {
     Moments m = *this;

@@ -23,6 +23,10 @@ PreparedRecordings::~PreparedRecordings() = default;
 PreparedRecordings::PreparedRecordings(PreparedRecordings&&) noexcept = default;
 PreparedRecordings& PreparedRecordings::operator=(PreparedRecordings&&) noexcept = default;
 
+double PreparedRecordings::speed_sample_period_s(std::size_t r) const {
+  return series_->at(r).h;
+}
+
 const std::vector<Series>& PreparedRecordings::series_for(const EmaModel& model) const {
   if (detail::load_channel_for(model) == LoadChannel::kRequired)
     for (std::size_t k = 0; k < recordings_->size(); ++k)

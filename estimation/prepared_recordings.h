@@ -43,6 +43,9 @@ class PreparedRecordings {
     return input_resolution_warnings_;
   }
 
+  /// Recording `r`'s speed sample period [s]: the one-step rows' step.
+  double speed_sample_period_s(std::size_t r) const;
+
   /// The series `model` is fitted on (the estimation layer's view; a recording without a load
   /// channel reads a load of 0). InputError naming the first recording without a load when the
   /// model does not estimate it.

@@ -22,13 +22,6 @@ double start_of(const Recording& r) {
   return t;
 }
 
-// The speed group's sample period [s]: the one-step rows' step (a slower group of the same
-// recording, temperatures at 10 Hz, would widen the window one step ahead to its own period).
-double speed_sample_period(const Recording& r) {
-  const RateGroup* g = r.group_of("velocity");
-  return g ? 1.0 / g->sample_rate_hz() : 0.0;
-}
-
 // The squared prediction errors of `model` on `spans`, per channel [SI^2], leaving out the
 // rows within `window_s` of a step whose input jumps within a sample (its unresolved input
 // times).
@@ -112,7 +105,8 @@ HeldOutPrediction held_out_prediction(const EmaModel& without,
     const EmaModel a =
         fit_without ? identify_parameters(without, training, *fit_without).model : without;
     const EmaModel b = identify_parameters(with, training, fit_with).model;
-    const double window_s = std::max(o.horizon_s, 1.5 * speed_sample_period(test.front()));
+    // the speed's sample period, the one-step rows' step (not a slower temperature group's)
+    const double window_s = std::max(o.horizon_s, 1.5 * testing.speed_sample_period_s(0));
     fold.error_without =
         prediction_errors(a, testing, out.channels, fit_with, o.horizon_s, window_s);
     fold.error_with = prediction_errors(b, testing, out.channels, fit_with, o.horizon_s, window_s);

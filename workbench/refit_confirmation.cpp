@@ -98,15 +98,12 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
 
 std::vector<Eigen::Index> unresolved_rows(const ModelFit& f, const PreparedRecordings& prepared) {
   const std::vector<std::vector<double>>& times = prepared.unresolved_input_times();
-  std::vector<double> steps;  // each recording's one-step interval [s]
-  for (const Recording& r : prepared.recordings())
-    steps.push_back(1.0 / r.group_of("velocity")->sample_rate_hz());
   std::vector<Eigen::Index> out;
   for (std::size_t i = 0; i < f.rows.size(); ++i) {
     const ResidualRow& row = f.rows[i];
     if (row.channel != "velocity" && row.channel != "position") continue;
     const std::vector<double>& t = times[row.recording];
-    const double h = steps[row.recording];
+    const double h = prepared.speed_sample_period_s(row.recording);
     // the step into sample k + 1 reads samples k - 1 .. k + 2: a jump after sample k - 1, k or
     // k + 1 is in its stencil
     const auto it = std::lower_bound(t.begin(), t.end(), row.time_s - 2.5 * h);
