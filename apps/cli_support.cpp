@@ -9,7 +9,7 @@
 
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
-#include "lib/io/recording_csv.h"
+#include "lib/io/recording_mat.h"
 
 namespace emadiag::cli {
 
@@ -59,7 +59,7 @@ std::vector<Recording> read_recordings(const std::vector<std::string>& paths,
   std::vector<Recording> out;
   for (const std::string& path : paths) {
     std::vector<std::string> notices;
-    Recording r = read_recording_csv({path}, &notices);
+    Recording r = read_recording_file(path, &notices);
     for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
     if (needs.keep_seconds > 0.0)
       for (RateGroup& g : r.groups)

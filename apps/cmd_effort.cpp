@@ -101,7 +101,7 @@ void add_effort(CLI::App& app) {
       "what changed against a healthy actuator, from the effort its drive spends on each stroke "
       "(current magnitude or signed; no speed or load channel needed; doc/your-data.md)");
   static EffortCommandOptions o;
-  cmd->add_option("--reference", o.reference, "recordings of the healthy actuator (at least 5)")
+  cmd->add_option("--reference", o.reference, "recordings (CSV or .mat) of the healthy actuator (at least 5)")
       ->required();
   cmd->add_option("--data", o.data, "recordings to judge against the reference")->required();
   cmd->add_option("--lead-mm", o.lead_mm,

@@ -174,7 +174,8 @@ void add_identify(CLI::App& app) {
                                  "identify the model's parameters from recordings (Ipopt, NLopt)");
   cmd->add_option(
          "--data", o.data,
-         "recording CSV with velocity, current, load (+ position, temperatures); repeatable")
+         "recording CSV or .mat with velocity, current, load (+ position, temperatures); "
+         "repeatable")
       ->required();
   cmd->add_option("--model", o.model, "starting model TOML or 'base' (default)");
   cmd->add_option("--add", o.add, "add a catalog effect before fitting (repeatable)");

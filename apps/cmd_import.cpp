@@ -1,6 +1,6 @@
-// emadiag import --data LOG.csv [--map MAP.toml] [--column ...] --out DIR: a logger's or
-// spreadsheet's CSV, read through a column mapping (lib/io/column_mapping.h), written as
-// recordings every other command reads (doc/your-data.md).
+// emadiag import --data LOG.csv|LOG.mat [--map MAP.toml] [--column ...] --out DIR: a logger's or
+// spreadsheet's CSV, or a MAT-file's tables, read through a column mapping
+// (lib/io/column_mapping.h), written as recordings every other command reads (doc/your-data.md).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -12,6 +12,7 @@
 #include "lib/io/mapped_csv.h"
 #include "lib/io/output_directory.h"
 #include "lib/io/recording_csv.h"
+#include "lib/io/recording_mat.h"
 
 namespace emadiag::cli {
 namespace {
@@ -61,7 +62,9 @@ void run_import(const ImportOptions& o) {
   const ColumnMapping m = mapping_of(o);
   create_output_directory("--out", o.out);
   std::vector<std::string> notices;
-  const std::vector<MappedRecording> recordings = read_mapped_csv(o.data, m, &notices);
+  const std::vector<MappedRecording> recordings = is_mat_path(o.data)
+                                                      ? read_mapped_mat(o.data, m, &notices)
+                                                      : read_mapped_csv(o.data, m, &notices);
   for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
   const std::string stem = std::filesystem::path(o.data).stem().string();
   nlohmann::json written = nlohmann::json::array();
@@ -91,10 +94,12 @@ void run_import(const ImportOptions& o) {
 void add_import(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "import",
-      "read a logger's CSV through a column mapping and write emadiag recordings "
+      "read a logger's CSV or MAT-file through a column mapping and write emadiag recordings "
       "(doc/your-data.md)");
   static ImportOptions o;
-  cmd->add_option("--data", o.data, "the CSV to read (any columns; BOM, quotes, CRLF, ';' or tab)")
+  cmd->add_option("--data", o.data,
+                  "the CSV (any columns; BOM, quotes, CRLF, ';' or tab) or MAT-file (matrices, "
+                  "structs or vectors of columns) to read")
       ->required();
   cmd->add_option("--map", o.map,
                   "column mapping TOML (doc/your-data.md); options below add to it");

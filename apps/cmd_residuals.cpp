@@ -22,17 +22,20 @@ struct ResidualsOptions {
   double calibration_s = 40.0, false_alarm_rate = 1e-4;
 };
 
-// NAME.3k.csv given alone: its NAME.24k.csv sibling joins when it exists.
+// NAME.3k.csv (or NAME.3k.mat) given alone: its NAME.24k sibling of the same format joins when it
+// exists.
 std::vector<std::string> with_sibling(std::vector<std::string> paths) {
   if (paths.size() != 1) return paths;
-  const std::string& p = paths.front();
-  const std::string tag = ".3k.csv";
-  if (p.size() > tag.size() && p.compare(p.size() - tag.size(), tag.size(), tag) == 0) {
-    const std::string fast = p.substr(0, p.size() - tag.size()) + ".24k.csv";
+  const std::string p = paths.front();
+  for (const std::string extension : {".csv", ".mat"}) {
+    const std::string tag = ".3k" + extension;
+    if (p.size() <= tag.size() || p.compare(p.size() - tag.size(), tag.size(), tag) != 0) continue;
+    const std::string fast = p.substr(0, p.size() - tag.size()) + ".24k" + extension;
     if (std::filesystem::exists(fast)) {
       fmt::print(stderr, "notice: reading {} with {}\n", fast, p);
       paths.push_back(fast);
     }
+    break;
   }
   return paths;
 }
@@ -144,7 +147,7 @@ std::vector<ResidualBaseline> calibrate_on_reference(const EmaModel& model,
                                                      const ResidualsOptions& o) {
   ObserverBank reference(model, options);
   std::vector<std::string> notices;
-  stream_csv_recording(with_sibling(o.reference), reference, &notices);
+  stream_recording(with_sibling(o.reference), reference, &notices);
   for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
   const ObserverBankResult& r = reference.result();
   if (r.window_end_s.empty() || r.window_end_s.back() <= o.calibration_s)
@@ -170,7 +173,7 @@ void run_residuals(const ResidualsOptions& o) {
   if (!o.baselines.empty()) options.reference = read_baselines(o.baselines);
   ObserverBank bank(model, options);
   std::vector<std::string> notices;
-  stream_csv_recording(with_sibling(o.data), bank, &notices);
+  stream_recording(with_sibling(o.data), bank, &notices);
   for (const std::string& n : notices) fmt::print(stderr, "notice: {}\n", n);
   const ObserverBankResult& r = bank.result();
   for (const std::string& d : r.disabled) fmt::print(stderr, "warning: {}\n", d);
@@ -209,8 +212,10 @@ void add_residuals(CLI::App& app) {
   static ResidualsOptions o;
   auto* cmd = app.add_subcommand(
       "residuals", "observer-bank residuals of a recording, alarms and the isolated fault");
-  cmd->add_option("--data", o.data,
-                  "recording CSV (repeat for the 24 kHz file; NAME.3k.csv finds NAME.24k.csv)")
+  cmd->add_option(
+         "--data", o.data,
+         "recording CSV or .mat (repeat for the 24 kHz file; NAME.3k.csv finds NAME.24k.csv, "
+         "NAME.3k.mat NAME.24k.mat)")
       ->required();
   cmd->add_option("--model", o.model, "model TOML or 'base' (default)");
   cmd->add_option("--out", o.out, "CSV of normalized residuals, one row per 1 s window every 0.5 s")
@@ -227,7 +232,7 @@ void add_residuals(CLI::App& app) {
   auto* ref = cmd->add_option("--reference", o.reference,
                               "a healthy recording to calibrate on instead of the data's first "
                               "seconds, so that a recording of any length is checked "
-                              "(NAME.3k.csv finds NAME.24k.csv; doc/residuals.md)");
+                              "(NAME.3k.csv finds NAME.24k.csv, .mat alike; doc/residuals.md)");
   cmd->add_option("--baselines", o.baselines,
                   "baselines a previous run wrote with --baselines-out, instead of --reference")
       ->excludes(ref);

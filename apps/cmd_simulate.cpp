@@ -27,7 +27,7 @@ void add_scenarios(CLI::App& app) {
 namespace {
 
 struct SimulateOptions {
-  std::string scenario, out, units = "si";
+  std::string scenario, out, units = "si", format = "csv";
   double seconds = 0.0, onset = -1.0;
   std::uint64_t seed = 1;
   int threads = 1;
@@ -118,13 +118,21 @@ void simulate_all(const std::vector<Scenario>& chosen, const SimulateOptions& o,
       try {
         const auto start = std::chrono::steady_clock::now();
         const TestStandConfig config = make(chosen[k]);
-        CsvRecordingSink sink(o.out, chosen[k].name(), formats);
-        simulate_test_stand(config, sink);
+        std::vector<std::string> paths;
+        if (o.format == "mat") {
+          MatRecordingSink sink(o.out, chosen[k].name(), formats);
+          simulate_test_stand(config, sink);
+          paths = sink.paths();
+        } else {
+          CsvRecordingSink sink(o.out, chosen[k].name(), formats);
+          simulate_test_stand(config, sink);
+          paths = sink.paths();
+        }
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::lock_guard lock(print);
         fmt::print("[{}/{}] {} ({:.0f} s simulated in {:.1f} s): {}\n", k + 1, chosen.size(),
-                   chosen[k].name(), chosen[k].duration_s, wall, fmt::join(sink.paths(), ", "));
+                   chosen[k].name(), chosen[k].duration_s, wall, fmt::join(paths, ", "));
         std::fflush(stdout);
       } catch (...) {
         std::lock_guard lock(print);
@@ -172,8 +180,8 @@ void run_simulate(const SimulateOptions& o) {
 
 void add_simulate(CLI::App& app) {
   static SimulateOptions o;
-  auto* cmd =
-      app.add_subcommand("simulate", "simulate test-stand recordings (one CSV per rate group)");
+  auto* cmd = app.add_subcommand(
+      "simulate", "simulate test-stand recordings (one CSV or MAT-file per rate group)");
   cmd->add_option(
          "--scenario", o.scenario,
          "scenario name (see `emadiag scenarios`), 'all' (56), 'faults' (the 48) or 'nominal' (8)")
@@ -205,6 +213,10 @@ void add_simulate(CLI::App& app) {
                   "60:0.25 (with --cold-start, the warm-up that shows the winding resistance's "
                   "temperature coefficient)");
   cmd->add_option("--units", o.units, "column units: si (default) or paper (degF, lbf, in, g)");
+  cmd->add_option("--format", o.format,
+                  "csv (default; NAME.3k.csv, NAME.24k.csv) or mat (MAT-file v5: "
+                  "NAME.3k.mat, NAME.24k.mat, each held in memory until written; doc/formats.md)")
+      ->check(CLI::IsMember({"csv", "mat"}));
   cmd->add_option("--rate", o.rate_hz,
                   "sample rate of the slow channels [Hz] (default 3000; whole kHz, 1000-12000); a "
                   "rate that does not divide the stand's 24 kHz step steps the stand at the "

@@ -274,7 +274,7 @@ void run_explain(const WorkbenchOptions& o) {
 
 void add_common(CLI::App* cmd, WorkbenchOptions& o) {
   cmd->add_option("--data", o.data,
-                  "recording CSV (velocity, current, load; + position, "
+                  "recording CSV or .mat (velocity, current, load; + position, "
                   "temperatures); repeatable")
       ->required();
   cmd->add_option("--model", o.model, "model TOML or 'base' (default)");

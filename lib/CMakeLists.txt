@@ -1,4 +1,4 @@
-# lib: what everything stands on — units, recordings and their CSV, the EMA model and its effects
+# lib: what everything stands on — units, recordings and their CSV and MAT-files (matio), the EMA model and its effects
 # catalog, model TOML, numerics.
 # The effects: one file each (doc/adding-an-effect.md), picked up as they are added.
 file(GLOB effect_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/effects/*.cpp)
@@ -9,6 +9,8 @@ add_library(emadiag_lib
   channels.cpp
   recording.cpp
   io/recording_csv.cpp
+  io/recording_column.cpp
+  io/recording_mat.cpp
   io/csv_fields.cpp
   io/sample_clock.cpp
   io/column_mapping.cpp
@@ -33,6 +35,8 @@ add_library(emadiag_lib
 # include/emadiag (doc/formats.md, the C++ package).
 target_include_directories(emadiag_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                               $<INSTALL_INTERFACE:include/emadiag>)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)
 target_link_libraries(emadiag_lib
   PUBLIC Eigen3::Eigen fmt::fmt emadiag_isa
-  PRIVATE tomlplusplus::tomlplusplus emadiag_warnings)
+  PRIVATE tomlplusplus::tomlplusplus PkgConfig::MATIO emadiag_warnings)

@@ -8,6 +8,7 @@
 
 #include "lib/error.h"
 #include "lib/io/recording_csv.h"
+#include "lib/io/recording_mat.h"
 #include "lib/numerics/chi_square.h"
 #include "observers/redundant_sensors.h"
 
@@ -294,26 +295,87 @@ void ObserverBank::end() {
         {outputs_[k].name, t, decide(t + options_.isolation_horizon_s).points_to});
 }
 
-void stream_csv_recording(const std::vector<std::string>& paths, RecordingSink& sink,
-                          std::vector<std::string>* notices) {
-  std::vector<std::unique_ptr<RecordingCsvReader>> readers;
+namespace {
+
+// Rows of a rate group: its next `rows` rows into `chunk`, 0 at the end.
+class GroupRows {
+ public:
+  virtual ~GroupRows() = default;
+  virtual std::size_t read(std::size_t rows, CsvChunk& chunk) = 0;
+};
+
+class CsvGroupRows : public GroupRows {
+ public:
+  explicit CsvGroupRows(const std::string& path) : reader_(path) {}
+  std::size_t read(std::size_t rows, CsvChunk& chunk) override { return reader_.read(rows, chunk); }
+  const RecordingCsvReader& reader() const { return reader_; }
+
+ private:
+  RecordingCsvReader reader_;
+};
+
+class HeldGroupRows : public GroupRows {
+ public:
+  explicit HeldGroupRows(RateGroup group) : group_(std::move(group)) {}
+  std::size_t read(std::size_t rows, CsvChunk& chunk) override {
+    const std::size_t n = std::min(rows, group_.size() - next_);
+    chunk.time_s.resize(n);
+    for (std::size_t k = 0; k < n; ++k) chunk.time_s[k] = group_.time(next_ + k);
+    chunk.columns.resize(group_.channels().size());
+    for (std::size_t c = 0; c < chunk.columns.size(); ++c) {
+      const auto& x = group_.channels()[c].samples;
+      chunk.columns[c].assign(x.begin() + static_cast<std::ptrdiff_t>(next_),
+                              x.begin() + static_cast<std::ptrdiff_t>(next_ + n));
+    }
+    next_ += n;
+    return n;
+  }
+
+ private:
+  RateGroup group_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+void stream_recording(const std::vector<std::string>& paths, RecordingSink& sink,
+                      std::vector<std::string>* notices) {
+  std::vector<std::unique_ptr<GroupRows>> groups;
   std::vector<RateGroupLayout> layouts;
   Metadata metadata;
-  for (const std::string& p : paths) {
-    readers.push_back(std::make_unique<RecordingCsvReader>(p));
-    const RecordingCsvReader& r = *readers.back();
-    layouts.push_back({p, r.sample_rate_hz(), r.channel_names(), r.channel_units()});
-    for (const auto& [k, v] : r.metadata().entries())
+  const auto add_metadata = [&](const Metadata& m) {
+    for (const auto& [k, v] : m.entries())
       if (!metadata.find(k)) metadata.set(k, v);
+  };
+  for (const std::string& p : paths) {
+    if (is_mat_path(p)) {
+      Recording r = read_recording_mat(p, notices);
+      add_metadata(r.metadata);
+      for (RateGroup& g : r.groups) {
+        RateGroupLayout layout{p, g.sample_rate_hz(), {}, {}};
+        for (const Channel& c : g.channels()) {
+          layout.names.push_back(c.name);
+          layout.si_units.push_back(c.unit);
+        }
+        layouts.push_back(std::move(layout));
+        groups.push_back(std::make_unique<HeldGroupRows>(std::move(g)));
+      }
+      continue;
+    }
+    auto csv = std::make_unique<CsvGroupRows>(p);
+    const RecordingCsvReader& r = csv->reader();
+    layouts.push_back({p, r.sample_rate_hz(), r.channel_names(), r.channel_units()});
+    add_metadata(r.metadata());
     if (notices) notices->insert(notices->end(), r.notices().begin(), r.notices().end());
+    groups.push_back(std::move(csv));
   }
   sink.begin(metadata, layouts);
   CsvChunk chunk;
   for (bool more = true; more;) {
     more = false;
-    for (std::size_t g = 0; g < readers.size(); ++g) {
+    for (std::size_t g = 0; g < groups.size(); ++g) {
       const auto rows = static_cast<std::size_t>(std::llround(0.5 * layouts[g].sample_rate_hz));
-      if (readers[g]->read(rows, chunk) == 0) continue;
+      if (groups[g]->read(rows, chunk) == 0) continue;
       more = true;
       std::vector<std::span<const double>> cols(chunk.columns.begin(), chunk.columns.end());
       sink.write(g, cols);

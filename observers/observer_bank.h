@@ -124,8 +124,10 @@ class ObserverBank : public RecordingSink {
   ObserverBankResult result_;
 };
 
-/// Streams CSV files of one recording (one per rate group) into a sink, half a second at a time.
-void stream_csv_recording(const std::vector<std::string>& paths, RecordingSink& sink,
+/// Streams the files of one recording (CSV, one per rate group, or MAT-files, lib/io/recording_mat.h)
+/// into a sink, half a second of each group at a time. A CSV is read chunk by chunk; a MAT-file
+/// is read whole first.
+void stream_recording(const std::vector<std::string>& paths, RecordingSink& sink,
                           std::vector<std::string>* notices = nullptr);
 
 }  // namespace emadiag

@@ -14,8 +14,8 @@ out_dir=$here/doc/tables
 # a table is what its line below says: no knob of the two scripts leaks in from the caller
 unset EFFECTS DETAILS RATE WARM_UP IDENTIFY REFIT EXPLAIN_FLAGS FIRST_ADD OUT_DIR REPORT_ONLY MARKDOWN_OUT
 
-# name|title|run;run;... where each run is "ENV=... SCRIPT ARGS" (SCRIPT: stand, foreign or
-# timing: scripts/workbench-timing.sh).
+# name|title|run;run;... where each run is "ENV=... SCRIPT ARGS" (SCRIPT: stand, foreign,
+# timing: scripts/workbench-timing.sh, or formats: scripts/recording-formats.sh).
 tables=(
   'sine-spring|Our stand, sine profiles, spring loads, 10 s|stand 10 "1 2" "sine-spring-high sine-spring-low"'
   'sine-constant|Our stand, sine profiles, constant loads, 10 s|stand 10 "1 2" "sine-constant-low sine-constant-high"'
@@ -26,6 +26,7 @@ tables=(
   'warm-up-long|Our stand, 240 s from a cold stand, the load stepped at 120 s, with the hidden effect added and refitted|REFIT=1 WARM_UP=120:2 stand 240 "1 2" sine-spring-low;REFIT=1 WARM_UP=120:0.5 stand 240 "1 2" sine-spring-high;REFIT=1 WARM_UP=120:2 stand 240 "1 2" sine-constant-low;REFIT=1 WARM_UP=120:0.5 stand 240 "1 2" sine-constant-high'
   'rates|Our stand at other sample rates of the slow channels, 10 s|RATE=1000 stand 10 "1 2" "sine-spring-high sine-spring-low";RATE=1000 stand 10 "1 2" "sine-constant-high sine-constant-low";RATE=2000 stand 10 "1 2" "sine-spring-high sine-spring-low";RATE=6000 stand 10 "1 2" "sine-spring-high sine-spring-low";RATE=10000 stand 10 "1 2" "sine-spring-high sine-spring-low";RATE=10000 stand 10 "1 2" "sine-constant-high sine-constant-low"'
   'workbench-timing|The workbench commands on 60 s recordings, one core each|timing'
+  'recording-formats|Recording CSV and MAT-files: a 180 s scenario at 3 and 24 kHz written and read back|formats'
   'foreign|The foreign-stand family: every variation and hidden effect, sine, both loads, 20 s, seed 1, the power flow switch fitted by the first identify|FIRST_ADD=power_flow_switch foreign 20 "1"'
 )
 
@@ -42,6 +43,7 @@ bin=$(mktemp -d)
 trap 'rm -rf "$bin"' EXIT
 cp "${EMADIAG:-$here/build/apps/emadiag}" "$bin/emadiag"
 cp "${FOREIGN:-$here/build/tests/foreign_stand_sim}" "$bin/foreign_stand_sim"
+cp "${BENCH:-$here/build/tests/bench/bench_recording_formats}" "$bin/bench_recording_formats"
 commit=$(git -C "$here" rev-parse --short HEAD)
 [ -n "$(git -C "$here" status --porcelain -- ':!doc')" ] && commit="$commit (with local changes)"
 
@@ -72,6 +74,7 @@ for name in "${wanted[@]}"; do
       stand) path=$here/scripts/workbench-confusion.sh ;;
       foreign) path=$here/scripts/foreign-confusion.sh ;;
       timing) path=$here/scripts/workbench-timing.sh ;;
+      formats) path=$here/scripts/recording-formats.sh ;;
     esac
     shown="${envs[*]:+${envs[*]} }bash scripts/${path##*/}"
     [ $# -gt 0 ] && shown="$shown $(printf '"%s" ' "$@")"
@@ -81,8 +84,8 @@ for name in "${wanted[@]}"; do
         MARKDOWN_OUT="$part.run" bash "$path" "$@" > /dev/null
       cat "$part.run" >> "$part" && rm -f "$part.run"
     else
-      env "${envs[@]}" EMADIAG="$bin/emadiag" FOREIGN="$bin/foreign_stand_sim" bash "$path" "$@" \
-        >> "$part"
+      env "${envs[@]}" EMADIAG="$bin/emadiag" FOREIGN="$bin/foreign_stand_sim" \
+        BENCH="$bin/bench_recording_formats" bash "$path" "$@" >> "$part"
     fi
   done
   printf '\nWall time: %d s.\n' $(($(date +%s) - start)) >> "$part"

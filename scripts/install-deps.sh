@@ -5,7 +5,7 @@ packages=(
   g++ cmake make pkg-config
   libeigen3-dev coinor-libipopt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev
+  libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libmatio-dev
 )
 missing=()
 for p in "${packages[@]}"; do

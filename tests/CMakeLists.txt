@@ -12,6 +12,7 @@ add_executable(emadiag_tests
   test_units.cpp
   test_random.cpp
   test_recording_csv.cpp
+  test_recording_mat.cpp
   test_mapped_csv.cpp
   test_effort.cpp
   test_model.cpp
@@ -42,7 +43,7 @@ add_executable(emadiag_tests
   test_signatures.cpp
   test_write_failure.cpp
 )
-target_link_libraries(emadiag_tests PRIVATE foreign_stand emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib GTest::gtest_main emadiag_warnings)
+target_link_libraries(emadiag_tests PRIVATE foreign_stand emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib PkgConfig::MATIO GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE
   EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EMADIAG_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/reference")

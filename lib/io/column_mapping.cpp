@@ -170,6 +170,13 @@ double number_of(const toml::node& node, const std::string& path, const std::str
   throw InputError(fmt::format("{}: {} must be a number", where(path, node), key));
 }
 
+double positive_number_of(const toml::node& node, const std::string& path, const std::string& key) {
+  const double v = number_of(node, path, key);
+  if (!(v > 0.0 && std::isfinite(v)))
+    throw InputError(fmt::format("{}: {} must be a positive number", where(path, node), key));
+  return v;
+}
+
 const toml::table& table_of(const toml::node& node, const std::string& path,
                             const std::string& key) {
   if (const toml::table* t = node.as_table()) return *t;
@@ -223,12 +230,24 @@ void read_table(ColumnMapping& m, const std::string& name, const toml::node& nod
         m.time_column = text_of(v, path, "time.column");
       else if (key == "unit")
         m.seconds_per_time_unit = seconds_per(text_of(v, path, "time.unit"), where(path, v));
+      else if (key == "rate_hz")
+        m.rate_hz = positive_number_of(v, path, "time.rate_hz");
       else
         throw InputError(
-            fmt::format("{}: unknown key time.{} (column, unit)", where(path, v), key));
+            fmt::format("{}: unknown key time.{} (column, unit, rate_hz)", where(path, v), key));
     }
   } else if (name == "segments") {
     read_segments(m, t, path);
+  } else if (name == "matrix") {
+    for (const auto& [k, v] : t) {
+      const toml::array* a = v.as_array();
+      if (k.str() != "columns" || !a)
+        throw InputError(
+            fmt::format("{}: [matrix] takes columns = [\"name\", ...], the names of a "
+                        "matrix variable's columns",
+                        where(path, v)));
+      for (const toml::node& c : *a) m.matrix_columns.push_back(text_of(c, path, "matrix.columns"));
+    }
   } else if (name == "derived") {
     std::string from;
     double lead_mm = 0.0;
@@ -264,7 +283,7 @@ void read_table(ColumnMapping& m, const std::string& name, const toml::node& nod
     }
   } else {
     throw InputError(fmt::format(
-        "{}: unknown table [{}] (time, channels, constants, segments, sampling, derived)",
+        "{}: unknown table [{}] (time, channels, constants, segments, matrix, sampling, derived)",
         where(path, node), name));
   }
 }

@@ -1,5 +1,5 @@
 #pragma once
-// How a user's CSV becomes emadiag recordings (doc/your-data.md): which source column, or sum of
+// How a user's CSV or MAT-file becomes emadiag recordings (doc/your-data.md): which source column, or sum of
 // columns, is which channel and in which unit; channels held constant; how one file with many
 // cycles splits into many recordings; how its time stamps are read.
 //
@@ -8,6 +8,7 @@
 //   [time]
 //   column = "time"                # the stamps' source column; default "time_s"
 //   unit = "s"                     # s, ms or us; default s
+//   rate_hz = 25                   # a MAT-file's matrix without a time column: row k at k / rate
 //   [channels]                     # <channel>_<unit> = "expression over source columns"
 //   position_cmd_mm = "set_point"
 //   position_mm = "set_point - position_error"
@@ -20,6 +21,8 @@
 //   metadata = ["load", "run"]     # columns whose value (first row) becomes segment metadata
 //   from_s = 0.5                   # within each segment, seconds after its first stamp
 //   to_s = 12.0
+//   [matrix]                       # a MAT-file's matrices (lib/io/recording_mat.h read_mat_tables)
+//   columns = ["set_point", "position_error", "current"]   # the name of each column
 //   [sampling]
 //   max_time_jitter = 0.01         # lib/io/sample_clock.h
 //   resample = false               # true: a non-uniform clock is interpolated onto a uniform one
@@ -67,6 +70,10 @@ struct RowSelector {
 struct ColumnMapping {
   std::string time_column = "time_s";
   double seconds_per_time_unit = 1.0;
+  /// Set: a MAT-file's table without the time column has row k at k / rate_hz.
+  std::optional<double> rate_hz;
+  /// The names of a MAT-file matrix's columns, in order; empty: column1, column2, ...
+  std::vector<std::string> matrix_columns;
   std::vector<MappedChannel> channels;
   std::vector<ConstantChannel> constants;
   std::string segment_by;  ///< empty: the whole file is one recording

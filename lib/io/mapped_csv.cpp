@@ -11,6 +11,7 @@
 #include "lib/error.h"
 #include "lib/io/csv_fields.h"
 #include "lib/io/input_file.h"
+#include "lib/io/recording_mat.h"
 #include "lib/io/sample_clock.h"
 #include "lib/numerics/central_difference.h"
 #include "lib/parse_number.h"
@@ -314,19 +315,70 @@ void append_row(Segment& current, const std::vector<std::string_view>& fields, c
 
 }  // namespace
 
-std::vector<MappedRecording> read_mapped_csv(const std::string& path, const ColumnMapping& m,
-                                             std::vector<std::string>* notices) {
-  check_mapping(m);
-  check_input_file(path, "recording");
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the file for reading", path));
-  std::vector<std::string> local_notices;
-  std::vector<std::string>& said = notices ? *notices : local_notices;
-  long line_number = 0;
-  const MappedHeader header = read_mapped_header(in, path, m, line_number);
+namespace {
+
+// A source table's rows as text fields, each with the number a message gives it (the line in a
+// file, the row of a matrix). Returns false at the end.
+class RowSource {
+ public:
+  virtual ~RowSource() = default;
+  virtual bool next(std::vector<std::string_view>& fields, long& row) = 0;
+};
+
+class CsvRows : public RowSource {
+ public:
+  CsvRows(std::istream& in, const std::string& path, char separator, long& line_number)
+      : in_(in), path_(path), separator_(separator), line_number_(line_number) {}
+  bool next(std::vector<std::string_view>& fields, long& row) override {
+    while (std::getline(in_, line_)) {
+      ++line_number_;
+      check_csv_line_length(path_, line_number_, line_.size());
+      if (trim_csv_blank(line_).empty()) continue;
+      if (in_.eof()) throw InputError(located(path_, line_number_, "", kUnterminatedLastRow));
+      if (!split_csv_fields(line_, separator_, fields))
+        throw InputError(located(path_, line_number_, "", "a quoted field is not closed"));
+      row = line_number_;
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  std::istream& in_;
+  const std::string& path_;
+  char separator_;
+  long& line_number_;
+  std::string line_;
+};
+
+// A table of numbers, each cell as its shortest exact text (so a selector or a segment key
+// compares as it would in a CSV, and the values parse back to the same doubles).
+class TableRows : public RowSource {
+ public:
+  explicit TableRows(const MatTable& table) : table_(table), cells_(table.columns.size()) {}
+  bool next(std::vector<std::string_view>& fields, long& row) override {
+    if (next_ >= table_.rows()) return false;
+    fields.resize(cells_.size());
+    for (std::size_t c = 0; c < cells_.size(); ++c) {
+      cells_[c] = fmt::format("{}", table_.values[c][next_]);
+      fields[c] = cells_[c];
+    }
+    row = static_cast<long>(++next_);
+    return true;
+  }
+
+ private:
+  const MatTable& table_;
+  std::vector<std::string> cells_;
+  std::size_t next_ = 0;
+};
+
+// The rows of one source split into segments and built into recordings.
+void read_mapped_rows(RowSource& rows, const std::string& path, const MappedHeader& header,
+                      const ColumnMapping& m, std::vector<std::string>& said,
+                      std::vector<MappedRecording>& out) {
   const Layout& layout = header.layout;
   const SegmentBuilder builder(path, m, layout, header.metadata, said);
-  std::vector<MappedRecording> out;
   Segment current;
   bool open = false;
   auto close = [&] {
@@ -335,17 +387,11 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
     current = Segment{};
     open = false;
   };
-  std::string line;
   std::vector<std::string_view> fields;
-  while (std::getline(in, line)) {
-    ++line_number;
-    check_csv_line_length(path, line_number, line.size());
-    if (trim_csv_blank(line).empty()) continue;
-    if (in.eof()) throw InputError(located(path, line_number, "", kUnterminatedLastRow));
-    if (!split_csv_fields(line, header.separator, fields))
-      throw InputError(located(path, line_number, "", "a quoted field is not closed"));
+  long row = 0;
+  while (rows.next(fields, row)) {
     if (fields.size() != layout.header.size())
-      throw InputError(located(path, line_number, "",
+      throw InputError(located(path, row, "",
                                fmt::format("ragged row: {} fields, the header has {}",
                                            fields.size(), layout.header.size())));
     bool selected = true;
@@ -360,12 +406,64 @@ std::vector<MappedRecording> read_mapped_csv(const std::string& path, const Colu
       current.numeric.resize(layout.numeric.size());
       for (std::size_t c : layout.metadata) current.metadata_values.emplace_back(fields[c]);
     }
-    append_row(current, fields, layout, path, line_number);
+    append_row(current, fields, layout, path, row);
   }
   close();
+}
+
+}  // namespace
+
+std::vector<MappedRecording> read_mapped_csv(const std::string& path, const ColumnMapping& m,
+                                             std::vector<std::string>* notices) {
+  check_mapping(m);
+  check_input_file(path, "recording");
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open the file for reading", path));
+  std::vector<std::string> local_notices;
+  std::vector<std::string>& said = notices ? *notices : local_notices;
+  long line_number = 0;
+  const MappedHeader header = read_mapped_header(in, path, m, line_number);
+  CsvRows rows(in, path, header.separator, line_number);
+  std::vector<MappedRecording> out;
+  read_mapped_rows(rows, path, header, m, said, out);
   if (out.empty())
     throw InputError(fmt::format("{}: no rows{} ({} lines read)", path,
                                  m.select.empty() ? "" : " pass the row selectors", line_number));
+  return out;
+}
+
+std::vector<MappedRecording> read_mapped_mat(const std::string& path, const ColumnMapping& m,
+                                             std::vector<std::string>* notices) {
+  check_mapping(m);
+  std::vector<std::string> local_notices;
+  std::vector<std::string>& said = notices ? *notices : local_notices;
+  Metadata file_metadata;
+  std::vector<MatTable> tables = read_mat_tables(path, m.matrix_columns, &file_metadata);
+  std::vector<MappedRecording> out;
+  for (MatTable& table : tables) {
+    const std::string where =
+        table.name.empty() ? path : fmt::format("{}, variable '{}'", path, table.name);
+    if (m.rate_hz && std::find(table.columns.begin(), table.columns.end(), m.time_column) ==
+                         table.columns.end()) {
+      // A matrix without stamps: row k (0-based) at k / rate_hz, in the mapping's time unit.
+      std::vector<double> t(table.rows());
+      for (std::size_t k = 0; k < t.size(); ++k)
+        t[k] = static_cast<double>(k) / *m.rate_hz / m.seconds_per_time_unit;
+      table.columns.push_back(m.time_column);
+      table.values.push_back(std::move(t));
+    }
+    MappedHeader header{file_metadata, layout_of(table.columns, m, where, 0), ','};
+    if (!table.name.empty()) header.metadata.set("variable", table.name);
+    TableRows rows(table);
+    const std::size_t before = out.size();
+    read_mapped_rows(rows, where, header, m, said, out);
+    // Each matrix is a recording of its own: its name labels it when no column splits it.
+    if (m.segment_by.empty() && !table.name.empty() && tables.size() > 1)
+      for (std::size_t k = before; k < out.size(); ++k) out[k].label = "variable=" + table.name;
+  }
+  if (out.empty())
+    throw InputError(
+        fmt::format("{}: no rows{}", path, m.select.empty() ? "" : " pass the row selectors"));
   return out;
 }
 

@@ -24,7 +24,7 @@ namespace emadiag {
 struct MappedRecording {
   /// "group=3" for a segment, empty for a whole file.
   std::string label;
-  long first_line = 0, last_line = 0;  ///< of the source file, 1-based
+  long first_line = 0, last_line = 0;  ///< of the source file (a MAT-file's table: rows), 1-based
   bool resampled = false;
   Recording recording;  ///< one rate group; metadata: the file's, then source, segment, columns
 };
@@ -33,6 +33,14 @@ struct MappedRecording {
 /// column for a missing column (listing the file's), a cell that is not a number, time that does
 /// not increase within a segment, or a clock that is not uniform (without `resample`).
 std::vector<MappedRecording> read_mapped_csv(const std::string& path, const ColumnMapping& mapping,
+                                             std::vector<std::string>* notices = nullptr);
+
+/// The same for a MAT-file (lib/io/recording_mat.h read_mat_tables): every table (each matrix,
+/// struct of vectors, the top-level vectors) is read as a CSV of those columns would be, rows
+/// numbered from 1 within it, messages naming the file and variable; a table without the time
+/// column takes its stamps from [time] rate_hz. Each matrix is a recording of its own (labelled
+/// "variable=NAME") unless [segments] by splits it; numeric scalars become file metadata.
+std::vector<MappedRecording> read_mapped_mat(const std::string& path, const ColumnMapping& mapping,
                                              std::vector<std::string>* notices = nullptr);
 
 /// `label` made safe for a file name: "group=3" -> "group_3".

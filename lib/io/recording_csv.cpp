@@ -16,6 +16,7 @@
 #include "lib/error.h"
 #include "lib/io/csv_fields.h"
 #include "lib/io/input_file.h"
+#include "lib/io/recording_column.h"
 #include "lib/parse_number.h"
 
 namespace emadiag {
@@ -167,7 +168,7 @@ void RecordingCsvReader::parse_header(const std::string& line) {
   bool have_time = false;
   std::unordered_set<std::string_view> seen;  // views into `line`
   std::size_t ignored = 0;
-  const auto ignore = [&](const std::string& column, const char* why) {
+  const auto ignore = [&](const std::string& column, const std::string& why) {
     if (++ignored <= kIgnoredColumnNotices)
       notices_.push_back(located(path_, line_number_, column, why));
     column_slot_.push_back(-1);
@@ -177,44 +178,28 @@ void RecordingCsvReader::parse_header(const std::string& line) {
     if (!seen.insert(f).second)
       throw InputError(located(path_, line_number_, column, "duplicate column in the header"));
     header_.push_back(column);
-    if (column == "time_s") {
-      have_time = true;
-      column_slot_.push_back(-2);
-      continue;
-    }
-    const auto parsed = parse_column_name(column);
-    const auto spec = find_canonical_channel(parsed ? parsed->quantity : column);
-    if (!parsed) {
-      // A canonical name with an unknown unit is an error; anything else is ignored.
-      const std::size_t split = column.rfind('_');
-      const auto base =
-          find_canonical_channel(split == std::string::npos ? column : column.substr(0, split));
-      if (base || spec)
-        throw InputError(located(
-            path_, line_number_, column,
-            fmt::format("unknown unit suffix; {} takes one of: {}", (base ? base : spec)->name,
-                        allowed_suffixes((base ? base : spec)->dimension))));
-      ignore(column, "no known unit suffix (<quantity>_<unit>); column ignored");
-      continue;
-    }
-    if (spec && spec->dimension != parsed->unit.dimension)
-      throw InputError(
-          located(path_, line_number_, column,
-                  fmt::format("'{}' is a {} unit but {} is a {}; allowed: {}", parsed->unit.suffix,
-                              dimension_name(parsed->unit.dimension), spec->name,
-                              dimension_name(spec->dimension), allowed_suffixes(spec->dimension))));
-    if (!spec) {
-      ignore(column, "not a channel emadiag knows (doc/your-data.md lists them); column ignored");
-      continue;
+    const RecordingColumn role = classify_recording_column(column);
+    switch (role.kind) {
+      case RecordingColumn::Kind::kTime:
+        have_time = true;
+        column_slot_.push_back(-2);
+        continue;
+      case RecordingColumn::Kind::kInvalid:
+        throw InputError(located(path_, line_number_, column, role.message));
+      case RecordingColumn::Kind::kIgnored:
+        ignore(column, role.message);
+        continue;
+      case RecordingColumn::Kind::kChannel:
+        break;
     }
     for (const std::string& n : names_)
-      if (n == parsed->quantity)
+      if (n == role.quantity)
         throw InputError(located(path_, line_number_, column,
                                  "channel '" + n + "' appears twice (in different units)"));
     column_slot_.push_back(static_cast<int>(names_.size()));
-    names_.push_back(parsed->quantity);
-    si_units_.emplace_back(si_unit(parsed->unit.dimension).suffix);
-    file_units_.push_back(parsed->unit);
+    names_.push_back(role.quantity);
+    si_units_.emplace_back(si_unit(role.unit.dimension).suffix);
+    file_units_.push_back(role.unit);
   }
   if (ignored > kIgnoredColumnNotices)
     notices_.push_back(

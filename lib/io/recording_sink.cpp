@@ -70,4 +70,34 @@ std::vector<std::string> CsvRecordingSink::paths() const {
   return paths_;
 }
 
+MatRecordingSink::MatRecordingSink(std::string directory, std::string stem,
+                                   std::vector<CsvChannelFormat> formats, MatWriteOptions options)
+    : directory_(std::move(directory)), stem_(std::move(stem)), options_(std::move(options)) {
+  for (const CsvChannelFormat& f : formats)
+    if (f.unit) options_.units.insert_or_assign(f.channel, *f.unit);
+}
+
+void MatRecordingSink::begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) {
+  paths_.clear();
+  for (const RateGroupLayout& layout : groups) {
+    paths_.push_back(fmt::format("{}/{}.{}.mat", directory_, stem_, layout.label));
+  }
+  held_.begin(metadata, groups);
+}
+
+void MatRecordingSink::write(std::size_t g, const std::vector<std::span<const double>>& columns) {
+  held_.write(g, columns);
+}
+
+void MatRecordingSink::end() {
+  Recording& r = held_.recording();
+  for (std::size_t g = 0; g < r.groups.size(); ++g) {
+    Recording one;
+    one.metadata = r.metadata;
+    one.groups.push_back(std::move(r.groups[g]));
+    write_recording_mat(paths_[g], one, options_);
+  }
+  held_.begin({}, {});
+}
+
 }  // namespace emadiag

@@ -1,7 +1,7 @@
 #pragma once
 // Where a streaming producer (the test-stand simulator, a converter) puts a recording, chunk by
-// chunk: to CSV files (one per rate group) or to memory. Memory use is the producer's chunk, not
-// the recording's length, unless the sink is the in-memory one.
+// chunk: to CSV files or MAT-files (one per rate group) or to memory. Memory use is the producer's
+// chunk, not the recording's length, unless the sink is the in-memory one.
 #include <memory>
 #include <optional>
 #include <span>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "lib/io/recording_csv.h"
+#include "lib/io/recording_mat.h"
 #include "lib/recording.h"
 #include "lib/units.h"
 
@@ -68,6 +69,25 @@ class CsvRecordingSink : public RecordingSink {
   CsvWriteOptions options_;
   std::vector<std::string> paths_;
   std::vector<std::unique_ptr<RecordingCsvWriter>> writers_;
+};
+
+/// Writes DIR/STEM.<label>.mat per group (lib/io/recording_mat.h), in the formats' units (SI
+/// when absent; their decimals do not apply). A MAT-file is written whole: the sink holds the
+/// recording in memory until end().
+class MatRecordingSink : public RecordingSink {
+ public:
+  MatRecordingSink(std::string directory, std::string stem,
+                   std::vector<CsvChannelFormat> formats = {}, MatWriteOptions options = {});
+  void begin(const Metadata& metadata, const std::vector<RateGroupLayout>& groups) override;
+  void write(std::size_t g, const std::vector<std::span<const double>>& columns) override;
+  void end() override;
+  std::vector<std::string> paths() const { return paths_; }
+
+ private:
+  std::string directory_, stem_;
+  MatWriteOptions options_;
+  std::vector<std::string> paths_;
+  MemoryRecordingSink held_;
 };
 
 }  // namespace emadiag

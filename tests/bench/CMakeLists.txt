@@ -16,3 +16,5 @@ target_link_libraries(explain_null_distribution PRIVATE emadiag_workbench emadia
 add_executable(bench_features bench_features.cpp)
 target_link_libraries(bench_features PRIVATE emadiag_classifier emadiag_datasets emadiag_lib emadiag_warnings)
 target_compile_definitions(bench_features PRIVATE EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(bench_recording_formats bench_recording_formats.cpp)
+target_link_libraries(bench_recording_formats PRIVATE emadiag_datasets emadiag_lib emadiag_warnings)
