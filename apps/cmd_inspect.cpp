@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <span>
 
 #include "apps/cli_support.h"
 #include "apps/commands.h"
@@ -28,13 +29,14 @@ struct GroupSummary {
     hi.assign(names.size(), -std::numeric_limits<double>::infinity());
     sum.assign(names.size(), 0.0);
   }
-  void add(const CsvChunk& chunk) {
-    if (chunk.time_s.empty()) return;
-    if (rows == 0) first = chunk.time_s.front();
-    last = chunk.time_s.back();
-    rows += chunk.time_s.size();
+  // Rows stamped `first_s` to `last_s`; columns[k] holds channel k's values.
+  void add(double first_s, double last_s, const std::vector<std::span<const double>>& columns) {
+    if (columns.empty() || columns.front().empty()) return;
+    if (rows == 0) first = first_s;
+    last = last_s;
+    rows += columns.front().size();
     for (std::size_t k = 0; k < names.size(); ++k)
-      for (double v : chunk.columns[k]) {
+      for (double v : columns[k]) {
         lo[k] = std::min(lo[k], v);
         hi[k] = std::max(hi[k], v);
         sum[k] += v;
@@ -46,30 +48,30 @@ struct GroupSummary {
 std::vector<GroupSummary> summarize(const std::string& path, Metadata& metadata,
                                     std::vector<std::string>& notices) {
   std::vector<GroupSummary> out;
-  CsvChunk chunk;
   if (is_mat_path(path)) {
     const Recording r = read_recording_mat(path, &notices);
     metadata = r.metadata;
     for (const RateGroup& g : r.groups) {
       GroupSummary& s = out.emplace_back();
       std::vector<std::string> names, units;
-      chunk.columns.clear();
+      std::vector<std::span<const double>> columns;
       for (const Channel& c : g.channels()) {
         names.push_back(c.name);
         units.push_back(c.unit);
-        chunk.columns.push_back(c.samples);
+        columns.emplace_back(c.samples);
       }
-      chunk.time_s.resize(g.size());
-      for (std::size_t k = 0; k < g.size(); ++k) chunk.time_s[k] = g.time(k);
       s.start(names, units, g.sample_rate_hz());
-      s.add(chunk);
+      s.add(g.time(0), g.time(g.size() - 1), columns);
     }
     return out;
   }
   RecordingCsvReader reader(path);
   GroupSummary& s = out.emplace_back();
   s.start(reader.channel_names(), reader.channel_units(), reader.sample_rate_hz());
-  while (reader.read(65536, chunk)) s.add(chunk);
+  CsvChunk chunk;
+  while (reader.read(65536, chunk))
+    s.add(chunk.time_s.front(), chunk.time_s.back(),
+          std::vector<std::span<const double>>(chunk.columns.begin(), chunk.columns.end()));
   metadata = reader.metadata();
   notices = reader.notices();
   return out;

@@ -446,10 +446,14 @@ class MatWriter {
       const auto it = options_.units.find(c.name);
       const Unit& u = it == options_.units.end() ? *si : it->second;
       EMADIAG_CHECK(u.dimension == si->dimension, "the unit written for " + c.name);
+      const std::string name = c.name + "_" + std::string(u.suffix);
+      if (it == options_.units.end()) {
+        vars.push_back(borrowed_column(name, c.samples));  // SI: written as it is held
+        continue;
+      }
       std::vector<double> x = c.samples;
-      if (it != options_.units.end())
-        for (double& v : x) v = from_si(u, v);
-      vars.push_back(column(c.name + "_" + std::string(u.suffix), std::move(x)));
+      for (double& v : x) v = from_si(u, v);
+      vars.push_back(column(name, std::move(x)));
     }
     if (struct_name.empty()) {
       for (VarPtr& v : vars) write(v.get());
@@ -485,10 +489,14 @@ class MatWriter {
   // Keeps the data alive until the variable is written (matio borrows it).
   VarPtr column(const std::string& name, std::vector<double> x) {
     data_.push_back(std::make_unique<std::vector<double>>(std::move(x)));
-    std::vector<double>& d = *data_.back();
-    size_t dims[2] = {d.size(), 1};
-    VarPtr v(Mat_VarCreate(name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, d.data(),
-                           MAT_F_DONT_COPY_DATA));
+    return borrowed_column(name, *data_.back());
+  }
+
+  // `x` must outlive the write; matio only reads it.
+  VarPtr borrowed_column(const std::string& name, const std::vector<double>& x) {
+    size_t dims[2] = {x.size(), 1};
+    VarPtr v(Mat_VarCreate(name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
+                           const_cast<double*>(x.data()), MAT_F_DONT_COPY_DATA));
     if (!v) fail("cannot make the variable " + name);
     return v;
   }
