@@ -1,6 +1,6 @@
 # The C++ package: `cmake --install build --prefix P` installs the libraries as namespaced targets
-# (emadiag::lib, emadiag::datasets, emadiag::observers, emadiag::estimation, emadiag::classifier,
-# emadiag::study, emadiag::workbench), their headers under P/include/emadiag, the emadiag command
+# (emadiag::lib, emadiag::foreign_stand, emadiag::datasets, emadiag::observers,
+# emadiag::estimation, emadiag::classifier, emadiag::study, emadiag::workbench), their headers under P/include/emadiag, the emadiag command
 # and P/lib/cmake/emadiag/emadiagConfig.cmake, so that another project writes
 #   find_package(emadiag 0.1 REQUIRED)
 #   target_link_libraries(app PRIVATE emadiag::workbench)
@@ -8,7 +8,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(emadiag_libraries lib datasets observers estimation classifier study workbench)
+set(emadiag_libraries lib foreign_stand datasets observers estimation classifier study workbench)
 foreach(name IN LISTS emadiag_libraries)
   set_target_properties(emadiag_${name} PROPERTIES EXPORT_NAME ${name})
   add_library(emadiag::${name} ALIAS emadiag_${name})

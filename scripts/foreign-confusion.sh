@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# explain's confusion over the foreign-stand family (tests/foreign_stand, doc/workbench.md): each
+# explain's confusion over the foreign-stand family (datasets/foreign_stand, doc/workbench.md): each
 # variation x each hidden effect (and none) x loads x seeds, recorded by the foreign stand (a
 # simulator independent of lib/model), then doc/workbench.md's loop as a new user runs it:
 #   emadiag identify --model base --out m1.toml;  emadiag explain --model m1.toml

@@ -46,11 +46,19 @@ double peak_memory_mb() {
   return 0.0;
 }
 
-/// Generates (or reads) every condition's windows, `threads` conditions at a time.
+/// Generates (or reads) every condition's windows on every stand (the study's first),
+/// `threads` conditions at a time.
 std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& model,
                                       const std::string& cache_dir, const std::string& key,
                                       const StudyProgress& progress, int& cached) {
-  std::vector<ConditionData> data(c.conditions.size());
+  struct Job {
+    std::string stand;
+    TestCondition condition;
+  };
+  std::vector<Job> jobs;
+  for (const std::string& stand : c.stands())
+    for (const TestCondition& cond : c.conditions) jobs.push_back({stand, cond});
+  std::vector<ConditionData> data(jobs.size());
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0}, from_cache{0};
   std::mutex log;
@@ -58,25 +66,28 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
   auto work = [&] {
     try {
       for (std::size_t k; (k = next++) < data.size();) {
-        const std::string path = cache_dir + "/" + c.conditions[k].name() + ".windows.csv";
+        const Job& job = jobs[k];
+        const std::string path = condition_cache_path(cache_dir, job.stand, job.condition);
+        // the stand in the key when not the default, as in StudyConfig::data_key
+        const std::string file_key = job.stand == c.stand ? key : key + " stand=" + job.stand;
         std::optional<ConditionData> d;
         std::string damaged;  // a cache that cannot be read is generated again, and said so
         try {
-          d = read_condition_cache(path, key, condition_branch_names(c, c.conditions[k]));
+          d = read_condition_cache(path, file_key, condition_branch_names(c, job.condition));
         } catch (const InputError& e) {
           damaged = fmt::format(" ({}: generated again)", e.what());
         }
         const bool hit = d.has_value();
         if (!hit) {
-          d = generate_condition(c, c.conditions[k], model);
-          write_condition_cache(path, key, *d);
+          d = generate_condition(c, job.stand, job.condition, model);
+          write_condition_cache(path, file_key, *d);
         }
         data[k] = std::move(*d);
         from_cache += hit;
         std::lock_guard<std::mutex> lock(log);
         if (progress)
           progress(fmt::format("[data {}/{}] {}: {} runs x windows {}{}", ++done, data.size(),
-                               c.conditions[k].name(), data[k].branches.size(),
+                               data[k].name(), data[k].branches.size(),
                                hit ? "(cached)" : fmt::format("in {:.1f} s", data[k].seconds),
                                damaged));
       }
@@ -266,12 +277,14 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
 
   t = Clock::now();
   const std::string results_key = hash_text(fmt::format(
-      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}{}",
+      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}{}{}",
       kResultsVersion, key, c.networks, c.sweep_networks, c.epochs, c.threshold,
       c.nominal_reference, fmt::join(c.leave_out, ","),
       c.validation_fraction > 0  // absent when off: the caches of before it stay valid
           ? fmt::format(" validation={}:{}", c.validation_fraction, c.max_validation_failures)
-          : std::string()));
+          : std::string(),
+      c.test_stands.empty() ? std::string()  // likewise
+                            : fmt::format(" test_stands={}", fmt::join(c.test_stands, ","))));
   std::vector<ExperimentResult> plan = experiment_plan(c);
   for (std::size_t k = 0; k < plan.size(); ++k) {
     ExperimentResult& e = plan[k];

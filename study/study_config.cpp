@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "classifier/paper_features.h"
+#include "datasets/foreign_stand_run.h"
 #include "datasets/scenarios.h"
 #include "lib/error.h"
 #include "lib/io/toml_file.h"
@@ -124,6 +125,12 @@ void read_table(TableReader& top, const std::string& path, const std::string& na
 }
 
 void read_data(TableReader& r, StudyConfig& c) {
+  if (const toml::node* n = r.get("stand")) {
+    const auto v = n->value<std::string>();
+    if (!v) r.fail("stand", "expected a string (\"test_stand\" or \"foreign/VARIATION\")");
+    c.stand = *v;
+  }
+  c.test_stands = r.strings("test_stands", c.test_stands);
   std::vector<std::string> names;
   for (const auto& cond : c.conditions) names.push_back(cond.name());
   names = r.strings("conditions", names);
@@ -182,6 +189,40 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
   return c;
 }
 
+namespace {
+
+// The stand names: known, none twice, the stand split there exactly when test stands are.
+void validate_stands(const StudyConfig& c) {
+  const auto fail = [](const std::string& key, const std::string& what) {
+    throw InputError(fmt::format("'{}': {}", key, what));
+  };
+  const std::vector<std::string> variations = foreign_stand_variations();
+  const auto check = [&](const std::string& key, const std::string& name) {
+    const std::string v = foreign_variation(name);
+    if (name == kTestStand ||
+        (!v.empty() && std::find(variations.begin(), variations.end(), v) != variations.end()))
+      return;
+    fail(key, fmt::format("'{}' is not a stand (expected \"{}\" or \"foreign/VARIATION\", the "
+                          "variations: {})",
+                          name, kTestStand, fmt::join(variations, ", ")));
+  };
+  check("data.stand", c.stand);
+  const std::vector<std::string> all = c.stands();
+  for (std::size_t k = 1; k < all.size(); ++k) {
+    check("data.test_stands", all[k]);
+    if (std::find(all.begin(), all.begin() + static_cast<long>(k), all[k]) !=
+        all.begin() + static_cast<long>(k))
+      fail("data.test_stands", fmt::format("'{}' is listed twice or is the study's stand", all[k]));
+  }
+  const bool stand_split = std::find(c.splits.begin(), c.splits.end(), "stand") != c.splits.end();
+  if (stand_split && c.test_stands.empty())
+    fail("splits.names", "the stand split tests on data.test_stands, which is empty");
+  if (!stand_split && !c.test_stands.empty())
+    fail("data.test_stands", "only the stand split uses them: add \"stand\" to splits.names");
+}
+
+}  // namespace
+
 void StudyConfig::validate() const {
   const auto fail = [](const std::string& key, const std::string& what) {
     throw InputError(fmt::format("'{}': {}", key, what));
@@ -224,7 +265,8 @@ void StudyConfig::validate() const {
   for (const auto& cond : conditions) (cond.level == LoadLevel::kLow ? low : high) = true;
   for (const std::string& s : splits) {
     if (std::find(std::begin(kStudySplits), std::end(kStudySplits), s) == std::end(kStudySplits))
-      fail("splits.names", fmt::format("unknown split '{}' (expected load or time_blocks)", s));
+      fail("splits.names",
+           fmt::format("unknown split '{}' (expected load, time_blocks or stand)", s));
     if (s == "load" && !(low && high))
       fail("splits.names",
            "the load split trains on low load and tests on high load: the "
@@ -234,6 +276,18 @@ void StudyConfig::validate() const {
     for (double v : levels)
       if (!(std::isfinite(v) && v >= 0) || (fault != "tc_bias" && v <= 0))
         fail("sweeps." + fault, fmt::format("level {} is not a valid fault size", v));
+  validate_stands(*this);
+}
+
+std::vector<std::string> StudyConfig::stands() const {
+  std::vector<std::string> out = {stand};
+  out.insert(out.end(), test_stands.begin(), test_stands.end());
+  return out;
+}
+
+std::string foreign_variation(const std::string& stand) {
+  constexpr std::string_view kPrefix = "foreign/";
+  return stand.starts_with(kPrefix) ? stand.substr(kPrefix.size()) : std::string();
 }
 
 double StudyConfig::calibration_s() const {
@@ -243,8 +297,9 @@ double StudyConfig::calibration_s() const {
 std::string StudyConfig::data_key() const {
   std::vector<std::string> names;
   for (const auto& c : conditions) names.push_back(c.name());
-  return fmt::format("v1 seed={} duration={} onset={} identification={}", seed, duration_s, onset_s,
-                     identification_s);
+  // the stand only when not the default, so that the default study's caches stay valid
+  return fmt::format("v1 seed={} duration={} onset={} identification={}{}", seed, duration_s,
+                     onset_s, identification_s, stand == kTestStand ? "" : " stand=" + stand);
 }
 
 }  // namespace emadiag

@@ -1,11 +1,14 @@
 #pragma once
 // What a comparative study runs: which data, which classifier settings, which splits and sweeps.
-// The defaults are the papers' protocol (the EMA-diagnostics paper sections 3-5, the sensor-fault paper section VII); a TOML file
+// The defaults are the papers' protocol (the EMA-diagnostics paper sections 3-5, the sensor-fault
+// paper section VII); a TOML file
 // (`emadiag study --config FILE`) overrides any of them:
 //
 //   seed = 1                      # study seed: data, sensor faults, networks
 //   threads = 2
 //   [data]
+//   stand = "test_stand"          # or "foreign/VARIATION": the foreign stand (doc/study.md)
+//   test_stands = []              # the stand split's test stands, named alike
 //   conditions = ["sine-constant-low", ...]   # default: all 8
 //   duration_s = 180.0            # each run; the fault starts at onset_s
 //   onset_s = 90.0
@@ -20,7 +23,7 @@
 //   nominal_reference = "recording"  # or "training": where TD's range and DI's thresholds
 //                                    # come from
 //   [splits]
-//   names = ["load", "time_blocks"]
+//   names = ["load", "time_blocks"]   # and "stand" (with data.test_stands)
 //   [sweeps]
 //   networks = 30                 # per sweep point
 //   tc_bias = [0.0, 0.2, ...]     # fraction of the pre-onset peak-to-peak (1.0 = 100 %)
@@ -41,7 +44,17 @@ namespace emadiag {
 ///   load         train on the low-load conditions, test on the high-load ones (the papers')
 ///   time_blocks  every condition in both: train on windows inside [0, T/4) and [T/2, 3T/4),
 ///                test on [T/4, T/2) and [3T/4, T) (T the run length; windows never straddle)
-inline constexpr const char* kStudySplits[] = {"load", "time_blocks"};
+///   stand        train on every window of the study's stand, test on every window of each of
+///                its test stands (the same conditions and faults on another stand)
+/// load and time_blocks use the study's stand only.
+inline constexpr const char* kStudySplits[] = {"load", "time_blocks", "stand"};
+
+/// The stand a study's runs come from: emadiag's own (datasets/test_stand.h, the base model's
+/// structure with the catalog's effects), or the foreign stand's variation V as "foreign/V"
+/// (datasets/foreign_stand_run.h: written apart from lib/model, unlike it where real rigs are).
+inline constexpr const char* kTestStand = "test_stand";
+/// The foreign stand's variation of a stand name, "" for the test stand.
+std::string foreign_variation(const std::string& stand);
 
 /// The sweepable sensor faults and their unit in the config.
 inline constexpr const char* kSweepFaults[] = {"tc_bias", "tc_drift", "accel_z_scaling"};
@@ -54,6 +67,11 @@ inline constexpr int kMaxThreads = 256;
 struct StudyConfig {
   std::uint64_t seed = 1;
   int threads = 2;
+  /// Where the runs come from (kTestStand or "foreign/V"): the hybrid's model is identified on
+  /// this stand's nominal training runs, and every split but `stand` uses its runs only.
+  std::string stand = kTestStand;
+  /// The stands the `stand` split tests on (none by default).
+  std::vector<std::string> test_stands;
   std::vector<TestCondition> conditions;  ///< default: the 8 of the EMA-diagnostics paper
   double duration_s = 180.0, onset_s = 90.0;
   double identification_s = 10.0;
@@ -82,6 +100,8 @@ struct StudyConfig {
   static StudyConfig from_toml(const std::string& path, StudyConfig base = defaults());
   /// Checks the whole configuration (impossible splits, empty sets); InputError naming the key.
   void validate() const;
+  /// The study's stand, then its test stands.
+  std::vector<std::string> stands() const;
   /// The fault-free start of every run that calibrates the observer bank and TD's range [s]:
   /// min(40 s, 0.8 onset).
   double calibration_s() const;

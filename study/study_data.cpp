@@ -9,6 +9,7 @@
 #include <memory>
 #include <sstream>
 
+#include "datasets/foreign_stand_run.h"
 #include "datasets/scenarios.h"
 #include "datasets/sensor_fault_sink.h"
 #include "estimation/ema_identification.h"
@@ -116,27 +117,56 @@ std::vector<std::string> condition_branch_names(const StudyConfig& c, const Test
   return out;
 }
 
-ConditionData generate_condition(const StudyConfig& c, const TestCondition& cond,
-                                 const EmaModel& identified) {
+std::string ConditionData::name() const {
+  return stand == kTestStand ? condition.name() : stand + ":" + condition.name();
+}
+
+std::string condition_cache_path(const std::string& dir, const std::string& stand,
+                                 const TestCondition& condition) {
+  const std::string v = foreign_variation(stand);
+  return fmt::format("{}/{}{}.windows.csv", dir, v.empty() ? "" : "foreign_" + v + "-",
+                     condition.name());
+}
+
+namespace {
+
+// The seed the sensor faults injected into scenario s's run on `stand` draw from.
+std::uint64_t sensor_fault_seed(const StudyConfig& c, const std::string& stand, const Scenario& s) {
+  if (stand == kTestStand) return scenario_config(s, c.seed).seed;
+  return Rng::derive(c.seed, stand + "/sensor-faults/" + s.name()).next();
+}
+
+// Scenario s's run on `stand`, streamed to `sink`.
+void simulate_study_run(const StudyConfig& c, const std::string& stand, const Scenario& s,
+                        RecordingSink& sink) {
+  if (stand == kTestStand) return void(simulate_test_stand(scenario_config(s, c.seed), sink));
+  simulate_foreign_scenario(foreign_variation(stand), s, c.seed, sink);
+}
+
+}  // namespace
+
+ConditionData generate_condition(const StudyConfig& c, const std::string& stand_name,
+                                 const TestCondition& cond, const EmaModel& identified) {
   const auto t0 = std::chrono::steady_clock::now();
   ObserverBankOptions bank_options;
   bank_options.residuals.calibration_s = c.calibration_s();
   ConditionData data;
+  data.stand = stand_name;
   data.condition = cond;
   const auto run = [&](const std::string& fault, const std::vector<BranchSpec>& specs) {
-    const TestStandConfig stand =
-        scenario_config(Scenario{cond, fault, c.duration_s, c.onset_s}, c.seed);
+    const Scenario scenario{cond, fault, c.duration_s, c.onset_s};
+    const std::uint64_t seed = sensor_fault_seed(c, stand_name, scenario);
     std::vector<std::unique_ptr<BranchSinks>> sinks;
     std::vector<RecordingSink*> entries;
     for (const BranchSpec& spec : specs) {
       sinks.push_back(std::make_unique<BranchSinks>(identified, bank_options));
       if (!spec.faults.empty())
         sinks.back()->faults = std::make_unique<SensorFaultSink>(
-            sinks.back()->fan, spec.faults, stand.seed, c.duration_s, spec.stream_label);
+            sinks.back()->fan, spec.faults, seed, c.duration_s, spec.stream_label);
       entries.push_back(&sinks.back()->entry());
     }
     FanOutSink all(entries);
-    simulate_test_stand(stand, all);
+    simulate_study_run(c, stand_name, scenario, all);
     for (std::size_t k = 0; k < specs.size(); ++k)
       data.branches.push_back(collect(specs[k], *sinks[k], data.hybrid_names));
   };
@@ -150,15 +180,21 @@ EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
   std::vector<Recording> recordings;
   bool any_low = false;
   for (const auto& cond : c.conditions) any_low = any_low || cond.level == LoadLevel::kLow;
+  const std::string variation = foreign_variation(c.stand);
   for (const auto& cond : c.conditions) {
     if (any_low && cond.level != LoadLevel::kLow) continue;
     // the scenario's own seed: these are the first seconds of the nominal training runs
-    TestStandConfig stand =
-        scenario_config(Scenario{cond, "nominal", c.duration_s, c.onset_s}, c.seed);
+    const Scenario s{cond, "nominal", c.duration_s, c.onset_s};
+    if (!variation.empty()) {
+      recordings.push_back(foreign_scenario_recording(
+          variation, {cond, "nominal", c.identification_s, c.onset_s}, c.seed));
+      continue;
+    }
+    TestStandConfig stand = scenario_config(s, c.seed);
     stand.duration_s = c.identification_s;
     recordings.push_back(simulate_recording(stand));
   }
-  const EmaModel start;
+  const EmaModel start = variation.empty() ? EmaModel() : foreign_stand_datasheet();
   IdentificationOptions options;
   const std::vector<std::string> free = {"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
                                          "viscous_friction_Nm_s_rad"};
@@ -174,9 +210,10 @@ EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
       if (!p.fixed)
         values += fmt::format(" {}={:.6g}(+-{:.2g})", p.name, p.value, p.standard_error);
     *summary = fmt::format(
-        "identified on {} nominal low-load runs x {} s in {:.1f} s, {} "
+        "identified on {} nominal low-load runs x {} s of {} in {:.1f} s, {} "
         "iterations:{}",
-        recordings.size(), c.identification_s, r.summary.seconds, r.summary.iterations, values);
+        recordings.size(), c.identification_s, c.stand, r.summary.seconds, r.summary.iterations,
+        values);
   }
   return r.model;
 }
@@ -194,9 +231,9 @@ std::string end_line(std::size_t rows, std::string_view text) {
 void write_condition_cache(const std::string& path, const std::string& key,
                            const ConditionData& d) {
   std::string out = fmt::format(
-      "# emadiag study cache\n# key: {}\n# condition: {}\n# seconds: {}\n"
+      "# emadiag study cache\n# key: {}\n# stand: {}\n# condition: {}\n# seconds: {}\n"
       "# hybrid: {}\n",
-      key, d.condition.name(), d.seconds, fmt::join(d.hybrid_names, ","));
+      key, d.stand, d.condition.name(), d.seconds, fmt::join(d.hybrid_names, ","));
   for (std::size_t k = 0; k < d.branches.size(); ++k) {
     const BranchWindows& b = d.branches[k];
     out += fmt::format("# branch: {},{},{},{},{}\n", k, b.name, b.fault,
@@ -240,6 +277,7 @@ bool read_cache_header(std::istream& in, const std::string& path, const std::str
       return line.substr(prefix.size());
     };
     if (auto v = value("key")) key_ok = *v == key;
+    if (auto v = value("stand")) d.stand = *v;
     if (auto v = value("condition")) d.condition = parse_scenario(*v + "-nominal").condition;
     if (auto v = value("seconds")) d.seconds = cache_number(path, *v);
     if (auto v = value("hybrid"); v && !v->empty()) {

@@ -31,28 +31,37 @@ struct BranchWindows {
 };
 
 struct ConditionData {
+  std::string stand = kTestStand;  ///< StudyConfig::stand or one of its test_stands
   TestCondition condition;
   std::vector<std::string> hybrid_names;
   std::vector<BranchWindows> branches;
   double seconds = 0;  ///< wall time to generate
+  /// The condition's name, after "STAND:" on any stand but the test stand.
+  std::string name() const;
 };
 
 /// The names of the hybrid's extra features for a bank with these residuals.
 std::vector<std::string> hybrid_feature_names(const std::vector<std::string>& residuals);
 
-/// Simulates and reduces one condition (single thread).
-ConditionData generate_condition(const StudyConfig& config, const TestCondition& condition,
-                                 const EmaModel& identified);
+/// Simulates and reduces one condition on one stand (single thread).
+ConditionData generate_condition(const StudyConfig& config, const std::string& stand,
+                                 const TestCondition& condition, const EmaModel& identified);
 
 /// The model the hybrid's observers use: the base model's mechanics (torque constant, inertia,
 /// efficiency, viscous friction) identified with Ipopt on the first identification_s of every
-/// low-load nominal run (all nominal runs when there are none); thermal and geometric parameters
-/// from the datasheet (the catalog's values). `summary` gets a line of what happened.
+/// low-load nominal run of the study's stand (all nominal runs when there are none); thermal and
+/// geometric parameters from the datasheet (the test stand's: the catalog's values; the foreign
+/// stand's: foreign_stand_datasheet). `summary` gets a line of what happened.
 EmaModel identify_study_model(const StudyConfig& config, std::string* summary);
 
 /// The branch names a condition has under `config`, in generation order.
 std::vector<std::string> condition_branch_names(const StudyConfig& config,
                                                 const TestCondition& condition);
+
+/// The cache file of a condition's windows in DIR: <condition>.windows.csv on the test stand,
+/// foreign_<variation>-<condition>.windows.csv on the foreign stand.
+std::string condition_cache_path(const std::string& dir, const std::string& stand,
+                                 const TestCondition& condition);
 
 /// Cache: DIR/<condition>.windows.csv, valid while its key matches. Written atomically. Reading
 /// keeps the branches of `wanted` (in that order) and returns nothing when one is missing.

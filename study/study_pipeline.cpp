@@ -28,11 +28,14 @@ int window_label(const BranchWindows& b, std::size_t w, double onset_s) {
   return -2;
 }
 
-/// Training (train = true) or test membership of a window under a split.
-bool in_set(const std::string& split, bool train, const TestCondition& cond, double end_s,
-            double duration_s) {
-  if (split == "load") return (cond.level == LoadLevel::kLow) == train;
-  const double q = duration_s / 4.0, start = end_s - 1.0;
+/// Training (train = true) or test membership of a window of condition d under a split.
+bool in_set(const std::string& split, bool train, const StudyConfig& c, const ConditionData& d,
+            double end_s) {
+  const bool study_stand = d.stand == c.stand;
+  if (split == "stand") return study_stand == train;
+  if (!study_stand) return false;  // the other splits are the study stand's
+  if (split == "load") return (d.condition.level == LoadLevel::kLow) == train;
+  const double q = c.duration_s / 4.0, start = end_s - 1.0;
   for (int k = 0; k < 4; ++k)
     if (start >= k * q - 1e-9 && end_s <= (k + 1) * q + 1e-9) return (k % 2 == 0) == train;
   return false;  // straddles a block boundary
@@ -53,8 +56,7 @@ WindowSet select(const std::vector<ConditionData>& data, const StudyConfig& c,
       if (!branch_in_experiment(b, sweep_fault, level)) continue;
       for (std::size_t w = 0; w < b.paper.size(); ++w) {
         const int label = window_label(b, w, c.onset_s);
-        if (label < 0 || !in_set(split, train, data[k].condition, b.paper[w].end_s, c.duration_s))
-          continue;
+        if (label < 0 || !in_set(split, train, c, data[k], b.paper[w].end_s)) continue;
         s.branch.push_back(&b), s.window.push_back(w), s.label.push_back(label);
         s.condition.push_back(k);
       }
@@ -190,7 +192,7 @@ std::vector<ConditionBreakdown> condition_breakdown(const std::vector<ConditionD
   const Eigen::VectorXd lo = X_train.rowwise().minCoeff(), hi = X_train.rowwise().maxCoeff();
   std::vector<ConditionBreakdown> all(data.size());  // one per condition; kept if it has windows
   for (std::size_t k = 0; k < data.size(); ++k) {
-    all[k].condition = data[k].condition.name();
+    all[k].condition = data[k].name();
     all[k].per_network.resize(decided.size());
   }
   for (std::size_t j = 0; j < test.branch.size(); ++j) {

@@ -1,12 +1,8 @@
 # The test suite: GoogleTest unit, property and regression tests, and CLI end-to-end tests.
 include(GoogleTest)
-# The foreign stand: an EMA simulator independent of lib/model (doc/workbench.md), its library for
-# the tests and a command that writes its recordings.
-add_library(foreign_stand STATIC foreign_stand/foreign_stand.cpp foreign_stand/family.cpp)
-target_include_directories(foreign_stand PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(foreign_stand PRIVATE emadiag_warnings)
-add_executable(foreign_stand_sim foreign_stand/foreign_stand_main.cpp)
-target_link_libraries(foreign_stand_sim PRIVATE foreign_stand emadiag_warnings)
+# A command that writes the foreign stand's recordings (datasets/foreign_stand, doc/workbench.md).
+add_executable(foreign_stand_sim foreign_stand_sim.cpp)
+target_link_libraries(foreign_stand_sim PRIVATE emadiag_foreign_stand emadiag_warnings)
 
 add_executable(emadiag_tests
   test_units.cpp
@@ -40,10 +36,11 @@ add_executable(emadiag_tests
   test_excitation.cpp
   test_svg_plot.cpp
   test_foreign_stand.cpp
+  test_foreign_stand_study.cpp
   test_signatures.cpp
   test_write_failure.cpp
 )
-target_link_libraries(emadiag_tests PRIVATE foreign_stand emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib PkgConfig::MATIO GTest::gtest_main emadiag_warnings)
+target_link_libraries(emadiag_tests PRIVATE emadiag_foreign_stand emadiag_workbench emadiag_study emadiag_classifier emadiag_estimation emadiag_observers emadiag_datasets emadiag_lib PkgConfig::MATIO GTest::gtest_main emadiag_warnings)
 target_compile_definitions(emadiag_tests PRIVATE
   EMADIAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EMADIAG_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/reference")

@@ -1,4 +1,4 @@
-// The foreign stand (tests/foreign_stand): its own physics checked (energy conservation, the
+// The foreign stand (datasets/foreign_stand): its own physics checked (energy conservation, the
 // sensors' quantization and skew, determinism), then the workbench's loop on it as a user runs it.
 #include <gtest/gtest.h>
 
@@ -11,20 +11,13 @@
 
 #include "estimation/ema_identification.h"
 #include "lib/io/recording_csv.h"
-#include "tests/foreign_stand/family.h"
+#include "datasets/foreign_stand/family.h"
 #include "tests/test_helpers.h"
 #include "workbench/compare.h"
 #include "workbench/explain.h"
 
 namespace foreign_stand {
 namespace {
-
-// Every joule into the motor's terminals goes somewhere, to the integrator's accuracy.
-double energy_imbalance(const Record& r) {
-  const double out = r.load_work_J + r.copper_J + r.screw_loss_J + r.friction_J +
-                     r.kinetic_change_J + r.cogging_J + r.contact_J;
-  return std::abs(r.electrical_J - out) / std::abs(r.electrical_J);
-}
 
 Config short_case(const std::string& variation, const std::string& hidden,
                   Load load = Load::kSpring) {
@@ -53,7 +46,7 @@ TEST(ForeignStand, ConservesEnergyAcrossItsStructures) {
     SCOPED_TRACE(std::string(c.variation) + "/" + c.hidden);
     const Record r = simulate(short_case(c.variation, c.hidden, c.load));
     EXPECT_GT(r.electrical_J, 100.0);
-    EXPECT_LT(energy_imbalance(r), 5e-5);  // measured: 1e-8, 1e-5 with the sharp switch
+    EXPECT_LT(r.energy_imbalance(), 5e-5);  // measured: 1e-8, 1e-5 with the sharp switch
     EXPECT_GE(r.screw_loss_J, 0.0);        // the screw never gives energy back beyond the load's
     EXPECT_GE(r.friction_J, 0.0);
   }

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "tests/foreign_stand/foreign_stand.h"
+#include "datasets/foreign_stand/foreign_stand.h"
 
 namespace foreign_stand {
 

@@ -1,4 +1,4 @@
-#include "tests/foreign_stand/foreign_stand.h"
+#include "datasets/foreign_stand/foreign_stand.h"
 
 #include <algorithm>
 #include <array>
@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace foreign_stand {
 namespace {
@@ -51,6 +52,9 @@ constexpr double kStickBand_rad_s = 0.05;
 constexpr double kStickRelax_s = 2e-4;
 // The constant load's opposing-force switch [m/s].
 constexpr double kConstantLoadSmoothing_m_s = 1e-3;
+// The speed over which a fault's drag changes sign [rad/s].
+constexpr double kFaultDragSpeed_rad_s = 0.3;
+constexpr double kGravity_m_s2 = 9.80665;
 
 struct Command {
   double x, v;
@@ -88,10 +92,12 @@ class Plant_ {
   }
 
   // The torque the screw takes from the shaft for a rod force f at shaft speed omega.
-  double screw_torque(double f, double omega) const {
+  double screw_torque(double f, double omega, bool faulty) const {
     const double tau_l = r_ * f;
     const double p = tau_l * omega;
-    const double drive = tau_l / c_.plant.efficiency, back = tau_l * eta_b_;
+    const double jam =
+        faulty && c_.fault.kind == ComponentFault::kBallJam ? c_.fault.jam_efficiency_factor : 1.0;
+    const double drive = tau_l / (jam * c_.plant.efficiency), back = tau_l * jam * eta_b_;
     if (c_.structure.power_flow == PowerFlowSwitch::kSharp) return p >= 0 ? drive : back;
     const double w = 0.5 * (1 + std::tanh(p / c_.structure.power_flow_width_W));
     return w * drive + (1 - w) * back;
@@ -123,10 +129,23 @@ class Plant_ {
            (1 + c_.hidden.resistance_temp_coeff_1_K * (tw - c_.plant.ambient_K));
   }
 
-  // ds/dt at time t with the held current command i_cmd.
-  State rates(const State& s, double i_cmd) const {
+  // The component fault's drag on the shaft (faulty: after its onset) for a contact force f.
+  double fault_drag(double theta, double omega, double f, bool faulty) const {
+    const Fault& k = c_.fault;
+    if (!faulty || k.kind == ComponentFault::kNone) return 0;
+    const double sign = std::tanh(omega / kFaultDragSpeed_rad_s);
+    if (k.kind == ComponentFault::kBallJam) return k.jam_drag_Nm * sign;
+    const double u = theta * k.spall_events_per_rev / (2 * kPi);
+    const double phase = (u - std::floor(u)) / k.spall_pulse_share;
+    if (phase >= 1) return 0;
+    return k.spall_torque_Nm * std::abs(f) / k.spall_reference_N * 0.5 *
+           (1 - std::cos(2 * kPi * phase)) * sign;
+  }
+
+  // ds/dt with the held current command i_cmd (faulty: after the fault's onset).
+  State rates(const State& s, double i_cmd, bool faulty) const {
     State d{};
-    const Mechanics m = mechanics(s, i_cmd, d);
+    const Mechanics m = mechanics(s, i_cmd, faulty, d);
     const double copper = m.i * m.i * winding_resistance(s[kTw]);
     const double screw_loss = (m.tau_screw - r_ * m.f_contact) * m.omega;
     const double friction = (m.tau_wet + m.tau_dry) * m.omega;
@@ -153,7 +172,7 @@ class Plant_ {
   };
 
   // The shaft, the rod and the current loop's rates into d; what they act with.
-  Mechanics mechanics(const State& s, double i_cmd, State& d) const {
+  Mechanics mechanics(const State& s, double i_cmd, bool faulty, State& d) const {
     const Plant& p = c_.plant;
     const HiddenEffects& h = c_.hidden;
     Mechanics m{};
@@ -178,10 +197,11 @@ class Plant_ {
         p.torque_constant_Nm_A * m.i *
         (1.0 + h.torque_ripple_fraction * std::sin(h.torque_ripple_periods_per_rev * s[kTheta] +
                                                    h.torque_ripple_phase_rad));
-    m.tau_screw = screw_torque(m.f_contact, m.omega);
+    m.tau_screw = screw_torque(m.f_contact, m.omega, faulty);
     m.tau_cog =
         h.cogging_Nm * std::sin(h.cogging_periods_per_rev * s[kTheta] + h.cogging_phase_rad);
-    m.tau_wet = p.viscous_Nm_s_rad * m.omega + h.churning_drag_Nm_s2 * m.omega * std::abs(m.omega);
+    m.tau_wet = p.viscous_Nm_s_rad * m.omega + h.churning_drag_Nm_s2 * m.omega * std::abs(m.omega) +
+                fault_drag(s[kTheta], m.omega, m.f_contact, faulty);
     const double net = m.tau_motor - m.tau_screw - m.tau_cog - m.tau_wet;
     m.tau_dry = dry_friction(m.omega, m.x_rod, net);
     d[kTheta] = m.omega;
@@ -263,49 +283,82 @@ void check(const Config& c) {
   const double skews[] = {c.sensors.current_skew_samples, c.sensors.load_skew_samples};
   for (double s : skews)
     if (s < 0 || s > 1) throw std::invalid_argument("foreign_stand: a skew is 0-1 samples");
+  if (c.fast.per_sample < 0 || (c.fast.per_sample > 0 && r.substeps % c.fast.per_sample != 0))
+    throw std::invalid_argument("foreign_stand: fast.per_sample must divide run.substeps");
+  const Fault& f = c.fault;
+  if (!(f.onset_s >= 0 && f.jam_efficiency_factor > 0 && f.jam_efficiency_factor <= 1 &&
+        f.spall_events_per_rev > 0 && f.spall_pulse_share > 0 && f.spall_pulse_share <= 1 &&
+        f.spall_reference_N > 0))
+    throw std::invalid_argument(
+        "foreign_stand: a fault's onset >= 0, jam factor in (0, 1], spall settings positive");
 }
+
+// One structural mode at the fast rate: y[n] = a1 y[n-1] + a2 y[n-2] + b x[n], b chosen so that
+// unit white input gives unit output variance.
+class StructuralMode {
+ public:
+  StructuralMode(double hz, double damping, double rate_hz) {
+    const double w = 2 * kPi * hz / rate_hz, r = std::exp(-damping * w);
+    a1_ = 2 * r * std::cos(w), a2_ = -r * r;
+    const double variance = (1 + r * r) / ((1 - r * r) * ((1 + r * r) * (1 + r * r) - a1_ * a1_));
+    b_ = 1 / std::sqrt(variance);
+  }
+  double gain() const { return b_; }
+  double step(double x) {
+    const double y = a1_ * y1_ + a2_ * y2_ + b_ * x;
+    y2_ = y1_, y1_ = y;
+    return y;
+  }
+
+ private:
+  double a1_ = 0, a2_ = 0, b_ = 0, y1_ = 0, y2_ = 0;
+};
 
 }  // namespace
 
 namespace {
 
 // One run of the stand: the plant's state, the cascaded controller, the sensors' noise and the
-// record the samples go to, stepped by Heun's method at the run's substep.
+// chunks the samples go to, stepped by Heun's method at the run's substep.
 class Stand {
  public:
-  explicit Stand(const Config& c)
+  Stand(const Config& c, double chunk_s, const std::function<void(Record&&)>& emit)
       : c_(c),
         plant_(c),
         run_(c.run),
         h_(1.0 / (run_.sample_rate_hz * run_.substeps)),
         n_samples_(static_cast<long>(std::llround(run_.seconds * run_.sample_rate_hz))),
+        chunk_samples_(std::max(1L, std::lround(chunk_s * run_.sample_rate_hz))),
         skew_current_(
             static_cast<int>(std::lround(c.sensors.current_skew_samples * run_.substeps))),
         skew_load_(static_cast<int>(std::lround(c.sensors.load_skew_samples * run_.substeps))),
         steps_per_control_(std::max(1L, std::lround(1.0 / (run_.controller_rate_hz * h_)))),
-        noise_(run_.seed) {
+        steps_per_fast_(c.fast.per_sample > 0 ? run_.substeps / c.fast.per_sample : 0),
+        noise_(run_.seed),
+        fast_noise_(run_.seed ^ 0x9e3779b97f4a7c15ULL),
+        mode_(c.fast.mode_hz, c.fast.mode_damping, run_.sample_rate_hz * c.fast.per_sample),
+        emit_(emit) {
     // gains of a velocity loop at 40 Hz, its integral at 8 Hz, and a position loop at 6 Hz
     kv_ = 2 * kPi * 40 * plant_.total_inertia() / c.plant.torque_constant_Nm_A;
     ki_ = kv_ * 2 * kPi * 8, kp_ = 2 * kPi * 6;
     s_[kTw] = c.plant.ambient_K + 9;
     s_[kTn] = c.plant.ambient_K + 4;
     s_[kTh] = c.plant.ambient_K + 5;
-    out_.sample_rate_hz = run_.sample_rate_hz;
-    for (auto* v : {&out_.position_cmd_m, &out_.position_m, &out_.velocity_rad_s, &out_.current_A,
-                    &out_.load_N, &out_.temp_motor_K, &out_.temp_nut_K})
-      v->assign(static_cast<std::size_t>(n_samples_), 0.0);
     if (c.sensors.anti_alias_hz > 0) s_[kFiltPos] = x_rod(), s_[kFiltVel] = s_[kOmega];
+    open_chunk(0);
   }
 
-  Record run() {
+  void run() {
     const long n_steps = n_samples_ * run_.substeps + std::max(skew_current_, skew_load_);
     for (long step = 0; step <= n_steps; ++step) {
       sample(step);
-      if (step == n_steps) break;
       if (step % steps_per_control_ == 0) control(step * h_);
-      heun_step();
+      const bool faulty = c_.fault.kind != ComponentFault::kNone && step * h_ >= c_.fault.onset_s;
+      const State k1 = plant_.rates(s_, i_cmd_, faulty);
+      if (steps_per_fast_ > 0 && step % steps_per_fast_ == 0) sample_fast(step, k1);
+      if (step == n_steps) break;
+      heun_step(k1, faulty);
     }
-    return finish();
   }
 
  private:
@@ -325,33 +378,123 @@ class Stand {
     return (k >= 0 && k % run_.substeps == 0 && k / run_.substeps < n_samples_) ? k / run_.substeps
                                                                                 : -1;
   }
+  // The open chunk's slot of slow sample k.
+  std::size_t slot(long k) const {
+    const long u = k - chunk_.first_sample;
+    if (u < 0 || u >= static_cast<long>(chunk_.position_m.size()))
+      throw std::logic_error("foreign_stand: sample " + std::to_string(k) + " outside its chunk");
+    return static_cast<std::size_t>(u);
+  }
 
-  // Position, speed and temperatures at k M, current and load at k M + their skews.
+  void open_chunk(long first) {
+    const long n = std::min(chunk_samples_, n_samples_ - first);
+    chunk_ = Record{};
+    chunk_.sample_rate_hz = run_.sample_rate_hz;
+    chunk_.fast_rate_hz = steps_per_fast_ > 0 ? run_.sample_rate_hz * c_.fast.per_sample : 0;
+    chunk_.first_sample = first;
+    for (auto* v : {&chunk_.position_cmd_m, &chunk_.position_m, &chunk_.velocity_rad_s,
+                    &chunk_.current_A, &chunk_.load_N, &chunk_.temp_motor_K, &chunk_.temp_nut_K})
+      v->assign(static_cast<std::size_t>(std::max(0L, n)), 0.0);
+    if (steps_per_fast_ > 0)
+      for (auto* v : {&chunk_.accel_x, &chunk_.accel_y, &chunk_.accel_z, &chunk_.accel_nut,
+                      &chunk_.phase_a, &chunk_.phase_b, &chunk_.phase_c})
+        v->assign(static_cast<std::size_t>(std::max(0L, n) * c_.fast.per_sample), 0.0);
+  }
+  // Whether the open chunk holds all its samples once step `step` has taken its skewed ones (the
+  // current and load of an earlier sample) and before it takes the others: its last sample's
+  // were taken at earlier steps, its skewed ones by this one, its fast ones before it.
+  bool chunk_complete(long step) const {
+    const long end = chunk_.first_sample + static_cast<long>(chunk_.position_m.size());
+    const long last = (end - 1) * run_.substeps;
+    long ready = std::max(last + 1, last + std::max(skew_current_, skew_load_));
+    if (steps_per_fast_ > 0) ready = std::max(ready, end * run_.substeps - steps_per_fast_ + 1);
+    return chunk_.first_sample < n_samples_ && step >= ready;
+  }
+  void close_chunk() {
+    const long next = chunk_.first_sample + static_cast<long>(chunk_.position_m.size());
+    if (next >= n_samples_) ledger(chunk_);
+    emit_(std::move(chunk_));
+    open_chunk(next);
+  }
+
+  // Position, speed and temperatures at k M, current and load at k M + their skews. The noise is
+  // drawn in that order whatever the chunks; the samples of the open chunk (a skewed one of an
+  // earlier k) are stored first, so that a chunk they complete is handed over before the next
+  // one's first sample goes in.
   void sample(long step) {
     const double t = step * h_;
     const bool q = c_.sensors.quantize;
     const double i_now =
         c_.structure.current_loop == CurrentLoop::kStaircase ? i_cmd_ : s_[kCurrent];
+    struct Taken {
+      std::vector<double> Record::*channel;
+      long k;
+      double value;
+    };
+    Taken taken[7];
+    int n = 0;
     if (const long k = sample_at(step, 0); k >= 0) {
-      const auto u = static_cast<std::size_t>(k);
-      out_.position_cmd_m[u] = command(run_, t).x;
-      out_.position_m[u] = quantized(
-          measured(kFiltPos, x_rod()) + c_.sensors.position_noise_m * noise_(), q ? 5e-6 : 0);
-      out_.velocity_rad_s[u] =
+      taken[n++] = {&Record::position_cmd_m, k, command(run_, t).x};
+      taken[n++] = {&Record::position_m, k,
+                    quantized(measured(kFiltPos, x_rod()) + c_.sensors.position_noise_m * noise_(),
+                              q ? 5e-6 : 0)};
+      taken[n++] = {
+          &Record::velocity_rad_s, k,
           quantized(measured(kFiltVel, s_[kOmega]) + c_.sensors.velocity_noise_rad_s * noise_(),
-                    q ? 0.05 : 0);
-      out_.temp_motor_K[u] =
-          quantized(s_[kTw] + c_.sensors.temp_motor_noise_K * noise_(), q ? 0.1 : 0);
-      out_.temp_nut_K[u] = quantized(s_[kTn] + c_.sensors.temp_nut_noise_K * noise_(), q ? 0.1 : 0);
+                    q ? 0.05 : 0)};
+      taken[n++] = {&Record::temp_motor_K, k,
+                    quantized(s_[kTw] + c_.sensors.temp_motor_noise_K * noise_(), q ? 0.1 : 0)};
+      taken[n++] = {&Record::temp_nut_K, k,
+                    quantized(s_[kTn] + c_.sensors.temp_nut_noise_K * noise_(), q ? 0.1 : 0)};
     }
     if (const long k = sample_at(step, skew_current_); k >= 0)
-      out_.current_A[static_cast<std::size_t>(k)] = quantized(
-          measured(kFiltCur, i_now) + c_.sensors.current_noise_A * noise_(), q ? 0.02 : 0);
+      taken[n++] = {&Record::current_A, k,
+                    quantized(measured(kFiltCur, i_now) + c_.sensors.current_noise_A * noise_(),
+                              q ? 0.02 : 0)};
     if (const long k = sample_at(step, skew_load_); k >= 0)
-      out_.load_N[static_cast<std::size_t>(k)] =
-          quantized(measured(kFiltLoad, plant_.load_force(x_rod(), v_rod())) +
-                        c_.sensors.load_noise_N * noise_(),
-                    q ? 10.0 : 0);
+      taken[n++] = {&Record::load_N, k,
+                    quantized(measured(kFiltLoad, plant_.load_force(x_rod(), v_rod())) +
+                                  c_.sensors.load_noise_N * noise_(),
+                              q ? 10.0 : 0)};
+    const long end = chunk_.first_sample + static_cast<long>(chunk_.position_m.size());
+    for (int j = 0; j < n; ++j)
+      if (taken[j].k < end) (chunk_.*taken[j].channel)[slot(taken[j].k)] = taken[j].value;
+    while (chunk_complete(step)) close_chunk();
+    for (int j = 0; j < n; ++j)
+      if (taken[j].k >= end) (chunk_.*taken[j].channel)[slot(taken[j].k)] = taken[j].value;
+  }
+
+  // The accelerometers and phase currents at fast sample step / steps_per_fast_, from the state
+  // and its rates k1 (the power dissipated in the screw and friction).
+  void sample_fast(long step, const State& k1) {
+    const long j = step / steps_per_fast_ - chunk_.first_sample * c_.fast.per_sample;
+    if (j < 0 || j >= static_cast<long>(chunk_.accel_x.size())) return;
+    const auto u = static_cast<std::size_t>(j);
+    const FastChannels& f = c_.fast;
+    const double theta = s_[kTheta], omega = s_[kOmega];
+    const double force = std::abs(plant_.load_force(x_rod(), v_rod()));
+    const double i = c_.structure.current_loop == CurrentLoop::kStaircase ? i_cmd_ : s_[kCurrent];
+    // impacts: the balls that crossed the spall since the last fast sample
+    const double crossings = theta * c_.fault.spall_events_per_rev / (2 * kPi);
+    double impact = 0;
+    if (c_.fault.kind == ComponentFault::kSpall && step * h_ >= c_.fault.onset_s)
+      impact = std::abs(std::floor(crossings) - std::floor(last_crossings_)) * f.spall_impact_g *
+               force / c_.fault.spall_reference_N / mode_.gain();
+    last_crossings_ = crossings;
+    const double dissipated = std::max(0.0, k1[kScrewLoss] + k1[kFriction]);
+    const double structure =
+        mode_.step(f.excitation_g_per_sqrt_W * std::sqrt(dissipated) * fast_noise_() + impact);
+    const double tone = f.ball_pass_g * std::abs(omega) / 100 *
+                        (1 + force / f.ball_pass_reference_N) *
+                        std::sin(f.ball_pass_per_rev * theta);
+    double* axes[] = {&chunk_.accel_x[u], &chunk_.accel_y[u], &chunk_.accel_z[u],
+                      &chunk_.accel_nut[u]};
+    for (int a = 0; a < 4; ++a)
+      *axes[a] = kGravity_m_s2 * (f.gains[a] * (tone + structure) + f.noise_g * fast_noise_());
+    const double e = f.pole_pairs * theta;
+    chunk_.phase_a[u] = i * std::cos(e) + f.phase_noise_A * fast_noise_();
+    chunk_.phase_b[u] = i * std::cos(e - 2 * kPi / 3) + f.phase_noise_A * fast_noise_();
+    chunk_.phase_c[u] = i * std::cos(e + 2 * kPi / 3) + f.phase_noise_A * fast_noise_();
   }
 
   // The position loop and the velocity PI at a controller update (time t), with anti-wind-up.
@@ -366,48 +509,78 @@ class Stand {
     if (unclamped == i_cmd_) z_ += e * t_control;  // no wind-up
   }
 
-  void heun_step() {
-    const State k1 = plant_.rates(s_, i_cmd_);
+  void heun_step(const State& k1, bool faulty) {
     State mid;
     for (int j = 0; j < kSlots; ++j) mid[j] = s_[j] + h_ * k1[j];
-    const State k2 = plant_.rates(mid, i_cmd_);
+    const State k2 = plant_.rates(mid, i_cmd_, faulty);
     for (int j = 0; j < kSlots; ++j) s_[j] += 0.5 * h_ * (k1[j] + k2[j]);
   }
 
-  // The energy ledger's integrals and the kinetic energy at the end.
-  Record finish() {
-    out_.electrical_J = s_[kElectrical];
-    out_.load_work_J = s_[kLoadWork];
-    out_.copper_J = s_[kCopper];
-    out_.screw_loss_J = s_[kScrewLoss];
-    out_.friction_J = s_[kFriction];
-    out_.cogging_J = s_[kCogging];
-    out_.contact_J = s_[kContact];
+  // The energy ledger's integrals and the kinetic energy at the end, into the last chunk.
+  void ledger(Record& out) const {
+    out.electrical_J = s_[kElectrical];
+    out.load_work_J = s_[kLoadWork];
+    out.copper_J = s_[kCopper];
+    out.screw_loss_J = s_[kScrewLoss];
+    out.friction_J = s_[kFriction];
+    out.cogging_J = s_[kCogging];
+    out.contact_J = s_[kContact];
     const double v = v_rod();
-    out_.kinetic_change_J = 0.5 * plant_.total_inertia() * s_[kOmega] * s_[kOmega] +
-                            (plant_.has_play() ? 0.5 * c_.plant.rod_mass_kg * v * v : 0.0);
-    return std::move(out_);
+    out.kinetic_change_J = 0.5 * plant_.total_inertia() * s_[kOmega] * s_[kOmega] +
+                           (plant_.has_play() ? 0.5 * c_.plant.rod_mass_kg * v * v : 0.0);
   }
 
   const Config& c_;
   const Plant_ plant_;
   const Run& run_;
   const double h_;
-  const long n_samples_;
+  const long n_samples_, chunk_samples_;
   const int skew_current_, skew_load_;
-  const long steps_per_control_;
+  const long steps_per_control_, steps_per_fast_;
   double kv_ = 0, ki_ = 0, kp_ = 0;
   State s_{};
-  double z_ = 0, i_cmd_ = 0;
-  Gaussian noise_;
-  Record out_;
+  double z_ = 0, i_cmd_ = 0, last_crossings_ = 0;
+  Gaussian noise_, fast_noise_;
+  StructuralMode mode_;
+  const std::function<void(Record&&)>& emit_;
+  Record chunk_;
 };
+
+// Appends a chunk to a whole run: its samples after the run's, its scalars (rates, ledger)
+// replacing the run's.
+void append(Record& whole, Record&& part) {
+  static constexpr std::vector<double> Record::*kChannels[] = {
+      &Record::position_cmd_m, &Record::position_m,   &Record::velocity_rad_s, &Record::current_A,
+      &Record::load_N,         &Record::temp_motor_K, &Record::temp_nut_K,     &Record::accel_x,
+      &Record::accel_y,        &Record::accel_z,      &Record::accel_nut,      &Record::phase_a,
+      &Record::phase_b,        &Record::phase_c};
+  for (auto ch : kChannels) {
+    std::vector<double>& to = whole.*ch;
+    to.insert(to.end(), (part.*ch).begin(), (part.*ch).end());
+    part.*ch = std::move(to);
+  }
+  part.first_sample = 0;
+  whole = std::move(part);
+}
 
 }  // namespace
 
-Record simulate(const Config& c) {
+double Record::energy_imbalance() const {
+  const double out = load_work_J + copper_J + screw_loss_J + friction_J + kinetic_change_J +
+                     cogging_J + contact_J;
+  return std::abs(electrical_J - out) / std::abs(electrical_J);
+}
+
+void simulate(const Config& c, double chunk_s, const std::function<void(Record&&)>& chunk) {
   check(c);
-  return Stand(c).run();
+  if (!(chunk_s > 0)) throw std::invalid_argument("foreign_stand: chunk_s must be positive");
+  Stand(c, chunk_s, chunk).run();
+}
+
+Record simulate(const Config& c) {
+  Record whole;
+  simulate(c, c.run.seconds + 1, [&](Record&& part) { append(whole, std::move(part)); });
+  return whole;
 }
 
 void write_csv(const Record& rec, const std::string& path,

@@ -1,4 +1,4 @@
-// foreign_stand: writes recordings of the foreign-stand family (tests/foreign_stand/family.h) as
+// foreign_stand: writes recordings of the foreign-stand family (datasets/foreign_stand/family.h) as
 // recording CSVs, for the workbench's confusion table (scripts/foreign-confusion.sh).
 //   foreign_stand --variation V --hidden E [--profile sine|triangle] [--load spring|constant]
 //                 [--seconds S] [--seed N] --out FILE.csv
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "tests/foreign_stand/family.h"
+#include "datasets/foreign_stand/family.h"
 
 int main(int argc, char** argv) {
   using namespace foreign_stand;

@@ -18,10 +18,21 @@
 //   thermal   two nodes as emadiag's base, or: nut heated by friction alone (the screw's
 //             efficiency loss leaves through the shaft), or a housing node between winding, nut
 //             and ambient (a winding-to-nut path); temperatures start off their steady state
+//   faults    from an onset: a jammed ball return (the screw's efficiency times a factor in both
+//             directions, and the skidding balls' dry drag), or a spalled raceway (a drag pulse, a
+//             raised cosine in the shaft angle, each time a ball crosses the flaw, in proportion
+//             to the force the balls carry)
 // Sensors: Gaussian noise (its own Box-Muller on mt19937_64), an optional 2nd-order Butterworth
 // anti-alias filter, an optional ADC quantization, and a per-channel skew in samples.
+// Fast channels (optional, `fast.per_sample` per sample, 24 kHz at 3 kHz): four accelerometers
+// and the three phase currents. Each accelerometer sees the ball-pass tone (its amplitude rising
+// with speed and carried force), white excitation in proportion to the square root of the
+// dissipated power and the spall's impacts, both through one structural mode, and its own noise;
+// the phase currents are the torque-producing current at the electrical angle, with noise. Their
+// noise is drawn from a stream of its own, so a run's slow channels are the same with or without.
 // Integrator: Heun's method (RK2) at `substeps` per sample.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -90,6 +101,36 @@ struct Sensors {
   double current_skew_samples = 0, load_skew_samples = 0;  ///< sampled late by this much
 };
 
+enum class ComponentFault { kNone, kBallJam, kSpall };
+
+/// A component fault of the mechanics, from onset_s on.
+struct Fault {
+  ComponentFault kind = ComponentFault::kNone;
+  double onset_s = 0;
+  double jam_efficiency_factor = 0.75;  ///< on both directions' efficiency
+  double jam_drag_Nm = 0.03;            ///< the skidding balls' dry drag
+  double spall_torque_Nm = 0.12;        ///< a crossing's peak drag at spall_reference_N carried
+  double spall_reference_N = 5000;
+  double spall_events_per_rev = 6.6;  ///< balls crossing the flaw per shaft revolution
+  double spall_pulse_share = 0.3;     ///< of the spacing between crossings a pulse lasts
+};
+
+/// The accelerometers and phase currents, sampled `per_sample` times a slow sample (0: none).
+/// Accelerations in m/s^2 (the values below in g, 9.80665 m/s^2).
+struct FastChannels {
+  int per_sample = 0;  ///< must divide Run::substeps
+  double ball_pass_per_rev = 9.3;
+  double ball_pass_g = 0.025;  ///< at 100 rad/s, doubling every ball_pass_reference_N carried
+  double ball_pass_reference_N = 6000;
+  double excitation_g_per_sqrt_W = 0.008;
+  double spall_impact_g = 0.5;  ///< an impact at Fault::spall_reference_N carried
+  double mode_hz = 2600, mode_damping = 0.05;
+  double gains[4] = {0.7, 0.5, 1.0, 1.4};  ///< x, y, z, nut: how much of the structure each sees
+  double noise_g = 0.004;
+  int pole_pairs = 5;
+  double phase_noise_A = 0.04;
+};
+
 struct Run {
   Profile profile = Profile::kSine;
   Load load = Load::kSpring;
@@ -109,21 +150,34 @@ struct Config {
   Structure structure;
   Sensors sensors;
   Run run;
+  Fault fault;
+  FastChannels fast;
 };
 
-/// What a run leaves: channels sampled at run.sample_rate_hz, in SI.
+/// What a run leaves (or a chunk of it): channels sampled at run.sample_rate_hz, in SI, and the
+/// fast ones at fast_rate_hz (empty without them).
 struct Record {
-  double sample_rate_hz = 0;
+  double sample_rate_hz = 0, fast_rate_hz = 0;
+  long first_sample = 0;  ///< of a chunk: the run's index of its first slow sample
   std::vector<double> position_cmd_m, position_m, velocity_rad_s, current_A, load_N;
   std::vector<double> temp_motor_K, temp_nut_K;
+  std::vector<double> accel_x, accel_y, accel_z, accel_nut;  ///< [m/s^2]
+  std::vector<double> phase_a, phase_b, phase_c;             ///< [A]
   /// The plant's energy flows integrated over the run [J] (before any sensor): the balance
   /// electrical = mechanical + copper + screw + friction + kinetic change + cogging holds to the
   /// integrator's accuracy, and is a test.
   double electrical_J = 0, load_work_J = 0, copper_J = 0, screw_loss_J = 0, friction_J = 0;
   double kinetic_change_J = 0, cogging_J = 0, contact_J = 0;
+  /// |electrical - everything it went to| / |electrical|: zero but for the integrator's error.
+  double energy_imbalance() const;
 };
 
 Record simulate(const Config& config);
+
+/// The same run handed over in chunks of about chunk_s seconds (each a Record of its samples,
+/// first_sample set; the energy ledger on the last), so that a long run with fast channels is
+/// never held whole. Same samples as simulate().
+void simulate(const Config& config, double chunk_s, const std::function<void(Record&&)>& chunk);
 
 /// Writes the record as a recording CSV of the documented contract (position in mm, temperatures
 /// in degC, `# key: value` metadata first), creating or replacing `path`.

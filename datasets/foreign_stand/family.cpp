@@ -1,4 +1,4 @@
-#include "tests/foreign_stand/family.h"
+#include "datasets/foreign_stand/family.h"
 
 #include <array>
 #include <stdexcept>
@@ -114,7 +114,7 @@ std::string case_name(const Case& k) {
 }
 
 std::vector<std::pair<std::string, std::string>> case_metadata(const Case& k) {
-  return {{"source", "foreign_stand (tests/foreign_stand, independent of lib/model)"},
+  return {{"source", "foreign_stand (datasets/foreign_stand, independent of lib/model)"},
           {"variation", k.variation},
           {"hidden_effect", k.hidden},
           {"profile", k.profile == Profile::kSine ? "sine" : "triangle"},
