@@ -1,6 +1,7 @@
 #include "datasets/foreign_stand_run.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <stdexcept>
 
@@ -19,7 +20,7 @@ constexpr int kFastPerSample = 8;
 constexpr double kChunkS = 0.5;
 
 foreign_stand::Config stand_config(const std::string& variation, const Scenario& s,
-                                   std::uint64_t seed) {
+                                   std::uint64_t seed, const std::vector<std::string>& effects) {
   foreign_stand::Case k;
   k.variation = variation;
   k.profile = s.condition.profile == MotionProfile::kSine ? foreign_stand::Profile::kSine
@@ -34,6 +35,12 @@ foreign_stand::Config stand_config(const std::string& variation, const Scenario&
   foreign_stand::Config c;
   try {
     c = foreign_stand::case_config(k);
+    for (const std::string& e : effects) {
+      const foreign_stand::Hidden& h = foreign_stand::find_hidden(e);
+      if (!h.in_catalog)
+        throw std::invalid_argument(fmt::format("foreign_stand: '{}' is not a catalog effect", e));
+      h.apply(c);
+    }
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
@@ -83,10 +90,18 @@ std::vector<std::string> foreign_stand_variations() {
   return out;
 }
 
+std::vector<std::string> foreign_stand_effects() {
+  std::vector<std::string> out;
+  for (const foreign_stand::Hidden& h : foreign_stand::hidden_effects())
+    if (h.in_catalog) out.emplace_back(h.name);
+  return out;
+}
+
 void simulate_foreign_scenario(const std::string& variation, const Scenario& s, std::uint64_t seed,
-                               RecordingSink& sink) {
-  const foreign_stand::Config c = stand_config(variation, s, seed);
-  const Metadata metadata = run_metadata(variation, s, seed);
+                               RecordingSink& sink, const std::vector<std::string>& effects) {
+  const foreign_stand::Config c = stand_config(variation, s, seed, effects);
+  Metadata metadata = run_metadata(variation, s, seed);
+  if (!effects.empty()) metadata.set("hidden_effects", fmt::format("{}", fmt::join(effects, " ")));
   if (s.fault == "nominal" || s.fault == "ball_jam" || s.fault == "spall")
     return stream(c, metadata, sink);
   SensorFaultSink faulty(sink, {paper_sensor_fault(s.fault, s.onset_s)}, c.run.seed, s.duration_s);
@@ -94,9 +109,9 @@ void simulate_foreign_scenario(const std::string& variation, const Scenario& s, 
 }
 
 Recording foreign_scenario_recording(const std::string& variation, const Scenario& s,
-                                     std::uint64_t seed) {
+                                     std::uint64_t seed, const std::vector<std::string>& effects) {
   MemoryRecordingSink sink;
-  simulate_foreign_scenario(variation, s, seed, sink);
+  simulate_foreign_scenario(variation, s, seed, sink, effects);
   return std::move(sink.recording());
 }
 

@@ -23,13 +23,19 @@ namespace emadiag {
 std::vector<std::string> foreign_stand_variations();
 
 /// Streams scenario `s` on the stand's variation to `sink`, seeded from `seed` and the run's
-/// name (a sensor fault's run is the nominal run with the fault on its outputs). InputError when
-/// the variation is unknown (naming those there are).
+/// name (a sensor fault's run is the nominal run with the fault on its outputs). `effects` are
+/// hidden in the stand's truth, each the family's hidden effect of that catalog name
+/// (foreign_stand_effects). InputError when the variation or an effect is unknown, naming those
+/// there are.
 void simulate_foreign_scenario(const std::string& variation, const Scenario& s, std::uint64_t seed,
-                               RecordingSink& sink);
+                               RecordingSink& sink, const std::vector<std::string>& effects = {});
 /// The same run held whole (short runs: the identification's).
 Recording foreign_scenario_recording(const std::string& variation, const Scenario& s,
-                                     std::uint64_t seed);
+                                     std::uint64_t seed,
+                                     const std::vector<std::string>& effects = {});
+
+/// The catalog effects the foreign stand can hide, by the catalog's names.
+std::vector<std::string> foreign_stand_effects();
 
 /// What the datasheet of the foreign stand's actuator tells its user: the base model with the
 /// stand's nominal screw lead, winding resistance, thermal values and ambient temperature, and

@@ -112,11 +112,13 @@ std::vector<ConditionData> study_data(const StudyConfig& c, const EmaModel& mode
 /// outlying rows left out; v3: the step test and the sandwich standard errors) must not be taken
 /// for this one's. A cached model that cannot be read is identified again; `damaged` says why.
 constexpr const char* kIdentificationVersion = "identification-v3";
-EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::string& summary,
-                     std::string& damaged) {
-  const std::string key = hash_text(fmt::format("{} {}", kIdentificationVersion, c.data_key()));
-  const std::string toml = cache_dir + "/identified-" + key + ".toml";
-  const std::string text = cache_dir + "/identified-" + key + ".txt";
+EmaModel study_model(const StudyConfig& c, const std::string& kind, const std::string& cache_dir,
+                     std::string& summary, std::string& damaged) {
+  // the identified kind's key and name as before the other kinds were, so its caches stay valid
+  const std::string key = hash_text(fmt::format("{} {}{}", kIdentificationVersion, c.data_key(),
+                                                kind == "identified" ? "" : " kind=" + kind));
+  const std::string stem = cache_dir + "/" + kind + "-" + key;
+  const std::string toml = stem + ".toml", text = stem + ".txt";
   if (std::filesystem::exists(toml) && std::filesystem::exists(text)) {
     std::ifstream in(text);
     std::getline(in, summary);
@@ -127,7 +129,7 @@ EmaModel study_model(const StudyConfig& c, const std::string& cache_dir, std::st
       damaged = fmt::format("{}: identified again", e.what());
     }
   }
-  EmaModel m = identify_study_model(c, &summary);
+  EmaModel m = study_model_of_kind(c, kind, &summary);
   write_file_atomically(text, summary + "\n");
   save_model(m, toml);
   return m;
@@ -213,10 +215,14 @@ namespace {
 // study has it).
 std::vector<ExperimentResult> experiment_plan(const StudyConfig& c) {
   std::vector<ExperimentResult> plan;
-  for (const std::string& s : c.splits) plan.push_back({s, "", 0, {}, {}});
+  for (const std::string& s : c.splits)
+    if (s == "stand")  // one experiment per test stand
+      for (const std::string& t : c.test_stands) plan.push_back({"stand:" + t, "", 0, {}, {}});
+    else
+      plan.push_back({s, "", 0, {}, {}});
   const std::string sweep_split =
       std::find(c.splits.begin(), c.splits.end(), "load") != c.splits.end() ? "load"
-                                                                            : c.splits.front();
+                                                                            : plan.front().split;
   for (const auto& [fault, levels] : c.sweeps)
     for (double v : levels) plan.push_back({sweep_split, fault, v, {}, {}});
   return plan;
@@ -253,30 +259,11 @@ std::string experiment_line(const ExperimentResult& e, std::size_t k, std::size_
 
 }  // namespace
 
-StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
-                      const StudyProgress& progress) {
-  c.validate();
-  const auto t0 = Clock::now();
-  const std::string cache = out_dir + "/cache";
-  create_output_directory("the study's cache", cache + "/results");
-  StudyResult result;
-  result.config = c;
+namespace {
 
-  auto t = Clock::now();
-  std::string damaged;
-  const EmaModel model = study_model(c, cache, result.identification, damaged);
-  result.seconds["identification"] = since(t);
-  if (progress && !damaged.empty()) progress("[model] " + damaged);
-  if (progress) progress("[model] " + result.identification);
-
-  t = Clock::now();
-  const std::string key = c.data_key() + " model=" + hash_text(model_to_toml(model));
-  const std::vector<ConditionData> data =
-      study_data(c, model, cache, key, progress, result.conditions_cached);
-  result.seconds["data"] = since(t);
-
-  t = Clock::now();
-  const std::string results_key = hash_text(fmt::format(
+// The cache key of the experiments' results on data whose key is `key`.
+std::string results_key(const StudyConfig& c, const std::string& key) {
+  return hash_text(fmt::format(
       "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}{}{}",
       kResultsVersion, key, c.networks, c.sweep_networks, c.epochs, c.threshold,
       c.nominal_reference, fmt::join(c.leave_out, ","),
@@ -285,25 +272,88 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
           : std::string(),
       c.test_stands.empty() ? std::string()  // likewise
                             : fmt::format(" test_stands={}", fmt::join(c.test_stands, ","))));
-  std::vector<ExperimentResult> plan = experiment_plan(c);
+}
+
+// Runs (or reads) the experiments of `plan` on `data`; `data_driven` (when not null) holds the
+// data-driven pipeline's results of the same experiments, which do not depend on the model.
+void run_experiments(const StudyConfig& c, const std::vector<ConditionData>& data,
+                     const std::string& results_dir, const std::string& key,
+                     std::vector<ExperimentResult>& plan,
+                     const std::vector<ExperimentResult>* data_driven, const std::string& tag,
+                     const StudyProgress& progress, int& cached) {
   for (std::size_t k = 0; k < plan.size(); ++k) {
     ExperimentResult& e = plan[k];
-    const std::string path = cache + "/results/" + hash_text(results_key + e.id()) + ".json";
+    const std::string path = results_dir + "/" + hash_text(key + e.id()) + ".json";
     const bool hit = read_cached_experiment(path, e);
     if (!hit) {
       const int n = e.sweep_fault.empty() ? c.networks : c.sweep_networks;
-      e.data_driven = run_pipeline(data, c, e.split, e.sweep_fault, e.level, false, n);
+      e.data_driven = data_driven
+                          ? (*data_driven)[k].data_driven
+                          : run_pipeline(data, c, e.split, e.sweep_fault, e.level, false, n);
       e.hybrid = run_pipeline(data, c, e.split, e.sweep_fault, e.level, true, n);
       write_file_atomically(path, nlohmann::json{{"id", e.id()},
                                                  {"data_driven", pipeline_to_json(e.data_driven)},
                                                  {"hybrid", pipeline_to_json(e.hybrid)}}
                                       .dump());
     }
-    result.experiments_cached += hit;
-    if (progress) progress(experiment_line(e, k, plan.size(), hit));
-    (e.sweep_fault.empty() ? result.splits : result.sweeps).push_back(std::move(e));
+    cached += hit;
+    if (progress) progress(experiment_line(e, k, plan.size(), hit) + tag);
   }
-  result.seconds["training"] = since(t);
+}
+
+}  // namespace
+
+StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
+                      const StudyProgress& progress) {
+  c.validate();
+  const auto t0 = Clock::now();
+  const std::string cache = out_dir + "/cache";
+  create_output_directory("the study's cache", cache + "/results");
+  StudyResult result;
+  result.config = c;
+  for (const char* part : {"identification", "data", "training"}) result.seconds[part] = 0;
+  for (std::size_t m = 0; m < c.models.size(); ++m) {
+    // the study's own model in cache/ as it always was; each other kind in a folder of its own
+    const std::string& kind = c.models[m];
+    const std::string dir = m == 0 ? cache : cache + "/model_" + kind;
+    if (m > 0) create_output_directory("the study's cache", dir + "/results");
+    const std::string tag = m == 0 ? "" : " [model " + kind + "]";
+    ModelQuality q;
+    q.model = kind;
+    auto t = Clock::now();
+    std::string damaged;
+    const EmaModel model = study_model(c, kind, cache, q.identification, damaged);
+    q.fit_percent = study_model_fit_percent(c, model);
+    result.seconds["identification"] += since(t);
+    if (progress && !damaged.empty()) progress("[model] " + damaged);
+    if (progress)
+      progress(fmt::format("[model {}] {} (speed fit over {} s: {:.2f} %)", kind, q.identification,
+                           kModelFitHorizonS, q.fit_percent));
+
+    t = Clock::now();
+    const std::string key = c.data_key() + " model=" + hash_text(model_to_toml(model));
+    int cached = 0;
+    const std::vector<ConditionData> data = study_data(c, model, dir, key, progress, cached);
+    result.conditions_cached += cached;
+    result.seconds["data"] += since(t);
+
+    t = Clock::now();
+    std::vector<ExperimentResult> plan = experiment_plan(c);
+    const auto splits = static_cast<std::size_t>(std::count_if(
+        plan.begin(), plan.end(), [](const ExperimentResult& e) { return e.sweep_fault.empty(); }));
+    if (m > 0) plan.resize(splits);  // the other models: the splits, not the sweeps
+    run_experiments(c, data, dir + "/results", results_key(c, key), plan,
+                    m == 0 ? nullptr : &result.splits, tag, progress, result.experiments_cached);
+    result.seconds["training"] += since(t);
+    if (m == 0) {
+      result.identification = q.identification;
+      for (ExperimentResult& e : plan)
+        (e.sweep_fault.empty() ? result.splits : result.sweeps).push_back(e);
+    }
+    plan.resize(splits);
+    q.splits = std::move(plan);
+    result.models.push_back(std::move(q));
+  }
   result.seconds["total"] = since(t0);
   result.peak_memory_mb = peak_memory_mb();
   return result;

@@ -92,11 +92,22 @@ struct ExperimentResult {
   std::string id() const;
 };
 
+/// One point of the model-quality axis: the hybrid on a model of one kind (StudyConfig::models).
+struct ModelQuality {
+  std::string model;           ///< its kind (kStudyModels)
+  std::string identification;  ///< what made it, in words
+  /// How well it predicts the study's stand (study_model_fit_percent) [%].
+  double fit_percent = NAN;
+  /// Every split; their data-driven pipeline is the study's, which does not use the model.
+  std::vector<ExperimentResult> splits;
+};
+
 struct StudyResult {
   StudyConfig config;
-  std::string identification;  ///< what the identification did, in words
-  std::vector<ExperimentResult> splits, sweeps;
-  std::map<std::string, double> seconds;  ///< data, identification, training, report, total
+  std::string identification;                    ///< what the identification did, in words
+  std::vector<ExperimentResult> splits, sweeps;  ///< on the study's model (the first of models)
+  std::vector<ModelQuality> models;              ///< one per StudyConfig::models, in order
+  std::map<std::string, double> seconds;         ///< data, identification, training, report, total
   double peak_memory_mb = 0;
   int conditions_cached = 0, experiments_cached = 0;
 };

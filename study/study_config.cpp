@@ -11,6 +11,7 @@
 #include "datasets/scenarios.h"
 #include "lib/error.h"
 #include "lib/io/toml_file.h"
+#include "lib/model/effects_catalog.h"
 
 namespace emadiag {
 namespace {
@@ -131,6 +132,7 @@ void read_data(TableReader& r, StudyConfig& c) {
     c.stand = *v;
   }
   c.test_stands = r.strings("test_stands", c.test_stands);
+  c.effects = r.strings("effects", c.effects);
   std::vector<std::string> names;
   for (const auto& cond : c.conditions) names.push_back(cond.name());
   names = r.strings("conditions", names);
@@ -175,6 +177,8 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
   read_table(top, path, "identification",
              [&](TableReader& r) { c.identification_s = r.number("seconds", c.identification_s); });
   read_table(top, path, "classifier", [&](TableReader& r) { read_classifier(r, c); });
+  read_table(top, path, "hybrid",
+             [&](TableReader& r) { c.models = r.strings("models", c.models); });
   read_table(top, path, "splits", [&](TableReader& r) { c.splits = r.strings("names", c.splits); });
   read_table(top, path, "sweeps", [&](TableReader& r) {
     c.sweep_networks = static_cast<int>(r.integer("networks", c.sweep_networks));
@@ -190,6 +194,54 @@ StudyConfig StudyConfig::from_toml(const std::string& path, StudyConfig c) {
 }
 
 namespace {
+
+// A list's first repeated name, or "".
+std::string repeated(const std::vector<std::string>& names) {
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (std::find(names.begin(), names.begin() + static_cast<long>(k), names[k]) !=
+        names.begin() + static_cast<long>(k))
+      return names[k];
+  return "";
+}
+
+// The effects: catalog effects a foreign stand can hide, not a component fault's; the models:
+// known, and each possible on the study's stand with its effects.
+void validate_effects_and_models(const StudyConfig& c) {
+  const auto fail = [](const std::string& key, const std::string& what) {
+    throw InputError(fmt::format("'{}': {}", key, what));
+  };
+  const std::vector<std::string> stands = c.stands();
+  const bool foreign = std::any_of(stands.begin(), stands.end(), [](const std::string& s) {
+    return !foreign_variation(s).empty();
+  });
+  const std::vector<std::string> hideable = foreign_stand_effects();
+  for (const std::string& e : c.effects) {
+    if (e == "ball_jam" || e == "spall")
+      fail("data.effects", fmt::format("'{}' is a component fault, not a stand's effect", e));
+    try {
+      find_effect(e);
+    } catch (const InputError& error) {
+      fail("data.effects", error.what());
+    }
+    if (foreign && std::find(hideable.begin(), hideable.end(), e) == hideable.end())
+      fail("data.effects", fmt::format("the foreign stand cannot hide '{}' (it hides: {})", e,
+                                       fmt::join(hideable, ", ")));
+  }
+  if (const std::string e = repeated(c.effects); !e.empty())
+    fail("data.effects", fmt::format("'{}' is listed twice", e));
+  if (c.models.empty()) fail("hybrid.models", "no models");
+  for (const std::string& m : c.models) {
+    if (std::find(std::begin(kStudyModels), std::end(kStudyModels), m) == std::end(kStudyModels))
+      fail("hybrid.models", fmt::format("'{}' is not a model kind (expected one of: {})", m,
+                                        fmt::join(kStudyModels, ", ")));
+    if (m == "true" && !foreign_variation(c.stand).empty())
+      fail("hybrid.models", "the foreign stand has no true model in emadiag's terms");
+    if (m == "identified_with_effects" && c.effects.empty())
+      fail("hybrid.models", "identified_with_effects adds data.effects, which is empty");
+  }
+  if (const std::string m = repeated(c.models); !m.empty())
+    fail("hybrid.models", fmt::format("'{}' is listed twice", m));
+}
 
 // The stand names: known, none twice, the stand split there exactly when test stands are.
 void validate_stands(const StudyConfig& c) {
@@ -214,6 +266,7 @@ void validate_stands(const StudyConfig& c) {
         all.begin() + static_cast<long>(k))
       fail("data.test_stands", fmt::format("'{}' is listed twice or is the study's stand", all[k]));
   }
+  validate_effects_and_models(c);
   const bool stand_split = std::find(c.splits.begin(), c.splits.end(), "stand") != c.splits.end();
   if (stand_split && c.test_stands.empty())
     fail("splits.names", "the stand split tests on data.test_stands, which is empty");
@@ -295,11 +348,12 @@ double StudyConfig::calibration_s() const {
 }
 
 std::string StudyConfig::data_key() const {
-  std::vector<std::string> names;
-  for (const auto& c : conditions) names.push_back(c.name());
-  // the stand only when not the default, so that the default study's caches stay valid
-  return fmt::format("v1 seed={} duration={} onset={} identification={}{}", seed, duration_s,
-                     onset_s, identification_s, stand == kTestStand ? "" : " stand=" + stand);
+  // the stand and effects only when not the default, so that the default study's caches stay
+  // valid
+  return fmt::format(
+      "v1 seed={} duration={} onset={} identification={}{}{}", seed, duration_s, onset_s,
+      identification_s, stand == kTestStand ? "" : " stand=" + stand,
+      effects.empty() ? std::string() : fmt::format(" effects={}", fmt::join(effects, ",")));
 }
 
 }  // namespace emadiag

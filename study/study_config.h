@@ -9,11 +9,14 @@
 //   [data]
 //   stand = "test_stand"          # or "foreign/VARIATION": the foreign stand (doc/study.md)
 //   test_stands = []              # the stand split's test stands, named alike
+//   effects = []                  # catalog effects every stand's truth has (doc/study.md)
 //   conditions = ["sine-constant-low", ...]   # default: all 8
 //   duration_s = 180.0            # each run; the fault starts at onset_s
 //   onset_s = 90.0
 //   [identification]
 //   seconds = 10.0                # of each nominal training condition, for the hybrid's model
+//   [hybrid]
+//   models = ["identified"]       # the model-quality axis: each kind's model (kStudyModels)
 //   [classifier]
 //   networks = 30                 # per ensemble
 //   epochs = 200
@@ -44,8 +47,9 @@ namespace emadiag {
 ///   load         train on the low-load conditions, test on the high-load ones (the papers')
 ///   time_blocks  every condition in both: train on windows inside [0, T/4) and [T/2, 3T/4),
 ///                test on [T/4, T/2) and [3T/4, T) (T the run length; windows never straddle)
-///   stand        train on every window of the study's stand, test on every window of each of
-///                its test stands (the same conditions and faults on another stand)
+///   stand        train on every window of the study's stand, test on every window of a test
+///                stand (the same conditions and faults on another stand): one experiment per
+///                test stand, "stand:<test stand>"
 /// load and time_blocks use the study's stand only.
 inline constexpr const char* kStudySplits[] = {"load", "time_blocks", "stand"};
 
@@ -55,6 +59,12 @@ inline constexpr const char* kStudySplits[] = {"load", "time_blocks", "stand"};
 inline constexpr const char* kTestStand = "test_stand";
 /// The foreign stand's variation of a stand name, "" for the test stand.
 std::string foreign_variation(const std::string& stand);
+
+/// The kinds of model the hybrid can run on (study/study_data.h, study_model_of_kind): the
+/// identified base model, the same with the stand's effects, the datasheet's unidentified, the
+/// test stand's truth.
+inline constexpr const char* kStudyModels[] = {"identified", "identified_with_effects", "datasheet",
+                                               "true"};
 
 /// The sweepable sensor faults and their unit in the config.
 inline constexpr const char* kSweepFaults[] = {"tc_bias", "tc_drift", "accel_z_scaling"};
@@ -72,6 +82,12 @@ struct StudyConfig {
   std::string stand = kTestStand;
   /// The stands the `stand` split tests on (none by default).
   std::vector<std::string> test_stands;
+  /// Catalog effects in every stand's truth (test stand: at the catalog's values; foreign stand:
+  /// the family's hidden effect of that name). None by default.
+  std::vector<std::string> effects;
+  /// The hybrid's models (kStudyModels): the first is the study's (every split and sweep); each
+  /// other reruns the splits with its own hybrid features, the model-quality axis.
+  std::vector<std::string> models = {"identified"};
   std::vector<TestCondition> conditions;  ///< default: the 8 of the EMA-diagnostics paper
   double duration_s = 180.0, onset_s = 90.0;
   double identification_s = 10.0;

@@ -16,11 +16,13 @@
 #include "estimation/windowed_parameters.h"
 #include "lib/error.h"
 #include "lib/io/atomic_file.h"
+#include "lib/model/effects_catalog.h"
 #include "lib/parse_number.h"
 #include "lib/random.h"
 #include "lib/split_text.h"
 #include "lib/units.h"
 #include "observers/observer_bank.h"
+#include "workbench/compare.h"
 
 namespace emadiag {
 namespace {
@@ -132,15 +134,16 @@ namespace {
 
 // The seed the sensor faults injected into scenario s's run on `stand` draw from.
 std::uint64_t sensor_fault_seed(const StudyConfig& c, const std::string& stand, const Scenario& s) {
-  if (stand == kTestStand) return scenario_config(s, c.seed).seed;
+  if (stand == kTestStand) return scenario_config(s, c.seed, c.effects).seed;
   return Rng::derive(c.seed, stand + "/sensor-faults/" + s.name()).next();
 }
 
 // Scenario s's run on `stand`, streamed to `sink`.
 void simulate_study_run(const StudyConfig& c, const std::string& stand, const Scenario& s,
                         RecordingSink& sink) {
-  if (stand == kTestStand) return void(simulate_test_stand(scenario_config(s, c.seed), sink));
-  simulate_foreign_scenario(foreign_variation(stand), s, c.seed, sink);
+  if (stand == kTestStand)
+    return void(simulate_test_stand(scenario_config(s, c.seed, c.effects), sink));
+  simulate_foreign_scenario(foreign_variation(stand), s, c.seed, sink, c.effects);
 }
 
 }  // namespace
@@ -176,28 +179,49 @@ ConditionData generate_condition(const StudyConfig& c, const std::string& stand_
   return data;
 }
 
-EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
-  std::vector<Recording> recordings;
+namespace {
+
+// The first `seconds` of the study stand's nominal low-load runs (all nominal runs when there are
+// none), each from the scenario's own seed: the beginnings of the nominal training runs.
+std::vector<Recording> nominal_training_runs(const StudyConfig& c, double seconds) {
+  std::vector<Recording> out;
   bool any_low = false;
   for (const auto& cond : c.conditions) any_low = any_low || cond.level == LoadLevel::kLow;
   const std::string variation = foreign_variation(c.stand);
   for (const auto& cond : c.conditions) {
     if (any_low && cond.level != LoadLevel::kLow) continue;
-    // the scenario's own seed: these are the first seconds of the nominal training runs
-    const Scenario s{cond, "nominal", c.duration_s, c.onset_s};
+    const Scenario s{cond, "nominal", seconds, c.onset_s};
     if (!variation.empty()) {
-      recordings.push_back(foreign_scenario_recording(
-          variation, {cond, "nominal", c.identification_s, c.onset_s}, c.seed));
+      out.push_back(foreign_scenario_recording(variation, s, c.seed, c.effects));
       continue;
     }
-    TestStandConfig stand = scenario_config(s, c.seed);
-    stand.duration_s = c.identification_s;
-    recordings.push_back(simulate_recording(stand));
+    TestStandConfig stand =
+        scenario_config({cond, "nominal", c.duration_s, c.onset_s}, c.seed, c.effects);
+    stand.duration_s = seconds;
+    out.push_back(simulate_recording(stand));
   }
-  const EmaModel start = variation.empty() ? EmaModel() : foreign_stand_datasheet();
+  return out;
+}
+
+// The model the identification starts from: what the stand's datasheet says.
+EmaModel datasheet_model(const StudyConfig& c) {
+  return foreign_variation(c.stand).empty() ? EmaModel() : foreign_stand_datasheet();
+}
+
+constexpr const char* kMechanics[] = {"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
+                                      "viscous_friction_Nm_s_rad"};
+
+// `start` with the mechanics (and, with_effects, the stand's effects' own parameters) identified.
+EmaModel identify_from(const StudyConfig& c, EmaModel start, bool with_effects,
+                       std::string* summary) {
+  std::vector<std::string> free(std::begin(kMechanics), std::end(kMechanics));
+  if (with_effects)
+    for (const std::string& e : c.effects) {
+      start.add_effect(e);
+      for (const ParameterSpec& p : find_effect(e).parameters()) free.emplace_back(p.name);
+    }
+  const std::vector<Recording> recordings = nominal_training_runs(c, c.identification_s);
   IdentificationOptions options;
-  const std::vector<std::string> free = {"torque_constant_Nm_A", "inertia_kg_m2", "efficiency",
-                                         "viscous_friction_Nm_s_rad"};
   for (const auto& p : start.parameters().all())
     if (std::find(free.begin(), free.end(), p.name) == free.end()) options.fixed.push_back(p.name);
   const IdentificationResult r = identify_parameters(start, recordings, options);
@@ -216,6 +240,42 @@ EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
         values);
   }
   return r.model;
+}
+
+}  // namespace
+
+EmaModel identify_study_model(const StudyConfig& c, std::string* summary) {
+  return identify_from(c, datasheet_model(c), false, summary);
+}
+
+EmaModel study_model_of_kind(const StudyConfig& c, const std::string& kind, std::string* summary) {
+  if (kind == "identified" || kind == "identified_with_effects")
+    return identify_from(c, datasheet_model(c), kind != "identified", summary);
+  EMADIAG_CHECK(kind == "datasheet" || (kind == "true" && foreign_variation(c.stand).empty()),
+                "a model kind the configuration allows");
+  EmaModel m = kind == "datasheet" ? datasheet_model(c) : EmaModel(c.effects);
+  if (summary)
+    *summary = kind == "datasheet"
+                   ? fmt::format("the datasheet's values of {}, not identified", c.stand)
+                   : fmt::format("the test stand's truth: the base model{} at the catalog's values",
+                                 c.effects.empty()
+                                     ? std::string()
+                                     : " with " + fmt::format("{}", fmt::join(c.effects, ", ")));
+  return m;
+}
+
+double study_model_fit_percent(const StudyConfig& c, const EmaModel& model) {
+  const double from = c.identification_s,
+               to = std::min(c.duration_s, c.identification_s + kModelFitSeconds);
+  std::vector<Recording> held_out;
+  for (const Recording& r : nominal_training_runs(c, to))
+    held_out.push_back(time_span(r, from, to));
+  CompareOptions options;
+  options.horizon_s = kModelFitHorizonS;
+  const Comparison k = compare_model(model, held_out, options);
+  for (const ChannelComparison& ch : k.channels)
+    if (ch.channel == "velocity") return ch.horizon_fit_percent;
+  return NAN;
 }
 
 namespace {

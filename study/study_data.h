@@ -54,6 +54,23 @@ ConditionData generate_condition(const StudyConfig& config, const std::string& s
 /// stand's: foreign_stand_datasheet). `summary` gets a line of what happened.
 EmaModel identify_study_model(const StudyConfig& config, std::string* summary);
 
+/// The hybrid's model of each kind of StudyConfig::models (kStudyModels):
+///   identified               identify_study_model
+///   identified_with_effects  the same with the stand's effects (StudyConfig::effects) added and
+///                            their own parameters identified too
+///   datasheet                the identification's start: the datasheet's values, unidentified
+///   true                     the test stand's truth: the base model with the effects, at the
+///                            catalog's values (the test stand only: the foreign stand has none)
+/// `summary` gets a line of what made it.
+EmaModel study_model_of_kind(const StudyConfig& config, const std::string& kind,
+                             std::string* summary);
+
+/// How well a model predicts the study stand, held out from its identification: compare's fit of
+/// the speed predicted over kModelFitHorizonS (workbench/compare.h) on the kModelFitSeconds after
+/// the identification's seconds of each nominal low-load run [%].
+inline constexpr double kModelFitSeconds = 20.0, kModelFitHorizonS = 0.1;
+double study_model_fit_percent(const StudyConfig& config, const EmaModel& model);
+
 /// The branch names a condition has under `config`, in generation order.
 std::vector<std::string> condition_branch_names(const StudyConfig& config,
                                                 const TestCondition& condition);

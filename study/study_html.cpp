@@ -88,7 +88,8 @@ std::string metrics_table(const ExperimentResult& e) {
   std::string s = fmt::format(
       "<table><tr><th rowspan=\"2\">metric</th><th colspan=\"2\">networks deciding alone: mean "
       "&plusmn;sd [95 % interval]</th><th colspan=\"2\">the ensemble's committee of {} "
-      "[bootstrap 95 %]</th><th rowspan=\"2\">papers (Balaban et al., EMA diagnostics)</th></tr><tr><th>data-driven"
+      "[bootstrap 95 %]</th><th rowspan=\"2\">papers (Balaban et al., EMA "
+      "diagnostics)</th></tr><tr><th>data-driven"
       "</th><th>hybrid</th><th>data-driven</th><th>hybrid</th></tr>",
       e.data_driven.per_network.size());
   const char* labels[] = {"FP", "FN", "MC", "NI"};
@@ -284,6 +285,48 @@ std::string sweep_plots(const StudyResult& r) {
   return s;
 }
 
+// The model-quality axis of one split: per model (by its held-out fit), the hybrid committee's
+// figures against the data-driven committee's (which does not use the model).
+std::string model_quality(const StudyResult& r, std::size_t split) {
+  std::vector<const ModelQuality*> models;
+  for (const ModelQuality& q : r.models) models.push_back(&q);
+  std::sort(models.begin(), models.end(), [](const ModelQuality* a, const ModelQuality* b) {
+    return a->fit_percent < b->fit_percent;
+  });
+  const std::string name = models.front()->splits.at(split).split;
+  std::string table = fmt::format(
+      "<h3>Split {}</h3><table><tr><th>model</th><th>speed fit %</th><th>pipeline</th>"
+      "<th>FP</th><th>FN</th><th>MC</th><th>NI</th></tr>",
+      html_escape(name));
+  std::string plots = "<div class=\"row\">";
+  for (const char* m : kMetricNames) {
+    PlotSeries hy{"hybrid committee", {}, {}, {}, {}, kHybridColor};
+    PlotSeries dd{"data-driven committee", {}, {}, {}, {}, kDataDrivenColor, true};
+    for (const ModelQuality* q : models) {
+      const BootstrapFigure h = q->splits.at(split).hybrid.committee_metrics().at(m);
+      const BootstrapFigure d = q->splits.at(split).data_driven.committee_metrics().at(m);
+      hy.x.push_back(q->fit_percent), hy.y.push_back(h.value);
+      hy.lo.push_back(h.lo), hy.hi.push_back(h.hi);
+      dd.x.push_back(q->fit_percent), dd.y.push_back(d.value);
+    }
+    std::string upper = m;
+    for (char& c : upper) c = static_cast<char>(std::toupper(c));
+    PlotAxes axes{upper + ", split " + name, "model's speed fit over 0.1 s [%]", "rate"};
+    axes.y_min = 0, axes.width = 300, axes.height = 220;
+    plots += svg_line_plot(axes, {hy, dd});
+  }
+  for (const ModelQuality* q : models)
+    for (const PipelineResult* p :
+         {&q->splits.at(split).hybrid, &q->splits.at(split).data_driven}) {
+      table += fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{}</td>", html_escape(q->model),
+                           q->fit_percent, p->pipeline);
+      for (const char* m : kMetricNames)
+        table += "<td>" + percent(p->committee_metrics().at(m)) + "</td>";
+      table += "</tr>";
+    }
+  return table + "</table>" + plots + "</div>";
+}
+
 }  // namespace
 
 std::string study_report_html(const StudyResult& r) {
@@ -301,6 +344,13 @@ std::string study_report_html(const StudyResult& r) {
       "study seed {}. Identified model: {}.</p>",
       c.conditions.size(), c.duration_s, c.onset_s, c.networks, c.epochs, c.threshold, c.seed,
       html_escape(r.identification));
+  s += fmt::format("<p>Runs from the stand <b>{}</b>{}{}.</p>", html_escape(c.stand),
+                   c.test_stands.empty() ? ""
+                                         : html_escape(fmt::format("; the stand split tests on {}",
+                                                                   fmt::join(c.test_stands, ", "))),
+                   c.effects.empty() ? ""
+                                     : html_escape(fmt::format("; in every stand's truth: {}",
+                                                               fmt::join(c.effects, ", "))));
   if (!c.leave_out.empty())
     s += fmt::format("<p class=\"verdict\">Ablation: {} left out of both pipelines.</p>",
                      html_escape(fmt::format("{}", fmt::join(c.leave_out, ", "))));
@@ -342,10 +392,19 @@ std::string study_report_html(const StudyResult& r) {
          "extrapolates: the inputs listed are those outside in at least 5 % of the windows.</p>" +
          condition_table(e);
   }
+  if (r.models.size() > 1) {
+    s += "<h2>Model quality</h2><p>The hybrid pipeline on each model of the configuration, "
+         "against the model's misfit: its fit of the speed predicted over 0.1 s on nominal runs "
+         "held out from its identification. Committees' figures with their 95 % bootstrap "
+         "intervals (the band); the data-driven pipeline (dashed) does not use the model.</p>";
+    for (std::size_t k = 0; k < r.splits.size(); ++k) s += model_quality(r, k);
+  }
   if (!r.sweeps.empty()) {
-    s += "<h2>Sensitivity sweeps (Balaban et al., sensor faults, Table 6)</h2><p>Each point retrains both pipelines "
+    s += "<h2>Sensitivity sweeps (Balaban et al., sensor faults, Table 6)</h2><p>Each point "
+         "retrains both pipelines "
          "with the swept fault at that level in training and test data; rates of the swept fault "
-         "f<sub>i</sub> as Balaban et al. define them (FP: f<sub>i</sub> named when there is no fault; "
+         "f<sub>i</sub> as Balaban et al. define them (FP: f<sub>i</sub> named when there is no "
+         "fault; "
          "FN: no fault named when f<sub>i</sub> is present; MC: a component fault for "
          "f<sub>i</sub> or f<sub>i</sub> for a component fault; NI: f<sub>i</sub> present, no "
          "single class), with 95 % intervals over the networks; dashed, the ensembles' committees."

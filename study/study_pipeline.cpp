@@ -32,7 +32,7 @@ int window_label(const BranchWindows& b, std::size_t w, double onset_s) {
 bool in_set(const std::string& split, bool train, const StudyConfig& c, const ConditionData& d,
             double end_s) {
   const bool study_stand = d.stand == c.stand;
-  if (split == "stand") return study_stand == train;
+  if (split.starts_with("stand:")) return train ? study_stand : d.stand == split.substr(6);
   if (!study_stand) return false;  // the other splits are the study stand's
   if (split == "load") return (d.condition.level == LoadLevel::kLow) == train;
   const double q = c.duration_s / 4.0, start = end_s - 1.0;

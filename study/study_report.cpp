@@ -6,6 +6,7 @@
 
 #include "lib/io/atomic_file.h"
 #include "study/study_html.h"
+#include "study/study_markdown.h"
 
 namespace emadiag {
 namespace {
@@ -112,7 +113,19 @@ nlohmann::json study_summary_json(const StudyResult& r) {
   const StudyConfig& c = r.config;
   std::vector<std::string> conditions;
   for (const auto& cond : c.conditions) conditions.push_back(cond.name());
+  for (const ModelQuality& q : r.models) {
+    nlohmann::json m = {
+        {"model", q.model}, {"identification", q.identification}, {"fit_percent", q.fit_percent}};
+    for (const ExperimentResult& e : q.splits)
+      m["splits"][e.split] = {{"data_driven", committee_json(e.data_driven, "")},
+                              {"hybrid", committee_json(e.hybrid, "")}};
+    j["models"].push_back(m);
+  }
   j["config"] = {{"seed", c.seed},
+                 {"stand", c.stand},
+                 {"test_stands", c.test_stands},
+                 {"effects", c.effects},
+                 {"models", c.models},
                  {"conditions", conditions},
                  {"duration_s", c.duration_s},
                  {"onset_s", c.onset_s},
@@ -170,6 +183,7 @@ void write_study_report(StudyResult r, const std::string& dir, const nlohmann::j
   write_file_atomically(dir + "/confusion.csv", confusion);
   write_file_atomically(dir + "/sweeps.csv", sweeps);
   write_file_atomically(dir + "/report.html", study_report_html(r));
+  write_file_atomically(dir + "/summary.md", study_markdown(r));
   // last, with the time of everything before it
   r.seconds["report"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

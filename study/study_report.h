@@ -11,7 +11,9 @@
 //   DIR/sweeps.csv     fault, level, pipeline, FP/FN/MC/NI of the swept fault and overall (means),
 //                      then the committee's FP/FN/MC/NI of the swept fault
 //   DIR/report.html    one self-contained page: the metrics side by side, confusion matrices,
-//                      per-class rates, the sweep curves (inline SVG), the verdict in words
+//                      per-class rates, the sweep curves (inline SVG), the model-quality axis,
+//                      the verdict in words
+//   DIR/summary.md     the committees' figures per split and model (study/study_markdown.h)
 #include <nlohmann/json.hpp>
 #include <string>
 

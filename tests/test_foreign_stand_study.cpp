@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include "datasets/foreign_stand/family.h"
@@ -240,6 +241,7 @@ TEST(ForeignStudy, TheStandSplitTrainsOnOneStandAndTestsOnTheOthers) {
   TempDir dir("foreign-study");
   const StudyResult r = run_study(c, dir.path().string());
   ASSERT_EQ(r.splits.size(), 2u);
+  EXPECT_EQ(r.splits[0].split, "stand:test_stand");
   const PipelineResult& stand = r.splits[0].hybrid;
   ASSERT_EQ(stand.per_condition.size(), 1u);
   EXPECT_EQ(stand.per_condition[0].condition, "sine-constant-low");  // the test stand's windows
@@ -252,6 +254,74 @@ TEST(ForeignStudy, TheStandSplitTrainsOnOneStandAndTestsOnTheOthers) {
   EXPECT_EQ(stand.test_windows, stand.train_windows);
   EXPECT_TRUE(
       std::filesystem::exists(dir.file("cache/foreign_reference-sine-constant-low.windows.csv")));
+}
+
+std::string model_error(const std::string& stand, const std::vector<std::string>& effects,
+                        const std::vector<std::string>& models) {
+  StudyConfig c = StudyConfig::defaults();
+  c.stand = stand, c.effects = effects, c.models = models;
+  try {
+    c.validate();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StudyModels, KindsAndEffectsAreChecked) {
+  const std::string foreign = "foreign/reference";
+  EXPECT_NE(model_error(kTestStand, {}, {"oracle"}).find("'hybrid.models': 'oracle' is not"),
+            std::string::npos);
+  EXPECT_NE(model_error(foreign, {}, {"true"}).find("no true model"), std::string::npos);
+  EXPECT_NE(model_error(kTestStand, {}, {"identified_with_effects"}).find("data.effects"),
+            std::string::npos);
+  EXPECT_NE(model_error(kTestStand, {}, {}).find("no models"), std::string::npos);
+  EXPECT_NE(model_error(kTestStand, {}, {"datasheet", "datasheet"}).find("listed twice"),
+            std::string::npos);
+  EXPECT_NE(model_error(kTestStand, {"spall"}, {"identified"}).find("a component fault"),
+            std::string::npos);
+  EXPECT_NE(model_error(kTestStand, {"warp"}, {"identified"}).find("'data.effects'"),
+            std::string::npos);
+  EXPECT_NE(model_error(foreign, {"power_flow_switch"}, {"identified"})
+                .find("the foreign stand cannot hide 'power_flow_switch'"),
+            std::string::npos);
+  EXPECT_EQ(model_error(kTestStand, {"power_flow_switch"}, {"true", "identified"}), "");
+  EXPECT_EQ(model_error(foreign, {"coulomb_friction"},
+                        {"identified", "identified_with_effects", "datasheet"}),
+            "");
+}
+
+// 0.08 N m of Coulomb friction hidden in the foreign stand: the held-out fit ranks the models as
+// their quality, and the effect identified comes out near the stand's.
+TEST(StudyModels, TheHeldOutFitRanksTheModelsByTheirQuality) {
+  StudyConfig c = small_foreign_study();
+  c.effects = {"coulomb_friction"};
+  c.duration_s = 30, c.onset_s = 20;
+  std::map<std::string, double> fit;
+  EmaModel with;
+  for (const char* kind : {"identified", "identified_with_effects", "datasheet"}) {
+    std::string summary;
+    const EmaModel m = study_model_of_kind(c, kind, &summary);
+    fit[kind] = study_model_fit_percent(c, m);
+    if (std::string(kind) == "identified_with_effects") with = m;
+  }
+  // measured: 99.0, 96.9 and -208 %
+  EXPECT_GT(fit["identified_with_effects"], fit["identified"] + 1.0);
+  EXPECT_GT(fit["identified"], 90.0);
+  EXPECT_LT(fit["datasheet"], 0.0);  // K_t 0.5 for 0.36: worse than the run's mean speed
+  // the stand's tanh(omega / 0.3 rad/s) is not the model's switch: within 30 %
+  EXPECT_NEAR(with.parameters().value("coulomb_friction_Nm"), 0.08, 0.3 * 0.08);
+}
+
+TEST(StudyModels, TheTestStandsTrueModelIsItsTruth) {
+  StudyConfig c = StudyConfig::quick();
+  c.effects = {"coulomb_friction"};
+  std::string summary;
+  const EmaModel m = study_model_of_kind(c, "true", &summary);
+  const EmaModel truth({"coulomb_friction"});
+  EXPECT_EQ(m.parameters().values(), truth.parameters().values());
+  EXPECT_TRUE(m.has_effect("coulomb_friction"));
+  EXPECT_GT(study_model_fit_percent(c, m), 99.0);
 }
 
 }  // namespace
