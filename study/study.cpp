@@ -205,6 +205,10 @@ std::map<std::string, BootstrapFigure> PipelineResult::committee_metrics(
   return out;
 }
 
+std::string ExperimentResult::test_stand(const StudyConfig& c) const {
+  return split.starts_with("stand:") ? split.substr(6) : c.stand;
+}
+
 std::string ExperimentResult::id() const {
   return sweep_fault.empty() ? split : fmt::format("{}@{}={}", split, sweep_fault, level);
 }
@@ -323,12 +327,13 @@ StudyResult run_study(const StudyConfig& c, const std::string& out_dir,
     auto t = Clock::now();
     std::string damaged;
     const EmaModel model = study_model(c, kind, cache, q.identification, damaged);
-    q.fit_percent = study_model_fit_percent(c, model);
+    for (const std::string& stand : c.stands())
+      q.fit_percent[stand] = study_model_fit_percent(c, model, stand);
     result.seconds["identification"] += since(t);
     if (progress && !damaged.empty()) progress("[model] " + damaged);
     if (progress)
       progress(fmt::format("[model {}] {} (speed fit over {} s: {:.2f} %)", kind, q.identification,
-                           kModelFitHorizonS, q.fit_percent));
+                           kModelFitHorizonS, q.fit_percent[c.stand]));
 
     t = Clock::now();
     const std::string key = c.data_key() + " model=" + hash_text(model_to_toml(model));

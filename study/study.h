@@ -85,19 +85,21 @@ struct PipelineResult {
 };
 
 struct ExperimentResult {
-  std::string split;
+  std::string split;  ///< a StudyConfig::splits name, "stand:<test stand>" for the stand split
   std::string sweep_fault;  ///< "" for the default dataset
   double level = 0;
   PipelineResult data_driven, hybrid;
   std::string id() const;
+  /// The stand its test windows come from: the split's test stand, else the study's.
+  std::string test_stand(const StudyConfig& config) const;
 };
 
 /// One point of the model-quality axis: the hybrid on a model of one kind (StudyConfig::models).
 struct ModelQuality {
   std::string model;           ///< its kind (kStudyModels)
   std::string identification;  ///< what made it, in words
-  /// How well it predicts the study's stand (study_model_fit_percent) [%].
-  double fit_percent = NAN;
+  /// How well it predicts each stand of the study (study_model_fit_percent) [%].
+  std::map<std::string, double> fit_percent;
   /// Every split; their data-driven pipeline is the study's, which does not use the model.
   std::vector<ExperimentResult> splits;
 };

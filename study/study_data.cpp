@@ -181,13 +181,14 @@ ConditionData generate_condition(const StudyConfig& c, const std::string& stand_
 
 namespace {
 
-// The first `seconds` of the study stand's nominal low-load runs (all nominal runs when there are
-// none), each from the scenario's own seed: the beginnings of the nominal training runs.
-std::vector<Recording> nominal_training_runs(const StudyConfig& c, double seconds) {
+// The first `seconds` of a stand's nominal low-load runs (all nominal runs when there are none),
+// each from the scenario's own seed: the beginnings of its nominal runs.
+std::vector<Recording> nominal_runs(const StudyConfig& c, const std::string& stand,
+                                    double seconds) {
   std::vector<Recording> out;
   bool any_low = false;
   for (const auto& cond : c.conditions) any_low = any_low || cond.level == LoadLevel::kLow;
-  const std::string variation = foreign_variation(c.stand);
+  const std::string variation = foreign_variation(stand);
   for (const auto& cond : c.conditions) {
     if (any_low && cond.level != LoadLevel::kLow) continue;
     const Scenario s{cond, "nominal", seconds, c.onset_s};
@@ -220,7 +221,7 @@ EmaModel identify_from(const StudyConfig& c, EmaModel start, bool with_effects,
       start.add_effect(e);
       for (const ParameterSpec& p : find_effect(e).parameters()) free.emplace_back(p.name);
     }
-  const std::vector<Recording> recordings = nominal_training_runs(c, c.identification_s);
+  const std::vector<Recording> recordings = nominal_runs(c, c.stand, c.identification_s);
   IdentificationOptions options;
   for (const auto& p : start.parameters().all())
     if (std::find(free.begin(), free.end(), p.name) == free.end()) options.fixed.push_back(p.name);
@@ -264,12 +265,12 @@ EmaModel study_model_of_kind(const StudyConfig& c, const std::string& kind, std:
   return m;
 }
 
-double study_model_fit_percent(const StudyConfig& c, const EmaModel& model) {
+double study_model_fit_percent(const StudyConfig& c, const EmaModel& model,
+                               const std::string& stand) {
   const double from = c.identification_s,
                to = std::min(c.duration_s, c.identification_s + kModelFitSeconds);
   std::vector<Recording> held_out;
-  for (const Recording& r : nominal_training_runs(c, to))
-    held_out.push_back(time_span(r, from, to));
+  for (const Recording& r : nominal_runs(c, stand, to)) held_out.push_back(time_span(r, from, to));
   CompareOptions options;
   options.horizon_s = kModelFitHorizonS;
   const Comparison k = compare_model(model, held_out, options);

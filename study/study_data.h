@@ -65,11 +65,12 @@ EmaModel identify_study_model(const StudyConfig& config, std::string* summary);
 EmaModel study_model_of_kind(const StudyConfig& config, const std::string& kind,
                              std::string* summary);
 
-/// How well a model predicts the study stand, held out from its identification: compare's fit of
-/// the speed predicted over kModelFitHorizonS (workbench/compare.h) on the kModelFitSeconds after
-/// the identification's seconds of each nominal low-load run [%].
+/// How well a model predicts a stand of the study, held out from its identification: compare's
+/// fit of the speed predicted over kModelFitHorizonS (workbench/compare.h) on the
+/// kModelFitSeconds after the identification's seconds of each nominal low-load run [%].
 inline constexpr double kModelFitSeconds = 20.0, kModelFitHorizonS = 0.1;
-double study_model_fit_percent(const StudyConfig& config, const EmaModel& model);
+double study_model_fit_percent(const StudyConfig& config, const EmaModel& model,
+                               const std::string& stand);
 
 /// The branch names a condition has under `config`, in generation order.
 std::vector<std::string> condition_branch_names(const StudyConfig& config,

@@ -288,10 +288,11 @@ std::string sweep_plots(const StudyResult& r) {
 // The model-quality axis of one split: per model (by its held-out fit), the hybrid committee's
 // figures against the data-driven committee's (which does not use the model).
 std::string model_quality(const StudyResult& r, std::size_t split) {
+  const std::string stand = r.splits.at(split).test_stand(r.config);
   std::vector<const ModelQuality*> models;
   for (const ModelQuality& q : r.models) models.push_back(&q);
-  std::sort(models.begin(), models.end(), [](const ModelQuality* a, const ModelQuality* b) {
-    return a->fit_percent < b->fit_percent;
+  std::sort(models.begin(), models.end(), [&](const ModelQuality* a, const ModelQuality* b) {
+    return a->fit_percent.at(stand) < b->fit_percent.at(stand);
   });
   const std::string name = models.front()->splits.at(split).split;
   std::string table = fmt::format(
@@ -305,9 +306,9 @@ std::string model_quality(const StudyResult& r, std::size_t split) {
     for (const ModelQuality* q : models) {
       const BootstrapFigure h = q->splits.at(split).hybrid.committee_metrics().at(m);
       const BootstrapFigure d = q->splits.at(split).data_driven.committee_metrics().at(m);
-      hy.x.push_back(q->fit_percent), hy.y.push_back(h.value);
+      hy.x.push_back(q->fit_percent.at(stand)), hy.y.push_back(h.value);
       hy.lo.push_back(h.lo), hy.hi.push_back(h.hi);
-      dd.x.push_back(q->fit_percent), dd.y.push_back(d.value);
+      dd.x.push_back(q->fit_percent.at(stand)), dd.y.push_back(d.value);
     }
     std::string upper = m;
     for (char& c : upper) c = static_cast<char>(std::toupper(c));
@@ -319,7 +320,7 @@ std::string model_quality(const StudyResult& r, std::size_t split) {
     for (const PipelineResult* p :
          {&q->splits.at(split).hybrid, &q->splits.at(split).data_driven}) {
       table += fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{}</td>", html_escape(q->model),
-                           q->fit_percent, p->pipeline);
+                           q->fit_percent.at(stand), p->pipeline);
       for (const char* m : kMetricNames)
         table += "<td>" + percent(p->committee_metrics().at(m)) + "</td>";
       table += "</tr>";
@@ -394,8 +395,9 @@ std::string study_report_html(const StudyResult& r) {
   }
   if (r.models.size() > 1) {
     s += "<h2>Model quality</h2><p>The hybrid pipeline on each model of the configuration, "
-         "against the model's misfit: its fit of the speed predicted over 0.1 s on nominal runs "
-         "held out from its identification. Committees' figures with their 95 % bootstrap "
+         "against the model's misfit: its fit of the speed predicted over 0.1 s on the split's "
+         "test stand, nominal runs held out from its identification. Committees' figures with "
+         "their 95 % bootstrap "
          "intervals (the band); the data-driven pipeline (dashed) does not use the model.</p>";
     for (std::size_t k = 0; k < r.splits.size(); ++k) s += model_quality(r, k);
   }

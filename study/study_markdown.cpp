@@ -38,17 +38,18 @@ std::string study_markdown(const StudyResult& r) {
       fmt::join(conditions, ", "), c.duration_s, c.onset_s, c.networks, c.epochs, c.seed);
   s += fmt::format(
       "Committees of the ensembles, % of windows with the 95 % interval over {} resampled "
-      "committees; fit: the model's speed predicted over {} s on {} s of the stand's nominal runs "
-      "after its identification's (compare's fit %). The data-driven pipeline does not use the "
-      "model: its rows repeat.\n\n",
+      "committees; fit: the model's speed predicted over {} s on {} s of the test stand's nominal "
+      "runs after its identification's (compare's fit %). The data-driven pipeline does not use "
+      "the model: its rows repeat.\n\n",
       kCommitteeResamples, kModelFitHorizonS, kModelFitSeconds);
   s += "| split | model | fit % | pipeline | FP | FN | MC | NI "
        "|\n|---|---|---|---|---|---|---|---|\n";
   for (std::size_t k = 0; k < r.splits.size(); ++k)
     for (const ModelQuality& q : r.models) {
       const ExperimentResult& e = q.splits.at(k);
-      s += row(e.split, q.model, q.fit_percent, "data-driven", e.data_driven);
-      s += row(e.split, q.model, q.fit_percent, "hybrid", e.hybrid);
+      const double fit = q.fit_percent.at(e.test_stand(c));
+      s += row(e.split, q.model, fit, "data-driven", e.data_driven);
+      s += row(e.split, q.model, fit, "hybrid", e.hybrid);
     }
   return s;
 }

@@ -121,21 +121,14 @@ nlohmann::json study_summary_json(const StudyResult& r) {
                               {"hybrid", committee_json(e.hybrid, "")}};
     j["models"].push_back(m);
   }
-  j["config"] = {{"seed", c.seed},
-                 {"stand", c.stand},
-                 {"test_stands", c.test_stands},
-                 {"effects", c.effects},
-                 {"models", c.models},
-                 {"conditions", conditions},
-                 {"duration_s", c.duration_s},
-                 {"onset_s", c.onset_s},
-                 {"networks", c.networks},
-                 {"epochs", c.epochs},
-                 {"threshold", c.threshold},
-                 {"leave_out", c.leave_out},
-                 {"splits", c.splits},
-                 {"sweeps", c.sweeps},
-                 {"sweep_networks", c.sweep_networks}};
+  j["config"] = {{"seed", c.seed},           {"threads", c.threads},
+                 {"stand", c.stand},         {"test_stands", c.test_stands},
+                 {"effects", c.effects},     {"models", c.models},
+                 {"conditions", conditions}, {"duration_s", c.duration_s},
+                 {"onset_s", c.onset_s},     {"networks", c.networks},
+                 {"epochs", c.epochs},       {"threshold", c.threshold},
+                 {"leave_out", c.leave_out}, {"splits", c.splits},
+                 {"sweeps", c.sweeps},       {"sweep_networks", c.sweep_networks}};
   return j;
 }
 

@@ -302,7 +302,7 @@ TEST(StudyModels, TheHeldOutFitRanksTheModelsByTheirQuality) {
   for (const char* kind : {"identified", "identified_with_effects", "datasheet"}) {
     std::string summary;
     const EmaModel m = study_model_of_kind(c, kind, &summary);
-    fit[kind] = study_model_fit_percent(c, m);
+    fit[kind] = study_model_fit_percent(c, m, c.stand);
     if (std::string(kind) == "identified_with_effects") with = m;
   }
   // measured: 99.0, 96.9 and -208 %
@@ -321,7 +321,7 @@ TEST(StudyModels, TheTestStandsTrueModelIsItsTruth) {
   const EmaModel truth({"coulomb_friction"});
   EXPECT_EQ(m.parameters().values(), truth.parameters().values());
   EXPECT_TRUE(m.has_effect("coulomb_friction"));
-  EXPECT_GT(study_model_fit_percent(c, m), 99.0);
+  EXPECT_GT(study_model_fit_percent(c, m, kTestStand), 99.0);
 }
 
 }  // namespace
