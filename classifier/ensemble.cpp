@@ -13,19 +13,25 @@
 
 namespace emadiag {
 
-Standardizer Standardizer::fit(const Eigen::MatrixXd& X) {
+Standardizer Standardizer::fit(const Eigen::MatrixXd& X, InputScaling scaling) {
   EMADIAG_CHECK(X.cols() >= 2, "standardizing needs two samples");
   Standardizer s;
-  s.mean = X.rowwise().mean();
-  s.sd =
-      ((X.colwise() - s.mean).array().square().rowwise().sum() / static_cast<double>(X.cols() - 1))
-          .sqrt()
-          .max(1e-12);
+  if (scaling == InputScaling::kMapMinMax) {
+    const Eigen::VectorXd lo = X.rowwise().minCoeff(), hi = X.rowwise().maxCoeff();
+    s.offset = 0.5 * (hi + lo);
+    s.scale = (0.5 * (hi - lo)).array().max(1e-12);
+    return s;
+  }
+  s.offset = X.rowwise().mean();
+  s.scale = ((X.colwise() - s.offset).array().square().rowwise().sum() /
+             static_cast<double>(X.cols() - 1))
+                .sqrt()
+                .max(1e-12);
   return s;
 }
 
 Eigen::MatrixXd Standardizer::apply(const Eigen::MatrixXd& X) const {
-  return ((X.colwise() - mean).array().colwise() / sd.array()).matrix();
+  return ((X.colwise() - offset).array().colwise() / scale.array()).matrix();
 }
 
 int decide_class(const Eigen::Ref<const Eigen::VectorXd>& y, double threshold) {
@@ -165,7 +171,7 @@ Ensemble train_ensemble(const Eigen::MatrixXd& X, const std::vector<int>& labels
   }
   Ensemble e;
   e.threshold = options.threshold;
-  e.standardizer = Standardizer::fit(X);
+  e.standardizer = Standardizer::fit(X, options.scaling);
   const Eigen::MatrixXd Z = e.standardizer.apply(X);
   const Eigen::VectorXd lo = Z.rowwise().minCoeff(), hi = Z.rowwise().maxCoeff();
   const auto n = static_cast<std::size_t>(options.networks);

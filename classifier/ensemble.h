@@ -2,9 +2,12 @@
 // An ensemble of seeded networks trained on the same standardized data (the papers' 30 ANNs), and
 // the decision rule that turns a network's outputs into a class or "non-identified".
 //
-// Standardization: each input x_i -> (x_i - mean_i) / sd_i with the training set's mean and
-// standard deviation (sd floored at 1e-12: a constant input becomes 0). Network k is initialized
-// from Rng::derive(seed, "network:k"), so an ensemble does not depend on the thread count.
+// Input scaling, fitted on the training set: each input x_i -> (x_i - offset_i) / scale_i, with
+//   standardize (default)  offset the mean, scale the standard deviation
+//   mapminmax              offset the range's centre, scale its half-width: training inputs in
+//                          [-1, 1] (MATLAB's default processing for the papers' networks)
+// (scale floored at 1e-12: a constant input becomes 0). Network k is initialized from
+// Rng::derive(seed, "network:k"), so an ensemble does not depend on the thread count.
 //
 // Decision (threshold theta, default 0.5): the class whose output alone exceeds theta; when no
 // output or more than one does, the window is non-identified (kNonIdentified).
@@ -28,9 +31,13 @@ namespace emadiag {
 
 inline constexpr int kNonIdentified = -1;
 
+enum class InputScaling { kStandardize, kMapMinMax };
+
 struct Standardizer {
-  Eigen::VectorXd mean, sd;
-  static Standardizer fit(const Eigen::MatrixXd& X);  ///< X: inputs x N
+  Eigen::VectorXd offset, scale;
+  /// X: inputs x N, at least two samples.
+  static Standardizer fit(const Eigen::MatrixXd& X,
+                          InputScaling scaling = InputScaling::kStandardize);
   Eigen::MatrixXd apply(const Eigen::MatrixXd& X) const;
 };
 
@@ -41,6 +48,7 @@ struct EnsembleOptions {
   RpropOptions rprop;
   int threads = 2;         ///< networks trained in parallel
   double threshold = 0.5;  ///< decision threshold on the outputs
+  InputScaling scaling = InputScaling::kStandardize;
   /// > 0: network k holds out this share of the training samples (drawn from
   /// Rng::derive(seed, "validation:k")) as its validation set and stops early on it
   /// (ValidationSet, MATLAB train's default of 0.15 with max_fail 6); 0 (default): every

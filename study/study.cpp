@@ -268,14 +268,15 @@ namespace {
 // The cache key of the experiments' results on data whose key is `key`.
 std::string results_key(const StudyConfig& c, const std::string& key) {
   return hash_text(fmt::format(
-      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}{}{}",
+      "{} {} networks={} sweep_networks={} epochs={} threshold={} nominal={} leave_out={}{}{}{}",
       kResultsVersion, key, c.networks, c.sweep_networks, c.epochs, c.threshold,
       c.nominal_reference, fmt::join(c.leave_out, ","),
       c.validation_fraction > 0  // absent when off: the caches of before it stay valid
           ? fmt::format(" validation={}:{}", c.validation_fraction, c.max_validation_failures)
           : std::string(),
       c.test_stands.empty() ? std::string()  // likewise
-                            : fmt::format(" test_stands={}", fmt::join(c.test_stands, ","))));
+                            : fmt::format(" test_stands={}", fmt::join(c.test_stands, ",")),
+      c.input_scaling == "standardize" ? std::string() : " scaling=" + c.input_scaling));
 }
 
 // Runs (or reads) the experiments of `plan` on `data`; `data_driven` (when not null) holds the

@@ -164,6 +164,12 @@ void read_classifier(TableReader& r, StudyConfig& c) {
     c.nominal_reference = *v;
   }
   c.leave_out = r.strings("leave_out", c.leave_out);
+  if (const toml::node* n = r.get("input_scaling")) {
+    const auto v = n->value<std::string>();
+    if (!v || (*v != "standardize" && *v != "mapminmax"))
+      r.fail("input_scaling", "expected \"standardize\" or \"mapminmax\"");
+    c.input_scaling = *v;
+  }
 }
 
 }  // namespace

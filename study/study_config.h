@@ -25,6 +25,7 @@
 //   max_validation_failures = 6   #      after this many epochs without a better validation mse
 //   nominal_reference = "recording"  # or "training": where TD's range and DI's thresholds
 //                                    # come from
+//   input_scaling = "standardize"    # or "mapminmax"
 //   [splits]
 //   names = ["load", "time_blocks"]   # and "stand" (with data.test_stands)
 //   [sweeps]
@@ -102,6 +103,9 @@ struct StudyConfig {
   /// windows of the run's own fault-free calibration segment, as the observer bank calibrates) or
   /// "training" (every nominal training window: one reference for all conditions).
   std::string nominal_reference = "recording";
+  /// The networks' input scaling (classifier/ensemble.h): "standardize" (default) or
+  /// "mapminmax" (MATLAB's default for the papers' networks).
+  std::string input_scaling = "standardize";
   /// Paper features (kPaperFeatureNames) withheld from both pipelines: an ablation, to see what a
   /// result rests on. Default: none.
   std::vector<std::string> leave_out;

@@ -245,6 +245,8 @@ PipelineResult run_pipeline(const std::vector<ConditionData>& data, const StudyC
   o.rprop.epochs = c.epochs;
   o.threads = c.threads;
   o.threshold = c.threshold;
+  o.scaling =
+      c.input_scaling == "mapminmax" ? InputScaling::kMapMinMax : InputScaling::kStandardize;
   o.validation_fraction = c.validation_fraction;
   o.max_validation_failures = c.max_validation_failures;
   const Eigen::MatrixXd X_train = inputs(train, ref, hybrid, kept),

@@ -128,7 +128,8 @@ nlohmann::json study_summary_json(const StudyResult& r) {
                  {"onset_s", c.onset_s},     {"networks", c.networks},
                  {"epochs", c.epochs},       {"threshold", c.threshold},
                  {"leave_out", c.leave_out}, {"splits", c.splits},
-                 {"sweeps", c.sweeps},       {"sweep_networks", c.sweep_networks}};
+                 {"sweeps", c.sweeps},       {"sweep_networks", c.sweep_networks},
+                 {"input_scaling", c.input_scaling}};
   return j;
 }
 

@@ -229,6 +229,30 @@ TEST(NguyenWidrow, RowsHaveLengthBetaInTheStandardizedRange) {
               1e-12);
 }
 
+// Both scalings on a hand-made training set: the standardized inputs have mean 0 and sd 1;
+// mapminmax puts each input's training extremes at -1 and +1 (MATLAB's default) and a constant
+// input at 0.
+TEST(InputScaling, StandardizeAndMapMinMaxOnTheirTrainingSet) {
+  Eigen::MatrixXd X(3, 4);
+  X << 1, 2, 3, 10,  //
+      -5, -5, -5, -5,  //
+      0.5, 0.25, 0.75, 0.5;
+  const Eigen::MatrixXd Z = Standardizer::fit(X).apply(X);
+  EXPECT_NEAR(Z.row(0).mean(), 0.0, 1e-12);
+  EXPECT_NEAR(std::sqrt((Z.row(0).array().square().sum()) / 3.0), 1.0, 1e-12);
+  const Eigen::MatrixXd M = Standardizer::fit(X, InputScaling::kMapMinMax).apply(X);
+  EXPECT_DOUBLE_EQ(M(0, 0), -1.0);
+  EXPECT_DOUBLE_EQ(M(0, 3), 1.0);
+  EXPECT_DOUBLE_EQ(M(0, 1), -1.0 + 2.0 / 9.0);
+  EXPECT_EQ(M.row(1).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_DOUBLE_EQ(M(2, 1), -1.0);
+  EXPECT_DOUBLE_EQ(M(2, 2), 1.0);
+  // a test input twice the training maximum lands at 3 whatever the scaling's offset
+  Eigen::MatrixXd far(3, 1);
+  far << 19, -5, 0.5;
+  EXPECT_DOUBLE_EQ(Standardizer::fit(X, InputScaling::kMapMinMax).apply(far)(0, 0), 3.0);
+}
+
 TEST(Decision, OneClassOverTheThresholdOrNonIdentified) {
   Eigen::VectorXd y(7);
   y << 0.1, 0.9, 0.2, 0, 0, 0, 0;
