@@ -234,7 +234,7 @@ TEST(NguyenWidrow, RowsHaveLengthBetaInTheStandardizedRange) {
 // input at 0.
 TEST(InputScaling, StandardizeAndMapMinMaxOnTheirTrainingSet) {
   Eigen::MatrixXd X(3, 4);
-  X << 1, 2, 3, 10,  //
+  X << 1, 2, 3, 10,    //
       -5, -5, -5, -5,  //
       0.5, 0.25, 0.75, 0.5;
   const Eigen::MatrixXd Z = Standardizer::fit(X).apply(X);

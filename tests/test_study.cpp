@@ -62,6 +62,13 @@ TEST(StudyConfig, BadKeysAndValuesAreNamed) {
   EXPECT_NE(config_error("[classifier]\nmax_validation_failures = 0\n")
                 .find("'classifier.max_validation_failures'"),
             std::string::npos);
+  EXPECT_NE(config_error("[classifier]\ninput_scaling = \"zscore\"\n")
+                .find("'classifier.input_scaling': expected \"standardize\" or \"mapminmax\""),
+            std::string::npos);
+  EXPECT_NE(config_error("[hybrid]\nmodel = [\"true\"]\n").find("'hybrid.model': unknown key"),
+            std::string::npos);
+  EXPECT_NE(config_error("[data]\nstand = 3\n").find("'data.stand': expected a string"),
+            std::string::npos);
   EXPECT_EQ(config_error("[classifier]\nnetworks = 3\n[data]\nonset_s = 60.0\n"), "");
 }
 
