@@ -201,16 +201,21 @@ TEST(ForeignStudy, TheHybridsModelIsIdentifiedFromTheForeignStandsOwnRuns) {
   EXPECT_NE(summary.find("of foreign/reference"), std::string::npos) << summary;
 }
 
-std::string stand_error(const std::string& stand, const std::vector<std::string>& tests,
-                        const std::vector<std::string>& splits) {
-  StudyConfig c = StudyConfig::defaults();
-  c.stand = stand, c.test_stands = tests, c.splits = splits;
+// The error validate() gives the configuration, "" for none.
+std::string validation_error(const StudyConfig& c) {
   try {
     c.validate();
   } catch (const InputError& e) {
     return e.what();
   }
   return "";
+}
+
+std::string stand_error(const std::string& stand, const std::vector<std::string>& tests,
+                        const std::vector<std::string>& splits) {
+  StudyConfig c = StudyConfig::defaults();
+  c.stand = stand, c.test_stands = tests, c.splits = splits;
+  return validation_error(c);
 }
 
 TEST(ForeignStudy, StandNamesAndTheStandSplitAreChecked) {
@@ -260,12 +265,7 @@ std::string model_error(const std::string& stand, const std::vector<std::string>
                         const std::vector<std::string>& models) {
   StudyConfig c = StudyConfig::defaults();
   c.stand = stand, c.effects = effects, c.models = models;
-  try {
-    c.validate();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return validation_error(c);
 }
 
 TEST(StudyModels, KindsAndEffectsAreChecked) {
