@@ -30,6 +30,7 @@ tables=(
   'workbench-timing|The workbench commands on 60 s recordings, one core each|timing'
   'recording-formats|Recording CSV and MAT-files: a 180 s scenario at 3 and 24 kHz written and read back|formats'
   'study-imperfect-models|The comparative study on stands the model does not match (doc/studies/imperfect-models.toml)|study doc/studies/imperfect-models.toml'
+  'study-our-stand-to-foreign|The comparative study trained on our stand, tested on the foreign stand, with the true model (doc/studies/our-stand-to-foreign.toml)|study doc/studies/our-stand-to-foreign.toml'
   'foreign|The foreign-stand family: every variation and hidden effect, sine, both loads, 20 s, seed 1, the power flow switch fitted by the first identify|FIRST_ADD=power_flow_switch foreign 20 "1"'
 )
 

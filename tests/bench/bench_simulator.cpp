@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "datasets/foreign_stand_run.h"
 #include "datasets/scenarios.h"
 #include "datasets/test_stand.h"
 #include "lib/io/recording_sink.h"
@@ -36,6 +37,21 @@ void BM_SimulateScenario(benchmark::State& state) {
       benchmark::Counter(s.duration_s * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulateScenario)->Arg(180)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The same scenario on the foreign stand (datasets/foreign_stand_run.h): Heun at 48 kHz, its
+// 24 kHz accelerometers and phase currents, into a sink that keeps nothing.
+void BM_SimulateForeignScenario(benchmark::State& state) {
+  Scenario s = parse_scenario("sine-constant-high-spall");
+  s.duration_s = static_cast<double>(state.range(0));
+  s.onset_s = s.duration_s / 2;
+  for (auto _ : state) {
+    NullSink sink;
+    simulate_foreign_scenario("reference", s, 1, sink);
+  }
+  state.counters["sim_s_per_wall_s"] =
+      benchmark::Counter(s.duration_s * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulateForeignScenario)->Arg(180)->Unit(benchmark::kSecond)->Iterations(1);
 
 // The same, written to CSV (both rate groups, formatted as `emadiag simulate` writes them).
 void BM_SimulateScenarioToCsv(benchmark::State& state) {
