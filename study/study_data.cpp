@@ -182,9 +182,10 @@ ConditionData generate_condition(const StudyConfig& c, const std::string& stand_
 namespace {
 
 // The first `seconds` of a stand's nominal low-load runs (all nominal runs when there are none),
-// each from the scenario's own seed: the beginnings of its nominal runs.
-std::vector<Recording> nominal_runs(const StudyConfig& c, const std::string& stand,
-                                    double seconds) {
+// each from the scenario's own seed: the beginnings of its nominal runs. slow_only: each without
+// its 24 kHz group (what compare reads), so that the runs held are an eighth of the size.
+std::vector<Recording> nominal_runs(const StudyConfig& c, const std::string& stand, double seconds,
+                                    bool slow_only = false) {
   std::vector<Recording> out;
   bool any_low = false;
   for (const auto& cond : c.conditions) any_low = any_low || cond.level == LoadLevel::kLow;
@@ -194,12 +195,13 @@ std::vector<Recording> nominal_runs(const StudyConfig& c, const std::string& sta
     const Scenario s{cond, "nominal", seconds, c.onset_s};
     if (!variation.empty()) {
       out.push_back(foreign_scenario_recording(variation, s, c.seed, c.effects));
-      continue;
+    } else {
+      TestStandConfig config =
+          scenario_config({cond, "nominal", c.duration_s, c.onset_s}, c.seed, c.effects);
+      config.duration_s = seconds;
+      out.push_back(simulate_recording(config));
     }
-    TestStandConfig stand =
-        scenario_config({cond, "nominal", c.duration_s, c.onset_s}, c.seed, c.effects);
-    stand.duration_s = seconds;
-    out.push_back(simulate_recording(stand));
+    if (slow_only) out.back().groups.resize(1);  // both stands write the 3 kHz group first
   }
   return out;
 }
@@ -270,7 +272,8 @@ double study_model_fit_percent(const StudyConfig& c, const EmaModel& model,
   const double from = c.identification_s,
                to = std::min(c.duration_s, c.identification_s + kModelFitSeconds);
   std::vector<Recording> held_out;
-  for (const Recording& r : nominal_runs(c, stand, to)) held_out.push_back(time_span(r, from, to));
+  for (const Recording& r : nominal_runs(c, stand, to, true))
+    held_out.push_back(time_span(r, from, to));
   CompareOptions options;
   options.horizon_s = kModelFitHorizonS;
   const Comparison k = compare_model(model, held_out, options);

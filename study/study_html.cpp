@@ -301,8 +301,9 @@ std::string model_quality(const StudyResult& r, std::size_t split) {
       html_escape(name));
   std::string plots = "<div class=\"row\">";
   for (const char* m : kMetricNames) {
-    PlotSeries hy{"hybrid committee", {}, {}, {}, {}, kHybridColor};
-    PlotSeries dd{"data-driven committee", {}, {}, {}, {}, kDataDrivenColor, true};
+    // short names: the legend must fit a 300 px plot (the caption says they are committees)
+    PlotSeries hy{"hybrid", {}, {}, {}, {}, kHybridColor};
+    PlotSeries dd{"data-driven", {}, {}, {}, {}, kDataDrivenColor, true};
     for (const ModelQuality* q : models) {
       const BootstrapFigure h = q->splits.at(split).hybrid.committee_metrics().at(m);
       const BootstrapFigure d = q->splits.at(split).data_driven.committee_metrics().at(m);
@@ -319,8 +320,9 @@ std::string model_quality(const StudyResult& r, std::size_t split) {
   for (const ModelQuality* q : models)
     for (const PipelineResult* p :
          {&q->splits.at(split).hybrid, &q->splits.at(split).data_driven}) {
-      table += fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{}</td>", html_escape(q->model),
-                           q->fit_percent.at(stand), p->pipeline);
+      table +=
+          fmt::format("<tr><td>{}</td><td>{:.2f}</td><td>{}</td>", html_escape(q->model),
+                      q->fit_percent.at(stand), p->pipeline == "hybrid" ? "hybrid" : "data-driven");
       for (const char* m : kMetricNames)
         table += "<td>" + percent(p->committee_metrics().at(m)) + "</td>";
       table += "</tr>";
