@@ -29,7 +29,7 @@ foreign_stand::Config stand_config(const std::string& variation, const Scenario&
                                                  : foreign_stand::Load::kConstant;
   k.seconds = s.duration_s;
   // a sensor fault's run is the nominal run, the fault on its outputs
-  const bool component = s.fault == "ball_jam" || s.fault == "spall";
+  const bool component = is_component_fault(s.fault);
   const Scenario run{s.condition, component ? s.fault : "nominal", s.duration_s, s.onset_s};
   k.seed = Rng::derive(seed, "foreign/" + variation + "/" + run.name()).next();
   foreign_stand::Config c;
@@ -102,8 +102,7 @@ void simulate_foreign_scenario(const std::string& variation, const Scenario& s, 
   const foreign_stand::Config c = stand_config(variation, s, seed, effects);
   Metadata metadata = run_metadata(variation, s, seed);
   if (!effects.empty()) metadata.set("hidden_effects", fmt::format("{}", fmt::join(effects, " ")));
-  if (s.fault == "nominal" || s.fault == "ball_jam" || s.fault == "spall")
-    return stream(c, metadata, sink);
+  if (s.fault == "nominal" || is_component_fault(s.fault)) return stream(c, metadata, sink);
   SensorFaultSink faulty(sink, {paper_sensor_fault(s.fault, s.onset_s)}, c.run.seed, s.duration_s);
   stream(c, metadata, faulty);
 }

@@ -9,6 +9,10 @@
 
 namespace emadiag {
 
+bool is_component_fault(std::string_view fault) {
+  return fault == "ball_jam" || fault == "spall";
+}
+
 std::string Scenario::name() const {
   return condition.name() + "-" + fault;
 }
@@ -79,7 +83,7 @@ TestStandConfig scenario_config(const Scenario& scenario, std::uint64_t seed,
   c.condition = scenario.condition;
   c.duration_s = scenario.duration_s;
   c.truth = EmaModel(extra_truth_effects);
-  const bool component = scenario.fault == "ball_jam" || scenario.fault == "spall";
+  const bool component = is_component_fault(scenario.fault);
   if (component) {
     if (!c.truth.has_effect(scenario.fault)) c.truth.add_effect(scenario.fault);
     c.component_fault = ComponentFault{scenario.fault, scenario.onset_s};

@@ -1,10 +1,11 @@
 #pragma once
-// The scenario catalog of the EMA-diagnostics paper: 8 conditions (sine/triangle x constant/spring x low/high load)
-// times {nominal, ball_jam, spall, tc_drift, tc_bias, accel_z_scaling, accel_x_dead}: the 48 fault
-// scenarios and the 8 nominal runs. Each runs 180 s: 90 s nominal, then 90 s with the fault.
-// Names: <profile>-<load>-<level>-<fault>, e.g. sine-spring-low-ball_jam.
+// The scenario catalog of the EMA-diagnostics paper: 8 conditions (sine/triangle x constant/spring
+// x low/high load) times {nominal, ball_jam, spall, tc_drift, tc_bias, accel_z_scaling,
+// accel_x_dead}: the 48 fault scenarios and the 8 nominal runs. Each runs 180 s: 90 s nominal, then
+// 90 s with the fault. Names: <profile>-<load>-<level>-<fault>, e.g. sine-spring-low-ball_jam.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "datasets/test_stand.h"
@@ -13,6 +14,9 @@ namespace emadiag {
 
 inline constexpr const char* kFaultClasses[] = {
     "nominal", "ball_jam", "spall", "tc_drift", "tc_bias", "accel_z_scaling", "accel_x_dead"};
+
+/// A fault of the mechanics (ball_jam, spall), as opposed to a sensor's.
+bool is_component_fault(std::string_view fault);
 
 struct Scenario {
   TestCondition condition;

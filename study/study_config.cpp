@@ -222,7 +222,7 @@ void validate_effects_and_models(const StudyConfig& c) {
   });
   const std::vector<std::string> hideable = foreign_stand_effects();
   for (const std::string& e : c.effects) {
-    if (e == "ball_jam" || e == "spall")
+    if (is_component_fault(e))
       fail("data.effects", fmt::format("'{}' is a component fault, not a stand's effect", e));
     try {
       find_effect(e);
@@ -265,13 +265,9 @@ void validate_stands(const StudyConfig& c) {
                           name, kTestStand, fmt::join(variations, ", ")));
   };
   check("data.stand", c.stand);
-  const std::vector<std::string> all = c.stands();
-  for (std::size_t k = 1; k < all.size(); ++k) {
-    check("data.test_stands", all[k]);
-    if (std::find(all.begin(), all.begin() + static_cast<long>(k), all[k]) !=
-        all.begin() + static_cast<long>(k))
-      fail("data.test_stands", fmt::format("'{}' is listed twice or is the study's stand", all[k]));
-  }
+  for (const std::string& t : c.test_stands) check("data.test_stands", t);
+  if (const std::string t = repeated(c.stands()); !t.empty())
+    fail("data.test_stands", fmt::format("'{}' is listed twice or is the study's stand", t));
   validate_effects_and_models(c);
   const bool stand_split = std::find(c.splits.begin(), c.splits.end(), "stand") != c.splits.end();
   if (stand_split && c.test_stands.empty())

@@ -189,18 +189,11 @@ std::vector<Recording> nominal_runs(const StudyConfig& c, const std::string& sta
   std::vector<Recording> out;
   bool any_low = false;
   for (const auto& cond : c.conditions) any_low = any_low || cond.level == LoadLevel::kLow;
-  const std::string variation = foreign_variation(stand);
   for (const auto& cond : c.conditions) {
     if (any_low && cond.level != LoadLevel::kLow) continue;
-    const Scenario s{cond, "nominal", seconds, c.onset_s};
-    if (!variation.empty()) {
-      out.push_back(foreign_scenario_recording(variation, s, c.seed, c.effects));
-    } else {
-      TestStandConfig config =
-          scenario_config({cond, "nominal", c.duration_s, c.onset_s}, c.seed, c.effects);
-      config.duration_s = seconds;
-      out.push_back(simulate_recording(config));
-    }
+    MemoryRecordingSink sink;  // the scenario's seed whatever its length: the run's first seconds
+    simulate_study_run(c, stand, {cond, "nominal", seconds, c.onset_s}, sink);
+    out.push_back(std::move(sink.recording()));
     if (slow_only) out.back().groups.resize(1);  // both stands write the 3 kHz group first
   }
   return out;
