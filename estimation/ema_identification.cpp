@@ -69,8 +69,11 @@ namespace {
 // best point found (hold_undetermined's test there, not at the start) are held at their start
 // values and the rest refitted from that point. On 20 s of foreign recordings whose temperatures
 // start off their steady state, the thermal resistances and the ambient trade off exactly
-// (rho = -1.0000), and the first fit wandered to an ambient of 257 K before failing. The second
-// fit is kept when it converges; the warnings say what was held and why.
+// (rho = -1.0000), and the first fit wandered to an ambient of 257 K before failing. Where the
+// best point leaves nothing undetermined, the same parameters are refitted from it: Ipopt's step
+// computation failed on a near-flat thermal direction (rho = -0.9993) of a foreign stand's
+// friction-heated nut, and a restart from that point (its barrier and scaling started afresh)
+// converges. The second fit is kept when it converges; the warnings say what was held and why.
 struct SecondFit {
   std::vector<int> free;
   std::unique_ptr<EmaModel> start;  // the problem reads it: it lives as long
@@ -90,7 +93,7 @@ std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
   IdentificationResult held;
   SecondFit out;
   out.free = hold_undetermined(at_best, data, free, options, held);
-  if (out.free.size() == free.size()) return std::nullopt;
+  const bool restart = out.free.size() == free.size();
   for (const std::string& name : held.held_undetermined)
     at_best.parameters().set_value(name, start.parameter(name));
   out.start = std::make_unique<EmaModel>(std::move(at_best));
@@ -101,6 +104,15 @@ std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
   LeastSquaresSummary second =
       solve_least_squares(*out.problem, q0, out.lo, out.hi, options.solver);
   if (!second.converged()) return std::nullopt;
+  second.iterations += first.iterations;
+  if (restart) {
+    result.warnings.push_back(fmt::format(
+        "a first fit stopped before converging ({}); refitted from its best point, it converged",
+        first.message));
+    result.free_names = std::move(names);
+    result.summary = std::move(second);
+    return out;
+  }
   std::vector<std::string> what;
   for (const std::string& name : held.held_undetermined)
     what.push_back(fmt::format("{} (held at {:g}, the start)", name, start.parameter(name)));
@@ -112,7 +124,6 @@ std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
   result.held_undetermined.insert(result.held_undetermined.end(), held.held_undetermined.begin(),
                                   held.held_undetermined.end());
   result.free_names = std::move(names);
-  second.iterations += first.iterations;
   result.summary = std::move(second);
   return out;
 }
@@ -155,18 +166,20 @@ void measure_the_fit(EmaOutputError& problem, IdentificationResult& result) {
   result.noise_sigma = problem.channel_sigmas();
 }
 
-IdentificationResult identify_once(const EmaModel& start, const PreparedRecordings& prepared,
+IdentificationResult identify_once(const EmaModel& given, const PreparedRecordings& prepared,
                                    const IdentificationOptions& options) {
   const std::vector<Recording>& recordings = prepared.recordings();
-  require_rotor_angle(start, recordings);
-  const std::vector<Series>& data = prepared.series_for(start);
+  require_rotor_angle(given, recordings);
+  const std::vector<Series>& data = prepared.series_for(given);
   require_varying_outputs(data);
   IdentificationResult result;
+  result.warnings = prepared.input_resolution_warnings();
+  EmaModel start = given;  // with the lead from the kinematic parity, where it is free
+  std::vector<int> free = free_parameters(start, data, options, result.warnings);
+  const std::optional<KinematicLead> lead = lead_from_the_kinematic_parity(recordings, start, free);
   result.model = start;
   const ParameterSet& ps = start.parameters();
-  result.warnings = prepared.input_resolution_warnings();
-  std::vector<int> free = hold_the_torque_scale(
-      start, recordings, free_parameters(start, data, options, result.warnings), result);
+  free = hold_the_torque_scale(start, recordings, std::move(free), result);
   free = hold_an_unexercised_switch(start, data, std::move(free), result);
   free = hold_undetermined(start, data, free, options, result);
   auto problem_ptr = std::make_unique<EmaOutputError>(start, data, free, options);
@@ -188,6 +201,7 @@ IdentificationResult identify_once(const EmaModel& start, const PreparedRecordin
   const LeastSquaresSummary& s = result.summary;
 
   collect_estimates(ps, free, options, result);
+  if (lead) report_kinematic_lead(*lead, options, result);
   identify_kinematic_play(recordings, options, result);
   flag_estimates_resting_on_the_noise_model(free, s, options.max_noise_share, result.parameters);
   flag_estimates_resting_on_few_rows(problem, free, s, options.max_few_rows_shift,

@@ -116,7 +116,16 @@ void identify_kinematic_play(const std::vector<Recording>& recordings,
     return;
   const std::string name = play->name;
   const double min = play->min, max = play->max;
-  const KinematicParity p = kinematic_parity_of(result.model, recordings, true);
+  const Parameter* flank = result.model.parameter_with_role(ParameterRole::kinematic_flank);
+  const bool fit_flank =
+      flank && std::count(options.fixed.begin(), options.fixed.end(), flank->name) == 0;
+  const KinematicParity p = kinematic_parity_of(result.model, recordings, true, fit_flank);
+  if (fit_flank) {
+    const std::string flank_name = flank->name;  // set_value below may move the parameters
+    for (ParameterEstimate& e : result.parameters)
+      if (e.name == flank_name) e.value = flank_value(p.flank), e.fixed = false;
+    result.model.parameters().set_value(flank_name, flank_value(p.flank));
+  }
   for (ParameterEstimate& e : result.parameters)
     if (e.name == name) {
       e.value = std::clamp(p.gap_m, min, max);
@@ -126,6 +135,28 @@ void identify_kinematic_play(const std::vector<Recording>& recordings,
         e.flags.back() += " (on the kinematic parity: the recording needs position reversals)";
       result.model.parameters().set_value(name, e.value);
     }
+}
+
+std::optional<KinematicLead> lead_from_the_kinematic_parity(
+    const std::vector<Recording>& recordings, EmaModel& start, std::vector<int>& free) {
+  const auto it = std::find(free.begin(), free.end(), static_cast<int>(kScrewLead));
+  if (it == free.end() || !has_kinematic_parity(recordings)) return std::nullopt;
+  const KinematicLead lead = kinematic_lead(recordings, start.parameter("screw_lead_m"));
+  const Parameter& p = start.parameters().all()[kScrewLead];
+  if (!std::isfinite(lead.lead_m) || lead.lead_m < p.min || lead.lead_m > p.max)
+    return std::nullopt;  // the rod did not move enough, or moved apart from the speed: fit it
+  start.parameters().set_value(p.name, lead.lead_m);
+  free.erase(it);
+  return lead;
+}
+
+void report_kinematic_lead(const KinematicLead& lead, const IdentificationOptions& options,
+                           IdentificationResult& result) {
+  ParameterEstimate& e = result.parameters[kScrewLead];
+  e.standard_error = lead.stderr_m;
+  e.fixed = false;
+  if (flag_relative_standard_error(options, e))
+    e.flags.back() += " (on the kinematic parity: the rod's travel against the integrated speed)";
 }
 
 // The estimate of free parameter p (column f of the fit) with its flags in words: at a bound,

@@ -4,12 +4,14 @@
 // flattest direction in words, and the cautions on the fit (an estimated load, channels weighted
 // by their motion). Internal to the estimation layer.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "estimation/ema_identification.h"
 #include "estimation/ema_output_error.h"
 #include "estimation/identification_series.h"
+#include "estimation/kinematic_parity.h"
 #include "estimation/least_squares.h"
 
 namespace emadiag::detail {
@@ -29,6 +31,14 @@ void flag_estimates_resting_on_the_noise_model(const std::vector<int>& free,
 /// The play between nut and rod on the kinematic parity, when the model has one that is free.
 void identify_kinematic_play(const std::vector<Recording>& recordings,
                              const IdentificationOptions& options, IdentificationResult& result);
+/// The screw lead on the kinematic parity (estimation/kinematic_parity.h), before the fit, when it
+/// is free in `free` and every recording has position and velocity: `start` takes it and `free`
+/// loses it (the fit holds it); empty otherwise.
+std::optional<KinematicLead> lead_from_the_kinematic_parity(
+    const std::vector<Recording>& recordings, EmaModel& start, std::vector<int>& free);
+/// The lead's estimate in `result` (value, standard error, free), after collect_estimates.
+void report_kinematic_lead(const KinematicLead& lead, const IdentificationOptions& options,
+                           IdentificationResult& result);
 /// The flattest direction of the scaled J'J, in words (nothing when every one is determined).
 void warn_flattest_direction(const LeastSquaresSummary& s, const std::vector<std::string>& names,
                              std::vector<std::string>& warnings);

@@ -27,6 +27,8 @@ struct ParityData {
   Eigen::VectorXd gain, weight;  // K_k and 1 / sqrt(S_k); weight 0 on the diffuse first sample
   Eigen::MatrixXd Q;             // orthonormal basis of the weighted, filtered nuisance columns
   Eigen::VectorXd x_perp;        // the weighted innovations of x, Q's span projected out
+  Eigen::VectorXd nut_f, speed_f, x_f;  // the weighted innovations of n, (l / 2 pi) omega and x
+  Eigen::VectorXd relay;                // s_k of the load's relay (empty without a load channel)
   double sigma = 1;
 
   // weighted innovations of z
@@ -41,6 +43,20 @@ struct ParityData {
     return e;
   }
 };
+
+// s_k of the header's relay on the load F: +1 above F_h = 3 sigma_F, -1 below -F_h, else held
+// (started at F's sign).
+Eigen::VectorXd load_relay(const std::vector<double>& F) {
+  const double h = 3.0 * noise_sigma(F);
+  Eigen::VectorXd s(static_cast<Eigen::Index>(F.size()));
+  double state = F.empty() || F.front() >= 0 ? 1.0 : -1.0;
+  for (std::size_t k = 0; k < F.size(); ++k) {
+    if (F[k] > h) state = 1.0;
+    if (F[k] < -h) state = -1.0;
+    s(static_cast<Eigen::Index>(k)) = state;
+  }
+  return s;
+}
 
 ParityData parity_data(const Recording& rec, std::size_t index, double rpr) {
   const RateGroup* g = rec.group_of("velocity");
@@ -78,36 +94,42 @@ ParityData parity_data(const Recording& rec, std::size_t index, double rpr) {
   }
   Eigen::VectorXd speed(n);
   for (Eigen::Index k = 0; k < n; ++k) speed(k) = rpr * w[static_cast<std::size_t>(k)];
+  if (g->has("load")) d.relay = load_relay(g->channel("load").samples);
+  d.nut_f = d.innovations(d.nut);
+  d.speed_f = d.innovations(speed);
+  d.x_f = d.innovations(d.x);
   Eigen::MatrixXd N(n, 2);
-  N.col(0) = d.innovations(d.nut);
-  N.col(1) = d.innovations(speed);
+  N.col(0) = d.nut_f;
+  N.col(1) = d.speed_f;
   for (Eigen::Index c = 0; c < N.cols(); ++c)
     if (N.col(c).norm() > 0) N.col(c).normalize();
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(N);
   d.Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, qr.rank());
-  const Eigen::VectorXd ex = d.innovations(d.x);
-  d.x_perp = ex - d.Q * (d.Q.transpose() * ex);
+  d.x_perp = d.x_f - d.Q * (d.Q.transpose() * d.x_f);
   return d;
 }
 
-Eigen::VectorXd play(const Eigen::VectorXd& nut, double gap) {
-  Eigen::VectorXd o = Eigen::VectorXd::Zero(nut.size());
-  for (Eigen::Index k = 1; k < nut.size(); ++k)
-    o(k) = std::clamp(o(k - 1) + nut(k) - nut(k - 1), -0.5 * gap, 0.5 * gap);
+// o_k of the play `gap` under the flank model
+Eigen::VectorXd play(const ParityData& d, double gap, PlayFlank flank) {
+  if (flank == PlayFlank::load_force) return 0.5 * gap * d.relay;
+  Eigen::VectorXd o = Eigen::VectorXd::Zero(d.nut.size());
+  for (Eigen::Index k = 1; k < d.nut.size(); ++k)
+    o(k) = std::clamp(o(k - 1) + d.nut(k) - d.nut(k - 1), -0.5 * gap, 0.5 * gap);
   return o;
 }
 
 // The weighted innovations of x + o(gap), the nuisance span projected out (dimensionless).
-Eigen::VectorXd residual(const ParityData& d, double gap) {
+Eigen::VectorXd residual(const ParityData& d, double gap, PlayFlank flank) {
   if (gap <= 0) return d.x_perp;
-  const Eigen::VectorXd eo = d.innovations(play(d.nut, gap));
+  const Eigen::VectorXd eo = d.innovations(play(d, gap, flank));
   return d.x_perp + eo - d.Q * (d.Q.transpose() * eo);
 }
 
 // Every recording's residual with play `gap`.
-std::vector<Eigen::VectorXd> residuals(const std::vector<ParityData>& data, double gap) {
+std::vector<Eigen::VectorXd> residuals(const std::vector<ParityData>& data, double gap,
+                                       PlayFlank flank) {
   std::vector<Eigen::VectorXd> out;
-  for (const ParityData& d : data) out.push_back(residual(d, gap));
+  for (const ParityData& d : data) out.push_back(residual(d, gap, flank));
   return out;
 }
 
@@ -117,8 +139,8 @@ double cost_of(const std::vector<Eigen::VectorXd>& r) {
   return c;
 }
 
-double cost_of(const std::vector<ParityData>& data, double gap) {
-  return cost_of(residuals(data, gap));
+double cost_of(const std::vector<ParityData>& data, double gap, PlayFlank flank) {
+  return cost_of(residuals(data, gap, flank));
 }
 
 double lag1_of(const std::vector<Eigen::VectorXd>& r) {
@@ -133,7 +155,10 @@ double lag1_of(const std::vector<Eigen::VectorXd>& r) {
 
 // The cost's minimum over [0, max_gap]: a geometric grid from a tenth of the LVDT's noise, then
 // golden section between the best grid point's neighbours.
-double best_gap(const std::vector<ParityData>& data, double max_gap) {
+double best_gap(const std::vector<ParityData>& data, double max_gap, PlayFlank flank) {
+  const auto cost_of = [&](const std::vector<ParityData>& d, double g) {
+    return emadiag::cost_of(d, g, flank);
+  };
   double lo_gap = INFINITY;
   for (const ParityData& d : data) lo_gap = std::min(lo_gap, 0.1 * d.sigma);
   std::vector<double> grid{0.0};
@@ -163,6 +188,37 @@ double KinematicParity::effective_fraction() const {
   return effective_sample_fraction(lag1_with);
 }
 
+KinematicLead kinematic_lead(const std::vector<Recording>& recordings, double screw_lead_m) {
+  EMADIAG_CHECK(screw_lead_m > 0, "the screw lead must be positive");
+  const double rpr = screw_lead_m / (2.0 * M_PI);
+  std::vector<Eigen::VectorXd> nut, x;  // each recording's n and x with its speed projected out
+  double nn = 0, nx = 0;
+  for (std::size_t k = 0; k < recordings.size(); ++k) {
+    const ParityData d = parity_data(recordings[k], k, rpr);
+    const double ss = d.speed_f.squaredNorm();
+    const auto without_speed = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+      return ss > 0 ? Eigen::VectorXd(z - d.speed_f * (d.speed_f.dot(z) / ss)) : z;
+    };
+    nut.push_back(without_speed(d.nut_f));
+    x.push_back(without_speed(d.x_f));
+    nn += nut.back().squaredNorm(), nx += nut.back().dot(x.back());
+  }
+  if (!(nn > 0)) return {screw_lead_m, INFINITY};  // the rod never moved
+  const double a = nx / nn;
+  std::vector<Eigen::VectorXd> r;
+  double samples = 0;
+  for (std::size_t k = 0; k < nut.size(); ++k) {
+    r.push_back(x[k] - a * nut[k]);
+    samples += static_cast<double>(r.back().size() - 1);
+  }
+  // the innovations have unit variance when the noise model is right; their scatter says it
+  double scatter = 0;
+  for (const Eigen::VectorXd& v : r) scatter += v.squaredNorm();
+  scatter /= std::max(1.0, samples - static_cast<double>(r.size()) - 1.0);
+  const double f = effective_sample_fraction(lag1_of(r));
+  return {a * screw_lead_m, screw_lead_m * std::sqrt(scatter / (f * nn))};
+}
+
 bool has_kinematic_parity(const std::vector<Recording>& recordings) {
   return !recordings.empty() && std::all_of(recordings.begin(), recordings.end(), has_rod_position);
 }
@@ -174,10 +230,22 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
   std::vector<ParityData> data;
   for (std::size_t k = 0; k < recordings.size(); ++k)
     data.push_back(parity_data(recordings[k], k, rpr));
+  const bool load =
+      std::all_of(data.begin(), data.end(), [](const ParityData& d) { return d.relay.size() > 0; });
+  if (o.flank == PlayFlank::load_force && !load)
+    throw InputError(
+        "the play's load flank (backlash_flank = 1) needs a load channel in the position's rate "
+        "group of every recording");
   KinematicParity p;
-  p.gap_m = gap_m ? std::max(0.0, *gap_m) : best_gap(data, o.max_gap_m);
-  const std::vector<Eigen::VectorXd> without = residuals(data, 0.0),
-                                     with = residuals(data, p.gap_m);
+  p.flank = o.flank.value_or(PlayFlank::motion);
+  p.gap_m = gap_m ? std::max(0.0, *gap_m) : best_gap(data, o.max_gap_m, p.flank);
+  if (!gap_m && !o.flank && load) {  // both flank models: the better one
+    const double by_load = best_gap(data, o.max_gap_m, PlayFlank::load_force);
+    if (cost_of(data, by_load, PlayFlank::load_force) < cost_of(data, p.gap_m, p.flank))
+      p.gap_m = by_load, p.flank = PlayFlank::load_force;
+  }
+  const std::vector<Eigen::VectorXd> without = residuals(data, 0.0, p.flank),
+                                     with = residuals(data, p.gap_m, p.flank);
   p.cost_without = cost_of(without);
   p.cost_with = cost_of(with);
   p.lag1_without = lag1_of(without);
@@ -198,21 +266,40 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
   if (!gap_m && p.gap_m > 0) {
     // the profile cost's curvature: its second difference over +-5 % of the gap
     const double step = 0.05 * p.gap_m;
-    const double curvature =
-        (cost_of(data, p.gap_m + step) - 2.0 * p.cost_with + cost_of(data, p.gap_m - step)) /
-        (step * step);
+    const double curvature = (cost_of(data, p.gap_m + step, p.flank) - 2.0 * p.cost_with +
+                              cost_of(data, p.gap_m - step, p.flank)) /
+                             (step * step);
     if (curvature > 0) p.gap_stderr_m = 1.0 / std::sqrt(p.effective_fraction() * curvature);
   }
   return p;
 }
 
+bool has_load_beside_position(const std::vector<Recording>& recordings) {
+  return std::all_of(recordings.begin(), recordings.end(), [](const Recording& r) {
+    const RateGroup* g = r.group_of("position");
+    return g && g->has("load");
+  });
+}
+
+double flank_value(PlayFlank f) {
+  return f == PlayFlank::load_force ? 1.0 : 0.0;
+}
+
+PlayFlank flank_of_value(double v) {
+  return v >= 0.5 ? PlayFlank::load_force : PlayFlank::motion;
+}
+
 KinematicParity kinematic_parity_of(const EmaModel& model, const std::vector<Recording>& recordings,
-                                    bool fit_gap) {
+                                    bool fit_gap, bool fit_flank) {
   const double lead = model.parameter("screw_lead_m");
   const Parameter* play = model.kinematic_play();
-  if (!fit_gap) return kinematic_parity(recordings, lead, play ? play->value : 0.0);
-  KinematicParityOptions o;  // the model's own bound when it has the play, else the catalog's
+  const Parameter* flank = model.parameter_with_role(ParameterRole::kinematic_flank);
+  KinematicParityOptions o;
+  o.flank = flank ? flank_of_value(flank->value) : PlayFlank::motion;
+  if (!fit_gap) return kinematic_parity(recordings, lead, play ? play->value : 0.0, o);
+  // the model's own bound when it has the play, else the catalog's
   o.max_gap_m = play ? play->max : catalog_parameter_with_role(ParameterRole::kinematic_play)->max;
+  if (fit_flank) o.flank = std::nullopt;
   return kinematic_parity(recordings, lead, std::nullopt, o);
 }
 

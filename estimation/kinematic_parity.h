@@ -7,6 +7,14 @@
 //   n_k = (l / 2 pi) theta_k,  theta_k the trapezoidal integral of the measured omega,
 //   o_k = clamp(o_{k-1} + n_k - n_{k-1}, -b / 2, b / 2),  o_0 = 0   (the play operator)
 //
+// when nothing but the nut moves the rod (PlayFlank::motion: it crosses the gap where the motion
+// reverses), or, where the load's force holds the rod against one flank (PlayFlank::load_force),
+//
+//   o_k = (b / 2) s_k,  s_k = +1 once F_k > F_h, -1 once F_k < -F_h, else s_{k-1}
+//
+// (a relay on the measured load, F_h three times its noise, so the noise does not chatter it;
+// F > 0 opposes extension and holds the rod behind the nut): the rod crosses the gap where the
+// force changes sign, which under a spring load is mid-stroke, not at the reversals;
 // with l the screw lead [m/rev], gamma a lead (or resolver scale) error, tau a timing offset
 // between the channels [s], w_k a random walk (the integrated speed noise: per-sample variance
 // (l / 2 pi h sigma_omega)^2, sigma_omega the speed's noise; diffuse start, so it holds the rod's
@@ -31,12 +39,26 @@
 
 namespace emadiag {
 
+/// What holds the rod against a flank of the play (the equations above).
+enum class PlayFlank : unsigned char {
+  motion,  ///< nothing: the nut takes the rod along, so the rod crosses where the motion reverses
+  load_force,  ///< the load's force: the rod crosses where the force changes sign
+};
+
+/// The catalog's backlash_flank value of a flank (0 motion, 1 load force) and back (>= 0.5: load).
+double flank_value(PlayFlank f);
+PlayFlank flank_of_value(double v);
+
 struct KinematicParityOptions {
   double max_gap_m = 1e-3;  ///< upper end of the search (the backlash_m bound of the catalog)
+  /// The flank model searched; empty: both, the better kept (load_force needs a load channel in
+  /// the position's rate group in every recording).
+  std::optional<PlayFlank> flank = PlayFlank::motion;
 };
 
 struct KinematicParity {
-  double gap_m = 0;         ///< the play used: the one given, or the best one found
+  double gap_m = 0;                     ///< the play used: the one given, or the best one found
+  PlayFlank flank = PlayFlank::motion;  ///< the flank model of gap_m
   double gap_stderr_m = 0;  ///< from the profile cost's curvature on the effective sample (fitted)
   double cost_without = 0;  ///< with no play
   double cost_with = 0;     ///< with gap_m
@@ -50,6 +72,21 @@ struct KinematicParity {
   double effective_fraction() const;
 };
 
+/// The screw lead on which the rod's travel and the integrated speed agree: the parity above
+/// without play, x_k = a n_k + tau (l / 2 pi) omega_k + w_k + e_k with a common to every
+/// recording (tau per recording), so the lead is a l. Linear in l, so the start's lead does not
+/// matter. Why here and not in identification's one-step rows: those see the lead only through the
+/// load's torque l F / (2 pi eta), where it trades with the efficiency (on a foreign stand's 20 s
+/// they put it 0.6 % off, enough to carry an angle-periodic effect's phase a radian off over the
+/// stroke); integrated over seconds, the rod's travel fixes it to a few ppm.
+struct KinematicLead {
+  double lead_m = 0;
+  double stderr_m = 0;  ///< from the innovations' scatter on their effective sample
+};
+
+/// InputError as kinematic_parity; precondition: screw_lead_m > 0.
+KinematicLead kinematic_lead(const std::vector<Recording>& recordings, double screw_lead_m);
+
 /// True when every recording has position and velocity in one rate group.
 bool has_kinematic_parity(const std::vector<Recording>& recordings);
 
@@ -60,10 +97,14 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
                                  std::optional<double> gap_m,
                                  const KinematicParityOptions& options = {});
 
-/// The parity of `model` on the recordings: its lead, and either its own play (none without the
-/// backlash effect) or, with fit_gap, the play that fits best up to backlash_m's upper bound (the
-/// model's, or the catalog's when the model lacks the effect).
+/// True when every recording has a load channel beside its position (PlayFlank::load_force).
+bool has_load_beside_position(const std::vector<Recording>& recordings);
+
+/// The parity of `model` on the recordings: its lead, and either its own play and flank (none
+/// without the backlash effect) or, with fit_gap, the play and flank that fit best up to
+/// backlash_m's upper bound (the model's, or the catalog's when the model lacks the effect).
+/// With fit_flank (and fit_gap) both flank models are searched, else the model's backlash_flank.
 KinematicParity kinematic_parity_of(const EmaModel& model, const std::vector<Recording>& recordings,
-                                    bool fit_gap);
+                                    bool fit_gap, bool fit_flank = true);
 
 }  // namespace emadiag

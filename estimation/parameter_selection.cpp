@@ -46,6 +46,8 @@ std::vector<int> free_parameters(const EmaModel& start, const std::vector<Series
                         "and velocity in every recording",
                         name));
       fix = true;
+    } else if (p.spec.role == ParameterRole::kinematic_flank) {
+      fix = true;  // decided with the play on the kinematic parity
     } else if (p.is_shape() && !p.spec.fitted_by_identification) {
       if (!fix)
         warnings.push_back(fmt::format("{} held fixed: a shape parameter, not fitted here", name));

@@ -203,10 +203,14 @@ expect_in "$dir/id/m.json" '"fit_percent"' "identify JSON has the fits"
 expect_status 0 "identify with every parameter free holds what a warm stand cannot determine" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --out "$dir/id/free.toml" --json "$dir/id/free.json"
 expect_in "$dir/out" "held at its start" "each held parameter has a note"
 ! grep -q '"held_undetermined": \[\]' "$dir/id/free.json" && echo "ok: the JSON lists the held parameters" || { echo "FAIL: nothing held on a warm stand"; failures=$((failures + 1)); }
-expect_in "$dir/id/free.json" '"usable": false' "4 s of a warm stand: the fit with every parameter free is not usable"
+# under a constant load opposing the motion the torque constant and the efficiency trade off (and
+# 4 s of a warm stand leave thermal parameters undetermined): not usable
+expect_status 0 "simulate 4 s under a constant load" "$emadiag" simulate --scenario sine-constant-high-nominal --seconds 4 --out "$dir/idc"
+expect_status 0 "identify with every parameter free under a constant load" "$emadiag" identify --data "$dir/idc/sine-constant-high-nominal.3k.csv" --out "$dir/idc/free.toml" --json "$dir/idc/free.json"
+expect_in "$dir/idc/free.json" '"usable": false' "4 s under a constant load: the fit with every parameter free is not usable"
 expect_in "$dir/out" "usable: NO: " "identify says it is not usable"
-expect_in "$dir/out" "are correlated (rho = " "and why: the thermal block's correlations"
-expect_status 1 "identify --require-usable refuses it" "$emadiag" identify --data "$dir/id/sine-spring-high-nominal.3k.csv" --require-usable --out "$dir/id/refused.toml" --json "$dir/id/refused.json"
+expect_in "$dir/out" "are correlated (rho = " "and why: the correlations"
+expect_status 1 "identify --require-usable refuses it" "$emadiag" identify --data "$dir/idc/sine-constant-high-nominal.3k.csv" --require-usable --out "$dir/id/refused.toml" --json "$dir/id/refused.json"
 expect_in "$dir/err" "--require-usable: the fit is not usable (" "the refusal names what is not determined"
 [ ! -e "$dir/id/refused.toml" ] && echo "ok: no model written when refused" || { echo "FAIL: model written though unusable"; failures=$((failures + 1)); }
 expect_in "$dir/id/m.json" '"usable"' "identify JSON says whether the fit is usable"

@@ -225,18 +225,27 @@ TEST(Explain, WithoutTheChannelsAnEffectActsOnItCannotBeShown) {
   }
 }
 
-// An effect periodic in the rotor angle cannot show where its period spans too few samples: the
-// rule asked for 60 samples a period (as if the recording were sampled 15 times slower), 36
-// periods a revolution are resolved only below 8.7 rad/s, about 6 % of the moving samples.
+// An effect periodic in the rotor angle cannot show where its period spans too few samples. At 60
+// samples a period (as if the recording were sampled 15 times slower) the truth's 36 periods a
+// revolution are resolved only below 8.7 rad/s, about 6 % of the moving samples: the screen
+// tries only the counts the samples resolve (6 to 24 ...), finds nothing there, and names nothing.
+// At 360 samples a period even the fewest explain tries, 6, are unresolved: it cannot show.
 TEST(Explain, AnAnglePeriodTheSamplesDoNotResolveCannotBeShown) {
+  const Recording r = hidden({"cogging_torque"});
   ExplainOptions options;
   options.min_samples_per_angle_period = 60;
-  const Explanation x = explain_residual(EmaModel(), {hidden({"cogging_torque"})}, options);
+  const Explanation x = explain_residual(EmaModel(), {r}, options);
   EXPECT_NE(x.missing_effect, std::optional<std::string>("cogging_torque")) << x.verdict;
   const CandidateEffect* cog = candidate(x, "cogging_torque");
   ASSERT_NE(cog, nullptr);
   EXPECT_FALSE(cog->refitted);
-  EXPECT_NE(cog->evidence.find("its torque repeats 36 times a revolution"), std::string::npos)
+  EXPECT_LT(cog->score, 10.0) << cog->evidence;  // not the truth's count: nothing there
+  options.min_samples_per_angle_period = 360;
+  const Explanation y = explain_residual(EmaModel(), {r}, options);
+  cog = candidate(y, "cogging_torque");
+  ASSERT_NE(cog, nullptr);
+  EXPECT_FALSE(cog->refitted);
+  EXPECT_NE(cog->evidence.find("its torque repeats 6 times a revolution"), std::string::npos)
       << cog->evidence;
   EXPECT_NE(cog->evidence.find("its shape is aliased"), std::string::npos) << cog->evidence;
   // With the default four samples a period the same recording shows it (Explain.NamesThe...).

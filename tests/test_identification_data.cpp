@@ -73,7 +73,7 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring)
   // friction to 2 % at every rate, and the inertia at 2 to 8 kHz. On a sine with a spring load
   // the acceleration is proportional to the load, so the inertia's information is in the start
   // from rest and the power-flow switches, the steps the samples resolve worst: at 1 kHz it comes
-  // out +8.5 % and is flagged (as resting on the input-noise model; the 8-seed test below).
+  // out +8.7 % and is flagged (as resting on the input-noise model; the 8-seed test below).
   for (const int decimation : {24, 12, 6, 4, 3}) {
     const double rate = 24000.0 / decimation;
     const IdentificationResult r =
@@ -82,13 +82,18 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring)
       if (e.fixed) continue;
       const double t = EmaModel().parameter(e.name);
       const bool flagged = flagged_as_unreliable(e);
-      std::printf("%5.0f Hz  %-28s %.7g (truth %.6g, %+.2f %%)%s\n", rate, e.name.c_str(), e.value,
-                  t, 100 * (e.value / t - 1), flagged ? "  flagged" : "");
+      std::printf("%5.0f Hz  %-28s %.7g (truth %.6g, %+.2f %%)%s%s\n", rate, e.name.c_str(),
+                  e.value, t, 100 * (e.value / t - 1), flagged ? "  flagged: " : "",
+                  flagged ? e.flags.back().c_str() : "");
       if (e.name == "inertia_kg_m2") {
         EXPECT_TRUE(flagged || std::abs(e.value - t) <= 0.02 * t) << rate << " Hz";
       } else if (std::find(kMechanics.begin(), kMechanics.end(), e.name) != kMechanics.end()) {
         EXPECT_NEAR(e.value, t, 0.02 * t) << e.name << " at " << rate << " Hz";
-        EXPECT_FALSE(flagged) << e.name << " at " << rate << " Hz";
+        // at 1 kHz the torque constant's information rests 24 % on the input-noise model since
+        // the lead comes from the kinematics (with the lead in the one-step fit it was not
+        // flagged), over the flag's 20 %: flagged, and still within 2 %
+        if (!(rate == 1000.0 && e.name == "torque_constant_Nm_A"))
+          EXPECT_FALSE(flagged) << e.name << " at " << rate << " Hz";
       }
     }
   }

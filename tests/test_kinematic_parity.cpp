@@ -43,6 +43,64 @@ Recording sine_through_play(double gap, double sigma, std::uint64_t seed) {
   return r;
 }
 
+// The same sine under a spring load F = k x (k = 1e6 N/m, 20 N of load-cell noise) that holds the
+// rod against one flank: rod = nut - (gap / 2) sign(F), so it crosses the gap mid-stroke.
+Recording sine_against_a_spring(double gap, double sigma, std::uint64_t seed) {
+  const double rate = 3000, W = 100, k_spring = 1e6, sigma_F = 20;
+  RateGroup g(rate, 0.0);
+  Rng rng(seed);
+  std::vector<double> x, w, F;
+  double theta = 0;  // theta = (W / pi) sin(pi t): the stroke's middle is 0
+  for (int k = 0; k < 30000; ++k) {
+    const double t = k / rate;
+    const double omega = W * std::cos(M_PI * t);
+    if (k > 0) theta += 0.5 * (omega + w.back()) / rate;
+    w.push_back(omega);
+    const double force = k_spring * kRpr * theta;
+    x.push_back(kRpr * theta - 0.5 * gap * (force >= 0 ? 1.0 : -1.0) + sigma * rng.normal());
+    F.push_back(force + sigma_F * rng.normal());
+  }
+  g.add(Channel{"position", "m", x, 0, 0});
+  g.add(Channel{"velocity", "rad_s", w, 0, 0});
+  g.add(Channel{"load", "N", F, 0, 0});
+  Recording r;
+  r.groups.push_back(std::move(g));
+  return r;
+}
+
+TEST(KinematicParity, TheLeadFromTheRodsTravelIsTheTruthWhateverTheStart) {
+  const Recording r = sine_through_play(0.0, 5e-6, 6);
+  const KinematicLead a = kinematic_lead({r}, 1.03 * kLead), b = kinematic_lead({r}, 0.7 * kLead);
+  EXPECT_NEAR(a.lead_m, kLead, 3.0 * a.stderr_m);
+  EXPECT_LT(a.stderr_m, 1e-5 * kLead);  // 10 ppm from 10 s
+  EXPECT_GT(a.stderr_m, 0.0);
+  // linear in the start's lead but for the filter's gains (its walk scales with the lead)
+  EXPECT_NEAR(b.lead_m, a.lead_m, 0.01 * a.stderr_m);
+  EXPECT_NEAR(b.stderr_m, a.stderr_m, 0.01 * a.stderr_m);
+}
+
+TEST(KinematicParity, APlayTheLoadHoldsIsFoundOnTheLoadsFlank) {
+  const Recording r = sine_against_a_spring(6e-5, 5e-6, 7);
+  const KinematicParity best = kinematic_parity({r}, kLead, {}, {.flank = std::nullopt});
+  EXPECT_EQ(best.flank, PlayFlank::load_force);
+  EXPECT_NEAR(best.gap_m, 6e-5, 3.0 * best.gap_stderr_m);
+  EXPECT_LT(best.gap_stderr_m, 1e-6);
+  EXPECT_LT(std::abs(best.lag1_with), 0.05);  // white once the play is in
+  // the play operator crosses at the reversals, not mid-stroke: it leaves most of the misfit
+  const KinematicParity motion = kinematic_parity({r}, kLead, {}, {.flank = PlayFlank::motion});
+  EXPECT_GT(motion.cost_with, 2.0 * best.cost_with);
+  // where the play follows the motion, the motion's flank is kept
+  Recording m = sine_through_play(2e-5, 5e-6, 8);
+  m.groups[0].add(Channel{"load", "N", std::vector<double>(30000, 500.0), 0, 0});
+  EXPECT_EQ(kinematic_parity({m}, kLead, {}, {.flank = std::nullopt}).flank, PlayFlank::motion);
+}
+
+TEST(KinematicParity, TheLoadsFlankWithoutALoadChannelIsAnInputError) {
+  EXPECT_THROW(kinematic_parity({sine_through_play(2e-5, 5e-6, 9)}, kLead, {},
+                                {.flank = PlayFlank::load_force}),
+               InputError);
+}
+
 TEST(KinematicParity, RecoversAKnownPlayToItsStandardError) {
   const KinematicParity p = kinematic_parity({sine_through_play(2e-5, 5e-6, 3)}, kLead, {});
   EXPECT_NEAR(p.gap_m, 2e-5, 3.0 * p.gap_stderr_m);

@@ -202,6 +202,10 @@ TEST_P(EffectDeclaration, EachRoleHoldsInTheEffectsTerms) {
         EXPECT_LT(largest_change(off, p, thermal), kNone) << s.name;
         break;
       }
+      case ParameterRole::kinematic_flank:  // the kinematic parity reads it, no term does
+        EXPECT_EQ(change(on, q), 0.0) << s.name;
+        EXPECT_EQ(std::string_view(e.name()), "backlash") << s.name;
+        break;
     }
     const auto moves = s.is_thermal() ? mechanical : thermal;
     EXPECT_EQ(largest_change(on, q, moves), 0.0)

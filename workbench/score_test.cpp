@@ -40,12 +40,16 @@ std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
   c.delta_bic_resolved = c.delta_bic;
   c.evidence = fmt::format(
       "{}; the rod's position against the screw's travel integrated from the speed (kinematic "
-      "parity) {} a play of {:.1f} +- {:.1f} um: the rod stands while the nut crosses it at "
-      "every reversal; it removes {:.1f} % of that residual's variance (chi2 = {:.1f} on 1 dof, "
-      "dBIC {:+.1f}; residual lag-1 autocorrelation {:.2f} -> {:.2f})",
+      "parity) {} a play of {:.1f} +- {:.1f} um: {}; it removes {:.1f} % of that residual's "
+      "variance (chi2 = {:.1f} on 1 dof, dBIC {:+.1f}; residual lag-1 autocorrelation {:.2f} -> "
+      "{:.2f})",
       e.summary(), c.delta_bic > min_delta_bic ? "shows" : "is best fitted with", 1e6 * p.gap_m,
-      1e6 * p.gap_stderr_m, 100 * c.explained_fraction, c.score, c.delta_bic, p.lag1_without,
-      p.lag1_with);
+      1e6 * p.gap_stderr_m,
+      p.flank == PlayFlank::load_force
+          ? "the load's force holds the rod against one flank, and the rod crosses the gap where "
+            "the force changes sign"
+          : "the rod stands while the nut crosses it at every reversal",
+      100 * c.explained_fraction, c.score, c.delta_bic, p.lag1_without, p.lag1_with);
   return c;
 }
 
@@ -86,7 +90,13 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
   best.c.dof = static_cast<int>(own.size());
   const Eigen::Index nb = static_cast<Eigen::Index>(base.size()),
                      ne = static_cast<Eigen::Index>(own.size());
-  for (const auto& shape : shape_grid(e)) {
+  // the grid's points whose angle period the samples resolve (all, if none: the screen then
+  // reports on an effect the recording cannot show)
+  std::vector<std::vector<double>> grid, resolved;
+  for (const auto& shape : shape_grid(e))
+    (angle_period_resolved(x, e, shape) ? resolved : grid).push_back(shape);
+  if (!resolved.empty()) grid = std::move(resolved);
+  for (const auto& shape : grid) {
     std::vector<std::string> cols = base;
     cols.insert(cols.end(), own.begin(), own.end());
     const ModelFit f =

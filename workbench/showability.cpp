@@ -36,9 +36,11 @@ std::string excitation_lacking(const Context& x, const Effect& e, double share) 
           samples_text(samples), x.o.min_load_reversal_samples);
   }
   if (const std::string_view periods = e.traits().periods_per_rev_parameter; !periods.empty()) {
-    double n = 0;
+    double n = 0;  // the fewest periods a revolution explain tries: the slowest ripple
     for (const ParameterSpec& s : e.parameters())
-      if (s.name == periods) n = s.default_value;
+      if (s.name == periods)
+        n = s.refit_grid.empty() ? s.default_value
+                                 : *std::min_element(s.refit_grid.begin(), s.refit_grid.end());
     const AnglePeriodResolution res =
         resolved_angle_period_share(x.recordings, n, x.o.min_samples_per_angle_period);
     if (res.share < x.o.min_resolved_angle_share)
@@ -65,6 +67,20 @@ std::string excitation_lacking(const Context& x, const Effect& e, double share) 
 }
 
 }  // namespace
+
+bool angle_period_resolved(const Context& x, const Effect& e, const std::vector<double>& shape) {
+  const std::string_view periods = e.traits().periods_per_rev_parameter;
+  if (periods.empty()) return true;
+  std::size_t k = 0;
+  for (const ParameterSpec& s : e.parameters()) {
+    if (!s.is_shape()) continue;
+    if (s.name == periods && k < shape.size())
+      return resolved_angle_period_share(x.recordings, shape[k], x.o.min_samples_per_angle_period)
+                 .share >= x.o.min_resolved_angle_share;
+    ++k;
+  }
+  return true;
+}
 
 MissingExcitation missing_excitation(const Context& x, const Effect& e, double share) {
   if (e.traits().needs_a_motor_side_angle)

@@ -17,6 +17,11 @@ struct MissingExcitation {
   std::string reason, needs;
 };
 
+/// Whether the recording's samples resolve effect e's angle period at `shape` (a point of its
+/// shape grid): at least min_resolved_angle_share of the moving samples hold
+/// min_samples_per_angle_period samples a period. True for an effect without an angle period.
+bool angle_period_resolved(const Context& x, const Effect& e, const std::vector<double>& shape);
+
 /// Why this recording cannot show e (`share`: the back-driven share of its speed rows).
 MissingExcitation missing_excitation(const Context& x, const Effect& e, double share);
 

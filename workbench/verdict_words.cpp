@@ -59,6 +59,21 @@ std::string switch_caution(const Context& x, const Screened& named) {
 
 }  // namespace
 
+// The shapes explain chose from a grid of several and the fit held, e.g. " at 24
+// cogging_periods_per_rev": a period count the user's motor must have (the lcm of its slots and
+// poles) for the name to make sense. Empty when no such shape was chosen.
+std::string chosen_shapes(const Effect& e, const std::vector<double>& shape) {
+  std::vector<std::string> out;
+  std::size_t k = 0;
+  for (const ParameterSpec& s : e.parameters()) {
+    if (!s.is_shape()) continue;
+    if (k < shape.size() && s.refit_grid.size() > 1 && !s.fitted_by_identification)
+      out.push_back(fmt::format("{:g} {}", shape[k], s.name));
+    ++k;
+  }
+  return out.empty() ? std::string() : fmt::format(" at {}", fmt::join(out, ", "));
+}
+
 std::string regime_evidence(const Comparison& c) {
   const RegimeBin* worst = nullptr;
   double overall = 0, rows = 0;
@@ -115,9 +130,9 @@ void describe(const Context& x, Screened& sc, const std::string& where,
         100 * (1 - sc.surviving));
   if (c.refitted)
     c.evidence += fmt::format(
-        "; refitted, it removes {:.1f} % of the weighted residual "
+        "; refitted{}, it removes {:.1f} % of the weighted residual "
         "variance (dBIC {:+.1f})",
-        100 * c.explained_fraction, c.delta_bic);
+        chosen_shapes(e, sc.shape), 100 * c.explained_fraction, c.delta_bic);
   if (c.refitted && c.unresolved_share > 0.005)
     c.evidence += fmt::format(
         ", {:.0f} % of it at the steps where the current or load jumps within a sample "

@@ -63,8 +63,12 @@ std::vector<std::string> parameters_refitted_with(ParameterDomain d) {
 }
 
 const Parameter* EmaModel::kinematic_play() const {
+  return parameter_with_role(ParameterRole::kinematic_play);
+}
+
+const Parameter* EmaModel::parameter_with_role(ParameterRole role) const {
   for (const Parameter& p : parameters_.all())
-    if (p.spec.role == ParameterRole::kinematic_play) return &p;
+    if (p.spec.role == role) return &p;
   return nullptr;
 }
 

@@ -168,6 +168,8 @@ class EmaModel {
   /// The parameter of the play between motor angle and rod (ParameterRole::kinematic_play), or
   /// nullptr when no effect of the model has one.
   const Parameter* kinematic_play() const;
+  /// The first parameter of that role, or nullptr.
+  const Parameter* parameter_with_role(ParameterRole role) const;
 
   /// Screw lead over 2 pi: rod metres per shaft radian.
   double rod_per_radian() const { return parameters_.all()[kScrewLead].value / (2.0 * M_PI); }

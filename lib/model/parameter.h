@@ -25,6 +25,10 @@ enum class ParameterRole : unsigned char {
   /// from its sensor at each step and cannot see it, so identification estimates it after the fit
   /// on the kinematic parity (estimation/kinematic_parity.h), and explain screens it there.
   kinematic_play,
+  /// Which flank model the play follows (estimation/kinematic_parity.h's PlayFlank: 0 the motion
+  /// chooses the flank, 1 the load's force): a choice, not a quantity, decided with the play on the
+  /// kinematic parity; the one-step rows never read it.
+  kinematic_flank,
 };
 
 /// Which rows of identification read a parameter: the mechanics (the speed's one-step rows and
@@ -77,6 +81,11 @@ struct ParameterSpec {
   constexpr ParameterSpec as_kinematic_play() const {
     ParameterSpec s = *this;
     s.role = ParameterRole::kinematic_play;
+    return s;
+  }
+  constexpr ParameterSpec as_kinematic_flank() const {
+    ParameterSpec s = *this;
+    s.role = ParameterRole::kinematic_flank;
     return s;
   }
   constexpr ParameterSpec as_thermal() const {

@@ -7,14 +7,28 @@
 namespace emadiag {
 namespace {
 
-// tau = T_cog sin(N theta): the magnets' preference for some rotor positions; conservative.
+// tau = T_cog sin(N theta + phi): the magnets' preference for some rotor positions; conservative.
+// N is the lcm of the motor's slots and poles and phi where the rotor's angle 0 (the rod at 0)
+// sits among them; neither follows from the recording's other channels.
 class CoggingTorque : public EffectImpl<CoggingTorque> {
+  // explain's screen tries the period counts of common slot and pole pairings (the lcm of 9/6,
+  // 12/8, 9/8, 12/10, 12/14, 18/16, ...) ...
+  static constexpr std::array kPeriods{6.0,  12.0, 18.0, 24.0, 30.0,  36.0,
+                                       48.0, 60.0, 72.0, 84.0, 108.0, 144.0};
+  // ... and a sine and a cosine, so that one of them holds at least half the ripple's power
+  // whatever its phase; the fit then estimates the phase
+  static constexpr std::array kPhases{0.0, 1.5707963267948966};
+
  public:
   static constexpr std::array kParams{
       ParameterSpec{"cogging_torque_Nm", "N m", 0.02, 0.0, 1.0, "cogging torque amplitude", 0.0},
       ParameterSpec{"cogging_periods_per_rev", "1/rev", 36.0, 1.0, 200.0,
                     "cogging periods per motor revolution (lcm of slots and poles)"}
-          .as_shape()};
+          .as_shape(kPeriods),
+      ParameterSpec{"cogging_phase_rad", "rad", 0.0, -6.3, 6.3,
+                    "the ripple's phase at rotor angle 0 (the rod at position 0)"}
+          .as_shape(kPhases)
+          .estimated_by_the_fit()};
   static constexpr std::string_view kName = "cogging_torque";
   static constexpr std::string_view kSummary =
       "cogging: a torque ripple periodic in the rotor angle";
@@ -24,7 +38,7 @@ class CoggingTorque : public EffectImpl<CoggingTorque> {
   template <class T>
   static void contribute(std::span<const T> p, const EmaOperatingPoint<T>& x, EmaTerms<T>& t) {
     using std::sin;
-    t.conservative_torque += p[0] * sin(p[1] * x.theta);
+    t.conservative_torque += p[0] * sin(p[1] * x.theta + p[2]);
   }
 };
 
