@@ -212,6 +212,20 @@ void print_candidates(const Explanation& x) {
                c.refitted ? fmt::format("{:.2f} %", 100 * c.explained_fraction) : "-");
 }
 
+// The identify command that adds the named effect to the model explained, with the shapes explain
+// chose held (a cogging's period count) and explain's own held parameters.
+std::string add_command(const Explanation& x, const WorkbenchOptions& o) {
+  std::string out = fmt::format("emadiag identify --data {} --model {} --add {}",
+                                fmt::join(o.data, " --data "), o.model, *x.missing_effect);
+  std::vector<std::string> fixed = o.fixed;
+  for (const CandidateEffect& c : x.candidates)
+    if (c.effect == *x.missing_effect)
+      for (const auto& [name, value] : c.chosen_shape)
+        fixed.push_back(fmt::format("{}={:g}", name, value));
+  for (const std::string& f : fixed) out += " --fix " + f;
+  return out + " --out MODEL.toml";
+}
+
 // explain --json (doc/formats.md).
 nlohmann::json explanation_json(const Explanation& x) {
   const auto refitted = [](const CandidateEffect& c, double v) {
@@ -230,6 +244,7 @@ nlohmann::json explanation_json(const Explanation& x) {
                           {"delta_bic_resolved", refitted(c, c.delta_bic_resolved)},
                           {"unresolved_share", refitted(c, c.unresolved_share)},
                           {"held_out_gains", c.held_out_gains},
+                          {"shape", c.chosen_shape},
                           {"evidence", c.evidence}});
   nlohmann::json shapes = nlohmann::json::array();
   for (const MisfitShape& m : x.misfit_shapes)
@@ -265,6 +280,7 @@ void run_explain(const WorkbenchOptions& o) {
   print_candidates(x);
   fmt::print("verdict: {}\n", x.verdict);
   for (const std::string& c : x.cautions) fmt::print("caution: {}\n", c);
+  if (x.missing_effect) fmt::print("next: {}\n", add_command(x, o));
   if (!o.report.empty()) {
     write_workbench_report({report_title("explain", o), &x.comparison, nullptr, &x}, o.report);
     fmt::print("report written to {}/report.html\n", o.report);

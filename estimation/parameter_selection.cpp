@@ -147,13 +147,15 @@ std::vector<int> hold_undetermined(const EmaModel& start, const std::vector<Seri
   if (!problem.jacobian(q0, r, J) || !J.allFinite()) return free;  // the solve says why
   const Eigen::MatrixXd H = problem.normal_matrix(J);
   // A free parameter's scale: its start, or its typical magnitude when that is larger (a
-  // friction added at 0 is judged on the catalog's 0.05 N m, not on nothing). The initial
-  // temperatures have none: they are never held.
+  // friction added at 0 is judged on the catalog's 0.05 N m, not on nothing); an angle's (a
+  // cogging phase, unit rad) is a radian, whatever its value: 0.05 rad is a determined phase.
+  // The initial temperatures have none: they are never held.
   Eigen::VectorXd scale(static_cast<Eigen::Index>(free.size()));
   for (std::size_t j = 0; j < free.size(); ++j) {
     const Parameter& p = start.parameters().all()[static_cast<std::size_t>(free[j])];
     scale[static_cast<Eigen::Index>(j)] =
-        std::max({std::abs(p.value), std::abs(p.typical), 1e-3 * (p.max - p.min)});
+        std::max({std::abs(p.value), std::abs(p.typical), 1e-3 * (p.max - p.min),
+                  p.unit == "rad" ? 1.0 : 0.0});
   }
   std::vector<int> active(static_cast<std::size_t>(q0.size()));
   std::iota(active.begin(), active.end(), 0);

@@ -3,7 +3,8 @@
 # variation x each hidden effect (and none) x loads x seeds, recorded by the foreign stand (a
 # simulator independent of lib/model), then doc/workbench.md's loop as a new user runs it:
 #   emadiag identify --model base --out m1.toml;  emadiag explain --model m1.toml
-# and, where explain names an effect, identify --add it and compare over the 0.1 s horizon.
+# and, where explain names an effect, identify --add it (with the shapes explain chose, as its
+# next: line says) and compare over the 0.1 s horizon.
 #   bash scripts/foreign-confusion.sh [SECONDS] [SEEDS] [VARIATIONS] [HIDDEN] [LOADS] [PROFILE]
 # Defaults: 20 s, seeds "1 2", every variation, every hidden effect, "spring constant", sine.
 # DETAILS=1 lists every case; MARKDOWN_OUT=FILE also writes the tables there; EMADIAG=PATH and
@@ -52,8 +53,13 @@ for v in $variations; do
               echo "explain failed: $tag" >&2
             named=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["missing_effect"] or "")' \
               "$dir/$tag.explain.json" 2>/dev/null || true)
+            # the shapes explain chose (a cogging's period count), held as its next: line does
+            shape=$(/usr/bin/python3 -c 'import json,sys; j = json.load(open(sys.argv[1]))
+print(" ".join(f"--fix {k}={v:g}" for c in j["candidates"] if c["effect"] == j["missing_effect"]
+               for k, v in c.get("shape", {}).items()))' "$dir/$tag.explain.json" 2>/dev/null || true)
             if [ -n "$named" ]; then
-              { "$emadiag" identify --data "$data" --model "$dir/$tag.m1.toml" --add "$named" \
+              # shellcheck disable=SC2086
+              { "$emadiag" identify --data "$data" --model "$dir/$tag.m1.toml" --add "$named" $shape \
                   --out "$dir/$tag.m2.toml" &&
                 "$emadiag" compare --data "$data" --model "$dir/$tag.m1.toml" --json "$dir/$tag.before.json" &&
                 "$emadiag" compare --data "$data" --model "$dir/$tag.m2.toml" --json "$dir/$tag.after.json"

@@ -42,6 +42,7 @@
 //    whose signature resembles such a candidate says so. A named effect mostly absorbed by the
 //    model's own parameters says which other significant candidate it was told from on the few
 //    rows where the two differ.
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -157,6 +158,9 @@ struct CandidateEffect {
   double unresolved_share = 0, delta_bic_resolved = 0;
   /// The held-out prediction's gain per fold (ExplainOptions::held_out; empty when not tested).
   std::vector<double> held_out_gains;
+  /// The shape parameters explain chose from a grid of several and the fit holds (the cogging's
+  /// period count), by name: what `identify --add` needs fixed to fit the effect named.
+  std::map<std::string, double> chosen_shape;
   std::string evidence;
 };
 

@@ -59,18 +59,25 @@ std::string switch_caution(const Context& x, const Screened& named) {
 
 }  // namespace
 
-// The shapes explain chose from a grid of several and the fit held, e.g. " at 24
-// cogging_periods_per_rev": a period count the user's motor must have (the lcm of its slots and
-// poles) for the name to make sense. Empty when no such shape was chosen.
-std::string chosen_shapes(const Effect& e, const std::vector<double>& shape) {
-  std::vector<std::string> out;
+// The shapes explain chose from a grid of several and the fit holds
+// (CandidateEffect::chosen_shape).
+std::map<std::string, double> chosen_shapes(const Effect& e, const std::vector<double>& shape) {
+  std::map<std::string, double> out;
   std::size_t k = 0;
   for (const ParameterSpec& s : e.parameters()) {
     if (!s.is_shape()) continue;
     if (k < shape.size() && s.refit_grid.size() > 1 && !s.fitted_by_identification)
-      out.push_back(fmt::format("{:g} {}", shape[k], s.name));
+      out[std::string(s.name)] = shape[k];
     ++k;
   }
+  return out;
+}
+
+// e.g. " at 24 cogging_periods_per_rev": a period count the user's motor must have (the lcm of
+// its slots and poles) for the name to make sense; empty when no shape was chosen.
+std::string chosen_shape_words(const std::map<std::string, double>& shape) {
+  std::vector<std::string> out;
+  for (const auto& [name, value] : shape) out.push_back(fmt::format("{:g} {}", value, name));
   return out.empty() ? std::string() : fmt::format(" at {}", fmt::join(out, ", "));
 }
 
@@ -128,11 +135,13 @@ void describe(const Context& x, Screened& sc, const std::string& where,
         "; {:.1f} % of its signature is what the model's own parameters already do, the rest "
         "is significant here",
         100 * (1 - sc.surviving));
-  if (c.refitted)
+  if (c.refitted) {
+    c.chosen_shape = chosen_shapes(e, sc.shape);
     c.evidence += fmt::format(
         "; refitted{}, it removes {:.1f} % of the weighted residual "
         "variance (dBIC {:+.1f})",
-        chosen_shapes(e, sc.shape), 100 * c.explained_fraction, c.delta_bic);
+        chosen_shape_words(c.chosen_shape), 100 * c.explained_fraction, c.delta_bic);
+  }
   if (c.refitted && c.unresolved_share > 0.005)
     c.evidence += fmt::format(
         ", {:.0f} % of it at the steps where the current or load jumps within a sample "
