@@ -298,6 +298,12 @@ assert j["kind"] in kinds, j["kind"]
 assert (j["kind"] == "effect_missing") == (j["missing_effect"] is not None)
 assert all(set(r) == {"effect", "reason"} for r in j["refused"])
 PY
+# a named effect: explain prints the identify command that adds it, with the shape it chose held
+expect_status 0 "simulate cogging in the truth" "$emadiag" simulate --scenario sine-spring-high-nominal --seconds 10 --truth-effect cogging_torque --out "$dir/cog"
+expect_status 0 "explain names the cogging" "$emadiag" explain --data "$dir/cog/sine-spring-high-nominal.3k.csv" --model base --json "$dir/cog/x.json"
+expect_in "$dir/out" "refitted at 36 cogging_periods_per_rev" "the verdict says the period count it found"
+expect_in "$dir/out" "next: emadiag identify --data $dir/cog/sine-spring-high-nominal.3k.csv --model base --add cogging_torque --fix cogging_periods_per_rev=36 --out MODEL.toml" "explain's next: line adds the effect with its period count"
+expect_in "$dir/cog/x.json" '"cogging_periods_per_rev": 36.0' "explain's JSON has the chosen shape"
 expect_in "$dir/wb/rep/report.html" "<svg" "compare report has plots"
 if command -v chromium >/dev/null 2>&1; then  # Debian's chromium: render the page, look at it
   # Flags as this machine class needs them headless as root: no sandbox, no GPU, and none of the

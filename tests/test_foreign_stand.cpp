@@ -9,9 +9,9 @@
 #include <optional>
 #include <ostream>
 
+#include "datasets/foreign_stand/family.h"
 #include "estimation/ema_identification.h"
 #include "lib/io/recording_csv.h"
-#include "datasets/foreign_stand/family.h"
 #include "tests/test_helpers.h"
 #include "workbench/compare.h"
 #include "workbench/explain.h"
@@ -47,7 +47,7 @@ TEST(ForeignStand, ConservesEnergyAcrossItsStructures) {
     const Record r = simulate(short_case(c.variation, c.hidden, c.load));
     EXPECT_GT(r.electrical_J, 100.0);
     EXPECT_LT(r.energy_imbalance(), 5e-5);  // measured: 1e-8, 1e-5 with the sharp switch
-    EXPECT_GE(r.screw_loss_J, 0.0);        // the screw never gives energy back beyond the load's
+    EXPECT_GE(r.screw_loss_J, 0.0);         // the screw never gives energy back beyond the load's
     EXPECT_GE(r.friction_J, 0.0);
   }
 }
@@ -161,6 +161,13 @@ Verdict user_loop(const Case& k, const std::string& dir,
   return v;
 }
 
+// The speed's fit over compare's 0.1 s horizon [%].
+double speed_fit(const emadiag::EmaModel& m, const emadiag::Recording& r) {
+  for (const emadiag::ChannelComparison& c : emadiag::compare_model(m, {r}).channels)
+    if (c.channel == "velocity") return c.horizon_fit_percent;
+  return std::nan("");
+}
+
 // On every variation and both loads, a nominal recording (nothing hidden, 20 s) identified and
 // explained names no effect and no sensor fault: explain must not invent physics for structure
 // the base model lacks (a current loop, skew, filters, quantization, another thermal path). The
@@ -271,12 +278,7 @@ TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
   const emadiag::IdentificationResult m2 = emadiag::identify_parameters(with, {v.recording});
   ASSERT_TRUE(m2.summary.converged());
   EXPECT_NEAR(m2.model.parameter("churning_drag_Nm_s2_rad2"), 2.3e-5, 0.6e-5);
-  const auto speed_fit = [&](const emadiag::EmaModel& m) {
-    for (const emadiag::ChannelComparison& c : emadiag::compare_model(m, {v.recording}).channels)
-      if (c.channel == "velocity") return c.horizon_fit_percent;
-    return std::nan("");
-  };
-  const double before = speed_fit(v.model), after = speed_fit(m2.model);
+  const double before = speed_fit(v.model, v.recording), after = speed_fit(m2.model, v.recording);
   EXPECT_GT(after, before);
   EXPECT_LT(100.0 - after, 0.5 * (100.0 - before)) << before << " -> " << after;
 }
@@ -318,6 +320,61 @@ TEST(ForeignStribeckFriction, IsNotCalledASpallAndIsSaidWhereItsLookAlikeIsNamed
   EXPECT_NE(spall->evidence.find("(all but the slowest quarter) its refit gains"),
             std::string::npos)
       << spall->evidence;
+}
+
+// Cogging of 24 periods a revolution at a phase of 0.7 rad (the foreign motor's), under the
+// constant load (20 s, the switch fitted). The lead comes from the rod's travel (measured
+// 0.0039999978 for 0.004; the one-step rows had put it 0.6 % low, which turned the ripple's phase
+// by radians over the stroke), the screen tries the common period counts as a sine and a cosine:
+// named at 24 (measured chi2 1006, dBIC +947, every held-out span +3.2 to +3.8 %). identify --add
+// with that count held, as explain's next: line says, fits the amplitude and the phase (measured
+// 0.0435 +- 0.0011 N m at 0.725 +- 0.023 rad) and raises the speed's 0.1 s fit.
+TEST(ForeignCogging, ItsPeriodCountAndPhaseAreFoundAndNamed) {
+  emadiag::testing::TempDir dir("foreign-cogging");
+  Case k;
+  k.hidden = "cogging_torque";
+  k.load = Load::kConstant;
+  const Verdict v = user_loop(k, dir.path().string(), {"power_flow_switch"});
+  ASSERT_TRUE(v.identified);
+  EXPECT_NEAR(v.model.parameter("screw_lead_m"), 0.004, 1e-5 * 0.004);
+  ASSERT_EQ(v.missing_effect.value_or("none"), "cogging_torque") << v.text;
+  const emadiag::CandidateEffect& c = v.explanation.candidates.front();
+  ASSERT_EQ(c.chosen_shape.count("cogging_periods_per_rev"), 1u);
+  EXPECT_EQ(c.chosen_shape.at("cogging_periods_per_rev"), 24.0);
+  EXPECT_NE(v.text.find("refitted at 24 cogging_periods_per_rev"), std::string::npos) << v.text;
+  for (double gain : c.held_out_gains) EXPECT_GT(gain, 0.01);
+  emadiag::EmaModel with = v.model;
+  with.add_effect("cogging_torque");
+  emadiag::IdentificationOptions o;
+  o.fixed = {"cogging_periods_per_rev"};
+  with.parameters().set_value("cogging_periods_per_rev", 24.0);
+  const emadiag::IdentificationResult m2 = emadiag::identify_parameters(with, {v.recording}, o);
+  ASSERT_TRUE(m2.summary.converged());
+  EXPECT_NEAR(m2.model.parameter("cogging_torque_Nm"), 0.04, 0.006);
+  EXPECT_NEAR(m2.model.parameter("cogging_phase_rad"), 0.7, 0.1);
+  EXPECT_GT(speed_fit(m2.model, v.recording), speed_fit(v.model, v.recording));
+}
+
+// 60 um of play the spring load holds the rod against one flank of: the rod crosses the gap
+// mid-stroke, where the force changes sign, not at the reversals (20 s, the switch fitted). The
+// play operator finds nothing (measured 0.0 um: it crosses at the reversals); the load's relay
+// finds the play (measured 57.8 +- 0.1 um, 80 % of the parity's residual), explain names it, and
+// identify --add backlash keeps that flank.
+TEST(ForeignBacklash, APlayTheSpringHoldsIsNamedOnTheLoadsFlank) {
+  emadiag::testing::TempDir dir("foreign-backlash");
+  Case k;
+  k.hidden = "backlash";
+  const Verdict v = user_loop(k, dir.path().string(), {"power_flow_switch"});
+  ASSERT_TRUE(v.identified);
+  ASSERT_EQ(v.missing_effect.value_or("none"), "backlash") << v.text;
+  EXPECT_NE(v.text.find("the rod crosses the gap where the force changes sign"), std::string::npos)
+      << v.text;
+  emadiag::EmaModel with = v.model;
+  with.add_effect("backlash");
+  const emadiag::IdentificationResult m2 = emadiag::identify_parameters(with, {v.recording});
+  ASSERT_TRUE(m2.summary.converged());
+  EXPECT_EQ(m2.model.parameter("backlash_flank"), 1.0);
+  EXPECT_NEAR(m2.model.parameter("backlash_m"), 6e-5, 6e-6);
 }
 
 // The sharp switch under a spring load, nothing hidden, its width and centre fitted in the first
