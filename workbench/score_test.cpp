@@ -53,8 +53,28 @@ std::optional<CandidateEffect> kinematic_candidate(const EmaModel& model,
   return c;
 }
 
-// The score statistic T = f |Q_e^T r_perp|^2 of the candidate columns nb..nb+ne of f.J against
-// the model's own (the first nb) and the nuisance columns.
+// The model's own columns (the base parameters and the nuisance initial temperatures) with
+// effect e added at its absent values, projected out once for all of e's shape grid: at the absent
+// values the residual and those columns do not depend on e's shapes, so only e's own columns
+// differ from one grid point to the next. (They are the columns in e's structure: with a
+// back-driven efficiency of its own, the efficiency's column is the driving one's.)
+struct BaseProjection {
+  Eigen::MatrixXd Qb;      // orthonormal basis of S_b
+  Eigen::VectorXd r_perp;  // the residual with S_b's span projected out
+};
+
+BaseProjection base_projection(const ModelFit& f, Eigen::Index nb) {
+  const auto nn = static_cast<Eigen::Index>(f.nuisance_columns);
+  Eigen::MatrixXd Sb(f.J.rows(), nb + nn);
+  Sb << f.J.leftCols(nb), f.J.rightCols(nn);
+  BaseProjection out;
+  // one Q_b: the difference of two projections would carry the rounding of two factorizations
+  out.Qb = orthonormal_columns(Sb);
+  out.r_perp = f.r - out.Qb * (out.Qb.transpose() * f.r);
+  return out;
+}
+
+// The score statistic T = f |Q_e^T r_perp|^2 of the candidate's columns S_e against S_b.
 struct ProjectedScore {
   double T = 0;
   Eigen::MatrixXd Qe;    // the candidate's sensitivities with S_b projected out, orthonormal
@@ -62,19 +82,11 @@ struct ProjectedScore {
   bool blind = false;    // S_e = 0
 };
 
-ProjectedScore projected_score(const ModelFit& f, Eigen::Index nb, Eigen::Index ne, double f_eff) {
-  const auto nn = static_cast<Eigen::Index>(f.nuisance_columns);
-  Eigen::MatrixXd Sb(f.J.rows(), nb + nn);
-  Sb << f.J.leftCols(nb), f.J.rightCols(nn);
-  const Eigen::MatrixXd Se = f.J.middleCols(nb, ne);
-  const Eigen::VectorXd& r = f.r;
-  // one Q_b: the difference of two projections would carry the rounding of two factorizations
-  const Eigen::MatrixXd Qb = orthonormal_columns(Sb);
-  const Eigen::VectorXd r_perp = r - Qb * (Qb.transpose() * r);
-  const Eigen::MatrixXd Se_perp = Se - Qb * (Qb.transpose() * Se);
+ProjectedScore projected_score(const BaseProjection& b, const Eigen::MatrixXd& Se, double f_eff) {
+  const Eigen::MatrixXd Se_perp = Se - b.Qb * (b.Qb.transpose() * Se);
   ProjectedScore out;
   out.Qe = orthonormal_columns(Se_perp);
-  out.T = f_eff * (out.Qe.transpose() * r_perp).squaredNorm();  // 2 f d_e
+  out.T = f_eff * (out.Qe.transpose() * b.r_perp).squaredNorm();  // 2 f d_e
   out.surviving = Se.norm() > 0 ? Se_perp.norm() / Se.norm() : 0.0;
   out.blind = Se.norm() == 0.0;
   return out;
@@ -88,20 +100,24 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
   best.c.effect = std::string(e.name());
   best.c.score = -1;
   best.c.dof = static_cast<int>(own.size());
-  const Eigen::Index nb = static_cast<Eigen::Index>(base.size()),
-                     ne = static_cast<Eigen::Index>(own.size());
+  const auto nb = static_cast<Eigen::Index>(base.size()),
+             ne = static_cast<Eigen::Index>(own.size());
   // the grid's points whose angle period the samples resolve (all, if none: the screen then
   // reports on an effect the recording cannot show)
   std::vector<std::vector<double>> grid, resolved;
   for (const auto& shape : shape_grid(e))
     (angle_period_resolved(x, e, shape) ? resolved : grid).push_back(shape);
   if (!resolved.empty()) grid = std::move(resolved);
+  std::optional<BaseProjection> b;
   for (const auto& shape : grid) {
-    std::vector<std::string> cols = base;
-    cols.insert(cols.end(), own.begin(), own.end());
+    // the first point with the base columns too (one Jacobian of them for the whole grid)
+    std::vector<std::string> cols = own;
+    if (!b) cols.insert(cols.begin(), base.begin(), base.end());
     const ModelFit f =
         evaluate_model_fit(with_absent(x.model, e, shape), x.prepared, cols, x.o.identification);
-    ProjectedScore ps = projected_score(f, nb, ne, x.f);
+    if (!b) b = base_projection(f, nb);
+    ProjectedScore ps =
+        projected_score(*b, f.J.middleCols(cols.size() == own.size() ? 0 : nb, ne), x.f);
     const double p = 1.0 - chi_square_cdf(ps.T, static_cast<double>(ne));
     best.shape_screens.emplace_back(shape, p);
     if (ps.T > best.c.score) {
