@@ -32,8 +32,8 @@ void flag_estimates_resting_on_the_noise_model(const std::vector<int>& free,
 void identify_kinematic_play(const std::vector<Recording>& recordings,
                              const IdentificationOptions& options, IdentificationResult& result);
 /// The screw lead on the kinematic parity (estimation/kinematic_parity.h), before the fit, when it
-/// is free in `free` and every recording has position and velocity: `start` takes it and `free`
-/// loses it (the fit holds it); empty otherwise.
+/// is free in `free` and every recording has position and velocity, none derived from the rod:
+/// `start` takes it and `free` loses it (the fit holds it); empty otherwise.
 std::optional<KinematicLead> lead_from_the_kinematic_parity(
     const std::vector<Recording>& recordings, EmaModel& start, std::vector<int>& free);
 /// The lead's estimate in `result` (value, standard error, free), after collect_estimates.

@@ -92,8 +92,9 @@ TEST(Identification, OtherRatesIdentifyTheMechanicsOrFlagTheInertiaOnSineSpring)
         // at 1 kHz the torque constant's information rests 24 % on the input-noise model since
         // the lead comes from the kinematics (with the lead in the one-step fit it was not
         // flagged), over the flag's 20 %: flagged, and still within 2 %
-        if (!(rate == 1000.0 && e.name == "torque_constant_Nm_A"))
+        if (!(rate == 1000.0 && e.name == "torque_constant_Nm_A")) {
           EXPECT_FALSE(flagged) << e.name << " at " << rate << " Hz";
+        }
       }
     }
   }
