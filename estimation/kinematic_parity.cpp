@@ -274,13 +274,6 @@ KinematicParity kinematic_parity(const std::vector<Recording>& recordings, doubl
   return p;
 }
 
-bool has_load_beside_position(const std::vector<Recording>& recordings) {
-  return std::all_of(recordings.begin(), recordings.end(), [](const Recording& r) {
-    const RateGroup* g = r.group_of("position");
-    return g && g->has("load");
-  });
-}
-
 double flank_value(PlayFlank f) {
   return f == PlayFlank::load_force ? 1.0 : 0.0;
 }

@@ -74,11 +74,12 @@ struct KinematicParity {
 
 /// The screw lead on which the rod's travel and the integrated speed agree: the parity above
 /// without play, x_k = a n_k + tau (l / 2 pi) omega_k + w_k + e_k with a common to every
-/// recording (tau per recording), so the lead is a l. Linear in l, so the start's lead does not
-/// matter. Why here and not in identification's one-step rows: those see the lead only through the
-/// load's torque l F / (2 pi eta), where it trades with the efficiency (on a foreign stand's 20 s
-/// they put it 0.6 % off, enough to carry an angle-periodic effect's phase a radian off over the
-/// stroke); integrated over seconds, the rod's travel fixes it to a few ppm.
+/// recording (tau per recording), so the lead is a l. Linear in l but for the filter's gains
+/// (its walk scales with l), so the start's lead matters to a hundredth of the standard error. Why
+/// here and not in identification's one-step rows: those see the lead only through the load's
+/// torque l F / (2 pi eta), where it trades with the efficiency (on a foreign stand's 20 s they put
+/// it 0.6 % off, enough to carry an angle-periodic effect's phase a radian off over the stroke);
+/// integrated over seconds, the rod's travel fixes it to a few ppm.
 struct KinematicLead {
   double lead_m = 0;
   double stderr_m = 0;  ///< from the innovations' scatter on their effective sample
@@ -96,9 +97,6 @@ bool has_kinematic_parity(const std::vector<Recording>& recordings);
 KinematicParity kinematic_parity(const std::vector<Recording>& recordings, double screw_lead_m,
                                  std::optional<double> gap_m,
                                  const KinematicParityOptions& options = {});
-
-/// True when every recording has a load channel beside its position (PlayFlank::load_force).
-bool has_load_beside_position(const std::vector<Recording>& recordings);
 
 /// The parity of `model` on the recordings: its lead, and either its own play and flank (none
 /// without the backlash effect) or, with fit_gap, the play and flank that fit best up to

@@ -43,13 +43,19 @@ std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f,
   return out;
 }
 
+std::vector<std::pair<const ParameterSpec*, double>> shape_values(
+    const Effect& e, const std::vector<double>& shape) {
+  std::vector<std::pair<const ParameterSpec*, double>> out;
+  for (const ParameterSpec& s : e.parameters())
+    if (s.is_shape() && out.size() < shape.size()) out.emplace_back(&s, shape[out.size()]);
+  return out;
+}
+
 EmaModel with_shape(const EmaModel& m, const Effect& e, const std::vector<double>& shape) {
   EmaModel out = m;
   out.add_effect(std::string(e.name()));
-  std::size_t k = 0;
-  for (const ParameterSpec& s : e.parameters())
-    if (s.is_shape() && k < shape.size())
-      out.parameters().set_value(std::string(s.name), shape[k++]);
+  for (const auto& [s, v] : shape_values(e, shape))
+    out.parameters().set_value(std::string(s->name), v);
   return out;
 }
 

@@ -34,6 +34,11 @@ double canonical_correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b)
 std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f,
                                       const std::vector<std::string>& held);
 
+/// Each of e's shape parameters with its value in `shape` (a point of shape_grid: the shapes'
+/// values in the order of e's parameters); as many as `shape` holds.
+std::vector<std::pair<const ParameterSpec*, double>> shape_values(const Effect& e,
+                                                                  const std::vector<double>& shape);
+
 /// Model with `e` added at its defaults and its shape parameters at `shape`, in order.
 EmaModel with_shape(const EmaModel& m, const Effect& e, const std::vector<double>& shape);
 

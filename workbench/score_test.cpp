@@ -117,7 +117,7 @@ Screened screen_effect(const Context& x, const std::vector<std::string>& base, c
         evaluate_model_fit(with_absent(x.model, e, shape), x.prepared, cols, x.o.identification);
     if (!b) b = base_projection(f, nb);
     ProjectedScore ps =
-        projected_score(*b, f.J.middleCols(cols.size() == own.size() ? 0 : nb, ne), x.f);
+        projected_score(*b, f.J.middleCols(static_cast<Eigen::Index>(cols.size()) - ne, ne), x.f);
     const double p = 1.0 - chi_square_cdf(ps.T, static_cast<double>(ne));
     best.shape_screens.emplace_back(shape, p);
     if (ps.T > best.c.score) {

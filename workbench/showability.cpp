@@ -71,14 +71,10 @@ std::string excitation_lacking(const Context& x, const Effect& e, double share) 
 bool angle_period_resolved(const Context& x, const Effect& e, const std::vector<double>& shape) {
   const std::string_view periods = e.traits().periods_per_rev_parameter;
   if (periods.empty()) return true;
-  std::size_t k = 0;
-  for (const ParameterSpec& s : e.parameters()) {
-    if (!s.is_shape()) continue;
-    if (s.name == periods && k < shape.size())
-      return resolved_angle_period_share(x.recordings, shape[k], x.o.min_samples_per_angle_period)
-                 .share >= x.o.min_resolved_angle_share;
-    ++k;
-  }
+  for (const auto& [s, n] : shape_values(e, shape))
+    if (s->name == periods)
+      return resolved_angle_period_share(x.recordings, n, x.o.min_samples_per_angle_period).share >=
+             x.o.min_resolved_angle_share;
   return true;
 }
 

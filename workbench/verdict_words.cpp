@@ -63,13 +63,8 @@ std::string switch_caution(const Context& x, const Screened& named) {
 // (CandidateEffect::chosen_shape).
 std::map<std::string, double> chosen_shapes(const Effect& e, const std::vector<double>& shape) {
   std::map<std::string, double> out;
-  std::size_t k = 0;
-  for (const ParameterSpec& s : e.parameters()) {
-    if (!s.is_shape()) continue;
-    if (k < shape.size() && s.refit_grid.size() > 1 && !s.fitted_by_identification)
-      out[std::string(s.name)] = shape[k];
-    ++k;
-  }
+  for (const auto& [s, v] : shape_values(e, shape))
+    if (s->refit_grid.size() > 1 && !s->fitted_by_identification) out[std::string(s->name)] = v;
   return out;
 }
 
