@@ -94,18 +94,30 @@ std::optional<SecondFit> refit_holding_what_the_fit_left_undetermined(
   SecondFit out;
   out.free = hold_undetermined(at_best, data, free, options, held);
   const bool restart = out.free.size() == free.size();
-  for (const std::string& name : held.held_undetermined)
-    at_best.parameters().set_value(name, start.parameter(name));
-  out.start = std::make_unique<EmaModel>(std::move(at_best));
-  out.problem = std::make_unique<EmaOutputError>(*out.start, data, out.free, options, &start);
-  Eigen::VectorXd q0;
   std::vector<std::string> names;
-  start_and_bounds(*out.start, data, out.free, q0, out.lo, out.hi, names);
-  LeastSquaresSummary second =
-      solve_least_squares(*out.problem, q0, out.lo, out.hi, options.solver);
+  const auto fit_from_best = [&]() {
+    for (const std::string& name : held.held_undetermined)
+      at_best.parameters().set_value(name, start.parameter(name));
+    out.start = std::make_unique<EmaModel>(at_best);
+    out.problem = std::make_unique<EmaOutputError>(*out.start, data, out.free, options, &start);
+    Eigen::VectorXd q0;
+    names.clear();
+    start_and_bounds(*out.start, data, out.free, q0, out.lo, out.hi, names);
+    return solve_least_squares(*out.problem, q0, out.lo, out.hi, options.solver);
+  };
+  LeastSquaresSummary second = fit_from_best();
+  if (!second.converged() && restart) {
+    // A structural option of the base model (the power flow switch's width) that the fit cannot
+    // settle is held at its start: under a constant load opposing the motion, a rig whose switch
+    // is sharp pulls the width to its bound along the torque constant's trade with the efficiency.
+    const std::size_t before = out.free.size();
+    out.free = hold_base_model_shapes(start, std::move(out.free), held);
+    if (out.free.size() == before) return std::nullopt;
+    second = fit_from_best();
+  }
   if (!second.converged()) return std::nullopt;
   second.iterations += first.iterations;
-  if (restart) {
+  if (held.held_undetermined.empty()) {
     result.warnings.push_back(fmt::format(
         "a first fit stopped before converging ({}); refitted from its best point, it converged",
         first.message));

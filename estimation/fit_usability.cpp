@@ -37,7 +37,7 @@ void parameter_reasons(const IdentificationResult& r, const FitUsabilityOptions&
     else if (e.standard_error > o.max_relative_stderr * std::abs(e.value) &&
              !(signed_scale(p) > 0 && e.standard_error <= o.max_relative_stderr * signed_scale(p)))
       why.push_back(fmt::format(
-          "{} = {:.4g} {} has a standard error of {:.3g} ({:.0f} % of its value): the data do not "
+          "{} = {:.4g} {} has a standard error of {:.3g} ({:.3g} % of its value): the data do not "
           "determine it.",
           e.name, e.value, e.unit, e.standard_error, 100.0 * e.standard_error / std::abs(e.value)));
     if (why.size() > before) named.push_back(e.name);

@@ -29,7 +29,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-
 // Ipopt's view of the problem: z = p / scale; caches r and J for the last point.
 class LeastSquaresNlp : public Ipopt::TNLP {
  public:
@@ -61,9 +60,9 @@ class LeastSquaresNlp : public Ipopt::TNLP {
                        Ipopt::Number*, Ipopt::Number*) override {
     for (Ipopt::Index j = 0; j < n; ++j) {
       x_l[j] = std::isfinite(lower_[j]) && std::abs(lower_[j]) < kNoBound ? lower_[j] / scale_[j]
-                                                                           : -kNoBound;
+                                                                          : -kNoBound;
       x_u[j] = std::isfinite(upper_[j]) && std::abs(upper_[j]) < kNoBound ? upper_[j] / scale_[j]
-                                                                           : kNoBound;
+                                                                          : kNoBound;
     }
     return true;
   }

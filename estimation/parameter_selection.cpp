@@ -201,25 +201,39 @@ std::vector<int> hold_the_torque_scale(const EmaModel& start,
   return free;
 }
 
-// An effect that acts only at the power flow's switch (power_flow_switch: crossed where tau_s
-// omega changes sign with the load's torque, not at rest) is held, with a note, when the load
-// back-drives it at fewer than 1 % of the samples (tau_s omega below -5 W, beyond the default
-// switch): under a constant load that opposes the motion its width trades with the efficiency, and
-// the fit wanders along that trade to its iteration limit.
+// An effect that acts only at the power flow's switch (power_flow_switch) is held, with a note,
+// when the recordings cross the switch under load at fewer than 1 % of the samples: crossing it
+// is either the load back-driving the screw (tau_s omega below -5 W, beyond the default switch)
+// or a speed reversal under load (|tau_s omega| below kSwitchZone_W while |tau_s| is at least a
+// tenth of its peak), where the torque across the switch, (1/eta - eta) tau_s, changes over with
+// the switch's own width. A constant load opposing the motion crosses it that way at every
+// reversal the samples resolve; one that reverses between two samples (a triangle) does not, and
+// there the width trades with the efficiency and the fit wanders along that trade.
 std::vector<int> hold_an_unexercised_switch(const EmaModel& start, const std::vector<Series>& data,
                                             std::vector<int> free, IdentificationResult& result) {
+  // the power under which the widest switch the foreign rigs show (a tanh over 5 W) still changes
+  constexpr double kSwitchZone_W = 20.0;
   const auto& effects = start.effects();
   if (std::none_of(effects.begin(), effects.end(),
                    [](const Effect* e) { return e->traits().acts_at_the_power_flow_switch; }))
     return free;  // nothing to hold: the share below is not needed
-  std::size_t back = 0, samples = 0;
+  const double r = start.rod_per_radian();
+  double peak = 0;  // the largest |tau_s|
+  for (const Series& s : data)
+    for (std::size_t k = 0; k < s.w.size(); ++k) {
+      const double theta = s.has_x ? s.x[k] / r : 0.0;
+      peak = std::max(peak, std::abs(r * start.load_force(theta, s.w[k], s.f[k])));
+    }
+  std::size_t crossing = 0, samples = 0;
   for (const Series& s : data)
     for (std::size_t k = 0; k < s.w.size(); ++k, ++samples) {
-      const double theta = s.has_x ? s.x[k] / start.rod_per_radian() : 0.0;
+      const double theta = s.has_x ? s.x[k] / r : 0.0;
       const double force = start.load_force(theta, s.w[k], s.f[k]);
-      back += power_flow(start.rod_per_radian(), force, s.w[k], start.power_flow_width()) < -5.0;
+      const double p = power_flow(r, force, s.w[k]);  // [W]
+      crossing += p < -5.0 || (std::abs(p) < kSwitchZone_W && std::abs(r * force) >= 0.1 * peak);
     }
-  const double share = samples > 0 ? static_cast<double>(back) / static_cast<double>(samples) : 0.0;
+  const double share =
+      samples > 0 ? static_cast<double>(crossing) / static_cast<double>(samples) : 0.0;
   if (share >= 0.01) return free;
   const ParameterSet& ps = start.parameters();
   for (const Effect* e : start.effects()) {
@@ -230,10 +244,26 @@ std::vector<int> hold_an_unexercised_switch(const EmaModel& start, const std::ve
       free.erase(it);
       result.held_undetermined.emplace_back(spec.name);
       result.warnings.push_back(fmt::format(
-          "{} held at its start {:g} {}: the load back-drives the screw at {:.2f} % of the "
-          "samples (fewer than 1 %), so {} is not exercised; record an aiding load (a spring "
-          "returning) to fit it",
+          "{} held at its start {:g} {}: the recording crosses the power flow's switch under "
+          "load (the load back-driving the screw, or a speed reversal the samples resolve under "
+          "load) at {:.2f} % of the samples (fewer than 1 %), so {} is not exercised; record "
+          "an aiding load (a spring returning) or slower reversals to fit it",
           spec.name, ps.value(spec.name), spec.unit, 100.0 * share, e->name()));
+    }
+  }
+  return free;
+}
+
+std::vector<int> hold_base_model_shapes(const EmaModel& start, std::vector<int> free,
+                                        IdentificationResult& result) {
+  const ParameterSet& ps = start.parameters();
+  for (const Effect* e : start.effects()) {
+    if (!e->traits().shapes_the_base_model) continue;
+    for (const ParameterSpec& spec : e->parameters()) {
+      const auto it = std::find(free.begin(), free.end(), static_cast<int>(ps.index(spec.name)));
+      if (it == free.end() || !spec.fitted_by_identification) continue;
+      free.erase(it);
+      result.held_undetermined.emplace_back(spec.name);
     }
   }
   return free;

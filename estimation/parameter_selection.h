@@ -34,9 +34,16 @@ std::vector<int> hold_undetermined(const EmaModel& start, const std::vector<Seri
 std::vector<int> hold_the_torque_scale(const EmaModel& start,
                                        const std::vector<Recording>& recordings,
                                        std::vector<int> free, IdentificationResult& result);
-/// The power flow's switch effect held where the load back-drives the screw at under 1 % of
-/// the samples.
+/// The power flow's switch effect held where the recordings cross the switch under load (the
+/// load back-driving the screw, or a resolved speed reversal under load) at under 1 % of the
+/// samples.
 std::vector<int> hold_an_unexercised_switch(const EmaModel& start, const std::vector<Series>& data,
                                             std::vector<int> free, IdentificationResult& result);
+
+/// Of `free`, all but the shapes of the effects that shape the base model (the power flow
+/// switch's width), each added to result.held_undetermined: what a fit that could not settle them
+/// holds at the start.
+std::vector<int> hold_base_model_shapes(const EmaModel& start, std::vector<int> free,
+                                        IdentificationResult& result);
 
 }  // namespace emadiag::detail

@@ -312,21 +312,31 @@ TEST(Explain, ATinyGainOnALongNominalRecordingNamesNothing) {
 TEST(Explain, AMostlyAbsorbedEffectConfirmedByItsRefitIsNamed) {
   // 30 s with Coulomb friction hidden: over 95 % of its signature is what the efficiency and the
   // viscous term already do, yet its refit (against those refitted from the same start) clears
-  // dBIC 10 and beats the look-alikes that would otherwise be named, churning drag and Stribeck
-  // friction (measured: +129 against +86 and +77).
+  // dBIC 10 and beats churning drag, which would otherwise be named (measured: +129 against
+  // +86). Stribeck friction, its speed refitted, can fall off slowly enough to be dry friction
+  // on this recording (+119, and +114 against Coulomb's +124 on the resolved rows): Coulomb is
+  // named first, and the verdict says the two cannot be told apart here.
   const Explanation x = explain_residual(EmaModel(), {hidden({"coulomb_friction"}, 1, {}, 30.0)});
   ASSERT_TRUE(x.missing_effect.has_value()) << x.verdict;
   EXPECT_EQ(*x.missing_effect, "coulomb_friction") << x.verdict;
   const CandidateEffect& first = x.candidates.at(0);
   EXPECT_EQ(first.effect, "coulomb_friction");
   EXPECT_NE(first.evidence.find("already do"), std::string::npos) << first.evidence;
-  for (const char* look_alike : {"churning_drag", "stribeck_friction"}) {
+  const auto find = [&](const char* name) {
     const auto c = std::find_if(x.candidates.begin(), x.candidates.end(),
-                                [&](const CandidateEffect& c) { return c.effect == look_alike; });
-    ASSERT_NE(c, x.candidates.end()) << look_alike;
-    EXPECT_GT(c->delta_bic, 10.0) << look_alike;
-    EXPECT_GT(first.delta_bic, c->delta_bic + 10.0) << look_alike;
-  }
+                                [&](const CandidateEffect& c) { return c.effect == name; });
+    EXPECT_NE(c, x.candidates.end()) << name;
+    return c;
+  };
+  const auto churning = find("churning_drag");
+  ASSERT_NE(churning, x.candidates.end());
+  EXPECT_GT(churning->delta_bic, 10.0);
+  EXPECT_GT(first.delta_bic, churning->delta_bic + 10.0);
+  const auto stribeck = find("stribeck_friction");
+  ASSERT_NE(stribeck, x.candidates.end());
+  EXPECT_GT(stribeck->delta_bic, 10.0);
+  EXPECT_GT(first.delta_bic_resolved, stribeck->delta_bic_resolved);
+  EXPECT_EQ(x.look_alikes, std::vector<std::string>{"stribeck_friction"}) << x.verdict;
 }
 
 TEST(Explain, AGainOnlyAtStepsTheSamplesDoNotResolveNamesNothing) {

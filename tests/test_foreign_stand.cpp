@@ -168,10 +168,10 @@ double speed_fit(const emadiag::EmaModel& m, const emadiag::Recording& r) {
   return std::nan("");
 }
 
-// On every variation and both loads, a nominal recording (nothing hidden, 20 s) identified and
+// On every variation and both loads, a nominal recording (nothing hidden, 20 s) identified with
+// the power flow's switch fitted (doc/workbench.md's first step on a rig of one's own) and
 // explained names no effect and no sensor fault: explain must not invent physics for structure
-// the base model lacks (a current loop, skew, filters, quantization, another thermal path). The
-// cases still open in issue 27 are skipped with what they do today.
+// the base model lacks (a current loop, skew, filters, quantization, another thermal path).
 struct NominalCase {
   std::string variation;
   Load load;
@@ -179,25 +179,15 @@ struct NominalCase {
 void PrintTo(const NominalCase& c, std::ostream* os) {
   *os << c.variation << (c.load == Load::kSpring ? " spring" : " constant");
 }
-std::string open_defect(const NominalCase& c) {
-  if (c.variation == "sharp_power_flow" && c.load == Load::kSpring)
-    return "the base model's smooth switch is not this stand's sharp one: a back-driven "
-           "efficiency absorbs the misfit (dBIC +336) and, the misfit being the same all along, "
-           "predicts three of four held-out spans better too (median +6.6 %); fitted, the switch "
-           "leaves nothing (ForeignSharpSwitch.WithTheSwitchFittedNothingIsNamed)";
-  return "";
-}
-
 class NominalForeignRecording : public ::testing::TestWithParam<NominalCase> {};
 
 TEST_P(NominalForeignRecording, IsExplainedByNothing) {
-  if (const std::string why = open_defect(GetParam()); !why.empty()) GTEST_SKIP() << why;
   emadiag::testing::TempDir dir("foreign-nominal-" + GetParam().variation);
   Case k;
   k.variation = GetParam().variation;
   k.load = GetParam().load;
   k.seconds = 20;
-  const Verdict v = user_loop(k, dir.path().string());
+  const Verdict v = user_loop(k, dir.path().string(), {"power_flow_switch"});
   EXPECT_TRUE(v.identified);
   EXPECT_FALSE(v.missing_effect) << v.text;
   EXPECT_FALSE(v.sensor_fault_channel) << v.text;
@@ -231,9 +221,9 @@ TEST(ForeignSharpSwitch, ItsMisfitNearTheReversalsIsNotCalledStribeckFriction) {
 
 // Dry friction on a band of the stroke, an effect the catalog lacks, under a spring-load sine
 // (20 s), the switch fitted: a back-driven efficiency's refit gains over the whole recording
-// (dBIC +714), but refitted on three quarters it predicts the quarter held out worse (the 0.1 s
-// speed's squared error +3 % to -12 % lower, the median -11 %), so it is not named, and the
-// verdict says where the model misfits: dry friction on a band of the stroke.
+// (dBIC +700), 95 % of it on the half of the stroke above the median rod position, where an
+// effect of the actuator acts alike on both; so it is not named, and the verdict says where the
+// model misfits: something at fixed rod positions, dry friction on a band of the stroke.
 TEST(ForeignOutOfCatalog, StrokeFrictionIsNotNamedAsACatalogEffect) {
   emadiag::testing::TempDir dir("foreign-stroke");
   Case k;
@@ -245,14 +235,14 @@ TEST(ForeignOutOfCatalog, StrokeFrictionIsNotNamedAsACatalogEffect) {
   EXPECT_EQ(v.explanation.kind, emadiag::VerdictKind::misfit_unexplained);
   ASSERT_FALSE(v.explanation.refused.empty());
   EXPECT_EQ(v.explanation.refused.front().effect, "efficiency_asymmetry");
-  EXPECT_NE(v.explanation.refused.front().reason.find("refitted on all but one of 4 time spans"),
+  EXPECT_NE(v.explanation.refused.front().reason.find("of its refit's gain is on the half of the "
+                                                      "stroke above"),
             std::string::npos)
       << v.explanation.refused.front().reason;
-  EXPECT_NE(v.text.find("no better than the model without it"), std::string::npos) << v.text;
+  EXPECT_NE(v.text.find("something acts at fixed rod positions"), std::string::npos) << v.text;
   EXPECT_NE(v.text.find("dry friction on a band of the stroke"), std::string::npos) << v.text;
   for (const emadiag::CandidateEffect& c : v.explanation.candidates)
     if (c.effect == "efficiency_asymmetry") {
-      ASSERT_EQ(c.held_out_gains.size(), 4u) << c.evidence;
       EXPECT_GT(c.delta_bic, 100.0);
     }
 }
@@ -285,41 +275,30 @@ TEST(ForeignChurningDrag, IsNamedAndItsRefitPredictsTheSpeedBetter) {
 
 // Stribeck friction (an exponential fall-off over 4 rad/s) hidden under the spring-load sine
 // (20 s), the switch fitted. The sine reverses at the same rotor angles every cycle, so a spall's
-// pulses placed there take the low-speed excess: its refit gains over the whole recording
-// (measured dBIC +28.1) and on every held-out span (+22 % to +45 %), and explain named a spall.
-// A spall drags at every speed; outside the slowest quarter of the speed rows its refit gains
-// nothing (measured -11.0), so it is not named. Asked of the spall and Stribeck friction alone
-// (explain --candidate), the verdict names neither.
-TEST(ForeignStribeckFriction, IsNotCalledASpallAndIsSaidWhereItsLookAlikeIsNamed) {
+// pulses placed there take the low-speed excess: its refit gains over the whole recording and on
+// every held-out span, and explain once named a spall. A spall drags at every speed; outside the
+// slowest quarter of the speed rows its refit gains nothing, so it is not named. Stribeck
+// friction, its exponent tried at 1 and 2 and its speed refitted from the grid, is named
+// (measured dBIC +82.6, held-out spans +31 to +84 %).
+TEST(ForeignStribeckFriction, IsNamedAndNotCalledASpall) {
   emadiag::testing::TempDir dir("foreign-stribeck");
   Case k;
   k.hidden = "stribeck_friction";
   const Verdict all = user_loop(k, dir.path().string(), {"power_flow_switch"});
   ASSERT_TRUE(all.identified);
-  EXPECT_NE(all.missing_effect.value_or("none"), "spall") << all.text;
-  // Named among all candidates: churning drag, which this recording cannot tell from Stribeck
-  // friction (refitted together, measured: churning +7.7 over Stribeck alone, Stribeck -11.0 over
-  // churning alone), and the verdict says so.
-  const std::vector<std::string>& look_alikes = all.explanation.look_alikes;
-  EXPECT_TRUE(all.missing_effect.value_or("none") == "stribeck_friction" ||
-              std::count(look_alikes.begin(), look_alikes.end(), "stribeck_friction"))
-      << all.text;
+  EXPECT_EQ(all.missing_effect.value_or("none"), "stribeck_friction") << all.text;
   emadiag::ExplainOptions o;
-  o.candidates = {"spall", "stribeck_friction"};
+  o.candidates = {"spall"};
   const emadiag::Explanation x = emadiag::explain_residual(all.model, {all.recording}, o);
   EXPECT_FALSE(x.missing_effect) << x.verdict;
   EXPECT_FALSE(x.sensor_fault_channel) << x.verdict;
   EXPECT_EQ(x.kind, emadiag::VerdictKind::misfit_unexplained) << x.verdict;
-  ASSERT_EQ(x.candidates.size(), 2u);
-  const emadiag::CandidateEffect* spall = nullptr;
-  for (const emadiag::CandidateEffect& c : x.candidates)
-    if (c.effect == "spall") spall = &c;
-  ASSERT_NE(spall, nullptr);
-  ASSERT_TRUE(spall->refitted);
-  EXPECT_GT(spall->delta_bic, 20.0) << spall->evidence;
-  EXPECT_NE(spall->evidence.find("(all but the slowest quarter) its refit gains"),
-            std::string::npos)
-      << spall->evidence;
+  ASSERT_EQ(x.candidates.size(), 1u);
+  const emadiag::CandidateEffect& spall = x.candidates.front();
+  ASSERT_TRUE(spall.refitted);
+  EXPECT_GT(spall.delta_bic, 20.0) << spall.evidence;
+  EXPECT_NE(spall.evidence.find("(all but the slowest quarter) its refit gains"), std::string::npos)
+      << spall.evidence;
 }
 
 // Cogging of 24 periods a revolution at a phase of 0.7 rad (the foreign motor's), under the
@@ -478,17 +457,22 @@ TEST(ForeignUnmeasuredLoad, TheSpringIsEstimatedWithTheActuator) {
 // not this stand's (a tanh over 5 W centred at zero power: as the model's logistic, 2.5 W wide
 // and centred -2.5 ln(1 / eta) W = -0.41 W at eta = 0.85). With power_flow_switch the fit finds
 // both, and the torque constant and inertia, which the base model's switch drove 27 % off (the
-// inertia), come out within 1 % and 3 % of the plant's. Under a constant load that opposes the
-// motion the switch is never crossed: it is held, with the note.
+// inertia), come out within 1 % and 3 % of the plant's. A constant load that opposes the motion
+// crosses the switch at every reversal, from full driving down to zero power and back: the width
+// is fitted there too (the centre, which trades with the efficiency there, is held); on a
+// triangle, whose reversals take a few samples, the switch is not exercised and is held, with the
+// note.
 TEST(ForeignPowerFlowSwitch, ItsWidthAndCentreAreFittedWhereTheLoadCrossesIt) {
   emadiag::testing::TempDir dir("foreign-switch");
   Case k;
   k.seconds = 10;
-  const std::string path = dir.path().string() + "/sine_spring.csv";
-  write_csv(simulate(case_config(k)), path, case_metadata(k));
-  const emadiag::Recording spring = emadiag::read_recording_csv({path});
-  const emadiag::IdentificationResult r =
-      emadiag::identify_parameters(emadiag::EmaModel({"power_flow_switch"}), {spring});
+  const auto identify = [&](const Case& c, const std::string& name) {
+    const std::string path = dir.path().string() + "/" + name + ".csv";
+    write_csv(simulate(case_config(c)), path, case_metadata(c));
+    return emadiag::identify_parameters(emadiag::EmaModel({"power_flow_switch"}),
+                                        {emadiag::read_recording_csv({path})});
+  };
+  const emadiag::IdentificationResult r = identify(k, "sine_spring");
   ASSERT_TRUE(r.converged());
   const Plant plant;
   const Structure structure;
@@ -503,16 +487,22 @@ TEST(ForeignPowerFlowSwitch, ItsWidthAndCentreAreFittedWhereTheLoadCrossesIt) {
               0.03 * (plant.inertia_kg_m2 + rod));
   EXPECT_NEAR(estimate(r, "efficiency"), plant.efficiency, 0.005);
 
+  const auto held = [](const emadiag::IdentificationResult& f, const char* name) {
+    return std::find(f.held_undetermined.begin(), f.held_undetermined.end(), name) !=
+           f.held_undetermined.end();
+  };
   k.load = Load::kConstant;
-  const std::string constant_path = dir.path().string() + "/sine_constant.csv";
-  write_csv(simulate(case_config(k)), constant_path, case_metadata(k));
-  const emadiag::IdentificationResult c = emadiag::identify_parameters(
-      emadiag::EmaModel({"power_flow_switch"}), {emadiag::read_recording_csv({constant_path})});
+  const emadiag::IdentificationResult c = identify(k, "sine_constant");
+  ASSERT_TRUE(c.converged());
+  EXPECT_FALSE(held(c, "power_flow_width_W"));
+  EXPECT_NEAR(estimate(c, "power_flow_width_W"), width, 0.15 * width);  // measured 2.30 W
+  EXPECT_TRUE(held(c, "power_flow_centre_W"));
+
+  k.profile = Profile::kTriangle;
+  const emadiag::IdentificationResult t = identify(k, "triangle_constant");
   for (const char* name : {"power_flow_width_W", "power_flow_centre_W"})
-    EXPECT_NE(std::find(c.held_undetermined.begin(), c.held_undetermined.end(), name),
-              c.held_undetermined.end())
-        << name;
-  const bool noted = std::any_of(c.warnings.begin(), c.warnings.end(), [](const std::string& w) {
+    EXPECT_TRUE(held(t, name)) << name;
+  const bool noted = std::any_of(t.warnings.begin(), t.warnings.end(), [](const std::string& w) {
     return w.find("so power_flow_switch is not exercised") != std::string::npos;
   });
   EXPECT_TRUE(noted);

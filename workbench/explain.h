@@ -129,6 +129,12 @@ struct ExplainOptions {
   /// against the same speed noise per sample), so the same torque passes at any rate (a true
   /// cogging torque at 10 kHz gained 0.9 % in the median). Slower, it stays.
   double min_one_step_held_out_gain = 0.01;
+  /// A mechanical effect of the actuator acts alike wherever the rod is: its refit's cost drop on
+  /// the speed and position rows of the half of the stroke where it gains least must be at least
+  /// this share of its drop on both halves (split at the rows' median rod position), or it is not
+  /// named. Dry friction on one band of the foreign stand's stroke (outside the catalog) was
+  /// named churning drag on constant loads; a hidden effect of the catalog splits about evenly.
+  double min_stroke_half_share = 0.15;
   double one_step_gain_rate_hz = 3000.0;
   int held_out_tests = 2;
   /// The residuals' formulation and the solver. The refits keep every row and identification's

@@ -34,7 +34,7 @@ std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f,
   std::vector<std::string> out;
   const bool thermal = f.sigma.count("temp_nut") > 0, position = f.sigma.count("position") > 0;
   for (const Parameter& p : m.parameters().all()) {
-    if (p.is_shape()) continue;
+    if (p.is_shape() && !p.spec.fitted_by_identification) continue;
     if (std::count(held.begin(), held.end(), p.name)) continue;
     if (!position && p.name == "screw_lead_m") continue;
     if (!thermal && p.is_thermal()) continue;
@@ -103,6 +103,13 @@ std::vector<std::string> free_of(const Effect& e) {
   return out;
 }
 
+std::vector<std::string> refitted_of(const Effect& e) {
+  std::vector<std::string> out;
+  for (const ParameterSpec& s : e.parameters())
+    if (!s.is_shape() || s.fitted_by_identification) out.emplace_back(s.name);
+  return out;
+}
+
 const std::vector<std::string>& refit_group(ParameterDomain d) {
   static const std::vector<std::string> mechanical =
       parameters_refitted_with(ParameterDomain::mechanical);
@@ -130,13 +137,16 @@ IdentificationOptions refit_options(const ExplainOptions& x, const EmaModel& m,
   o.compensate_input_noise = x.compensated_refits && o.compensate_input_noise;
   o.outlier_sigma = 0.0;
   o.hold_undetermined = false;  // the same parameters in the fits with and without a candidate
-  // An estimated load (unmeasured_load) trades with the mechanics as the measured one cannot: it
-  // is refitted with them.
+  // An estimated load (unmeasured_load) trades with the mechanics as the measured one cannot, and
+  // the base model's structural options (the power flow's switch) with a friction effect near
+  // the reversals: they are refitted with them.
   std::vector<std::string> load;
   if (&group == &kMechanicalGroup)
     for (const Effect* e : m.effects())
-      if (e->traits().models_the_load)
-        for (const ParameterSpec& p : e->parameters()) load.emplace_back(p.name);
+      for (const ParameterSpec& p : e->parameters())
+        if (e->traits().models_the_load ||
+            (e->traits().shapes_the_base_model && p.fitted_by_identification))
+          load.emplace_back(p.name);
   for (const Parameter& p : m.parameters().all())
     if (!std::count(group.begin(), group.end(), p.name) &&
         !std::count(own.begin(), own.end(), p.name) &&

@@ -3,6 +3,7 @@
 // the helpers the steps share: the refit groups and options, the candidate's model with its
 // shape, the dBIC of a cost drop, per-channel excess. Internal to explain (workbench/explain.h).
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,8 +30,9 @@ double cost_drop_on(const std::vector<Eigen::Index>& rows, const ModelFit& a, co
 // The largest canonical correlation between the spans of two orthonormal bases.
 double canonical_correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
-/// The model's own fitted columns: every parameter but shapes, the lead without position, and
-/// those the user holds (explain --fix: the datasheet's values, which no refit moves either).
+/// The model's own fitted columns: every parameter but the shapes the fit holds, the lead without
+/// position, and those the user holds (explain --fix: the datasheet's values, which no refit moves
+/// either).
 std::vector<std::string> base_columns(const EmaModel& m, const ModelFit& f,
                                       const std::vector<std::string>& held);
 
@@ -52,8 +54,12 @@ const Effect* load_effect_of(const EmaModel& m);
 /// without one at its default), in the order of the effect's parameters.
 std::vector<std::vector<double>> shape_grid(const Effect& e);
 
-/// The effect's own parameters a refit frees: all but its shapes.
+/// The effect's own parameters the screen tests: all but its shapes (at the effect's absent
+/// values the residual does not depend on them).
 std::vector<std::string> free_of(const Effect& e);
+/// The effect's own parameters a refit frees: free_of's and the shapes the fit estimates (a
+/// Stribeck speed, a cogging phase), each started at its grid point.
+std::vector<std::string> refitted_of(const Effect& e);
 
 /// The parameters a refit frees with a candidate of domain d: the base parameters it trades off
 /// with (parameters_refitted_with), so that with and without the effect are fitted alike.
@@ -113,6 +119,9 @@ struct Screened {
   CandidateEffect c;
   Eigen::MatrixXd basis;      // its sensitivities with S_b projected out, orthonormal
   std::vector<double> shape;  // the shape values of its best screen
+  // the shape values of its refit: the grid's where the fit holds them, the estimates where it
+  // fits them (a Stribeck speed); empty until refitted
+  std::vector<double> refitted_shape;
   std::vector<std::pair<std::vector<double>, double>> shape_screens;  // each grid point's p-value
   double surviving = 1;     // |S_e perp| / |S_e|: what S_b leaves of its signature
   bool blind = false;       // S_e = 0: the residuals do not depend on it at all
@@ -125,7 +134,11 @@ struct Screened {
   // dBIC of its refit on the speed and position rows outside the slowest quarter (at_speed_rows)
   double delta_bic_at_speed = 0;
   double slow_speed_rad_s = 0;  // the top of the slowest quarter's |omega|
-  double cost_with = 0;         // its refit's final cost (refitted only)
+  // its refit's cost drop on the speed and position rows below and above their median rod
+  // position (stroke_halves); unset without a position channel
+  std::optional<std::pair<double, double>> stroke_half_drops;
+  double cost_with = 0;  // its refit's final cost (refitted only)
+  int refit_dof = 0;     // the parameters its refit adds (refitted_of; refitted only)
 };
 
 // The BIC's gain of a refit whose cost fell by `drop` with `dof` more free parameters: 2 f drop

@@ -23,7 +23,9 @@ namespace {
 std::optional<Refusal> low_speed_refusal(const Context& x, const Screened& sc) {
   const Effect& e = find_effect(sc.c.effect);
   if (!e.acts_at_low_speed_only() || sc.shape.empty()) return std::nullopt;
-  const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * sc.shape[0], x.f);
+  // twice the refitted fall-off speed: the grid's start (up to 20 rad/s) would dilute the band
+  const double speed = sc.refitted_shape.empty() ? sc.shape[0] : sc.refitted_shape[0];
+  const FrictionSignature s = low_speed_friction_signature(x.f0, 2.0 * speed, x.f);
   if (s.holds()) return std::nullopt;
   const FrictionQuadrant& q = s.most_contrary();
   const auto power = [](int sign) {
@@ -79,10 +81,38 @@ std::optional<Refusal> at_speed_refusal(const Context& x, const Screened& sc) {
           sc.c.effect, sc.c.delta_bic, sc.slow_speed_rad_s, sc.delta_bic_at_speed)};
 }
 
-// The physical signature of the effect where it acts (low_speed_refusal, at_speed_refusal).
+// An effect of the actuator (every mechanical one of the catalog) acts alike wherever the rod
+// is, so its refit gains on both halves of the stroke (ExplainOptions::min_stroke_half_share); a
+// gain on one half alone is something at fixed rod positions: a friction band of the screw, a
+// fixture's load, which the catalog lacks.
+std::optional<Refusal> stroke_refusal(const Context& x, const Screened& sc) {
+  if (!sc.stroke_half_drops || domain_of(find_effect(sc.c.effect)) != ParameterDomain::mechanical)
+    return std::nullopt;
+  const auto [below, above] = *sc.stroke_half_drops;
+  const double total = std::max(0.0, below) + std::max(0.0, above);
+  if (total <= 0 || std::min(below, above) >= x.o.min_stroke_half_share * total)
+    return std::nullopt;
+  const char* where = below > above ? "below" : "above";
+  return Refusal{
+      sc.c.effect,
+      fmt::format("; its signature does not hold: {:.0f} % of its refit's gain is on the half of "
+                  "the stroke {} the median rod position",
+                  100 * std::max(below, above) / total, where),
+      fmt::format(
+          "The base model misfits on one half of the stroke (the rod {} its median position), "
+          "and no catalog effect explains it. {}'s refit absorbs the misfit (dBIC {:+.1f}), but "
+          "it acts alike wherever the rod is, and {:.0f} % of its gain is on that half: "
+          "something acts at fixed rod positions (friction on a band of the screw, a load "
+          "fixture), which the catalog lacks.",
+          where, sc.c.effect, sc.c.delta_bic, 100 * std::max(below, above) / total)};
+}
+
+// The physical signature of the effect where it acts (low_speed_refusal, at_speed_refusal,
+// stroke_refusal).
 std::optional<Refusal> signature_refusal(const Context& x, const Screened& sc) {
   if (std::optional<Refusal> r = low_speed_refusal(x, sc)) return r;
-  return at_speed_refusal(x, sc);
+  if (std::optional<Refusal> r = at_speed_refusal(x, sc)) return r;
+  return stroke_refusal(x, sc);
 }
 
 // An effect is named only when its gain carries over to data its refit did not see
@@ -106,7 +136,7 @@ std::optional<Refusal> held_out_refusal(const Context& x, Screened& sc) {
   HeldOutOptions ho = x.o.held_out;
   if (e.traits().depends_on_rotor_angle) ho.horizon_s = 0;
   const HeldOutPrediction h = held_out_prediction(
-      x.model, &without_fit, with, refit_options(x.o, with, group, free_of(e)), x.recordings,
+      x.model, &without_fit, with, refit_options(x.o, with, group, refitted_of(e)), x.recordings,
       thermal ? std::vector<std::string>{"temp_nut", "temp_motor"}
               : std::vector<std::string>{"velocity"},
       ho);
@@ -155,13 +185,13 @@ std::optional<LookAlike> look_alike(const Context& x, const Screened& named,
   const Effect& a = find_effect(named.c.effect);
   const Effect& b = find_effect(other.c.effect);
   const EmaModel both = with_shape(with_shape(x.model, a, named.shape), b, other.shape);
-  std::vector<std::string> own = free_of(a);
-  for (const std::string& p : free_of(b)) own.push_back(p);
+  std::vector<std::string> own = refitted_of(a);
+  for (const std::string& p : refitted_of(b)) own.push_back(p);
   const IdentificationResult r = identify_parameters(
       both, x.prepared, refit_options(x.o, both, refit_group(named.c.effect), own));
   const double both_cost = r.summary.final_cost;
-  LookAlike out{other.c.effect, delta_bic_of(x, other.cost_with - both_cost, named.c.dof),
-                delta_bic_of(x, named.cost_with - both_cost, other.c.dof)};
+  LookAlike out{other.c.effect, delta_bic_of(x, other.cost_with - both_cost, named.refit_dof),
+                delta_bic_of(x, named.cost_with - both_cost, other.refit_dof)};
   if (out.gain_of_named > x.o.min_delta_bic || out.gain_of_other > x.o.min_delta_bic)
     return std::nullopt;
   return out;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "lib/model/effects_catalog.h"
 #include "workbench/explain_context.h"
@@ -47,6 +48,27 @@ std::pair<std::vector<Eigen::Index>, double> at_speed_rows(const ModelFit& f) {
   return {out, slowest};
 }
 
+// The speed and position rows below and above their median rod position, or nothing when the
+// recordings hold no position (every row's is 0).
+std::optional<std::pair<std::vector<Eigen::Index>, std::vector<Eigen::Index>>> stroke_halves(
+    const ModelFit& f) {
+  std::vector<double> x;
+  for (const ResidualRow& row : f.rows)
+    if (row.channel == "velocity" || row.channel == "position") x.push_back(row.position);
+  if (x.empty() || std::all_of(x.begin(), x.end(), [](double v) { return v == 0.0; }))
+    return std::nullopt;
+  auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+  std::nth_element(x.begin(), mid, x.end());
+  const double median = *mid;
+  std::pair<std::vector<Eigen::Index>, std::vector<Eigen::Index>> out;
+  for (std::size_t k = 0; k < f.rows.size(); ++k) {
+    const ResidualRow& row = f.rows[k];
+    if (row.channel != "velocity" && row.channel != "position") continue;
+    (row.position < median ? out.first : out.second).push_back(static_cast<Eigen::Index>(k));
+  }
+  return out;
+}
+
 // 2. Refit the model with sc's effect against its group refitted without it, from the same
 // start (identification weights the rows from its start model's K_t and J, so only fits from one
 // start have comparable costs), and score the cost drop by BIC, in all and away from the rows in
@@ -57,26 +79,44 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const std::vector<std::string>& group = refit_group(c.effect);
   const double cost0 = without.result(group).summary.final_cost;
   const Effect& e = find_effect(c.effect);
-  const auto delta_bic = [&](double drop) { return delta_bic_of(x, drop, c.dof); };
+  sc.refit_dof = static_cast<int>(refitted_of(e).size());  // the screen's, and fitted shapes
+  const auto delta_bic = [&](double drop) { return delta_bic_of(x, drop, sc.refit_dof); };
   // Refitted at the screen's best point of its shape grid, and then, if that refit confirms the
   // effect, at every other point whose screen is significant too; the best refit counts. The
   // screen's choice alone misled: at 1 kHz, with Stribeck friction in the truth at 5 rad/s, the
   // reversals' misfit made the screen pick 1 rad/s, and that refit (dBIC +231) lost to Coulomb
   // friction's. A first refit that gains nothing ends the search: on nominal recordings each
-  // further point cost a refit (1.5 s on 60 s) for the same nothing.
+  // further point cost a refit (1.5 s on 60 s) for the same nothing. The shapes the fit estimates
+  // (a Stribeck speed) move from their grid point, so of the points that differ only in them the
+  // best screened is refitted alone: from 1, 5 and 20 rad/s the Stribeck refits of the foreign
+  // stand met at one optimum per exponent.
+  const auto held_part = [&](const std::vector<double>& shape) {
+    std::vector<double> out;
+    for (const auto& [s, v] : shape_values(e, shape))
+      if (!s->fitted_by_identification) out.push_back(v);
+    return out;
+  };
   std::vector<std::vector<double>> shapes{sc.shape};
-  for (const auto& [shape, p] : sc.shape_screens)
-    if (shape != sc.shape && p <= x.o.p_screen) shapes.push_back(shape);
+  std::map<std::vector<double>, std::pair<double, std::vector<double>>> best_start;
+  for (const auto& [shape, p] : sc.shape_screens) {
+    if (p > x.o.p_screen || held_part(shape) == held_part(sc.shape)) continue;
+    const auto [it, fresh] = best_start.try_emplace(held_part(shape), p, shape);
+    if (!fresh && p < it->second.first) it->second = {p, shape};
+  }
+  for (const auto& [held, start] : best_start) shapes.push_back(start.second);
   std::optional<IdentificationResult> with;
   for (const std::vector<double>& shape : shapes) {
     if (with && delta_bic(cost0 - with->summary.final_cost) <= x.o.min_delta_bic) break;
     const EmaModel m = with_shape(x.model, e, shape);
     IdentificationResult r =
-        identify_parameters(m, x.prepared, refit_options(x.o, m, group, free_of(e)));
+        identify_parameters(m, x.prepared, refit_options(x.o, m, group, refitted_of(e)));
     if (!with || r.summary.final_cost < with->summary.final_cost)
       with = std::move(r), sc.shape = shape;
   }
   c.refitted = true;
+  sc.refitted_shape.clear();
+  for (const auto& [s, v] : shape_values(e, sc.shape))
+    sc.refitted_shape.push_back(with->model.parameter(std::string(s->name)));
   sc.cost_with = with->summary.final_cost;
   const double drop = std::max(0.0, cost0 - with->summary.final_cost);
   c.explained_fraction = cost0 > 0 ? drop / cost0 : 0.0;
@@ -92,6 +132,9 @@ void confirm(const Context& x, Screened& sc, RefitsWithout& without,
   const auto [fast, slowest] = at_speed_rows(fit_with);
   sc.delta_bic_at_speed = delta_bic(cost_drop_on(fast, without.fit(group), fit_with));
   sc.slow_speed_rad_s = slowest;
+  if (const auto halves = stroke_halves(fit_with))
+    sc.stroke_half_drops = {cost_drop_on(halves->first, without.fit(group), fit_with),
+                            cost_drop_on(halves->second, without.fit(group), fit_with)};
 }
 
 }  // namespace

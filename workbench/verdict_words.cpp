@@ -57,6 +57,27 @@ std::string switch_caution(const Context& x, const Screened& named) {
       kPowerFlowSaturated * x.model.power_flow_width(), named.delta_bic_off_switch);
 }
 
+// A named effect that acts near the speed reversals (low-speed friction, dry friction under a
+// load opposing the motion, a back-driven efficiency) on a model whose power flow's switch is the
+// base's fixed 1 W one: a rig's switch of its own (the foreign stand's 5 W tanh) is taken up by
+// such an effect's refit, and only a refit with the switch fitted tells them apart (on the
+// foreign stand's nominal sine under a constant load, Stribeck friction at dBIC +60 with the
+// fixed switch, none once identify fitted it).
+std::string fixed_switch_caution(const Context& x, const Screened& named) {
+  const Effect& e = find_effect(named.c.effect);
+  const EffectTraits t = e.traits();
+  if (x.model.has_effect("power_flow_switch") || named.kinematic ||
+      !(t.acts_at_low_speed_only || t.mimics_efficiency_under_opposing_load ||
+        t.needs_back_driven_power))
+    return "";
+  return fmt::format(
+      " Caution: the model's power flow switch between driving and back-driven is the base "
+      "model's fixed one (1 W wide); near the reversals under load a rig's switch of another "
+      "width looks like {}. On a rig of your own, fit the switch first (emadiag identify --add "
+      "power_flow_switch, doc/model.md) and ask again.",
+      named.c.effect);
+}
+
 }  // namespace
 
 // The shapes explain chose from a grid of several and the fit holds
@@ -181,6 +202,7 @@ std::string named_verdict(const Context& x, const Screened& refit_of, const Lead
   }
   v += look_alike_caution(x, refit_of, screened);
   v += switch_caution(x, refit_of);
+  v += fixed_switch_caution(x, refit_of);
   for (const Screened& sc : screened)
     if (!sc.cannot_show.empty() && sc.basis.size() && refit_of.basis.size()) {
       const double cc = canonical_correlation(refit_of.basis, sc.basis);
