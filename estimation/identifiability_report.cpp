@@ -143,8 +143,7 @@ std::optional<KinematicLead> lead_from_the_kinematic_parity(
   if (it == free.end() || !has_kinematic_parity(recordings)) return std::nullopt;
   // a speed derived from the rod or its command (an import's velocity_from) restates the rod: the
   // parity then measures the derivation, not the screw, and the fit keeps the lead
-  for (const Recording& r : recordings)
-    if (r.metadata.find("velocity_derived_from")) return std::nullopt;
+  if (!velocity_derived_from(recordings).empty()) return std::nullopt;
   const KinematicLead lead = kinematic_lead(recordings, start.parameter("screw_lead_m"));
   const Parameter& p = start.parameters().all()[kScrewLead];
   if (!std::isfinite(lead.lead_m) || lead.lead_m < p.min || lead.lead_m > p.max)

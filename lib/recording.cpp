@@ -59,6 +59,12 @@ Channel& RateGroup::channel(const std::string& name) {
   return const_cast<Channel&>(static_cast<const RateGroup&>(*this).channel(name));
 }
 
+std::string velocity_derived_from(const std::vector<Recording>& recordings) {
+  for (const Recording& r : recordings)
+    if (const std::string* from = r.velocity_derived_from()) return *from;
+  return "";
+}
+
 const RateGroup* Recording::group_of(const std::string& name) const {
   for (const RateGroup& g : groups)
     if (g.has(name)) return &g;

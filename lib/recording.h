@@ -74,7 +74,16 @@ class Recording {
   bool has(const std::string& name) const { return group_of(name) != nullptr; }
   /// InputError naming the channel when no group holds it.
   const Channel& channel(const std::string& name) const;
+  /// What the speed was derived from (`velocity_derived_from` in the metadata, written by a
+  /// column mapping that computed it from the rod position or its command), or nullptr when it
+  /// was measured. Such a speed restates the rod: no motor-side channel.
+  const std::string* velocity_derived_from() const {
+    return metadata.find("velocity_derived_from");
+  }
 };
+
+/// The first of the recordings' velocity_derived_from, or empty when every speed was measured.
+std::string velocity_derived_from(const std::vector<Recording>& recordings);
 
 /// The part of `r` sampled in [from_s, to_s) (sample times as RateGroup::time), every rate group
 /// cut alike and started at its first kept sample, the metadata kept. Precondition: every group

@@ -58,7 +58,7 @@ void solve_effort(const std::vector<Eigen::Vector3d>& rows, const std::vector<do
 void add_effort_cautions(const Recording& recording, bool has_command, bool magnitude,
                          EffortFit& fit) {
   // A speed derived from the rod (a column mapping's velocity_from) is no motor-side channel.
-  if (!recording.has("velocity") || recording.metadata.find("velocity_derived_from")) {
+  if (!recording.has("velocity") || recording.velocity_derived_from()) {
     fit.cautions.push_back(fmt::format(
         "No speed channel: the rod's speed is taken from {}{}.", fit.speed_source,
         has_command ? ", assuming the rod follows its command (a stepper that does not lose steps)"

@@ -58,12 +58,6 @@ std::optional<double> constant_load_N(const Recording& recording) {
   return f.front();
 }
 
-std::string velocity_derived_from(const std::vector<Recording>& recordings) {
-  for (const Recording& r : recordings)
-    if (const std::string* from = r.metadata.find("velocity_derived_from")) return *from;
-  return "";
-}
-
 AnglePeriodResolution resolved_angle_period_share(const std::vector<Recording>& recordings,
                                                   double periods_per_rev,
                                                   double samples_per_period) {

@@ -26,11 +26,6 @@ double median_slow_pass_samples(const std::vector<Recording>& recordings, double
 /// and takes 8 samples at 1800 lbf (3 kHz); with a 0.5 Hz sine's, 97 (3 kHz) and 32 (1 kHz).
 double median_load_reversal_samples(const std::vector<Recording>& recordings);
 
-/// The source a recording's speed was derived from (`velocity_derived_from` in its metadata,
-/// written by a column mapping that computed it from the rod position), or empty when it was
-/// measured; the first recording that says so.
-std::string velocity_derived_from(const std::vector<Recording>& recordings);
-
 /// The load of a recording whose load channel never changes (a constant from a column mapping or
 /// a `# load_N:` metadata line: no load cell), or nothing.
 std::optional<double> constant_load_N(const Recording& recording);

@@ -101,9 +101,10 @@ struct EffectTraits {
   /// switch width), not a physical effect a recording can lack: identify estimates it where the
   /// recordings determine it, and explain never names it.
   bool shapes_the_base_model = false;
-  /// The effect acts only where the power flow tau_s omega changes sign (the switch between
-  /// the driving and the back-driven efficiency): a recording whose load never back-drives the
-  /// screw (a constant load opposing the motion) crosses it only at rest, and cannot fit it.
+  /// The effect acts only where the power flow tau_s omega passes through the switch between
+  /// the driving and the back-driven efficiency: where the load back-drives the screw, or at a
+  /// speed reversal under load; a recording that crosses it at neither (a constant load reversing
+  /// between two samples) cannot fit it.
   bool acts_at_the_power_flow_switch = false;
   /// The effect's events (periods_per_rev_parameter of them a revolution, while its first
   /// amplitude is above 0) are impacts that excite the structure: the simulator's accelerometers
